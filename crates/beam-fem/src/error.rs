@@ -1,0 +1,30 @@
+use thiserror::Error;
+
+/// Every failure of the `beam-fem` crate.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum FemError {
+    /// A model parameter is out of its allowed range.
+    #[error("{name} = {value} is not allowed: expected {allowed}")]
+    InvalidParameter {
+        name: String,
+        value: String,
+        allowed: String,
+    },
+    /// Newton's method did not converge within the iteration limit.
+    #[error("Newton iteration diverged at step {step} (t = {time} s): scaled residual {residual:e} after {iterations} iterations")]
+    NewtonDiverged {
+        step: usize,
+        time: f64,
+        residual: f64,
+        iterations: usize,
+    },
+    /// The state became non-finite.
+    #[error("the solution became non-finite at step {step} (t = {time} s)")]
+    NonFinite { step: usize, time: f64 },
+    /// A linear-algebra failure (singular matrix, eigen-solver failure).
+    #[error("linear algebra failure: {0}")]
+    LinearAlgebra(String),
+    #[error(transparent)]
+    Lti(#[from] lti::LtiError),
+}

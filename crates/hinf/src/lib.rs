@@ -1,0 +1,1 @@
+//! H∞, H2 and mixed H2/H∞ synthesis (paper §III.A–B, D).

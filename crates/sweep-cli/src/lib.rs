@@ -1,0 +1,1 @@
+//! aeroctl pipeline library.

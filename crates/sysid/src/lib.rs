@@ -1,0 +1,1 @@
+//! ARX identification (paper §III.C).
