@@ -132,8 +132,9 @@ impl Default for AeroConfig {
         Self {
             enabled: false,
             mach: 8.0,
-            lambda: Some(600.0),
-            mu: Some(0.1),
+            // No flow by default: the flutter scenario sets λ = 600, μ = 0.1 (Table 2).
+            lambda: None,
+            mu: None,
             gamma: 1.4,
             p_inf: None,
             a_inf: None,

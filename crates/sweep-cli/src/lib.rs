@@ -1,1 +1,11 @@
-//! aeroctl pipeline library.
+//! The aeroctl pipeline library: scenarios, the stages wired together, result files.
+//!
+//! The `aeroctl` binary (`src/main.rs`) is a thin clap front over this crate; the Python
+//! package binds the same functions.
+
+pub mod amplitude;
+pub mod output;
+pub mod scenario;
+pub mod structural;
+
+pub use scenario::{Scenario, ScenarioError};

@@ -1,1 +1,184 @@
-fn main() {}
+//! `aeroctl`: the command-line front of the aeroctl pipeline (see README for every command).
+
+use anyhow::{Context, Result};
+use clap::{Args, Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use sweep_cli::output::write_atomic;
+use sweep_cli::{structural, Scenario};
+
+#[derive(Parser)]
+#[command(
+    name = "aeroctl",
+    version,
+    about = "Low-order H2/H∞ controller design for aeroelastic vibration suppression: \
+             nonlinear beam FEM, ARX identification, H∞ synthesis, sampled-data validation"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// Options every command takes.
+#[derive(Args, Clone)]
+struct Common {
+    /// Scenario: a built-in paper case (harmonic, flutter) or a path to a TOML file.
+    #[arg(long, default_value = "harmonic")]
+    case: String,
+    /// Override any scenario key, e.g. --set beam.elements=40 (repeatable; value `none` removes a key).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    overrides: Vec<String>,
+    /// Print machine-readable JSON on stdout instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Folder for output files.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+impl Common {
+    fn scenario(&self) -> Result<Scenario> {
+        Ok(Scenario::load(&self.case, &self.overrides)?)
+    }
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Natural frequencies (Hz) of the beam, with the analytic cantilever values beside them.
+    Modes {
+        #[command(flatten)]
+        common: Common,
+        /// Number of modes.
+        #[arg(long, default_value_t = 5)]
+        count: usize,
+    },
+    /// Linear flutter boundary: critical λ, flutter frequency, eigenvalue trace vs λ.
+    Flutter {
+        #[command(flatten)]
+        common: Common,
+        /// Largest λ of the trace.
+        #[arg(long, default_value_t = 400.0)]
+        lambda_max: f64,
+        /// Number of λ points in the trace.
+        #[arg(long, default_value_t = 81)]
+        points: usize,
+    },
+    /// Sampled-data simulation of the nonlinear FEM (open loop); writes simulate.csv to --out.
+    Simulate {
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Print the fully resolved scenario (every key) as TOML.
+    ShowScenario {
+        #[command(flatten)]
+        common: Common,
+    },
+}
+
+fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {
+    println!("{}", serde_json::to_string_pretty(value)?);
+    Ok(())
+}
+
+fn write_file(dir: &Path, name: &str, contents: &str) -> Result<PathBuf> {
+    let path = dir.join(name);
+    write_atomic(&path, contents.as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(path)
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Modes { common, count } => {
+            if count == 0 {
+                anyhow::bail!("--count = 0 is not allowed: expected an integer >= 1");
+            }
+            let report = structural::modes(&common.scenario()?, count)?;
+            if let Some(dir) = &common.out {
+                write_file(dir, "modes.json", &serde_json::to_string_pretty(&report)?)?;
+            }
+            if common.json {
+                return print_json(&report);
+            }
+            println!(
+                "natural frequencies ({} elements, clamp {:?})",
+                report.elements, report.clamp
+            );
+            println!("{:>4} {:>14} {:>14} {:>12}", "mode", "FE [Hz]", "analytic [Hz]", "rel. error");
+            for (i, f) in report.frequencies_hz.iter().enumerate() {
+                println!(
+                    "{:>4} {:>14.6} {:>14.6} {:>12.3e}",
+                    i + 1,
+                    f,
+                    report.analytic_hz[i],
+                    report.relative_error[i]
+                );
+            }
+        }
+        Command::Flutter {
+            common,
+            lambda_max,
+            points,
+        } => {
+            let result = structural::flutter(&common.scenario()?, lambda_max, points)?;
+            if let Some(dir) = &common.out {
+                write_file(dir, "flutter.json", &serde_json::to_string_pretty(&result)?)?;
+            }
+            if common.json {
+                return print_json(&result);
+            }
+            println!("linear flutter (first-order piston theory)");
+            match (result.critical_lambda, result.frequency_hz) {
+                (Some(l), Some(f)) => {
+                    println!("critical lambda  {l:.4}");
+                    println!("flutter frequency {f:.4} Hz");
+                }
+                _ => println!("no flutter up to lambda = {lambda_max}"),
+            }
+        }
+        Command::Simulate { common } => {
+            let scenario = common.scenario()?;
+            let report = structural::simulate_open_loop(&scenario)?;
+            if let Some(dir) = &common.out {
+                write_file(dir, "simulate.csv", &report.series.to_csv())?;
+            }
+            if common.json {
+                return print_json(&report);
+            }
+            let s = &report.steady_state;
+            println!(
+                "open loop: {} samples, T_s = {} s; steady state over the last {} samples:",
+                report.samples, report.dt, s.window
+            );
+            if let Some(a) = s.sine_fit_amplitude {
+                println!("  tip amplitude (sine fit at the disturbance frequency) {a:.6e} m");
+            }
+            println!("  half peak-to-peak {:.6e} m", s.half_peak_to_peak);
+            println!("  max |y|           {:.6e} m", s.max_abs);
+            println!("  rms               {:.6e} m", s.rms);
+        }
+        Command::ShowScenario { common } => {
+            let scenario = common.scenario()?;
+            if common.json {
+                return print_json(&scenario);
+            }
+            print!("{}", scenario.to_toml());
+        }
+    }
+    Ok(())
+}
+
+fn main() {
+    // A panic is a bug, but it still must reach the user as one line, not a backtrace.
+    std::panic::set_hook(Box::new(|info| {
+        eprintln!("error: internal error: {info}");
+    }));
+    let cli = Cli::parse();
+    match std::panic::catch_unwind(|| run(cli)) {
+        Ok(Ok(())) => {}
+        Ok(Err(e)) => {
+            eprintln!("error: {e:#}");
+            std::process::exit(1);
+        }
+        Err(_) => std::process::exit(101),
+    }
+}

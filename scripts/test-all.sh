@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# The one command that runs every check of the project (README, "Run all tests").
+# It installs what it needs: system libraries (apt), then formats, lints, documents and tests
+# the Rust workspace (including the LMI tests behind hinf's `sdp` feature).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/ensure-system-deps.sh
+
+step() { printf '\n==> %s\n' "$*"; }
+
+step "cargo fmt --check"
+cargo fmt --all -- --check
+
+step "cargo clippy (all targets, all features, warnings denied)"
+cargo clippy --workspace --all-targets --all-features -- -D warnings
+
+step "cargo doc (warnings denied)"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --all-features
+
+step "cargo test (all features)"
+cargo test --workspace --all-features
+
+if [ -f python/pyproject.toml ] && [ -x python/test.sh ]; then
+  step "python package tests"
+  bash python/test.sh
+fi
+echo
+echo "all checks passed"
