@@ -1,5 +1,7 @@
+use crate::dense::{check_finite, check_shape};
 use crate::LtiError;
 use faer::Mat;
+use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -56,35 +58,6 @@ pub struct StateSpace {
     pub sample_time: SampleTime,
 }
 
-fn check_finite(what: &str, m: &Mat<f64>) -> Result<(), LtiError> {
-    for j in 0..m.ncols() {
-        for i in 0..m.nrows() {
-            let v = m[(i, j)];
-            if !v.is_finite() {
-                return Err(LtiError::NonFinite {
-                    what: what.to_string(),
-                    row: i,
-                    col: j,
-                    value: v,
-                });
-            }
-        }
-    }
-    Ok(())
-}
-
-fn check_shape(what: &str, m: &Mat<f64>, rows: usize, cols: usize) -> Result<(), LtiError> {
-    if m.nrows() != rows || m.ncols() != cols {
-        return Err(LtiError::Dimension {
-            what: what.to_string(),
-            rows: m.nrows(),
-            cols: m.ncols(),
-            expected: format!("{rows}x{cols}"),
-        });
-    }
-    Ok(())
-}
-
 impl StateSpace {
     /// Checked constructor: `A` square n×n, `B` n×m, `C` p×n, `D` p×m, all finite.
     pub fn new(
@@ -95,14 +68,14 @@ impl StateSpace {
         sample_time: SampleTime,
     ) -> Result<Self, LtiError> {
         let n = a.nrows();
-        check_shape("A", &a, n, n)?;
+        check_shape("A", a.as_ref(), n, n)?;
         let m = b.ncols();
-        check_shape("B", &b, n, m)?;
+        check_shape("B", b.as_ref(), n, m)?;
         let p = c.nrows();
-        check_shape("C", &c, p, n)?;
-        check_shape("D", &d, p, m)?;
+        check_shape("C", c.as_ref(), p, n)?;
+        check_shape("D", d.as_ref(), p, m)?;
         for (what, mat) in [("A", &a), ("B", &b), ("C", &c), ("D", &d)] {
-            check_finite(what, mat)?;
+            check_finite(what, mat.as_ref())?;
         }
         if let SampleTime::Discrete(dt) = sample_time {
             SampleTime::from_dt(dt)?;
@@ -130,5 +103,109 @@ impl StateSpace {
     }
     pub fn is_discrete(&self) -> bool {
         self.sample_time.is_discrete()
+    }
+
+    /// A static gain `y = D u` (no states) in the given time domain.
+    pub fn static_gain(d: Mat<f64>, sample_time: SampleTime) -> Result<Self, LtiError> {
+        let (p, m) = (d.nrows(), d.ncols());
+        Self::new(
+            Mat::zeros(0, 0),
+            Mat::zeros(0, m),
+            Mat::zeros(p, 0),
+            d,
+            sample_time,
+        )
+    }
+
+    /// Refuse to combine systems with different sample times.
+    pub fn check_same_time(&self, other: &StateSpace) -> Result<(), LtiError> {
+        same_time(self.sample_time, other.sample_time)
+    }
+
+    /// The sample period, or [`LtiError::WrongTimeDomain`] for a continuous system.
+    pub fn require_discrete(&self, operation: &'static str) -> Result<f64, LtiError> {
+        match self.sample_time {
+            SampleTime::Discrete(dt) => Ok(dt),
+            SampleTime::Continuous => Err(LtiError::WrongTimeDomain {
+                operation,
+                required: "discrete",
+                got: self.sample_time.to_string(),
+            }),
+        }
+    }
+
+    /// [`LtiError::WrongTimeDomain`] unless the system is continuous.
+    pub fn require_continuous(&self, operation: &'static str) -> Result<(), LtiError> {
+        match self.sample_time {
+            SampleTime::Continuous => Ok(()),
+            SampleTime::Discrete(_) => Err(LtiError::WrongTimeDomain {
+                operation,
+                required: "continuous",
+                got: self.sample_time.to_string(),
+            }),
+        }
+    }
+
+    /// Poles: the eigenvalues of `A`.
+    pub fn poles(&self) -> Result<Vec<Complex64>, LtiError> {
+        crate::dense::eigenvalues(self.a.as_ref(), "eigenvalues of A (poles)")
+    }
+
+    /// Stability margin: the spectral abscissa `max Re λ(A)` (continuous) or the spectral
+    /// radius `max |λ(A)|` (discrete). Empty `A` gives `-∞` / `0`.
+    pub fn stability_measure(&self) -> Result<f64, LtiError> {
+        let p = self.poles()?;
+        Ok(if self.is_discrete() {
+            p.iter().map(|z| z.norm()).fold(0.0, f64::max)
+        } else {
+            p.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max)
+        })
+    }
+
+    /// Asymptotic stability: all poles in the open left half-plane (continuous) or the open
+    /// unit disk (discrete).
+    pub fn is_stable(&self) -> Result<bool, LtiError> {
+        let m = self.stability_measure()?;
+        Ok(if self.is_discrete() { m < 1.0 } else { m < 0.0 })
+    }
+
+    /// [`LtiError::Unstable`] unless the system is asymptotically stable.
+    pub fn require_stable(&self, operation: &'static str) -> Result<(), LtiError> {
+        let m = self.stability_measure()?;
+        let (ok, measure, allowed) = if self.is_discrete() {
+            (m < 1.0, "spectral radius of A", "< 1")
+        } else {
+            (m < 0.0, "spectral abscissa of A", "< 0")
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(LtiError::Unstable {
+                operation,
+                measure,
+                value: m,
+                allowed,
+            })
+        }
+    }
+}
+
+/// Refuse to combine two different sample times.
+pub(crate) fn same_time(left: SampleTime, right: SampleTime) -> Result<(), LtiError> {
+    let ok = match (left, right) {
+        (SampleTime::Continuous, SampleTime::Continuous) => true,
+        // Sample times must agree to rounding (1e-12 relative: they come from the same config).
+        (SampleTime::Discrete(a), SampleTime::Discrete(b)) => {
+            (a - b).abs() <= 1e-12 * a.abs().max(b.abs())
+        }
+        _ => false,
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(LtiError::SampleTimeMismatch {
+            left: left.to_string(),
+            right: right.to_string(),
+        })
     }
 }
