@@ -5,22 +5,30 @@
 #![allow(non_snake_case)]
 
 mod c2d;
+mod care;
+mod dare;
 mod dense;
 mod error;
 mod expm;
 mod interconnect;
+mod lyapunov;
 mod minreal;
 mod polynomial;
+mod riccati;
 mod schur;
 mod state_space;
 mod transfer_function;
 mod zeros;
 
 pub use c2d::{c2d, d2c, Discretization};
+pub use care::care;
+pub use dare::dare;
 pub use error::LtiError;
 pub use expm::expm;
 pub use faer::Mat;
 pub use interconnect::{append, feedback, lft_lower, lft_upper, parallel, series, FeedbackSign};
+pub use lyapunov::{dlyap, lyap};
 pub use num_complex::Complex64;
+pub use riccati::RiccatiSolution;
 pub use state_space::{SampleTime, StateSpace};
 pub use transfer_function::TransferFunction;

@@ -1,0 +1,188 @@
+//! Shared machinery of the algebraic Riccati solvers ([`crate::dare`], [`crate::care`]):
+//! the stabilizing solution from the stable deflating subspace of an extended pencil.
+//!
+//! Both equations are written as a `(2n + m)`-dimensional pencil `M − λL` in the variables
+//! `(x, λ, u)` (state, costate, input). The last `m` columns are eliminated by an orthogonal
+//! compression (a QR factorization of `M[:, 2n:]`, Van Dooren's trick), leaving a `2n × 2n`
+//! pencil. No inverse of `A` or `R` is formed, so singular `A` (ARX companion models) and
+//! singular or indefinite `R` (the H∞ case `R = diag(R₁, −γ² I)`) are fine. The `n` stable
+//! generalized eigenvalues are moved to the top of an ordered complex QZ form; if
+//! `[U₁; U₂]` spans that subspace, the stabilizing solution is `X = U₂ U₁⁻¹`. A few Newton
+//! steps on the equation itself then remove the rounding of the subspace computation.
+
+use crate::dense::{max_imag, real_part, singular_values, solve_c, symmetrize, to_complex};
+use crate::schur::{qz, reorder};
+use crate::LtiError;
+use faer::{Mat, MatRef};
+use num_complex::Complex64;
+
+/// Solution of an algebraic Riccati equation.
+#[derive(Debug, Clone)]
+pub struct RiccatiSolution {
+    /// The stabilizing solution `X = Xᵀ`.
+    pub x: Mat<f64>,
+    /// The optimal gain `K` (`u = −K x`): `(R + BᵀXB)⁻¹(BᵀXA + Sᵀ)` (DARE) or
+    /// `R⁻¹(BᵀX + Sᵀ)` (CARE).
+    pub gain: Mat<f64>,
+    /// Relative residual `‖Res(X)‖_F / (sum of the Frobenius norms of the equation's terms)`.
+    pub residual: f64,
+    /// Reciprocal condition number `σ_min(U₁)/σ_max(U₁)` of the basis block that is
+    /// inverted to form `X` (small: `X` is large and sensitive, e.g. near γ_opt in H∞).
+    pub rcond: f64,
+    /// Eigenvalues of `A − B K`.
+    pub closed_loop_poles: Vec<Complex64>,
+}
+
+/// Which half-plane / disk is "stable".
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Domain {
+    Continuous,
+    Discrete,
+}
+
+/// Stabilizing `X` from the extended pencil `(m, l)` of size `2n + k` (last `k` columns are
+/// the input block to compress). Returns `(X, rcond)`.
+pub(crate) fn pencil_solution(
+    m: Mat<f64>,
+    l: Mat<f64>,
+    n: usize,
+    k: usize,
+    domain: Domain,
+    equation: &'static str,
+) -> Result<(Mat<f64>, f64), LtiError> {
+    let dim = 2 * n + k;
+    debug_assert!(m.nrows() == dim && m.ncols() == dim);
+    let (mc, lc) = if k > 0 {
+        let last = m.as_ref().submatrix(0, 2 * n, dim, k);
+        let qr = last.qr();
+        let r = qr.R();
+        let rmax = (0..k).map(|i| r[(i, i)].abs()).fold(0.0, f64::max);
+        let rmin = (0..k)
+            .map(|i| r[(i, i)].abs())
+            .fold(f64::INFINITY, f64::min);
+        if !(rmin > 1e2 * f64::EPSILON * (dim as f64) * rmax.max(f64::MIN_POSITIVE)) {
+            return Err(LtiError::NoStabilizingSolution {
+                equation,
+                reason: format!(
+                    "the input block [B; −S; R] of the extended pencil has rank < m = {k} \
+                     (pivot ratio {:e}); the problem is degenerate",
+                    if rmax > 0.0 { rmin / rmax } else { 0.0 }
+                ),
+            });
+        }
+        let qf = qr.compute_Q();
+        let w = qf.as_ref().submatrix(0, k, dim, 2 * n);
+        (
+            w.transpose() * m.as_ref().submatrix(0, 0, dim, 2 * n),
+            w.transpose() * l.as_ref().submatrix(0, 0, dim, 2 * n),
+        )
+    } else {
+        (m, l)
+    };
+    let mut f = qz(
+        to_complex(mc.as_ref()).as_ref(),
+        to_complex(lc.as_ref()).as_ref(),
+    )?;
+    let select: Vec<bool> = f
+        .pairs()
+        .iter()
+        .map(|&(a, b)| match domain {
+            Domain::Continuous => b.norm() > 0.0 && (a * b.conj()).re < 0.0,
+            Domain::Discrete => a.norm() < b.norm(),
+        })
+        .collect();
+    let count = reorder(&mut f, &select);
+    if count != n {
+        return Err(LtiError::NoStabilizingSolution {
+            equation,
+            reason: format!(
+                "the pencil has {count} stable eigenvalues, {n} are needed (eigenvalues on the \
+                 {} or a non-stabilizable/non-detectable problem)",
+                match domain {
+                    Domain::Continuous => "imaginary axis",
+                    Domain::Discrete => "unit circle",
+                }
+            ),
+        });
+    }
+    let u1 = f.z.as_ref().submatrix(0, 0, n, n).to_owned();
+    let u2 = f.z.as_ref().submatrix(n, 0, n, n).to_owned();
+    let sv = singular_values(real_and_imag_stack(u1.as_ref()).as_ref(), "SVD of U₁")?;
+    let rcond = if sv.is_empty() {
+        1.0
+    } else {
+        sv[sv.len() - 1] / sv[0].max(f64::MIN_POSITIVE)
+    };
+    // X U₁ = U₂  ⇔  U₁ᵀ Xᵀ = U₂ᵀ
+    let xt = solve_c(
+        u1.transpose(),
+        u2.transpose(),
+        "U₁ (basis of the stable deflating subspace)",
+        "the stable subspace is not a graph over the state: no stabilizing solution",
+    )
+    .map_err(|e| LtiError::NoStabilizingSolution {
+        equation,
+        reason: e.to_string(),
+    })?;
+    let x = xt.transpose().to_owned();
+    let xr = real_part(x.as_ref());
+    let scale = xr.norm_max().max(f64::MIN_POSITIVE);
+    // The exact stabilizing solution is real; a large imaginary part means the subspace was
+    // not the conjugation-invariant stable one (eigenvalues too close to the boundary).
+    if max_imag(x.as_ref()) > 1e-6 * scale {
+        return Err(LtiError::NoStabilizingSolution {
+            equation,
+            reason: format!(
+                "the computed solution has an imaginary part {:e} relative to its size \
+                 (eigenvalues at the stability boundary)",
+                max_imag(x.as_ref()) / scale
+            ),
+        });
+    }
+    Ok((symmetrize(&xr), rcond))
+}
+
+/// `[Re U; Im U]`-type real embedding `[[Re, −Im], [Im, Re]]` whose singular values are
+/// those of the complex matrix (each twice).
+fn real_and_imag_stack(u: MatRef<'_, Complex64>) -> Mat<f64> {
+    let (r, c) = (u.nrows(), u.ncols());
+    Mat::from_fn(2 * r, 2 * c, |i, j| {
+        let z = u[(i % r, j % c)];
+        match (i < r, j < c) {
+            (true, true) | (false, false) => z.re,
+            (true, false) => -z.im,
+            (false, true) => z.im,
+        }
+    })
+}
+
+/// Check `A` n×n, `B` n×m, `Q` n×n symmetric, `R` m×m symmetric, `S` n×m; all finite.
+pub(crate) fn check_data(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+) -> Result<(usize, usize), LtiError> {
+    use crate::dense::{check, check_symmetric};
+    let n = a.nrows();
+    let m = b.ncols();
+    check("A", a, n, n)?;
+    check("B", b, n, m)?;
+    check("Q", q, n, n)?;
+    check("R", r, m, m)?;
+    if let Some(s) = s {
+        check("S", s, n, m)?;
+    }
+    check_symmetric("Q", q)?;
+    check_symmetric("R", r)?;
+    Ok((n, m))
+}
+
+/// Maximum number of Newton refinement steps after the subspace solution.
+pub(crate) const NEWTON_STEPS: usize = 8;
+
+/// Relative residual above which a "solution" is refused: √ε. A stabilizing solution of a
+/// well-posed equation refines to ~n·ε; anything worse than √ε after Newton means the
+/// equation has no (numerically meaningful) stabilizing solution.
+pub(crate) const ACCEPT_RESIDUAL: f64 = 1.5e-8;
