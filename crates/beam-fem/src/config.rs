@@ -117,6 +117,9 @@ pub struct AeroConfig {
     pub a_inf: Option<f64>,
     /// `"full"` nonlinear piston theory (paper) or `"linear"` first-order piston theory.
     pub theory: PistonTheory,
+    /// Include the piston-theory damping ρ∞ a∞ ẇ in the linear flutter analysis (default
+    /// false: Dowell's classical undamped coalescence problem).
+    pub flutter_damping: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -139,6 +142,7 @@ impl Default for AeroConfig {
             p_inf: None,
             a_inf: None,
             theory: PistonTheory::Full,
+            flutter_damping: false,
         }
     }
 }
@@ -286,7 +290,13 @@ pub(crate) fn positive(name: &str, value: f64, unit: &str) -> Result<(), FemErro
     }
 }
 
-pub(crate) fn in_range(name: &str, value: f64, lo: f64, hi: f64, unit: &str) -> Result<(), FemError> {
+pub(crate) fn in_range(
+    name: &str,
+    value: f64,
+    lo: f64,
+    hi: f64,
+    unit: &str,
+) -> Result<(), FemError> {
     if value.is_finite() && value >= lo && value <= hi {
         Ok(())
     } else {

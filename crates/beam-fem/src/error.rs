@@ -22,6 +22,13 @@ pub enum FemError {
     /// The state became non-finite.
     #[error("the solution became non-finite at step {step} (t = {time} s)")]
     NonFinite { step: usize, time: f64 },
+    /// Piston theory is undefined: the base of its power is not positive.
+    #[error("piston theory is undefined at x = {x} m: the local Mach number M_n = {normal_mach} must be > {limit} (1 + (γ−1)/2·M_n > 0); the deflection or its rate is too large for the flow")]
+    PistonTheoryUndefined {
+        x: f64,
+        normal_mach: f64,
+        limit: f64,
+    },
     /// A linear-algebra failure (singular matrix, eigen-solver failure).
     #[error("linear algebra failure: {0}")]
     LinearAlgebra(String),

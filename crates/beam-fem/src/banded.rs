@@ -1,0 +1,338 @@
+//! Banded matrices and a banded LU with partial pivoting.
+//!
+//! A uniform Hermite mesh couples DOF $i$ only with DOFs $|i - j| \le 3$, so every global matrix
+//! (mass, stiffness, geometric, aerodynamic, Newton tangent) is banded with half-bandwidth 3.
+//! The pattern is fixed once; values are refilled. Storage, matrix–vector products and the LU
+//! all cost $O(n)$, which makes the time step linear in the element count.
+
+use crate::FemError;
+use faer::Mat;
+
+/// A square band matrix, row-major: row `i` stores columns `i − kl ..= i + ku`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Banded {
+    n: usize,
+    kl: usize,
+    ku: usize,
+    data: Vec<f64>,
+}
+
+impl Banded {
+    /// The zero `n × n` matrix with `kl` sub- and `ku` super-diagonals.
+    pub fn zeros(n: usize, kl: usize, ku: usize) -> Self {
+        Self {
+            n,
+            kl,
+            ku,
+            data: vec![0.0; n * (kl + ku + 1)],
+        }
+    }
+
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Number of sub-diagonals.
+    pub fn kl(&self) -> usize {
+        self.kl
+    }
+
+    /// Number of super-diagonals.
+    pub fn ku(&self) -> usize {
+        self.ku
+    }
+
+    fn width(&self) -> usize {
+        self.kl + self.ku + 1
+    }
+
+    /// True when `(i, j)` lies inside the band.
+    pub fn in_band(&self, i: usize, j: usize) -> bool {
+        i < self.n && j < self.n && j + self.kl >= i && j <= i + self.ku
+    }
+
+    /// Entry `(i, j)`; zero outside the band.
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        if self.in_band(i, j) {
+            self.data[i * self.width() + j + self.kl - i]
+        } else {
+            0.0
+        }
+    }
+
+    /// Add `v` to entry `(i, j)`.
+    ///
+    /// # Panics
+    /// If `(i, j)` lies outside the band (an assembly bug, not a user error).
+    #[track_caller]
+    pub fn add(&mut self, i: usize, j: usize, v: f64) {
+        assert!(self.in_band(i, j), "({i}, {j}) outside the band");
+        let w = self.width();
+        self.data[i * w + j + self.kl - i] += v;
+    }
+
+    /// Set every stored entry to zero (the pattern is kept).
+    pub fn fill_zero(&mut self) {
+        self.data.iter_mut().for_each(|x| *x = 0.0);
+    }
+
+    /// `self += alpha · other` (same shape and band).
+    #[track_caller]
+    pub fn axpy(&mut self, alpha: f64, other: &Banded) {
+        assert!(self.n == other.n && self.kl == other.kl && self.ku == other.ku);
+        for (a, b) in self.data.iter_mut().zip(other.data.iter()) {
+            *a += alpha * b;
+        }
+    }
+
+    /// `y = A x`.
+    #[track_caller]
+    pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
+        assert!(x.len() == self.n && y.len() == self.n);
+        let w = self.width();
+        for (i, yi) in y.iter_mut().enumerate() {
+            let j0 = i.saturating_sub(self.kl);
+            let j1 = (i + self.ku).min(self.n - 1);
+            let row = &self.data[i * w + j0 + self.kl - i..];
+            let mut s = 0.0;
+            for (a, xj) in row.iter().zip(&x[j0..=j1]) {
+                s += a * xj;
+            }
+            *yi = s;
+        }
+    }
+
+    /// `xᵀ A y`.
+    pub fn bilinear(&self, x: &[f64], y: &[f64]) -> f64 {
+        let mut t = vec![0.0; self.n];
+        self.mul_vec(y, &mut t);
+        x.iter().zip(&t).map(|(a, b)| a * b).sum()
+    }
+
+    /// The largest absolute diagonal entry.
+    pub fn max_abs_diagonal(&self) -> f64 {
+        (0..self.n)
+            .map(|i| self.get(i, i).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// Dense copy (for eigen-solvers and the state-space export).
+    pub fn to_dense(&self) -> Mat<f64> {
+        Mat::from_fn(self.n, self.n, |i, j| self.get(i, j))
+    }
+}
+
+/// LU factorization `P A = L U` of a band matrix with partial pivoting (the unblocked LAPACK
+/// `gbtf2` algorithm). Row interchanges widen `U` to `kl + ku` super-diagonals, so the storage
+/// is column-major with `2 kl + ku + 1` rows per column. The piston-theory Jacobian is not
+/// symmetric, hence LU rather than Cholesky.
+#[derive(Debug, Clone)]
+pub struct BandedLu {
+    n: usize,
+    kl: usize,
+    ku: usize,
+    ld: usize,
+    ab: Vec<f64>,
+    pivots: Vec<usize>,
+    factored: bool,
+}
+
+impl BandedLu {
+    /// Workspace for `n × n` matrices with band `(kl, ku)`.
+    pub fn new(n: usize, kl: usize, ku: usize) -> Self {
+        let ld = 2 * kl + ku + 1;
+        Self {
+            n,
+            kl,
+            ku,
+            ld,
+            ab: vec![0.0; ld * n],
+            pivots: vec![0; n],
+            factored: false,
+        }
+    }
+
+    #[inline]
+    fn idx(&self, i: usize, j: usize) -> usize {
+        j * self.ld + self.kl + self.ku + i - j
+    }
+
+    /// Load `Σ cₖ Aₖ` (all with this workspace's band) as the matrix to factor.
+    #[track_caller]
+    pub fn load(&mut self, terms: &[(f64, &Banded)]) {
+        self.ab.iter_mut().for_each(|x| *x = 0.0);
+        self.factored = false;
+        for &(c, a) in terms {
+            assert!(a.n == self.n && a.kl == self.kl && a.ku == self.ku);
+            let w = a.width();
+            for i in 0..self.n {
+                let j0 = i.saturating_sub(self.kl);
+                let j1 = (i + self.ku).min(self.n - 1);
+                for j in j0..=j1 {
+                    let k = self.idx(i, j);
+                    self.ab[k] += c * a.data[i * w + j + a.kl - i];
+                }
+            }
+        }
+    }
+
+    /// Add `v` to entry `(i, j)` of the loaded (not yet factored) matrix.
+    #[inline]
+    #[track_caller]
+    pub fn add(&mut self, i: usize, j: usize, v: f64) {
+        debug_assert!(!self.factored);
+        debug_assert!(j + self.kl >= i && j <= i + self.ku);
+        let k = self.idx(i, j);
+        self.ab[k] += v;
+    }
+
+    /// Add `alpha · A` to the loaded matrix.
+    pub fn add_banded(&mut self, alpha: f64, a: &Banded) {
+        let w = a.width();
+        for i in 0..self.n {
+            let j0 = i.saturating_sub(self.kl);
+            let j1 = (i + self.ku).min(self.n - 1);
+            for j in j0..=j1 {
+                let k = self.idx(i, j);
+                self.ab[k] += alpha * a.data[i * w + j + a.kl - i];
+            }
+        }
+    }
+
+    /// Factor in place. Fails on an exactly zero or non-finite pivot.
+    pub fn factor(&mut self) -> Result<(), FemError> {
+        let (n, kl, ku) = (self.n, self.kl, self.ku);
+        let mut ju = 0usize;
+        for j in 0..n {
+            let km = kl.min(n - 1 - j);
+            let mut p = 0;
+            let mut amax = self.ab[self.idx(j, j)].abs();
+            for i in 1..=km {
+                let v = self.ab[self.idx(j + i, j)].abs();
+                if v > amax {
+                    amax = v;
+                    p = i;
+                }
+            }
+            self.pivots[j] = j + p;
+            if amax == 0.0 || !amax.is_finite() {
+                return Err(FemError::LinearAlgebra(format!(
+                    "banded LU: pivot {j} of {n} is {amax} (singular or non-finite matrix)"
+                )));
+            }
+            ju = ju.max((j + ku + p).min(n - 1));
+            if p != 0 {
+                for c in j..=ju {
+                    let (a, b) = (self.idx(j, c), self.idx(j + p, c));
+                    self.ab.swap(a, b);
+                }
+            }
+            let inv = 1.0 / self.ab[self.idx(j, j)];
+            for i in 1..=km {
+                let k = self.idx(j + i, j);
+                self.ab[k] *= inv;
+            }
+            for c in (j + 1)..=ju {
+                let t = self.ab[self.idx(j, c)];
+                if t != 0.0 {
+                    for i in 1..=km {
+                        let l = self.ab[self.idx(j + i, j)];
+                        let k = self.idx(j + i, c);
+                        self.ab[k] -= l * t;
+                    }
+                }
+            }
+        }
+        self.factored = true;
+        Ok(())
+    }
+
+    /// Solve `A x = b` in place with the current factorization.
+    ///
+    /// # Panics
+    /// If [`BandedLu::factor`] has not succeeded since the last load.
+    #[track_caller]
+    pub fn solve_in_place(&self, b: &mut [f64]) {
+        assert!(self.factored, "BandedLu::solve_in_place before factor");
+        assert_eq!(b.len(), self.n);
+        let n = self.n;
+        let kv = self.kl + self.ku;
+        for j in 0..n {
+            let p = self.pivots[j];
+            if p != j {
+                b.swap(j, p);
+            }
+            let bj = b[j];
+            if bj != 0.0 {
+                let km = self.kl.min(n - 1 - j);
+                for i in 1..=km {
+                    b[j + i] -= self.ab[self.idx(j + i, j)] * bj;
+                }
+            }
+        }
+        for j in (0..n).rev() {
+            b[j] /= self.ab[self.idx(j, j)];
+            let bj = b[j];
+            for i in j.saturating_sub(kv)..j {
+                b[i] -= self.ab[self.idx(i, j)] * bj;
+            }
+        }
+    }
+
+    pub fn is_factored(&self) -> bool {
+        self.factored
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn random_banded(n: usize, kl: usize, ku: usize, seed: u64, diag: f64) -> Banded {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut a = Banded::zeros(n, kl, ku);
+        for i in 0..n {
+            for j in i.saturating_sub(kl)..=(i + ku).min(n - 1) {
+                let v: f64 = rng.random_range(-1.0..1.0);
+                a.add(i, j, v + if i == j { diag } else { 0.0 });
+            }
+        }
+        a
+    }
+
+    // Reference: residual of the solve, ‖A x − b‖ ≤ c·n·ε·‖A‖‖x‖ (backward stability of LU
+    // with partial pivoting). With a zero-mean diagonal the pivoting is exercised.
+    #[test]
+    fn lu_solves_random_band_systems() {
+        for (seed, diag) in [(1, 0.0), (2, 0.1), (3, 5.0)] {
+            let (n, kl, ku) = (37, 3, 3);
+            let a = random_banded(n, kl, ku, seed, diag);
+            let mut lu = BandedLu::new(n, kl, ku);
+            lu.load(&[(1.0, &a)]);
+            lu.factor().unwrap();
+            let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
+            let mut x = b.clone();
+            lu.solve_in_place(&mut x);
+            let mut r = vec![0.0; n];
+            a.mul_vec(&x, &mut r);
+            let xnorm = x.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            for (ri, bi) in r.iter().zip(&b) {
+                assert!((ri - bi).abs() < 1e3 * f64::EPSILON * xnorm * (n as f64));
+            }
+        }
+    }
+
+    // Reference: a singular matrix (zero column) must be reported, not divided by.
+    #[test]
+    fn singular_is_an_error() {
+        let mut a = Banded::zeros(4, 1, 1);
+        a.add(0, 0, 1.0);
+        a.add(1, 1, 1.0);
+        a.add(3, 3, 1.0);
+        let mut lu = BandedLu::new(4, 1, 1);
+        lu.load(&[(1.0, &a)]);
+        assert!(matches!(lu.factor(), Err(FemError::LinearAlgebra(_))));
+    }
+}

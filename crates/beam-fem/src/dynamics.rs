@@ -1,0 +1,283 @@
+//! The FE model as a [`SecondOrderSystem`]: residual and Newton tangent of
+//!
+//! $$M\ddot u + C\dot u + (K_L + K_b)u + N(u)\,G u - f_a(u, \dot u) = f_c\,u_c + f_e\,w,
+//!   \qquad N(u) = c\,u^\top G u .$$
+//!
+//! Stiffening tangent: $\partial_u[N(u) G u] = N G + 2c\,(Gu)(Gu)^\top$, banded plus rank
+//! one; the rank-one term is applied by Sherman–Morrison,
+//! $(S + \alpha g g^\top)^{-1} r = S^{-1} r - \frac{\alpha\, g^\top S^{-1} r}{1 + \alpha\, g^\top
+//! S^{-1} g} S^{-1} g$, so the tangent is never densified. Piston-theory tangents
+//! $\partial_u f_a = \int \phi\, p_a'(M_n) M_\infty \phi_x^\top$ and
+//! $\partial_{\dot u} f_a = \int \phi\, p_a'(M_n) a_\infty^{-1} \phi^\top$ are assembled element
+//! by element at the 7 Gauss points. When the problem is linear (no stretching; aero off, or
+//! first-order theory) one factorization serves the whole run.
+
+use crate::assembly::{Model, BAND};
+use crate::banded::{Banded, BandedLu};
+use crate::config::PistonTheory;
+use crate::integrator::{SecondOrderSystem, TangentCoefficients};
+use crate::FemError;
+
+/// Preallocated work space of [`FemDynamics`] (no allocation in the time loop).
+#[derive(Debug, Clone)]
+pub(crate) struct Workspace {
+    pub(crate) f_ext: Vec<f64>,
+    u_full: Vec<f64>,
+    v_full: Vec<f64>,
+    fa_full: Vec<f64>,
+    t_m: Vec<f64>,
+    t_c: Vec<f64>,
+    t_k: Vec<f64>,
+    /// G u at the latest residual point.
+    g: Vec<f64>,
+    /// N(u) at the latest residual point.
+    normal_force: f64,
+    /// p_a'(M_n) at each Gauss point (element-major) of the latest residual point.
+    dp: Vec<f64>,
+    base: Banded,
+    base_for: Option<TangentCoefficients>,
+    lu: BandedLu,
+    factored_for: Option<TangentCoefficients>,
+    mass_lu: BandedLu,
+    sm_g: Vec<f64>,
+    sm_z: Vec<f64>,
+    sm_alpha: f64,
+    sm_denominator: f64,
+    linear: bool,
+}
+
+impl Workspace {
+    pub(crate) fn new(model: &Model) -> Result<Self, FemError> {
+        let n = model.ndof;
+        let nf = n + model.offset;
+        let mut mass_lu = BandedLu::new(n, BAND, BAND);
+        mass_lu.load(&[(1.0, &model.mass)]);
+        mass_lu.factor()?;
+        let nonlinear_aero = model
+            .piston
+            .as_ref()
+            .is_some_and(|_| model.config.aero.theory == PistonTheory::Full);
+        Ok(Self {
+            f_ext: vec![0.0; n],
+            u_full: vec![0.0; nf],
+            v_full: vec![0.0; nf],
+            fa_full: vec![0.0; nf],
+            t_m: vec![0.0; n],
+            t_c: vec![0.0; n],
+            t_k: vec![0.0; n],
+            g: vec![0.0; n],
+            normal_force: 0.0,
+            dp: vec![0.0; 7 * model.elements],
+            base: Banded::zeros(n, BAND, BAND),
+            base_for: None,
+            lu: BandedLu::new(n, BAND, BAND),
+            factored_for: None,
+            mass_lu,
+            sm_g: vec![0.0; n],
+            sm_z: vec![0.0; n],
+            sm_alpha: 0.0,
+            sm_denominator: 1.0,
+            linear: model.stretching == 0.0 && !nonlinear_aero,
+        })
+    }
+
+    pub(crate) fn solve_mass(&self, rhs: &mut [f64]) {
+        self.mass_lu.solve_in_place(rhs);
+    }
+}
+
+/// A model borrowed together with its work space.
+pub(crate) struct FemDynamics<'a> {
+    pub(crate) model: &'a Model,
+    pub(crate) work: &'a mut Workspace,
+}
+
+fn max_abs(x: &[f64]) -> f64 {
+    x.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
+}
+
+impl FemDynamics<'_> {
+    /// Piston-theory force f_a(u, v) into `work.fa_full` (full DOFs), caching p_a'.
+    fn piston_force(&mut self, u: &[f64], v: &[f64]) -> Result<(), FemError> {
+        let model = self.model;
+        let Some(law) = model.piston.as_ref() else {
+            return Ok(());
+        };
+        let w = &mut *self.work;
+        let off = model.offset;
+        w.u_full[off..].copy_from_slice(u);
+        w.v_full[off..].copy_from_slice(v);
+        w.fa_full.iter_mut().for_each(|x| *x = 0.0);
+        let t = &model.table;
+        for e in 0..model.elements {
+            let ue = &w.u_full[2 * e..2 * e + 4];
+            let ve = &w.v_full[2 * e..2 * e + 4];
+            let mut fe = [0.0; 4];
+            for g in 0..7 {
+                let s = &t.slopes[g];
+                let n = &t.values[g];
+                let wx = s[0] * ue[0] + s[1] * ue[1] + s[2] * ue[2] + s[3] * ue[3];
+                let wt = n[0] * ve[0] + n[1] * ve[1] + n[2] * ve[2] + n[3] * ve[3];
+                let mn = law.normal_mach(wx, wt);
+                let Some((p, dp)) = law.pressure(mn) else {
+                    let xi = 0.5 * (crate::quadrature::GAUSS7_POINTS[g] + 1.0);
+                    return Err(FemError::PistonTheoryUndefined {
+                        x: (e as f64 + xi) * model.h,
+                        normal_mach: mn,
+                        limit: -2.0 / (model.config.aero.gamma - 1.0),
+                    });
+                };
+                w.dp[7 * e + g] = dp;
+                let pw = p * t.weights[g];
+                for k in 0..4 {
+                    fe[k] += pw * n[k];
+                }
+            }
+            for k in 0..4 {
+                w.fa_full[2 * e + k] += fe[k];
+            }
+        }
+        Ok(())
+    }
+
+    fn refresh_base(&mut self, c: TangentCoefficients) {
+        let model = self.model;
+        let w = &mut *self.work;
+        if w.base_for == Some(c) {
+            return;
+        }
+        w.base.fill_zero();
+        w.base
+            .axpy(c.mass + c.damping * model.damping_rate, &model.mass);
+        w.base.axpy(c.stiffness, &model.stiffness);
+        if model.piston.is_some() && model.config.aero.theory == PistonTheory::Linear {
+            let (ka, ca) = model.linear_aero_coefficients();
+            let m = model.config.beam.mass_per_length();
+            w.base.axpy(c.stiffness * ka, &model.aero_slope);
+            w.base.axpy(c.damping * ca / m, &model.mass);
+        }
+        w.base_for = Some(c);
+    }
+}
+
+impl SecondOrderSystem for FemDynamics<'_> {
+    fn ndof(&self) -> usize {
+        self.model.ndof
+    }
+
+    fn residual(
+        &mut self,
+        u: &[f64],
+        v: &[f64],
+        a: &[f64],
+        r: &mut [f64],
+    ) -> Result<f64, FemError> {
+        let model = self.model;
+        self.piston_force(u, v)?;
+        let w = &mut *self.work;
+        model.mass.mul_vec(a, &mut w.t_m);
+        model.mass.mul_vec(v, &mut w.t_c);
+        let zm = model.damping_rate;
+        w.t_c.iter_mut().for_each(|x| *x *= zm);
+        model.stiffness.mul_vec(u, &mut w.t_k);
+        if model.stretching != 0.0 {
+            model.geometric.mul_vec(u, &mut w.g);
+            let n: f64 = model.stretching * u.iter().zip(&w.g).map(|(a, b)| a * b).sum::<f64>();
+            w.normal_force = n;
+            for (k, g) in w.t_k.iter_mut().zip(&w.g) {
+                *k += n * g;
+            }
+        }
+        let mut scale = max_abs(&w.t_m)
+            .max(max_abs(&w.t_c))
+            .max(max_abs(&w.t_k))
+            .max(max_abs(&w.f_ext));
+        for i in 0..r.len() {
+            r[i] = w.t_m[i] + w.t_c[i] + w.t_k[i] - w.f_ext[i];
+        }
+        if model.piston.is_some() {
+            let fa = &w.fa_full[model.offset..];
+            scale = scale.max(max_abs(fa));
+            for (ri, f) in r.iter_mut().zip(fa) {
+                *ri -= f;
+            }
+        }
+        Ok(scale)
+    }
+
+    fn factor_tangent(&mut self, c: TangentCoefficients) -> Result<(), FemError> {
+        if self.work.linear && self.work.factored_for == Some(c) {
+            return Ok(());
+        }
+        self.refresh_base(c);
+        let model = self.model;
+        let w = &mut *self.work;
+        w.lu.load(&[(1.0, &w.base)]);
+        if model.stretching != 0.0 {
+            w.lu.add_banded(c.stiffness * w.normal_force, &model.geometric);
+        }
+        if let (Some(law), PistonTheory::Full) = (model.piston.as_ref(), model.config.aero.theory) {
+            let t = &model.table;
+            let off = model.offset;
+            let (ck, cc) = (c.stiffness * law.mach, c.damping * law.inv_a_inf);
+            for e in 0..model.elements {
+                let mut ke = [[0.0; 4]; 4];
+                for g in 0..7 {
+                    let s = -w.dp[7 * e + g] * t.weights[g];
+                    let n = &t.values[g];
+                    let sl = &t.slopes[g];
+                    for i in 0..4 {
+                        let si = s * n[i];
+                        for j in 0..4 {
+                            ke[i][j] += si * (ck * sl[j] + cc * n[j]);
+                        }
+                    }
+                }
+                for (i, row) in ke.iter().enumerate() {
+                    let Some(gi) = (2 * e + i).checked_sub(off) else {
+                        continue;
+                    };
+                    for (j, &v) in row.iter().enumerate() {
+                        if let Some(gj) = (2 * e + j).checked_sub(off) {
+                            w.lu.add(gi, gj, v);
+                        }
+                    }
+                }
+            }
+        }
+        w.lu.factor()?;
+        w.sm_alpha = 2.0 * c.stiffness * model.stretching;
+        if w.sm_alpha != 0.0 {
+            w.sm_g.copy_from_slice(&w.g);
+            w.sm_z.copy_from_slice(&w.g);
+            w.lu.solve_in_place(&mut w.sm_z);
+            let gz: f64 = w.sm_g.iter().zip(&w.sm_z).map(|(a, b)| a * b).sum();
+            w.sm_denominator = 1.0 + w.sm_alpha * gz;
+            if !(w.sm_denominator.abs() > f64::EPSILON) {
+                return Err(FemError::LinearAlgebra(format!(
+                    "Sherman–Morrison update of the stiffening tangent is singular \
+                     (1 + α gᵀS⁻¹g = {:e})",
+                    w.sm_denominator
+                )));
+            }
+        }
+        w.factored_for = Some(c);
+        Ok(())
+    }
+
+    fn solve_tangent(&mut self, rhs: &mut [f64]) {
+        let w = &mut *self.work;
+        w.lu.solve_in_place(rhs);
+        if w.sm_alpha != 0.0 {
+            let gy: f64 = w.sm_g.iter().zip(rhs.iter()).map(|(a, b)| a * b).sum();
+            let k = w.sm_alpha * gy / w.sm_denominator;
+            for (x, z) in rhs.iter_mut().zip(&w.sm_z) {
+                *x -= k * z;
+            }
+        }
+    }
+
+    fn solve_mass(&mut self, rhs: &mut [f64]) {
+        self.work.solve_mass(rhs);
+    }
+}

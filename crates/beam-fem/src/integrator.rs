@@ -1,0 +1,259 @@
+//! Chung–Hulbert generalized-α time integration with full Newton iteration.
+//!
+//! For $M\ddot u + C\dot u + F(u, \dot u) = f$ the method (J. Chung, G. M. Hulbert, J. Appl.
+//! Mech. 60:371–375, 1993) enforces balance at intermediate points,
+//!
+//! $$M a_{n+1-\alpha_m} + C v_{n+1-\alpha_f} + F(u_{n+1-\alpha_f}, v_{n+1-\alpha_f})
+//!   = f(t_{n+1-\alpha_f}),\qquad x_{n+1-\alpha} = (1-\alpha) x_{n+1} + \alpha x_n,$$
+//!
+//! with the Newmark relations
+//! $u_{n+1} = u_n + \Delta t\, v_n + \Delta t^2[(\tfrac12-\beta) a_n + \beta a_{n+1}]$,
+//! $v_{n+1} = v_n + \Delta t[(1-\gamma) a_n + \gamma a_{n+1}]$ and the parameters
+//!
+//! $$\alpha_m = \frac{2\rho_\infty - 1}{\rho_\infty + 1},\quad
+//!   \alpha_f = \frac{\rho_\infty}{\rho_\infty + 1},\quad
+//!   \beta = \tfrac14(1 - \alpha_m + \alpha_f)^2,\quad \gamma = \tfrac12 - \alpha_m + \alpha_f,$$
+//!
+//! which give second-order accuracy and spectral radius $\rho_\infty$ as $\omega\Delta t \to
+//! \infty$. (Some codes write the balance with $x_{n+\alpha}$ and $\alpha \mapsto 1-\alpha$; this
+//! is the original paper's convention: $\rho_\infty = 1$ gives $\alpha_m = \alpha_f = \tfrac12$,
+//! the trapezoidal rule.)
+//!
+//! The unknown is $u_{n+1}$; Newton's tangent is
+//! $\frac{1-\alpha_m}{\beta\Delta t^2} M + \frac{(1-\alpha_f)\gamma}{\beta\Delta t}(C + \partial_v F)
+//! + (1-\alpha_f)\,\partial_u F$. Convergence is tested on the scaled residual
+//! $\|r\|_\infty / \max(\|M a\|_\infty, \|C v\|_\infty, \|F\|_\infty, \|f\|_\infty)$.
+
+use crate::FemError;
+use serde::Serialize;
+
+/// Coefficients of the Newton tangent `mass · M + damping · (C + ∂F/∂v) + stiffness · ∂F/∂u`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TangentCoefficients {
+    pub mass: f64,
+    pub damping: f64,
+    pub stiffness: f64,
+}
+
+/// A second-order system $M\ddot u + C\dot u + F(u,\dot u) = f$ that [`AlphaIntegrator`] can
+/// advance. The external load is the system's business (held constant by the sampled-data
+/// simulator).
+pub trait SecondOrderSystem {
+    /// Number of unknowns.
+    fn ndof(&self) -> usize;
+    /// `r = M a + C v + F(u, v) − f`; returns the force scale
+    /// `max(‖M a‖∞, ‖C v‖∞, ‖F‖∞, ‖f‖∞)` used to scale the residual.
+    fn residual(&mut self, u: &[f64], v: &[f64], a: &[f64], r: &mut [f64])
+        -> Result<f64, FemError>;
+    /// Factor the tangent at the `(u, v)` of the most recent [`Self::residual`] call
+    /// (implementations may reuse values computed there).
+    fn factor_tangent(&mut self, coefficients: TangentCoefficients) -> Result<(), FemError>;
+    /// Overwrite `rhs` with the tangent's inverse applied to it.
+    fn solve_tangent(&mut self, rhs: &mut [f64]);
+    /// Overwrite `rhs` with `M⁻¹ rhs`.
+    fn solve_mass(&mut self, rhs: &mut [f64]);
+}
+
+/// The generalized-α parameters for a given spectral radius ρ∞.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct GeneralizedAlpha {
+    pub rho_inf: f64,
+    pub alpha_m: f64,
+    pub alpha_f: f64,
+    pub beta: f64,
+    pub gamma: f64,
+}
+
+impl GeneralizedAlpha {
+    /// Chung–Hulbert parameters; ρ∞ ∈ [0, 1].
+    pub fn new(rho_inf: f64) -> Result<Self, FemError> {
+        crate::config::in_range("integrator.rho_inf", rho_inf, 0.0, 1.0, "")?;
+        let alpha_m = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0);
+        let alpha_f = rho_inf / (rho_inf + 1.0);
+        let beta = 0.25 * (1.0 - alpha_m + alpha_f).powi(2);
+        let gamma = 0.5 - alpha_m + alpha_f;
+        Ok(Self {
+            rho_inf,
+            alpha_m,
+            alpha_f,
+            beta,
+            gamma,
+        })
+    }
+
+    /// Tangent coefficients for step size `dt`.
+    pub fn tangent(&self, dt: f64) -> TangentCoefficients {
+        TangentCoefficients {
+            mass: (1.0 - self.alpha_m) / (self.beta * dt * dt),
+            damping: (1.0 - self.alpha_f) * self.gamma / (self.beta * dt),
+            stiffness: 1.0 - self.alpha_f,
+        }
+    }
+}
+
+/// State `(u, v, a)` of a generalized-α integration plus its preallocated work vectors.
+#[derive(Debug, Clone)]
+pub struct AlphaIntegrator {
+    params: GeneralizedAlpha,
+    tol: f64,
+    max_iter: usize,
+    u: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    u1: Vec<f64>,
+    v1: Vec<f64>,
+    a1: Vec<f64>,
+    uf: Vec<f64>,
+    vf: Vec<f64>,
+    am: Vec<f64>,
+    r: Vec<f64>,
+    residuals: Vec<f64>,
+    steps: usize,
+    newton_iterations: usize,
+}
+
+impl AlphaIntegrator {
+    /// At rest (`u = v = a = 0`) with `n` unknowns; Newton tolerance `tol` on the scaled
+    /// residual and at most `max_iter` corrections per step.
+    pub fn new(params: GeneralizedAlpha, tol: f64, max_iter: usize, n: usize) -> Self {
+        let z = vec![0.0; n];
+        Self {
+            params,
+            tol,
+            max_iter,
+            u: z.clone(),
+            v: z.clone(),
+            a: z.clone(),
+            u1: z.clone(),
+            v1: z.clone(),
+            a1: z.clone(),
+            uf: z.clone(),
+            vf: z.clone(),
+            am: z.clone(),
+            r: z,
+            residuals: Vec::with_capacity(max_iter + 1),
+            steps: 0,
+            newton_iterations: 0,
+        }
+    }
+
+    pub fn parameters(&self) -> &GeneralizedAlpha {
+        &self.params
+    }
+
+    /// Set `(u, v)` and the consistent acceleration `a = M⁻¹(f − C v − F(u, v))`.
+    pub fn set_state<S: SecondOrderSystem>(
+        &mut self,
+        system: &mut S,
+        u: &[f64],
+        v: &[f64],
+    ) -> Result<(), FemError> {
+        self.u.copy_from_slice(u);
+        self.v.copy_from_slice(v);
+        self.a.iter_mut().for_each(|x| *x = 0.0);
+        system.residual(&self.u, &self.v, &self.a, &mut self.r)?;
+        for (ai, ri) in self.a.iter_mut().zip(&self.r) {
+            *ai = -ri;
+        }
+        system.solve_mass(&mut self.a);
+        self.steps = 0;
+        self.newton_iterations = 0;
+        self.residuals.clear();
+        Ok(())
+    }
+
+    pub fn displacement(&self) -> &[f64] {
+        &self.u
+    }
+    pub fn velocity(&self) -> &[f64] {
+        &self.v
+    }
+    pub fn acceleration(&self) -> &[f64] {
+        &self.a
+    }
+    /// Steps taken since the last [`Self::set_state`].
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+    /// Newton corrections (tangent solves) since the last [`Self::set_state`].
+    pub fn newton_iterations(&self) -> usize {
+        self.newton_iterations
+    }
+    /// Scaled residuals of the last step: at the predictor, then after each Newton correction.
+    pub fn newton_residuals(&self) -> &[f64] {
+        &self.residuals
+    }
+
+    /// Newmark update of `(v₁, a₁)` from the current iterate `u₁`, then the α-point values.
+    fn update_from_displacement(&mut self, dt: f64) {
+        let GeneralizedAlpha {
+            alpha_m,
+            alpha_f,
+            beta,
+            gamma,
+            ..
+        } = self.params;
+        let c0 = 1.0 / (beta * dt * dt);
+        let c1 = (0.5 - beta) / beta;
+        for i in 0..self.u.len() {
+            let a1 = c0 * (self.u1[i] - self.u[i] - dt * self.v[i]) - c1 * self.a[i];
+            let v1 = self.v[i] + dt * ((1.0 - gamma) * self.a[i] + gamma * a1);
+            self.a1[i] = a1;
+            self.v1[i] = v1;
+            self.uf[i] = (1.0 - alpha_f) * self.u1[i] + alpha_f * self.u[i];
+            self.vf[i] = (1.0 - alpha_f) * v1 + alpha_f * self.v[i];
+            self.am[i] = (1.0 - alpha_m) * a1 + alpha_m * self.a[i];
+        }
+    }
+
+    fn scaled_residual<S: SecondOrderSystem>(&mut self, system: &mut S) -> Result<f64, FemError> {
+        let scale = system.residual(&self.uf, &self.vf, &self.am, &mut self.r)?;
+        let rmax = self.r.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        Ok(if rmax == 0.0 { 0.0 } else { rmax / scale })
+    }
+
+    /// Advance one step `dt` from time `time` (used in error reports). On failure the state is
+    /// left at the start of the step.
+    pub fn step<S: SecondOrderSystem>(
+        &mut self,
+        system: &mut S,
+        dt: f64,
+        time: f64,
+    ) -> Result<(), FemError> {
+        // Predictor: constant acceleration, a₁ = aₙ.
+        for i in 0..self.u.len() {
+            self.u1[i] = self.u[i] + dt * self.v[i] + 0.5 * dt * dt * self.a[i];
+        }
+        self.update_from_displacement(dt);
+        self.residuals.clear();
+        let coefficients = self.params.tangent(dt);
+        let mut res = self.scaled_residual(system)?;
+        self.residuals.push(res);
+        let mut iterations = 0;
+        while !(res <= self.tol) {
+            if iterations == self.max_iter || !res.is_finite() {
+                return Err(FemError::NewtonDiverged {
+                    step: self.steps,
+                    time,
+                    residual: res,
+                    iterations,
+                });
+            }
+            system.factor_tangent(coefficients)?;
+            system.solve_tangent(&mut self.r);
+            for (u1, du) in self.u1.iter_mut().zip(&self.r) {
+                *u1 -= du;
+            }
+            self.update_from_displacement(dt);
+            iterations += 1;
+            res = self.scaled_residual(system)?;
+            self.residuals.push(res);
+        }
+        self.newton_iterations += iterations;
+        std::mem::swap(&mut self.u, &mut self.u1);
+        std::mem::swap(&mut self.v, &mut self.v1);
+        std::mem::swap(&mut self.a, &mut self.a1);
+        self.steps += 1;
+        Ok(())
+    }
+}

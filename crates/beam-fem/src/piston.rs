@@ -1,0 +1,271 @@
+//! Piston-theory aerodynamics (paper §II.A, DESIGN.md "The model" 5).
+//!
+//! Full nonlinear piston theory, with the sign that makes the $\dot w$ term damp (flow from the
+//! root to the tip):
+//!
+//! $$p_a = -p_\infty\left[\left(1 + \tfrac{\gamma-1}{2} M_n\right)^{2\gamma/(\gamma-1)} - 1\right],
+//!   \qquad M_n = M_\infty w_x + \dot w / a_\infty .$$
+//!
+//! Its first-order expansion is $p_a \approx -\gamma p_\infty M_n = -\rho_\infty a_\infty^2
+//! (M_\infty w_x + \dot w/a_\infty)$ (the `linear` theory option).
+//!
+//! Flow parameters come either dimensionally ($p_\infty$, $a_\infty$, $M_\infty$, $\gamma$) or
+//! in Dowell's nondimensional form, read as
+//!
+//! $$\beta = \sqrt{M_\infty^2 - 1},\quad q = \frac{\lambda \beta D}{2L^3},\quad
+//!   \rho_\infty = \frac{\mu \rho_m h}{L},\quad U = \sqrt{2q/\rho_\infty},\quad
+//!   a_\infty = U/M_\infty,\quad p_\infty = \rho_\infty a_\infty^2/\gamma.$$
+//!
+//! With this reading the linear aerodynamic stiffness is $(2q/M_\infty) \int\phi\phi_x^\top =
+//! (\beta/M_\infty)\,(\lambda D/L^3)\int\phi\phi_x^\top$: plain piston theory has $2q/M_\infty$
+//! where Dowell's linear theory has $2q/\beta$ (0.8 % apart at $M_\infty = 8$).
+//! [`FlowParameters::lambda_piston`] reports the effective λ the FE model sees.
+
+use crate::config::{AeroConfig, BeamConfig, PistonTheory};
+use crate::FemError;
+use serde::Serialize;
+
+/// Every flow quantity, derived from whichever reading the configuration uses.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FlowParameters {
+    /// Free-stream Mach number M∞.
+    pub mach: f64,
+    /// Ratio of specific heats γ.
+    pub gamma: f64,
+    /// β = √(M∞² − 1).
+    pub beta: f64,
+    /// Static pressure p∞ in Pa.
+    pub p_inf: f64,
+    /// Speed of sound a∞ in m/s.
+    pub a_inf: f64,
+    /// Density ρ∞ = γ p∞ / a∞² in kg/m³.
+    pub rho_inf: f64,
+    /// Dynamic pressure q = ½ ρ∞ U² in Pa.
+    pub dynamic_pressure: f64,
+    /// Flow speed U = M∞ a∞ in m/s.
+    pub velocity: f64,
+    /// Dowell's flow parameter λ = 2 q L³ / (β D).
+    pub lambda: f64,
+    /// Mass ratio μ = ρ∞ L / (ρ_m h).
+    pub mu: f64,
+    /// λ seen by the linearized piston-theory model: 2 q L³ / (M∞ D) = λ β / M∞.
+    pub lambda_piston: f64,
+}
+
+/// Derive the flow quantities of `aero` on `beam` (either reading, see the module docs).
+pub fn flow_parameters(aero: &AeroConfig, beam: &BeamConfig) -> Result<FlowParameters, FemError> {
+    let mut check = aero.clone();
+    check.enabled = true;
+    check.validate()?;
+    let d = beam.bending_stiffness();
+    let l3 = beam.length.powi(3);
+    let mach = aero.mach;
+    let gamma = aero.gamma;
+    let beta = (mach * mach - 1.0).sqrt();
+    let mass_per_length = beam.mass_per_length();
+    let (p_inf, a_inf, rho_inf) = match (aero.lambda, aero.mu, aero.p_inf, aero.a_inf) {
+        (Some(lambda), Some(mu), _, _) => {
+            let q = lambda * beta * d / (2.0 * l3);
+            let rho = mu * mass_per_length / beam.length;
+            let u = (2.0 * q / rho).sqrt();
+            let a = u / mach;
+            (rho * a * a / gamma, a, rho)
+        }
+        (_, _, Some(p), Some(a)) => (p, a, gamma * p / (a * a)),
+        _ => unreachable!("validate() accepts only the two complete readings"),
+    };
+    let velocity = mach * a_inf;
+    let q = 0.5 * rho_inf * velocity * velocity;
+    Ok(FlowParameters {
+        mach,
+        gamma,
+        beta,
+        p_inf,
+        a_inf,
+        rho_inf,
+        dynamic_pressure: q,
+        velocity,
+        lambda: 2.0 * q * l3 / (beta * d),
+        mu: rho_inf * beam.length / mass_per_length,
+        lambda_piston: 2.0 * q * l3 / (mach * d),
+    })
+}
+
+/// The local pressure law $p_a(M_n)$ and its derivative.
+#[derive(Debug, Clone, Copy)]
+pub struct PistonLaw {
+    p_inf: f64,
+    /// M∞ (multiplies w_x).
+    pub mach: f64,
+    /// 1/a∞ (multiplies ẇ); zero when there is no flow.
+    pub inv_a_inf: f64,
+    gamma: f64,
+    kappa: f64,
+    exponent: f64,
+    /// `Some(k)` when 2γ/(γ−1) is an integer (γ = 1.4 gives 7): `powi` is exact and much
+    /// cheaper than `powf` in the time loop.
+    integer_exponent: Option<i32>,
+    linear: bool,
+}
+
+impl PistonLaw {
+    pub fn new(flow: &FlowParameters, theory: PistonTheory) -> Self {
+        let exponent = 2.0 * flow.gamma / (flow.gamma - 1.0);
+        let rounded = exponent.round();
+        let integer_exponent =
+            ((exponent - rounded).abs() < 1e-12 && rounded.abs() < 64.0).then_some(rounded as i32);
+        Self {
+            p_inf: flow.p_inf,
+            mach: flow.mach,
+            inv_a_inf: if flow.a_inf > 0.0 {
+                1.0 / flow.a_inf
+            } else {
+                0.0
+            },
+            gamma: flow.gamma,
+            kappa: 0.5 * (flow.gamma - 1.0),
+            exponent,
+            integer_exponent,
+            linear: theory == PistonTheory::Linear,
+        }
+    }
+
+    /// True when the law is affine in $M_n$ (first-order theory or no flow).
+    pub fn is_linear(&self) -> bool {
+        self.linear || self.p_inf == 0.0
+    }
+
+    /// Local Mach number $M_n = M_\infty w_x + \dot w/a_\infty$.
+    #[inline]
+    pub fn normal_mach(&self, slope: f64, velocity: f64) -> f64 {
+        self.mach * slope + self.inv_a_inf * velocity
+    }
+
+    /// $(p_a, \mathrm{d}p_a/\mathrm{d}M_n)$. `None` when the base $1 + \frac{\gamma-1}{2}M_n$ of
+    /// the power is not positive (the expansion-side limit of piston theory: the flow would
+    /// expand to vacuum), where the formula has no meaning.
+    #[inline]
+    pub fn pressure(&self, mn: f64) -> Option<(f64, f64)> {
+        if self.linear {
+            let k = -self.p_inf * self.gamma;
+            return Some((k * mn, k));
+        }
+        let base = 1.0 + self.kappa * mn;
+        if base <= 0.0 || !base.is_finite() {
+            return None;
+        }
+        let pm1 = match self.integer_exponent {
+            Some(k) => base.powi(k - 1),
+            None => base.powf(self.exponent - 1.0),
+        };
+        let p = -self.p_inf * (pm1 * base - 1.0);
+        let dp = -self.p_inf * self.exponent * self.kappa * pm1;
+        Some((p, dp))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Table 2 read nondimensionally: M∞ = 8, λ = 600, μ = 0.1, γ = 1.4.
+    fn table2() -> AeroConfig {
+        AeroConfig {
+            enabled: true,
+            lambda: Some(600.0),
+            mu: Some(0.1),
+            ..AeroConfig::default()
+        }
+    }
+
+    fn law(theory: PistonTheory) -> PistonLaw {
+        let beam = BeamConfig::default();
+        let aero = table2();
+        PistonLaw::new(&flow_parameters(&aero, &beam).unwrap(), theory)
+    }
+
+    // Reference: central difference of the closed-form law, truncation O(δ²) with δ = 1e-6.
+    #[test]
+    fn pressure_derivative_matches_finite_difference() {
+        for theory in [PistonTheory::Full, PistonTheory::Linear] {
+            let l = law(theory);
+            for &mn in &[-0.5, -0.01, 0.0, 0.2, 1.3] {
+                let (_, dp) = l.pressure(mn).unwrap();
+                let d = 1e-6;
+                let fd =
+                    (l.pressure(mn + d).unwrap().0 - l.pressure(mn - d).unwrap().0) / (2.0 * d);
+                assert!(
+                    (fd - dp).abs() <= 1e-7 * dp.abs(),
+                    "{theory:?} {mn}: {fd} vs {dp}"
+                );
+            }
+        }
+    }
+
+    // Reference: the powf path and the powi fast path compute the same function (γ = 1.4 → 7).
+    #[test]
+    fn integer_exponent_fast_path() {
+        let l = law(PistonTheory::Full);
+        assert_eq!(l.integer_exponent, Some(7));
+        let mut slow = l;
+        slow.integer_exponent = None;
+        for &mn in &[-1.0, 0.3, 2.0] {
+            let (a, da) = l.pressure(mn).unwrap();
+            let (b, db) = slow.pressure(mn).unwrap();
+            assert!((a - b).abs() <= 1e-13 * a.abs().max(1.0));
+            assert!((da - db).abs() <= 1e-13 * da.abs());
+        }
+    }
+
+    // Reference: the first-order expansion p ≈ −γ p∞ M_n (Taylor series at M_n = 0), and
+    // the sign: positive slope (w_x > 0) gives a negative (restoring-for-flutter) pressure.
+    #[test]
+    fn small_mach_limit_and_sign() {
+        let full = law(PistonTheory::Full);
+        let lin = law(PistonTheory::Linear);
+        let mn = 1e-6;
+        let (pf, _) = full.pressure(mn).unwrap();
+        let (pl, _) = lin.pressure(mn).unwrap();
+        assert!(pl < 0.0);
+        assert!((pf - pl).abs() <= 1e-5 * pl.abs());
+    }
+
+    // Reference: the base 1 + (γ−1)/2 M_n reaches zero at M_n = −2/(γ−1) = −5.
+    #[test]
+    fn vacuum_limit_is_reported() {
+        let l = law(PistonTheory::Full);
+        assert!(l.pressure(-5.001).is_none());
+        assert!(l.pressure(-4.999).is_some());
+    }
+
+    // Reference: the two readings of the paper's Table 2 computed by hand:
+    // D = 1e9·0.002³/(12·0.91) = 0.732601 N·m, β = √63, q = 600·√63·D/2 = 1744.5 Pa,
+    // ρ∞ = 0.1·0.002 = 2e-4 kg/m³, U = √(2q/ρ∞) = 4176.7 m/s, a∞ = U/8, p∞ = ρ∞a∞²/1.4 = 38.95 Pa.
+    #[test]
+    fn table2_reading() {
+        let beam = BeamConfig::default();
+        let aero = table2();
+        let f = flow_parameters(&aero, &beam).unwrap();
+        let d = 1e9 * 0.002_f64.powi(3) / (12.0 * 0.91);
+        let q = 600.0 * 63.0_f64.sqrt() * d / 2.0;
+        assert!((f.dynamic_pressure - q).abs() < 1e-10 * q);
+        assert!((f.lambda - 600.0).abs() < 1e-10);
+        assert!((f.mu - 0.1).abs() < 1e-12);
+        let u = (2.0 * q / 2e-4_f64).sqrt();
+        assert!((f.velocity - u).abs() < 1e-9 * u);
+        let p = 2e-4 * (u / 8.0).powi(2) / 1.4;
+        assert!((f.p_inf - p).abs() < 1e-10 * p);
+        assert!((f.lambda_piston - 600.0 * 63.0_f64.sqrt() / 8.0).abs() < 1e-9);
+        // The dimensional reading round-trips.
+        let dim = AeroConfig {
+            enabled: true,
+            lambda: None,
+            mu: None,
+            p_inf: Some(f.p_inf),
+            a_inf: Some(f.a_inf),
+            ..AeroConfig::default()
+        };
+        let g = flow_parameters(&dim, &beam).unwrap();
+        assert!((g.lambda - 600.0).abs() < 1e-9 && (g.mu - 0.1).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,181 @@
+//! Sampled-data co-simulation (paper §III.D, DESIGN.md "The model" 8).
+//!
+//! At sample $k$ the caller reads $y_k = \phi(x^*)^\top u(kT_s)$, computes $u_k$, and the
+//! simulator holds the point force $u_k$ at $x_c$ and the pressure $w_k$ on $(\ell_1,\ell_2)$
+//! constant over $[kT_s, (k+1)T_s)$ while it takes `sampling.substeps` generalized-α steps.
+
+use crate::assembly::Model;
+use crate::config::ModelConfig;
+use crate::dynamics::{FemDynamics, Workspace};
+use crate::integrator::{AlphaIntegrator, GeneralizedAlpha};
+use crate::FemError;
+
+/// The nonlinear FE model advanced one sample at a time.
+#[derive(Debug, Clone)]
+pub struct Simulator {
+    model: Model,
+    work: Workspace,
+    integrator: AlphaIntegrator,
+    samples: usize,
+    substep_dt: f64,
+}
+
+impl Simulator {
+    /// Assemble the model of `cfg` and start at rest.
+    pub fn new(cfg: &ModelConfig) -> Result<Self, FemError> {
+        Self::from_model(Model::new(cfg)?)
+    }
+
+    /// Start at rest on an already assembled model.
+    pub fn from_model(model: Model) -> Result<Self, FemError> {
+        let cfg = &model.config;
+        let params = GeneralizedAlpha::new(cfg.integrator.rho_inf)?;
+        let integrator = AlphaIntegrator::new(
+            params,
+            cfg.integrator.newton_tol,
+            cfg.integrator.newton_max_iter,
+            model.ndof,
+        );
+        let work = Workspace::new(&model)?;
+        let substep_dt = cfg.sampling.dt / cfg.sampling.substeps as f64;
+        Ok(Self {
+            model,
+            work,
+            integrator,
+            samples: 0,
+            substep_dt,
+        })
+    }
+
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Measured displacement y = φ(x*)ᵀ u at the current time.
+    pub fn measure(&self) -> f64 {
+        dot(&self.model.measurement, self.integrator.displacement())
+    }
+
+    /// Time of the current state, `k T_s`.
+    pub fn time(&self) -> f64 {
+        self.samples as f64 * self.model.config.sampling.dt
+    }
+
+    /// Samples taken since the last reset.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// Generalized coordinates u (model DOFs).
+    pub fn displacement(&self) -> &[f64] {
+        self.integrator.displacement()
+    }
+
+    /// Generalized velocities u̇.
+    pub fn velocity(&self) -> &[f64] {
+        self.integrator.velocity()
+    }
+
+    /// Advance one sample with control force `u` (N at x_c) and disturbance pressure `w`
+    /// (N/m on (ℓ1, ℓ2), any load scale already applied) held; returns y at the new time.
+    pub fn step(&mut self, u: f64, w: f64) -> Result<f64, FemError> {
+        let bad = |name: &str, v: f64| FemError::InvalidParameter {
+            name: name.into(),
+            value: v.to_string(),
+            allowed: "a finite number".into(),
+        };
+        if !u.is_finite() {
+            return Err(bad("control force u", u));
+        }
+        if !w.is_finite() {
+            return Err(bad("disturbance w", w));
+        }
+        for ((f, c), e) in self
+            .work
+            .f_ext
+            .iter_mut()
+            .zip(&self.model.control)
+            .zip(&self.model.excitation)
+        {
+            *f = c * u + e * w;
+        }
+        let substeps = self.model.config.sampling.substeps;
+        let t0 = self.time();
+        for s in 0..substeps {
+            let mut system = FemDynamics {
+                model: &self.model,
+                work: &mut self.work,
+            };
+            self.integrator.step(
+                &mut system,
+                self.substep_dt,
+                t0 + s as f64 * self.substep_dt,
+            )?;
+        }
+        self.samples += 1;
+        let y = self.measure();
+        if !y.is_finite() {
+            return Err(FemError::NonFinite {
+                step: self.samples,
+                time: self.time(),
+            });
+        }
+        Ok(y)
+    }
+
+    /// Return to rest at t = 0.
+    pub fn reset(&mut self) -> Result<(), FemError> {
+        let z = vec![0.0; self.model.ndof];
+        self.restart(&z, &z)
+    }
+
+    /// Restart at t = 0 from the undeformed state with the velocity an impulse `impulse` (N·s)
+    /// at x_c imparts: v₀ = M⁻¹ f_c · impulse (paper §IV.B).
+    pub fn set_initial_velocity_impulse(&mut self, impulse: f64) -> Result<(), FemError> {
+        crate::config::in_range(
+            "simulation.initial_impulse",
+            impulse,
+            f64::MIN,
+            f64::MAX,
+            "N s",
+        )?;
+        let mut v: Vec<f64> = self.model.control.iter().map(|c| c * impulse).collect();
+        self.work.solve_mass(&mut v);
+        let z = vec![0.0; self.model.ndof];
+        self.restart(&z, &v)
+    }
+
+    /// Restart at t = 0 from any state `(u, u̇)` (model DOFs).
+    pub fn restart(&mut self, u: &[f64], v: &[f64]) -> Result<(), FemError> {
+        let n = self.model.ndof;
+        if u.len() != n || v.len() != n {
+            return Err(FemError::InvalidParameter {
+                name: "initial state length".into(),
+                value: format!("({}, {})", u.len(), v.len()),
+                allowed: format!("{n} (the model's DOF count)"),
+            });
+        }
+        self.work.f_ext.iter_mut().for_each(|x| *x = 0.0);
+        let mut system = FemDynamics {
+            model: &self.model,
+            work: &mut self.work,
+        };
+        self.integrator.set_state(&mut system, u, v)?;
+        self.samples = 0;
+        Ok(())
+    }
+
+    /// Scaled Newton residuals of the last generalized-α step (predictor first).
+    pub fn newton_history(&self) -> &[f64] {
+        self.integrator.newton_residuals()
+    }
+
+    /// Total generalized-α steps and Newton corrections since the last restart.
+    pub fn newton_statistics(&self) -> (usize, usize) {
+        (self.integrator.steps(), self.integrator.newton_iterations())
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
