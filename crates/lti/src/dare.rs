@@ -203,7 +203,11 @@ mod tests {
         )
         .unwrap();
         let want = faer::mat![[1.0, 0.0], [0.0, 2.0]];
-        assert!((&sol.x - &want).norm_max() < 8.0 * f64::EPSILON, "{:?}", sol.x);
+        assert!(
+            (&sol.x - &want).norm_max() < 8.0 * f64::EPSILON,
+            "{:?}",
+            sol.x
+        );
         assert!(sol.gain.norm_max() < 8.0 * f64::EPSILON);
         assert!(sol.residual < 1e-15, "{}", sol.residual);
     }

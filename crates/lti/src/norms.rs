@@ -1,0 +1,280 @@
+//! System norms of stable systems.
+//!
+//! **H2.** With the controllability Gramian `W` (`A W + W Aᵀ + B Bᵀ = 0`, resp.
+//! `A W Aᵀ − W + B Bᵀ = 0`):
+//! $$\|G\|_2^2 = \operatorname{tr}(C W C^\top)\ \text{(continuous, } D = 0),\qquad
+//!   \|G\|_2^2 = \operatorname{tr}(C W C^\top + D D^\top)\ \text{(discrete)}.$$
+//! A continuous system with `D ≠ 0` has infinite H2 norm: returned as `f64::INFINITY`.
+//!
+//! **H∞** (`sup_ω σ_max G(jω)`) by the level-set method of Boyd–Balakrishnan and
+//! Bruinsma–Steinbuch: for `γ > σ_max(D)`, `γ` is a singular value of `G(jω)` iff `jω` is an
+//! eigenvalue of the Hamiltonian
+//! $$H(\gamma) = \begin{bmatrix} A + B R^{-1} D^\top C & B R^{-1} B^\top\\
+//!   -C^\top (I + D R^{-1} D^\top) C & -(A + B R^{-1} D^\top C)^\top\end{bmatrix},\quad
+//!   R = \gamma^2 I - D^\top D.$$
+//! Starting from a lower bound (σ at ω = 0, ∞ and at the pole magnitudes), each step sets
+//! `γ = (1 + 2 tol) γ_lb`, finds the imaginary-axis eigenvalues `jω₁ < … < jω_k` of `H(γ)`,
+//! and raises `γ_lb` to the largest `σ_max G` at the interval midpoints; when `H(γ)` has no
+//! imaginary eigenvalue, `γ_lb ≤ ‖G‖∞ ≤ (1 + 2 tol) γ_lb`. The peak is finally polished by a
+//! golden-section search inside the last level-set interval containing it (only ever raising
+//! the lower bound, which is always an attained value of σ_max).
+//!
+//! Discrete systems are mapped by the bilinear transform `z = (1 + s)/(1 − s)` (the Tustin map
+//! with k = 1), which preserves the H∞ norm exactly and sends `e^{jθ}` to `s = j tan(θ/2)`.
+
+use crate::dense::{check_finite, eigenvalues, sigma_max_c, singular_values, solve};
+use crate::lyapunov::{dlyap, lyap};
+use crate::{LtiError, SampleTime, StateSpace};
+use faer::Mat;
+use num_complex::Complex64 as C64;
+
+/// H2 norm of a stable system (see the module equations).
+///
+/// Errors: [`LtiError::Unstable`] for an unstable system. Continuous with `D ≠ 0`: `+∞`.
+pub fn h2_norm(sys: &StateSpace) -> Result<f64, LtiError> {
+    sys.require_stable("h2_norm")?;
+    let bbt = &sys.b * sys.b.transpose();
+    let (w, dd) = match sys.sample_time {
+        SampleTime::Continuous => {
+            if sys.d.norm_max() > 0.0 {
+                return Ok(f64::INFINITY);
+            }
+            (lyap(sys.a.as_ref(), bbt.as_ref())?, 0.0)
+        }
+        SampleTime::Discrete(_) => (
+            dlyap(sys.a.as_ref(), bbt.as_ref())?,
+            sys.d.squared_norm_l2(),
+        ),
+    };
+    let cwc = &sys.c * &w * sys.c.transpose();
+    let tr: f64 = (0..cwc.nrows()).map(|i| cwc[(i, i)]).sum::<f64>() + dd;
+    // tr(C W Cᵀ) ≥ 0 exactly; a tiny negative value is rounding of a (near-)zero norm.
+    Ok(tr.max(0.0).sqrt())
+}
+
+/// Result of [`hinf_norm`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HinfNorm {
+    /// `‖G‖∞`, a lower bound within the requested relative tolerance (attained at the peak).
+    pub value: f64,
+    /// Frequency of the peak in rad/s (`∞` for a continuous system whose peak is at ω = ∞;
+    /// in `[0, π/dt]` for a discrete one).
+    pub peak_frequency: f64,
+}
+
+const MAX_ITER: usize = 60;
+
+fn sigma_at(sys: &StateSpace, w: f64) -> Result<f64, LtiError> {
+    sigma_max_c(sys.eval(C64::new(0.0, w))?.as_ref())
+}
+
+/// Continuous-time level-set iteration. Returns (value, peak ω).
+fn hinf_continuous(sys: &StateSpace, tol: f64) -> Result<(f64, f64), LtiError> {
+    let (n, m, p) = (sys.nstates(), sys.ninputs(), sys.noutputs());
+    let sd = singular_values(sys.d.as_ref(), "σ(D)")?
+        .first()
+        .copied()
+        .unwrap_or(0.0);
+    let (mut glb, mut wpk) = (sd, f64::INFINITY);
+    if n == 0 || m == 0 || p == 0 {
+        return Ok((glb, wpk));
+    }
+    // Initial candidates: ω = 0 and the pole magnitudes (resonances sit near |λ|).
+    let mut cands = vec![0.0];
+    for z in sys.poles()? {
+        if z.im >= 0.0 {
+            cands.push(z.norm());
+        }
+    }
+    for &w in &cands {
+        let s = sigma_at(sys, w)?;
+        if s > glb {
+            glb = s;
+            wpk = w;
+        }
+    }
+    if glb == 0.0 {
+        return Ok((0.0, 0.0));
+    }
+    let mut bracket: Option<(f64, f64)> = None;
+    let mut iterations = 0;
+    loop {
+        iterations += 1;
+        if iterations > MAX_ITER {
+            return Err(LtiError::NoConvergence {
+                algorithm: "H∞ level-set iteration",
+                iterations: MAX_ITER,
+                detail: format!("lower bound {glb}"),
+            });
+        }
+        let gamma = (1.0 + 2.0 * tol) * glb;
+        let omegas = imaginary_eigenvalues(sys, gamma)?;
+        if omegas.is_empty() {
+            break;
+        }
+        let mut pts: Vec<(f64, f64, f64)> = Vec::new(); // (point, left, right)
+        if omegas.len() == 1 {
+            pts.push((omegas[0], omegas[0], omegas[0]));
+        }
+        for w in omegas.windows(2) {
+            pts.push((0.5 * (w[0] + w[1]), w[0], w[1]));
+        }
+        let mut improved = false;
+        for (w, lo, hi) in pts {
+            let s = sigma_at(sys, w)?;
+            if s > glb {
+                if s > glb * (1.0 + 0.5 * tol) {
+                    improved = true;
+                }
+                glb = s;
+                wpk = w;
+                bracket = Some((lo, hi));
+            }
+        }
+        if !improved {
+            // Flagged eigenvalues that raise nothing: the level set is within tolerance.
+            break;
+        }
+    }
+    // Golden-section polish inside the last level-set interval around the peak.
+    if let Some((lo, hi)) = bracket {
+        if hi > lo {
+            let (w, s) = golden_max(|w| sigma_at(sys, w), lo, hi, 80)?;
+            if s > glb {
+                glb = s;
+                wpk = w;
+            }
+        }
+    }
+    Ok((glb, wpk))
+}
+
+fn golden_max(
+    f: impl Fn(f64) -> Result<f64, LtiError>,
+    lo: f64,
+    hi: f64,
+    iters: usize,
+) -> Result<(f64, f64), LtiError> {
+    let r = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (lo, hi);
+    let mut x1 = b - r * (b - a);
+    let mut x2 = a + r * (b - a);
+    let (mut f1, mut f2) = (f(x1)?, f(x2)?);
+    for _ in 0..iters {
+        if f1 > f2 {
+            b = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = b - r * (b - a);
+            f1 = f(x1)?;
+        } else {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + r * (b - a);
+            f2 = f(x2)?;
+        }
+        if b - a <= 1e-15 * b.abs() {
+            break;
+        }
+    }
+    Ok(if f1 > f2 { (x1, f1) } else { (x2, f2) })
+}
+
+/// Sorted, nonnegative frequencies ω with `jω` an eigenvalue of `H(γ)`.
+fn imaginary_eigenvalues(sys: &StateSpace, gamma: f64) -> Result<Vec<f64>, LtiError> {
+    let (n, m, p) = (sys.nstates(), sys.ninputs(), sys.noutputs());
+    let (a, b, c, d) = (&sys.a, &sys.b, &sys.c, &sys.d);
+    let r = Mat::<f64>::identity(m, m) * faer::Scale(gamma * gamma) - d.transpose() * d;
+    let rinv = solve(
+        r.as_ref(),
+        Mat::<f64>::identity(m, m).as_ref(),
+        "γ²I − DᵀD",
+        "γ ≤ σ_max(D)",
+    )?;
+    let ae = a + b * &rinv * d.transpose() * c;
+    let g = b * &rinv * b.transpose();
+    let hq = c.transpose() * (Mat::<f64>::identity(p, p) + d * &rinv * d.transpose()) * c;
+    let mut h = Mat::<f64>::zeros(2 * n, 2 * n);
+    h.as_mut().submatrix_mut(0, 0, n, n).copy_from(&ae);
+    h.as_mut().submatrix_mut(0, n, n, n).copy_from(&g);
+    h.as_mut().submatrix_mut(n, 0, n, n).copy_from(-&hq);
+    h.as_mut()
+        .submatrix_mut(n, n, n, n)
+        .copy_from(-ae.transpose());
+    check_finite("Hamiltonian H(γ)", h.as_ref())?;
+    let hn = h.norm_l2();
+    let ev = eigenvalues(h.as_ref(), "Hamiltonian eigenvalues")?;
+    // "On the axis": |Re λ| below 1e-7 |λ| + 1e-10 ‖H‖. Rounding moves simple imaginary
+    // eigenvalues by ~ε‖H‖ and nearly double ones by more; false positives only cost extra
+    // evaluations (the bound is always an attained σ), so the test errs on the generous side.
+    let mut w: Vec<f64> = ev
+        .iter()
+        .filter(|z| z.im >= 0.0 && z.re.abs() <= 1e-7 * z.norm() + 1e-10 * hn)
+        .map(|z| z.im)
+        .collect();
+    w.sort_by(|x, y| x.partial_cmp(y).unwrap_or(std::cmp::Ordering::Equal));
+    w.dedup_by(|x, y| (*x - *y).abs() <= 1e-14 * y.abs());
+    Ok(w)
+}
+
+/// Bilinear map of a discrete system, `z = (1 + s)/(1 − s)`: `G_c(s) = G_d((1+s)/(1−s))`.
+fn bilinear_to_continuous(sys: &StateSpace) -> Result<StateSpace, LtiError> {
+    let n = sys.nstates();
+    let api = &sys.a + Mat::<f64>::identity(n, n);
+    let why = "A has an eigenvalue at z = −1";
+    let ac = solve(
+        api.as_ref(),
+        (&sys.a - Mat::<f64>::identity(n, n)).as_ref(),
+        "A + I",
+        why,
+    )?;
+    let pb = solve(api.as_ref(), sys.b.as_ref(), "A + I", why)?;
+    let cp = crate::dense::rsolve(api.as_ref(), sys.c.as_ref(), "A + I", why)?;
+    let r = std::f64::consts::SQRT_2;
+    let d = &sys.d - &sys.c * &pb;
+    StateSpace::new(
+        ac,
+        &pb * faer::Scale(r),
+        &cp * faer::Scale(r),
+        d,
+        SampleTime::Continuous,
+    )
+}
+
+/// H∞ norm of a stable system to relative tolerance `rel_tol` (e.g. `1e-8`).
+///
+/// Errors: [`LtiError::Unstable`]; `rel_tol` outside `[1e-14, 0.1]`;
+/// [`LtiError::NoConvergence`] if the level-set iteration exceeds its limit.
+pub fn hinf_norm(sys: &StateSpace, rel_tol: f64) -> Result<HinfNorm, LtiError> {
+    if !(rel_tol.is_finite() && (1e-14..=0.1).contains(&rel_tol)) {
+        return Err(LtiError::InvalidParameter {
+            name: "rel_tol",
+            value: format!("{rel_tol}"),
+            allowed: "in [1e-14, 0.1]".into(),
+        });
+    }
+    sys.require_stable("hinf_norm")?;
+    match sys.sample_time {
+        SampleTime::Continuous => {
+            let (value, peak_frequency) = hinf_continuous(sys, rel_tol)?;
+            Ok(HinfNorm {
+                value,
+                peak_frequency,
+            })
+        }
+        SampleTime::Discrete(dt) => {
+            let c = bilinear_to_continuous(sys)?;
+            let (value, wc) = hinf_continuous(&c, rel_tol)?;
+            let theta = if wc.is_infinite() {
+                std::f64::consts::PI
+            } else {
+                2.0 * wc.atan()
+            };
+            Ok(HinfNorm {
+                value,
+                peak_frequency: theta / dt,
+            })
+        }
+    }
+}
