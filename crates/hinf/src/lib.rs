@@ -1,1 +1,15 @@
-//! H∞, H2 and mixed H2/H∞ synthesis (paper §III.A–B, D).
+//! H∞, H2 and mixed H2/H∞ output-feedback synthesis (paper §III.A–B, D).
+//!
+//! Conventions (python-control's): the generalized plant maps `[w; u] → [z; y]`; the last
+//! `ncon` inputs are the controls `u`, the last `nmeas` outputs the measurements `y`, and the
+//! controller closes the loop as `u = K y` (lower LFT, `T_zw = F_l(P, K)`).
+
+mod error;
+mod linalg;
+
+pub mod discrete_riccati;
+pub mod lti_ext;
+pub mod plant;
+
+pub use error::HinfError;
+pub use plant::{GeneralizedPlant, PlantBlocks};

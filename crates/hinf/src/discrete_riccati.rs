@@ -1,0 +1,232 @@
+//! Discrete-time H∞ sub-optimal central controller at a fixed γ by two Riccati equations
+//! with indefinite weights (Green & Limebeer, *Linear Robust Control*, 1995, ch. 8; the
+//! same route as SLICOT SB10DD, written from the formulas).
+//!
+//! With `D₁ = [D₁₁ D₁₂]`, `B = [B₁ B₂]`, the X-equation is the DARE
+//! $$ X = A^\top X A - (A^\top X B + C_1^\top D_1) R^{-1} (\cdot)^\top + C_1^\top C_1,\quad
+//!    R = D_1^\top D_1 - \mathrm{diag}(\gamma^2 I, 0) + B^\top X B
+//!      = \begin{bmatrix} R_1 & R_2^\top \\ R_2 & R_3 \end{bmatrix}, $$
+//! admissible when `X ⪰ 0` is stabilizing, `R₃ > 0` and `∇ = R₁ − R₂ᵀR₃⁻¹R₂ < 0`.
+//! Factor `R₃ = V₁₂ᵀV₁₂`, `−∇ = V₂₁ᵀV₂₁`; with `[L₁; L₂] = D₁ᵀC₁ + BᵀXA` the
+//! "worst disturbance" change of variables gives the transformed filtering problem
+//! `Ã = A + B₁V₂₁⁻¹ L̃_∇`, `B̃₁ = γ B₁ V₂₁⁻¹`,
+//! `C̃ = [V₁₂⁻ᵀL₂; C₂] + [V₁₂⁻ᵀR₂; D₂₁]V₂₁⁻¹ L̃_∇`, `D̃ = γ[V₁₂⁻ᵀR₂; D₂₁]V₂₁⁻¹`,
+//! `L̃_∇ = V₂₁⁻ᵀ(L₁ − R₂ᵀR₃⁻¹L₂)`, whose dual DARE in `Z` (weight
+//! `S = D̃D̃ᵀ − diag(γ²I, 0) + C̃ZC̃ᵀ`) must have a stabilizing `Z ⪰ 0` with `S₃ > 0` and
+//! `S₁ − S₂S₃⁻¹S₂ᵀ < 0`. The central controller follows in closed form, then the
+//! loop transformation for `D₂₂ ≠ 0`.
+#![allow(non_snake_case)]
+
+use crate::linalg::{
+    eye, hcat, is_pos_def, rcond, scale, solve, sym, sym_eigenvalues, tr, vcat, zeros,
+};
+use crate::lti_ext::{dare, DareFailure};
+use crate::plant::GeneralizedPlant;
+use crate::HinfError;
+use faer::{Mat, Side};
+use lti::StateSpace;
+use serde::{Deserialize, Serialize};
+
+/// Reciprocal condition numbers of the matrices inverted by the fixed-γ solver (the same
+/// quantities SLICOT SB10DD reports in RCOND(1..6)), and the stability margins `1 − ρ` of
+/// the two Riccati closed loops (in place of SB10DD's RCOND(7..8) estimates).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Conditioning {
+    pub r3: f64,
+    pub nabla: f64,
+    pub v21: f64,
+    pub st3: f64,
+    pub v12: f64,
+    pub im2_plus_dkhat_d22: f64,
+    pub x_closed_loop_margin: f64,
+    pub z_closed_loop_margin: f64,
+    /// Backward errors of the two Riccati solutions (see `lti_ext::dare`).
+    pub x_residual: f64,
+    pub z_residual: f64,
+}
+
+/// Result of the fixed-γ solve.
+#[derive(Debug, Clone)]
+pub struct CentralController {
+    pub controller: StateSpace,
+    pub x: Mat<f64>,
+    pub z: Mat<f64>,
+    pub conditioning: Conditioning,
+}
+
+fn not_admissible(gamma: f64, reason: impl Into<String>) -> HinfError {
+    HinfError::NotAdmissible {
+        gamma,
+        reason: reason.into(),
+    }
+}
+
+fn describe(which: &str, f: DareFailure) -> String {
+    match f {
+        DareFailure::SingularR => format!("{which}-Riccati weight matrix is singular"),
+        DareFailure::Breakdown { iteration } => {
+            format!("{which}-Riccati doubling broke down at step {iteration} (singular I + G H)")
+        }
+        DareFailure::NotConverged { iterations, change } => format!(
+            "{which}-Riccati did not converge in {iterations} doublings (last change {change:.2e}): \
+             its Hamiltonian has eigenvalues on the unit circle, gamma is too small"
+        ),
+        DareFailure::NotStabilizing { spectral_radius } => format!(
+            "{which}-Riccati solution is not stabilizing (closed-loop spectral radius {spectral_radius:.6})"
+        ),
+        DareFailure::Residual { relative_residual } => {
+            format!("{which}-Riccati residual too large ({relative_residual:.2e})")
+        }
+    }
+}
+
+/// Lower Cholesky factor `L` (`M = L Lᵀ`) or `None` if `M` is not positive definite.
+fn chol(M: &Mat<f64>) -> Option<Mat<f64>> {
+    if M.nrows() == 0 {
+        return Some(zeros(0, 0));
+    }
+    sym(M).llt(Side::Lower).ok().map(|f| f.L().to_owned())
+}
+
+fn min_eig_ok(which: &str, M: &Mat<f64>, gamma: f64) -> Result<(), HinfError> {
+    let ev = sym_eigenvalues(M).ok_or(HinfError::EigenFailure)?;
+    let lo = ev.first().copied().unwrap_or(0.0);
+    let hi = ev.last().copied().unwrap_or(0.0).abs().max(1.0);
+    if lo < -1e-9 * hi {
+        return Err(not_admissible(
+            gamma,
+            format!("{which} is not positive semidefinite (smallest eigenvalue {lo:.3e}, largest {hi:.3e})"),
+        ));
+    }
+    Ok(())
+}
+
+/// The central discrete-time H∞ controller at level γ (see the module docs). The plant
+/// must be discrete; rank conditions on `D₁₂`, `D₂₁` are the caller's (see
+/// [`crate::assumptions`]).
+pub fn central_controller(
+    p: &GeneralizedPlant,
+    gamma: f64,
+) -> Result<CentralController, HinfError> {
+    let b = p.blocks();
+    let (n, m1, m2, p2) = (p.nstates(), p.nw(), p.ncon, p.nmeas);
+    let g2 = gamma * gamma;
+    let D1 = hcat(&b.d11, &b.d12);
+    let B = hcat(&b.b1, &b.b2);
+    let mut R0 = tr(D1.as_ref()) * &D1;
+    for i in 0..m1 {
+        R0[(i, i)] -= g2;
+    }
+    let Q = tr(b.c1.as_ref()) * &b.c1;
+    let Lx = tr(b.c1.as_ref()) * &D1;
+    let xs = dare(&b.a, &B, &Q, &R0, &Lx).map_err(|f| not_admissible(gamma, describe("X", f)))?;
+    let X = xs.x.clone();
+    min_eig_ok("X", &X, gamma)?;
+
+    let R = sym(&(&R0 + tr(B.as_ref()) * &X * &B));
+    let R1 = R.as_ref().submatrix(0, 0, m1, m1).to_owned();
+    let R2 = R.as_ref().submatrix(m1, 0, m2, m1).to_owned();
+    let R3 = R.as_ref().submatrix(m1, m1, m2, m2).to_owned();
+    let L3 = chol(&R3)
+        .ok_or_else(|| not_admissible(gamma, "R3 = D12'D12 + B2'X B2 is not positive definite"))?;
+    let R2t = solve(&L3, &R2).ok_or_else(|| not_admissible(gamma, "R3 is singular"))?;
+    let neg_nabla = &tr(R2t.as_ref()) * &R2t - &R1;
+    let Ln = chol(&neg_nabla).ok_or_else(|| {
+        not_admissible(
+            gamma,
+            "Nabla = R1 - R2' R3^-1 R2 is not negative definite (gamma below the full-information bound)",
+        )
+    })?;
+    let LL = tr(D1.as_ref()) * &b.c1 + tr(B.as_ref()) * &X * &b.a;
+    let L1 = LL.as_ref().submatrix(0, 0, m1, n).to_owned();
+    let L2 = LL.as_ref().submatrix(m1, 0, m2, n).to_owned();
+    let L2t = solve(&L3, &L2).ok_or_else(|| not_admissible(gamma, "R3 is singular"))?;
+    let Lnab = solve(&Ln, &(&L1 - tr(R2t.as_ref()) * &L2t))
+        .ok_or_else(|| not_admissible(gamma, "Nabla is singular"))?;
+    let Lnt = tr(Ln.as_ref()); // V21
+                               // B̃₁ = B₁ V₂₁⁻¹ and D̃ = [R̃₂; D₂₁] V₂₁⁻¹ (right divisions by the upper factor V₂₁ = Lₙᵀ)
+    let Bt1 = crate::linalg::rsolve(&b.b1, &Lnt)
+        .ok_or_else(|| not_admissible(gamma, "V21 is singular"))?;
+    let Dt = crate::linalg::rsolve(&vcat(&R2t, &b.d21), &Lnt)
+        .ok_or_else(|| not_admissible(gamma, "V21 is singular"))?;
+    let At = &b.a + &Bt1 * &Lnab;
+    let Ct = vcat(&L2t, &b.c2) + &Dt * &Lnab;
+    let Bt1s = scale(&Bt1, gamma);
+    let Dts = scale(&Dt, gamma);
+
+    let mut S0 = &Dts * tr(Dts.as_ref());
+    for i in 0..m2 {
+        S0[(i, i)] -= g2;
+    }
+    let Qz = &Bt1s * tr(Bt1s.as_ref());
+    let Lz = &Bt1s * tr(Dts.as_ref());
+    let zs = dare(&tr(At.as_ref()), &tr(Ct.as_ref()), &Qz, &S0, &Lz)
+        .map_err(|f| not_admissible(gamma, describe("Z", f)))?;
+    let Z = zs.x.clone();
+    min_eig_ok("Z", &Z, gamma)?;
+
+    let St = sym(&(&S0 + &Ct * &Z * tr(Ct.as_ref())));
+    let St1 = St.as_ref().submatrix(0, 0, m2, m2).to_owned();
+    let St2 = St.as_ref().submatrix(0, m2, m2, p2).to_owned();
+    let St3 = St.as_ref().submatrix(m2, m2, p2, p2).to_owned();
+    if !is_pos_def(&St3) {
+        return Err(not_admissible(
+            gamma,
+            "St3 (filter weight of the Z-equation) is not positive definite",
+        ));
+    }
+    let St2_St3i = crate::linalg::rsolve(&St2, &St3)
+        .ok_or_else(|| not_admissible(gamma, "St3 is singular"))?;
+    let schur = &St2_St3i * tr(St2.as_ref()) - &St1;
+    if !is_pos_def(&schur) {
+        return Err(not_admissible(
+            gamma,
+            "St1 - St2 St3^-1 St2' is not negative definite (coupling condition fails: gamma too small)",
+        ));
+    }
+    let Ct1 = Ct.as_ref().submatrix(0, 0, m2, n).to_owned();
+    let Ct2 = Ct.as_ref().submatrix(m2, 0, p2, n).to_owned();
+    let Dt21s = Dts.as_ref().submatrix(m2, 0, p2, m1).to_owned();
+    let Mt2 = &Bt1s * tr(Dt21s.as_ref()) + &At * &Z * tr(Ct2.as_ref());
+    let BK0 = crate::linalg::rsolve(&Mt2, &St3)
+        .ok_or_else(|| not_admissible(gamma, "St3 is singular"))?;
+    let V12 = tr(L3.as_ref());
+    let DKh = scale(
+        &solve(&V12, &St2_St3i).ok_or_else(|| not_admissible(gamma, "V12 is singular"))?,
+        -1.0,
+    );
+    let CKh = scale(
+        &solve(&V12, &(&Ct1 - &St2_St3i * &Ct2))
+            .ok_or_else(|| not_admissible(gamma, "V12 is singular"))?,
+        -1.0,
+    );
+    let AKh = &At + &b.b2 * &CKh - &BK0 * &Ct2;
+    let BKh = &BK0 + &b.b2 * &DKh;
+    // Loop transformation for D₂₂: u = (I + D̂_K D₂₂)⁻¹ (Ĉ_K x_K + D̂_K y).
+    let Mk = eye(m2) + &DKh * &b.d22;
+    let rc_mk = rcond(&Mk);
+    let CK = solve(&Mk, &CKh).ok_or_else(|| not_admissible(gamma, "I + DKhat D22 is singular"))?;
+    let DK = solve(&Mk, &DKh).ok_or_else(|| not_admissible(gamma, "I + DKhat D22 is singular"))?;
+    let BD = &BKh * &b.d22;
+    let AK = &AKh - &BD * &CK;
+    let BK = &BKh - &BD * &DK;
+    let controller = StateSpace::new(AK, BK, CK, DK, p.sys.sample_time)?;
+    let conditioning = Conditioning {
+        r3: rcond(&R3),
+        nabla: rcond(&neg_nabla),
+        v21: rcond(&Lnt),
+        st3: rcond(&St3),
+        v12: rcond(&V12),
+        im2_plus_dkhat_d22: rc_mk,
+        x_closed_loop_margin: 1.0 - xs.closed_loop_spectral_radius,
+        z_closed_loop_margin: 1.0 - zs.closed_loop_spectral_radius,
+        x_residual: xs.relative_residual,
+        z_residual: zs.relative_residual,
+    };
+    Ok(CentralController {
+        controller,
+        x: X,
+        z: Z,
+        conditioning,
+    })
+}
