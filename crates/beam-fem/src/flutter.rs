@@ -7,20 +7,25 @@
 //! $c_a = \rho_\infty a_\infty = \sqrt{\rho_\infty \lambda\beta D/L^3}/M_\infty$ (ρ∞ from μ or from
 //! p∞, a∞) is included only when `aero.flutter_damping` is set; structural damping ζ always.
 //!
-//! With $M = LL^\top$, $\tilde K = L^{-1}KL^{-\top}$ and $\tilde C = L^{-1}CL^{-\top}$ the
-//! eigenvalues $s$ are those of the balanced first-order matrix
-//! $\begin{bmatrix}0 & \omega_s I\\ -\tilde K/\omega_s & -\tilde C\end{bmatrix}$ with
-//! $\omega_s = \|\tilde K\|_F^{1/2}$ (a diagonal similarity of $[0\ I; -\tilde K\ -\tilde C]$
-//! whose blocks then have comparable norms, so the round-off in $s$ is $\sim\epsilon\,\omega_{max}$
-//! rather than $\epsilon\,\omega_{max}^2$). The critical λ is the first λ of the grid bracket
-//! where an eigenvalue crosses into the right half-plane, refined by bisection; for the
-//! undamped problem that is the coalescence of two modes.
+//! The eigenvalues $s$ are computed in inverted form: $z = 1/s$ are the eigenvalues of
+//!
+//! $$\begin{bmatrix} -K^{-1}C & -\omega_r K^{-1}M \\ I/\omega_r & 0 \end{bmatrix},
+//!   \qquad \omega_r = \|K^{-1}M\|_F^{-1/2} \approx \omega_1,$$
+//!
+//! a diagonal similarity of $A^{-1}$ for $A = [0\ I; -M^{-1}K\ -M^{-1}C]$. The eigen-solver's
+//! absolute error is $\epsilon\|A^{-1}\| \approx \epsilon/\omega_1$, so the low (flutter)
+//! modes are accurate to relative round-off even with a stiff penalty clamp; the direct form
+//! has error $\epsilon\,\omega_{max}^2/\omega_1$ there and misplaced the first frequency by
+//! 3 % with the penalty clamp. The critical λ is the first λ of the grid bracket where an
+//! eigenvalue crosses into the right half-plane (beyond a round-off allowance of 1e-7 |s|),
+//! refined by bisection; for the undamped problem that is the coalescence of two modes.
 
 use crate::assembly::Model;
 use crate::config::ModelConfig;
-use crate::modal::{congruence, linalg_error, mass_cholesky};
+use crate::modal::linalg_error;
 use crate::piston::flow_parameters;
 use crate::FemError;
+use faer::prelude::Solve;
 use faer::Mat;
 use serde::Serialize;
 
@@ -49,10 +54,10 @@ pub struct FlutterResult {
 struct FlutterProblem {
     k0: Mat<f64>,
     ka: Mat<f64>,
+    mass: Mat<f64>,
     structural_rate: f64,
     /// c_a / (m √λ): aero damping rate per √λ (0 without aero damping).
     aero_rate_per_sqrt_lambda: f64,
-    omega_s: f64,
 }
 
 impl FlutterProblem {
@@ -61,59 +66,63 @@ impl FlutterProblem {
         structural.aero.enabled = false;
         let model = Model::new(&structural)?;
         let beam = &cfg.beam;
-        let l = mass_cholesky(&model)?;
-        let k0 = congruence(&l, &model.stiffness.to_dense());
         let scale = beam.bending_stiffness() / beam.length.powi(3);
-        let ka = congruence(&l, &model.aero_slope.to_dense()) * faer::Scale(scale);
         let aero_rate_per_sqrt_lambda = if cfg.aero.flutter_damping {
             let flow = flow_parameters(&cfg.aero, beam)?;
             (flow.rho_inf * flow.beta * scale).sqrt() / flow.mach / beam.mass_per_length()
         } else {
             0.0
         };
-        let omega_s = k0.norm_l2().sqrt();
         Ok(Self {
-            k0,
-            ka,
+            k0: model.stiffness.to_dense(),
+            ka: model.aero_slope.to_dense() * faer::Scale(scale),
+            mass: model.mass.to_dense(),
             structural_rate: model.damping_rate,
             aero_rate_per_sqrt_lambda,
-            omega_s,
         })
     }
 
-    /// All eigenvalues at λ.
+    /// All eigenvalues `(Re s, Im s)` at λ.
     fn eigenvalues(&self, lambda: f64) -> Result<Vec<(f64, f64)>, FemError> {
         let n = self.k0.nrows();
-        let ws = self.omega_s;
         let rate = self.structural_rate + self.aero_rate_per_sqrt_lambda * lambda.sqrt();
-        let a = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
-            (true, true) => 0.0,
-            (true, false) => {
-                if j - n == i {
-                    ws
+        let k = &self.k0 + &self.ka * faer::Scale(lambda);
+        let x = k.partial_piv_lu().solve(&self.mass);
+        let xnorm = x.norm_l2();
+        if !(xnorm.is_finite() && xnorm > 0.0) {
+            return Err(FemError::LinearAlgebra(format!(
+                "flutter: K(λ = {lambda}) is singular (‖K⁻¹M‖ = {xnorm})"
+            )));
+        }
+        let wr = 1.0 / xnorm.sqrt();
+        let b = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+            (true, true) => -rate * x[(i, j)],
+            (true, false) => -wr * x[(i, j - n)],
+            (false, true) => {
+                if i - n == j {
+                    1.0 / wr
                 } else {
                     0.0
                 }
             }
-            (false, true) => -(self.k0[(i - n, j)] + lambda * self.ka[(i - n, j)]) / ws,
-            (false, false) => {
-                if i == j {
-                    -rate
-                } else {
-                    0.0
-                }
-            }
+            (false, false) => 0.0,
         });
-        let ev = a
+        let ev = b
             .eigenvalues()
             .map_err(|e| linalg_error("flutter eigenvalues", e))?;
-        Ok(ev.iter().map(|z| (z.re, z.im)).collect())
+        Ok(ev
+            .iter()
+            .map(|z| {
+                let d = z.re * z.re + z.im * z.im;
+                (z.re / d, -z.im / d)
+            })
+            .collect())
     }
 
-    /// Growth indicator: the largest Re s above the round-off floor (> 0 means unstable).
-    fn growth(eigs: &[(f64, f64)], omega_s: f64) -> f64 {
+    /// Growth indicator: the largest Re s beyond the round-off allowance (> 0: unstable).
+    fn growth(eigs: &[(f64, f64)]) -> f64 {
         eigs.iter()
-            .map(|&(re, im)| re - (1e-8 * re.hypot(im) + 1e3 * f64::EPSILON * omega_s))
+            .map(|&(re, im)| re - 1e-7 * re.hypot(im))
             .fold(f64::NEG_INFINITY, f64::max)
     }
 }
@@ -148,13 +157,12 @@ pub fn flutter_analysis(cfg: &ModelConfig, lambdas: &[f64]) -> Result<FlutterRes
         }
     }
     let problem = FlutterProblem::new(cfg)?;
-    let ws = problem.omega_s;
     let mut trace = Vec::with_capacity(lambdas.len());
     let mut bracket = None;
     let mut previous_stable = None;
     for &l in lambdas {
         let eigs = problem.eigenvalues(l)?;
-        let unstable = FlutterProblem::growth(&eigs, ws) > 0.0;
+        let unstable = FlutterProblem::growth(&eigs) > 0.0;
         if bracket.is_none() {
             if let (Some(prev), true) = (previous_stable, unstable) {
                 bracket = Some((prev, l));
@@ -171,7 +179,7 @@ pub fn flutter_analysis(cfg: &ModelConfig, lambdas: &[f64]) -> Result<FlutterRes
                     break;
                 }
                 let mid = 0.5 * (lo + hi);
-                if FlutterProblem::growth(&problem.eigenvalues(mid)?, ws) > 0.0 {
+                if FlutterProblem::growth(&problem.eigenvalues(mid)?) > 0.0 {
                     hi = mid;
                 } else {
                     lo = mid;
@@ -180,7 +188,9 @@ pub fn flutter_analysis(cfg: &ModelConfig, lambdas: &[f64]) -> Result<FlutterRes
             let eigs = problem.eigenvalues(hi)?;
             let &(_, im) = eigs
                 .iter()
-                .max_by(|a, b| a.0.total_cmp(&b.0))
+                .max_by(|a, b| {
+                    FlutterProblem::growth(&[**a]).total_cmp(&FlutterProblem::growth(&[**b]))
+                })
                 .expect("a 2n×2n matrix has eigenvalues");
             (
                 Some(0.5 * (lo + hi)),
