@@ -4,6 +4,7 @@
 //! systems refuses to mix continuous and discrete time.
 #![allow(non_snake_case)]
 
+mod balred;
 mod c2d;
 mod care;
 mod dare;
@@ -18,10 +19,12 @@ mod norms;
 mod polynomial;
 mod riccati;
 mod schur;
+mod simulate;
 mod state_space;
 mod transfer_function;
 mod zeros;
 
+pub use balred::{balanced_truncation, gramians, hankel_singular_values, BalancedTruncation};
 pub use c2d::{c2d, d2c, Discretization};
 pub use care::care;
 pub use dare::dare;
@@ -34,5 +37,6 @@ pub use lyapunov::{dlyap, lyap};
 pub use norms::{h2_norm, hinf_norm, HinfNorm};
 pub use num_complex::Complex64;
 pub use riccati::RiccatiSolution;
+pub use simulate::{impulse, lsim, lsim_zoh, step, Simulation};
 pub use state_space::{SampleTime, StateSpace};
 pub use transfer_function::TransferFunction;

@@ -1,0 +1,238 @@
+//! Seeded property tests (proptest with a fixed ChaCha seed and no failure persistence, so
+//! every run checks the same cases).
+
+use lti::*;
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+
+fn runner(cases: u32, seed: u8) -> TestRunner {
+    TestRunner::new_with_rng(
+        Config {
+            cases,
+            failure_persistence: None,
+            ..Config::default()
+        },
+        TestRng::from_seed(RngAlgorithm::ChaCha, &[seed; 32]),
+    )
+}
+
+fn mat_from(v: &[f64], r: usize, c: usize) -> Mat<f64> {
+    Mat::from_fn(r, c, |i, j| v[i * c + j])
+}
+
+/// (n, m, p, entries) with n in 1..=6, m, p in 1..=3.
+fn dims_and_data() -> impl Strategy<Value = (usize, usize, usize, Vec<f64>)> {
+    (1usize..=6, 1usize..=3, 1usize..=3).prop_flat_map(|(n, m, p)| {
+        let len = n * n + n * m + p * n + p * m + m * p;
+        (
+            Just(n),
+            Just(m),
+            Just(p),
+            proptest::collection::vec(-1.0f64..1.0, len),
+        )
+    })
+}
+
+fn split(
+    n: usize,
+    m: usize,
+    p: usize,
+    v: &[f64],
+) -> (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>) {
+    let mut o = 0;
+    let mut take = |r: usize, c: usize| {
+        let out = mat_from(&v[o..o + r * c], r, c);
+        o += r * c;
+        out
+    };
+    let a = take(n, n);
+    let b = take(n, m);
+    let c = take(p, n);
+    let d = take(p, m);
+    let k = take(m, p);
+    (a, b, c, d, k)
+}
+
+// Reference: algebra. tf → ss → tf returns the same rational function: after making both
+// denominators monic, coefficients agree to 1e-8 relative (eigenvalue-based characteristic
+// polynomials of companion matrices with coefficients ≤ 1 in size; random polynomials are
+// coprime with probability one and these seeded cases are).
+#[test]
+fn tf_ss_tf_round_trip() {
+    let strat = (1usize..=5).prop_flat_map(|n| {
+        (
+            Just(n),
+            0usize..=n,
+            proptest::collection::vec(-1.0f64..1.0, n),
+            proptest::collection::vec(-1.0f64..1.0, n + 1),
+        )
+    });
+    runner(64, 11)
+        .run(&strat, |(n, nd, den_tail, num_all)| {
+            let mut den = vec![1.0];
+            den.extend(den_tail);
+            let num: Vec<f64> = num_all[n - nd..].to_vec();
+            let g = TransferFunction::siso(num.clone(), den.clone(), SampleTime::Discrete(0.1))
+                .unwrap();
+            let back = g.to_ss().unwrap().to_tf().unwrap();
+            let (bn, bd) = (back.num(0, 0), back.den(0, 0));
+            prop_assert_eq!(bd.len(), den.len());
+            let scale = num.iter().fold(0.0f64, |s, c| s.max(c.abs()));
+            for (x, y) in bd.iter().zip(&den) {
+                prop_assert!((x / bd[0] - y).abs() < 1e-8, "den {:?} vs {:?}", bd, den);
+            }
+            // compare numerators aligned at the constant term
+            let pad = |p: &[f64], len: usize| {
+                let mut v = vec![0.0; len.saturating_sub(p.len())];
+                v.extend_from_slice(p);
+                v
+            };
+            let len = bn.len().max(num.len());
+            for (x, y) in pad(bn, len).iter().zip(pad(&num, len).iter()) {
+                prop_assert!(
+                    (x / bd[0] - y).abs() < 1e-8 * scale.max(1.0),
+                    "num {:?} vs {:?}",
+                    bn,
+                    num
+                );
+            }
+            Ok(())
+        })
+        .unwrap();
+}
+
+// Reference: algebra. d2c(c2d(G, Tustin), Tustin) reproduces (A, B, C, D) exactly in exact
+// arithmetic (the maps are inverse on realizations, see c2d.rs). Tolerance 1e-10 relative:
+// two linear solves with kI − A and A_d + I, well conditioned for these data.
+#[test]
+fn tustin_round_trip() {
+    runner(64, 12)
+        .run(&(dims_and_data(), 0.001f64..0.5), |((n, m, p, v), dt)| {
+            let (a, b, c, d, _) = split(n, m, p, &v);
+            let g = StateSpace::new(a, b, c, d, SampleTime::Continuous).unwrap();
+            for prewarp in [None, Some(0.5 / dt)] {
+                let method = Discretization::Tustin { prewarp };
+                let back = d2c(&c2d(&g, dt, method).unwrap(), method).unwrap();
+                for (x, y) in [
+                    (&back.a, &g.a),
+                    (&back.b, &g.b),
+                    (&back.c, &g.c),
+                    (&back.d, &g.d),
+                ] {
+                    let err = (x - y).norm_l2() / y.norm_l2().max(1.0);
+                    prop_assert!(err < 1e-10, "round trip error {err:e}");
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+}
+
+// Reference: closed form of negative feedback with a static gain K (u = r − K y):
+// A − B K (I + D K)⁻¹ C, B (I − K (I + D K)⁻¹ D), (I + D K)⁻¹ C, (I + D K)⁻¹ D.
+// Tolerance 10³·ε·κ(I + DK): the same linear algebra in a different association, so the
+// difference is rounding amplified by the conditioning of the loop matrix.
+#[test]
+fn feedback_with_static_gain_matches_closed_form() {
+    runner(64, 13)
+        .run(&dims_and_data(), |(n, m, p, v)| {
+            let (a, b, c, d, k) = split(n, m, p, &v);
+            let st = SampleTime::Discrete(0.01);
+            let g = StateSpace::new(a.clone(), b.clone(), c.clone(), d.clone(), st).unwrap();
+            let kk = StateSpace::static_gain(k.clone(), st).unwrap();
+            let idk = Mat::<f64>::identity(p, p) + &d * &k;
+            let lu = idk.partial_piv_lu();
+            use faer::linalg::solvers::{DenseSolveCore, Solve};
+            let kappa = idk.norm_l2() * lu.inverse().norm_l2();
+            let e_c = lu.solve(&c);
+            let e_d = lu.solve(&d);
+            let a_cl = &a - &b * &k * &e_c;
+            let b_cl = &b * (Mat::<f64>::identity(m, m) - &k * &e_d);
+            let cl = feedback(&g, &kk, FeedbackSign::Negative).unwrap();
+            for (x, y) in [(&cl.a, &a_cl), (&cl.b, &b_cl), (&cl.c, &e_c), (&cl.d, &e_d)] {
+                let err = (x - y).norm_l2() / y.norm_l2().max(1.0);
+                prop_assert!(
+                    err < 1e3 * f64::EPSILON * kappa,
+                    "feedback mismatch {err:e} (κ = {kappa:e})"
+                );
+            }
+            Ok(())
+        })
+        .unwrap();
+}
+
+// Reference: the Riccati equations themselves. Relative residual ≤ 1e-9 and a stabilizing
+// gain for random stabilizable problems (B square-ish random, Q ≻ 0, R ≻ 0), and for the
+// indefinite H∞-type R = diag(R₁, −γ² I) with a stable A and a large γ.
+#[test]
+fn riccati_residuals_are_small() {
+    runner(48, 14)
+        .run(
+            &(dims_and_data(), proptest::collection::vec(-1.0f64..1.0, 36)),
+            |((n, m, p, v), extra)| {
+                let (a, b, c, _, _) = split(n, m, p, &v);
+                let q = c.transpose() * &c + Mat::<f64>::identity(n, n) * faer::Scale(0.1);
+                let rr = mat_from(&extra[..m * m], m, m);
+                let r = rr.transpose() * &rr + Mat::<f64>::identity(m, m);
+                // B with full row rank keeps every random A stabilizable
+                let bfull = Mat::from_fn(n, m + n, |i, j| {
+                    if j < m {
+                        b[(i, j)]
+                    } else if j - m == i {
+                        1.0
+                    } else {
+                        0.0
+                    }
+                });
+                let rfull = Mat::from_fn(m + n, m + n, |i, j| {
+                    if i < m && j < m {
+                        r[(i, j)]
+                    } else if i == j {
+                        1.0
+                    } else {
+                        0.0
+                    }
+                });
+                let sd =
+                    dare(a.as_ref(), bfull.as_ref(), q.as_ref(), rfull.as_ref(), None).unwrap();
+                prop_assert!(sd.residual <= 1e-9, "DARE residual {:e}", sd.residual);
+                prop_assert!(sd.closed_loop_poles.iter().all(|z| z.norm() < 1.0));
+                let sc =
+                    care(a.as_ref(), bfull.as_ref(), q.as_ref(), rfull.as_ref(), None).unwrap();
+                prop_assert!(sc.residual <= 1e-9, "CARE residual {:e}", sc.residual);
+                prop_assert!(sc.closed_loop_poles.iter().all(|z| z.re < 0.0));
+                // indefinite R: stable A (scaled into the unit disk), B = [B₂ B₁], R = diag(I, −γ² I)
+                let rho = a
+                    .eigenvalues()
+                    .unwrap()
+                    .iter()
+                    .map(|z| z.norm())
+                    .fold(0.0, f64::max);
+                let a_s = &a * faer::Scale(0.8 / rho.max(1e-3));
+                let b2 = mat_from(&extra[..n * m], n, m);
+                let bi = Mat::from_fn(
+                    n,
+                    2 * m,
+                    |i, j| if j < m { b[(i, j)] } else { b2[(i, j - m)] },
+                );
+                let gamma2 = 1e4;
+                let ri = Mat::from_fn(2 * m, 2 * m, |i, j| {
+                    if i != j {
+                        0.0
+                    } else if i < m {
+                        1.0
+                    } else {
+                        -gamma2
+                    }
+                });
+                let si = dare(a_s.as_ref(), bi.as_ref(), q.as_ref(), ri.as_ref(), None).unwrap();
+                prop_assert!(
+                    si.residual <= 1e-9,
+                    "indefinite DARE residual {:e}",
+                    si.residual
+                );
+                Ok(())
+            },
+        )
+        .unwrap();
+}
