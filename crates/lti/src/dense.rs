@@ -30,11 +30,6 @@ pub(crate) fn max_imag(a: MatRef<'_, C64>) -> f64 {
     m
 }
 
-/// Frobenius norm.
-pub(crate) fn fro(a: MatRef<'_, f64>) -> f64 {
-    a.norm_l2()
-}
-
 /// Induced 1-norm (largest absolute column sum).
 pub(crate) fn norm1(a: MatRef<'_, f64>) -> f64 {
     let mut best = 0.0f64;

@@ -10,6 +10,7 @@
 //!   $$\mathcal F_l(P, K) = P_{11} + P_{12} K (I - P_{22} K)^{-1} P_{21};$$
 //! - [`lft_upper`]`(P, Δ, nw, nz)`: the first `nw` inputs and `nz` outputs with `w = Δ z`:
 //!   $$\mathcal F_u(P, \Delta) = P_{22} + P_{21} \Delta (I - P_{11} \Delta)^{-1} P_{12}.$$
+//!
 //! Algebraic loops (`I − D₂ D₁` or `I − D₂₂ D_K` singular) are typed errors.
 
 use crate::dense::{blkdiag, block, solve};

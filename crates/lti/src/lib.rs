@@ -3,6 +3,9 @@
 //! A [`StateSpace`] carries an explicit [`SampleTime`]; every operation that combines
 //! systems refuses to mix continuous and discrete time.
 #![allow(non_snake_case)]
+// `!(x < y)` is used on purpose throughout: unlike `x >= y` it is also true for NaN, so a
+// NaN can never pass a check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod balred;
 mod c2d;

@@ -52,7 +52,7 @@ fn controllable_basis(
             break;
         }
         let next = Mat::from_fn(n, added.len(), |i, j| added[j][i]);
-        block = &a * &next;
+        block = a * &next;
         basis.extend(added);
     }
     Ok(Mat::from_fn(n, basis.len(), |i, j| basis[j][i]))

@@ -80,17 +80,6 @@ pub(crate) fn roots(p: &[f64]) -> Result<Vec<C64>, LtiError> {
     eigenvalues(comp.as_ref(), "polynomial roots (companion eigenvalues)")
 }
 
-/// Product of two polynomials.
-pub(crate) fn mul(a: &[f64], b: &[f64]) -> Vec<f64> {
-    let mut out = vec![0.0; a.len() + b.len() - 1];
-    for (i, &x) in a.iter().enumerate() {
-        for (j, &y) in b.iter().enumerate() {
-            out[i + j] += x * y;
-        }
-    }
-    out
-}
-
 /// Sum of two polynomials (aligned at the constant term).
 pub(crate) fn add(a: &[f64], b: &[f64]) -> Vec<f64> {
     let n = a.len().max(b.len());
@@ -124,6 +113,5 @@ mod tests {
         assert!((back[0] - C64::new(0.0, -1.0)).norm() < 1e-12);
         assert!((back[3] - C64::new(2.0, 0.0)).norm() < 1e-12);
         assert_eq!(add(&[1.0, 2.0], &[1.0, 0.0, 1.0]), vec![1.0, 1.0, 3.0]);
-        assert_eq!(mul(&[1.0, 1.0], &[1.0, -1.0]), vec![1.0, 0.0, -1.0]);
     }
 }

@@ -47,33 +47,31 @@ pub fn lsim(
     let mut y = Mat::<f64>::zeros(steps, p);
     let mut xk = vec![0.0; n];
     let mut xn = vec![0.0; n];
-    for i in 0..n {
-        xk[i] = x[(0, i)];
+    for (i, xi) in xk.iter_mut().enumerate() {
+        *xi = x[(0, i)];
     }
     for k in 0..steps {
         for r in 0..p {
-            let mut s = 0.0;
-            for j in 0..n {
-                s += sys.c[(r, j)] * xk[j];
-            }
-            for j in 0..m {
-                s += sys.d[(r, j)] * u[(k, j)];
-            }
-            y[(k, r)] = s;
+            let cx: f64 = xk
+                .iter()
+                .enumerate()
+                .map(|(j, &xj)| sys.c[(r, j)] * xj)
+                .sum();
+            let du: f64 = (0..m).map(|j| sys.d[(r, j)] * u[(k, j)]).sum();
+            y[(k, r)] = cx + du;
         }
-        for r in 0..n {
-            let mut s = 0.0;
-            for j in 0..n {
-                s += sys.a[(r, j)] * xk[j];
-            }
-            for j in 0..m {
-                s += sys.b[(r, j)] * u[(k, j)];
-            }
-            xn[r] = s;
+        for (r, xr) in xn.iter_mut().enumerate() {
+            let ax: f64 = xk
+                .iter()
+                .enumerate()
+                .map(|(j, &xj)| sys.a[(r, j)] * xj)
+                .sum();
+            let bu: f64 = (0..m).map(|j| sys.b[(r, j)] * u[(k, j)]).sum();
+            *xr = ax + bu;
         }
         std::mem::swap(&mut xk, &mut xn);
-        for i in 0..n {
-            x[(k + 1, i)] = xk[i];
+        for (i, &xi) in xk.iter().enumerate() {
+            x[(k + 1, i)] = xi;
         }
     }
     check_finite("simulated output (overflow)", y.as_ref())?;

@@ -203,16 +203,16 @@ fn simulation_of_a_first_order_system() {
     .unwrap();
     let h = impulse(&g, 5).unwrap();
     let want = [0.0, 1.0, 0.5, 0.25, 0.125];
-    for k in 0..5 {
-        assert_eq!(h[k][(0, 0)], want[k]);
+    for (hk, w) in h.iter().zip(want) {
+        assert_eq!(hk[(0, 0)], w);
     }
     let s = step(&g, 5).unwrap();
     assert_eq!(s[4][(0, 0)], 1.875);
     let mut u = faer::Mat::<f64>::zeros(5, 1);
     u[(0, 0)] = 1.0;
     let sim = lsim(&g, u.as_ref(), None).unwrap();
-    for k in 0..5 {
-        assert_eq!(sim.y[(k, 0)], want[k]);
+    for (k, w) in want.iter().enumerate() {
+        assert_eq!(sim.y[(k, 0)], *w);
     }
 }
 

@@ -33,12 +33,10 @@ fn dims_and_data() -> impl Strategy<Value = (usize, usize, usize, Vec<f64>)> {
     })
 }
 
-fn split(
-    n: usize,
-    m: usize,
-    p: usize,
-    v: &[f64],
-) -> (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>) {
+/// (A, B, C, D, K) of a random test case.
+type Matrices = (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>);
+
+fn split(n: usize, m: usize, p: usize, v: &[f64]) -> Matrices {
     let mut o = 0;
     let mut take = |r: usize, c: usize| {
         let out = mat_from(&v[o..o + r * c], r, c);
