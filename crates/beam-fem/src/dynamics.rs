@@ -17,6 +17,7 @@ use crate::banded::{Banded, BandedLu};
 use crate::config::PistonTheory;
 use crate::integrator::{SecondOrderSystem, TangentCoefficients};
 use crate::FemError;
+use faer::Mat;
 
 /// Preallocated work space of [`FemDynamics`] (no allocation in the time loop).
 #[derive(Debug, Clone)]
@@ -36,6 +37,7 @@ pub(crate) struct Workspace {
     dp: Vec<f64>,
     base: Banded,
     base_for: Option<TangentCoefficients>,
+    tangent: Banded,
     lu: BandedLu,
     factored_for: Option<TangentCoefficients>,
     mass_lu: BandedLu,
@@ -70,6 +72,7 @@ impl Workspace {
             dp: vec![0.0; 7 * model.elements],
             base: Banded::zeros(n, BAND, BAND),
             base_for: None,
+            tangent: Banded::zeros(n, BAND, BAND),
             lu: BandedLu::new(n, BAND, BAND),
             factored_for: None,
             mass_lu,
@@ -136,6 +139,53 @@ impl FemDynamics<'_> {
             for k in 0..4 {
                 w.fa_full[2 * e + k] += fe[k];
             }
+        }
+        Ok(())
+    }
+
+    /// Banded part of the tangent into `work.tangent`; the rank-one part `sm_alpha · g gᵀ`
+    /// into `work.sm_alpha`, `work.sm_g`. Uses the values cached by the latest residual.
+    pub(crate) fn assemble_tangent(&mut self, c: TangentCoefficients) -> Result<(), FemError> {
+        self.refresh_base(c);
+        let model = self.model;
+        let w = &mut *self.work;
+        w.tangent.clone_from(&w.base);
+        if model.stretching != 0.0 {
+            w.tangent
+                .axpy(c.stiffness * w.normal_force, &model.geometric);
+        }
+        if let (Some(law), PistonTheory::Full) = (model.piston.as_ref(), model.config.aero.theory) {
+            let t = &model.table;
+            let off = model.offset;
+            let (ck, cc) = (c.stiffness * law.mach, c.damping * law.inv_a_inf);
+            for e in 0..model.elements {
+                let mut ke = [[0.0; 4]; 4];
+                for g in 0..7 {
+                    let s = -w.dp[7 * e + g] * t.weights[g];
+                    let n = &t.values[g];
+                    let sl = &t.slopes[g];
+                    for i in 0..4 {
+                        let si = s * n[i];
+                        for j in 0..4 {
+                            ke[i][j] += si * (ck * sl[j] + cc * n[j]);
+                        }
+                    }
+                }
+                for (i, row) in ke.iter().enumerate() {
+                    let Some(gi) = (2 * e + i).checked_sub(off) else {
+                        continue;
+                    };
+                    for (j, &v) in row.iter().enumerate() {
+                        if let Some(gj) = (2 * e + j).checked_sub(off) {
+                            w.tangent.add(gi, gj, v);
+                        }
+                    }
+                }
+            }
+        }
+        w.sm_alpha = 2.0 * c.stiffness * model.stretching;
+        if w.sm_alpha != 0.0 {
+            w.sm_g.copy_from_slice(&w.g);
         }
         Ok(())
     }
@@ -209,47 +259,12 @@ impl SecondOrderSystem for FemDynamics<'_> {
         if self.work.linear && self.work.factored_for == Some(c) {
             return Ok(());
         }
-        self.refresh_base(c);
-        let model = self.model;
+        self.assemble_tangent(c)?;
         let w = &mut *self.work;
-        w.lu.load(&[(1.0, &w.base)]);
-        if model.stretching != 0.0 {
-            w.lu.add_banded(c.stiffness * w.normal_force, &model.geometric);
-        }
-        if let (Some(law), PistonTheory::Full) = (model.piston.as_ref(), model.config.aero.theory) {
-            let t = &model.table;
-            let off = model.offset;
-            let (ck, cc) = (c.stiffness * law.mach, c.damping * law.inv_a_inf);
-            for e in 0..model.elements {
-                let mut ke = [[0.0; 4]; 4];
-                for g in 0..7 {
-                    let s = -w.dp[7 * e + g] * t.weights[g];
-                    let n = &t.values[g];
-                    let sl = &t.slopes[g];
-                    for i in 0..4 {
-                        let si = s * n[i];
-                        for j in 0..4 {
-                            ke[i][j] += si * (ck * sl[j] + cc * n[j]);
-                        }
-                    }
-                }
-                for (i, row) in ke.iter().enumerate() {
-                    let Some(gi) = (2 * e + i).checked_sub(off) else {
-                        continue;
-                    };
-                    for (j, &v) in row.iter().enumerate() {
-                        if let Some(gj) = (2 * e + j).checked_sub(off) {
-                            w.lu.add(gi, gj, v);
-                        }
-                    }
-                }
-            }
-        }
+        w.lu.load(&[(1.0, &w.tangent)]);
         w.lu.factor()?;
-        w.sm_alpha = 2.0 * c.stiffness * model.stretching;
         if w.sm_alpha != 0.0 {
-            w.sm_g.copy_from_slice(&w.g);
-            w.sm_z.copy_from_slice(&w.g);
+            w.sm_z.copy_from_slice(&w.sm_g);
             w.lu.solve_in_place(&mut w.sm_z);
             let gz: f64 = w.sm_g.iter().zip(&w.sm_z).map(|(a, b)| a * b).sum();
             w.sm_denominator = 1.0 + w.sm_alpha * gz;
@@ -279,5 +294,76 @@ impl SecondOrderSystem for FemDynamics<'_> {
 
     fn solve_mass(&mut self, rhs: &mut [f64]) {
         self.work.solve_mass(rhs);
+    }
+}
+
+impl Model {
+    fn check_state(&self, u: &[f64], v: &[f64]) -> Result<(), FemError> {
+        if u.len() != self.ndof || v.len() != self.ndof {
+            return Err(FemError::InvalidParameter {
+                name: "state length".into(),
+                value: format!("({}, {})", u.len(), v.len()),
+                allowed: format!("{} (the model's DOF count)", self.ndof),
+            });
+        }
+        Ok(())
+    }
+
+    /// Every non-inertial, non-external force at `(u, u̇)`:
+    /// $C\dot u + (K_L + K_b)u + N(u)Gu - f_a(u, \dot u)$.
+    pub fn internal_force(&self, u: &[f64], v: &[f64]) -> Result<Vec<f64>, FemError> {
+        self.check_state(u, v)?;
+        let mut work = Workspace::new(self)?;
+        let mut system = FemDynamics {
+            model: self,
+            work: &mut work,
+        };
+        let zero = vec![0.0; self.ndof];
+        let mut r = vec![0.0; self.ndof];
+        system.residual(u, v, &zero, &mut r)?;
+        Ok(r)
+    }
+
+    /// Dense Jacobians $(\partial/\partial u, \partial/\partial\dot u)$ of
+    /// [`Model::internal_force`], built by the same code as the Newton tangent (banded part plus
+    /// the rank-one stiffening term), for verification against finite differences.
+    pub fn internal_force_jacobians(
+        &self,
+        u: &[f64],
+        v: &[f64],
+    ) -> Result<(Mat<f64>, Mat<f64>), FemError> {
+        self.check_state(u, v)?;
+        let mut work = Workspace::new(self)?;
+        let mut system = FemDynamics {
+            model: self,
+            work: &mut work,
+        };
+        let zero = vec![0.0; self.ndof];
+        let mut r = vec![0.0; self.ndof];
+        system.residual(u, v, &zero, &mut r)?;
+        let mut jac = |c: TangentCoefficients| -> Result<Mat<f64>, FemError> {
+            system.assemble_tangent(c)?;
+            let w = &*system.work;
+            let mut m = w.tangent.to_dense();
+            if w.sm_alpha != 0.0 {
+                for j in 0..self.ndof {
+                    for i in 0..self.ndof {
+                        m[(i, j)] += w.sm_alpha * w.sm_g[i] * w.sm_g[j];
+                    }
+                }
+            }
+            Ok(m)
+        };
+        let du = jac(TangentCoefficients {
+            mass: 0.0,
+            damping: 0.0,
+            stiffness: 1.0,
+        })?;
+        let dv = jac(TangentCoefficients {
+            mass: 0.0,
+            damping: 1.0,
+            stiffness: 0.0,
+        })?;
+        Ok((du, dv))
     }
 }

@@ -19,7 +19,7 @@
 //! is the original paper's convention: $\rho_\infty = 1$ gives $\alpha_m = \alpha_f = \tfrac12$,
 //! the trapezoidal rule.)
 //!
-//! The unknown is $u_{n+1}$; Newton's tangent is
+//! The Newton variable is $a_{n+1}$ (written below for $u_{n+1}$); the tangent is
 //! $\frac{1-\alpha_m}{\beta\Delta t^2} M + \frac{(1-\alpha_f)\gamma}{\beta\Delta t}(C + \partial_v F)
 //! + (1-\alpha_f)\,\partial_u F$. Convergence is tested on the scaled residual
 //! $\|r\|_\infty / \max(\|M a\|_\infty, \|C v\|_\infty, \|F\|_\infty, \|f\|_\infty)$.
@@ -108,9 +108,17 @@ pub struct AlphaIntegrator {
     am: Vec<f64>,
     r: Vec<f64>,
     residuals: Vec<f64>,
+    /// Running average of the force scale over recent steps (see [`FORCE_AVERAGE_STEPS`]).
+    force_average: f64,
     steps: usize,
     newton_iterations: usize,
 }
+
+/// Window (in steps) of the running force average that floors the residual scale. The
+/// instantaneous scale `max(‖M a‖, ‖C v‖, ‖F‖, ‖f‖)` of an undamped oscillator vanishes at each
+/// zero crossing, where a purely relative test would demand an impossible residual; flooring it
+/// with a time-averaged force (as Abaqus does) keeps the test relative to the motion's size.
+pub const FORCE_AVERAGE_STEPS: usize = 100;
 
 impl AlphaIntegrator {
     /// At rest (`u = v = a = 0`) with `n` unknowns; Newton tolerance `tol` on the scaled
@@ -132,6 +140,7 @@ impl AlphaIntegrator {
             am: z.clone(),
             r: z,
             residuals: Vec::with_capacity(max_iter + 1),
+            force_average: 0.0,
             steps: 0,
             newton_iterations: 0,
         }
@@ -159,7 +168,17 @@ impl AlphaIntegrator {
         self.steps = 0;
         self.newton_iterations = 0;
         self.residuals.clear();
+        self.force_average = 0.0;
         Ok(())
+    }
+
+    /// Set `(u, v, a)` verbatim (e.g. to build the amplification matrix of the method).
+    #[track_caller]
+    pub fn set_raw_state(&mut self, u: &[f64], v: &[f64], a: &[f64]) {
+        self.u.copy_from_slice(u);
+        self.v.copy_from_slice(v);
+        self.a.copy_from_slice(a);
+        self.residuals.clear();
     }
 
     pub fn displacement(&self) -> &[f64] {
@@ -184,8 +203,13 @@ impl AlphaIntegrator {
         &self.residuals
     }
 
-    /// Newmark update of `(v₁, a₁)` from the current iterate `u₁`, then the α-point values.
-    fn update_from_displacement(&mut self, dt: f64) {
+    /// Newmark update of `(u₁, v₁)` from the current iterate `a₁`, then the α-point values.
+    ///
+    /// The acceleration is the primary Newton variable: recovering it from the displacement,
+    /// `a₁ = (u₁ − uₙ − Δt vₙ)/(βΔt²) − …`, amplifies the round-off of `u₁ − uₙ` by `1/(βΔt²)`
+    /// and floors the attainable relative residual near `ε/(ωΔt)²`; the other way round
+    /// `u₁ = uₙ + Δt vₙ + Δt²(…)` adds small increments to `uₙ` and loses nothing.
+    fn update_from_acceleration(&mut self, dt: f64) {
         let GeneralizedAlpha {
             alpha_m,
             alpha_f,
@@ -193,23 +217,28 @@ impl AlphaIntegrator {
             gamma,
             ..
         } = self.params;
-        let c0 = 1.0 / (beta * dt * dt);
-        let c1 = (0.5 - beta) / beta;
+        let dt2 = dt * dt;
         for i in 0..self.u.len() {
-            let a1 = c0 * (self.u1[i] - self.u[i] - dt * self.v[i]) - c1 * self.a[i];
-            let v1 = self.v[i] + dt * ((1.0 - gamma) * self.a[i] + gamma * a1);
-            self.a1[i] = a1;
+            let (u, v, a, a1) = (self.u[i], self.v[i], self.a[i], self.a1[i]);
+            let u1 = u + dt * v + dt2 * ((0.5 - beta) * a + beta * a1);
+            let v1 = v + dt * ((1.0 - gamma) * a + gamma * a1);
+            self.u1[i] = u1;
             self.v1[i] = v1;
-            self.uf[i] = (1.0 - alpha_f) * self.u1[i] + alpha_f * self.u[i];
-            self.vf[i] = (1.0 - alpha_f) * v1 + alpha_f * self.v[i];
-            self.am[i] = (1.0 - alpha_m) * a1 + alpha_m * self.a[i];
+            self.uf[i] = (1.0 - alpha_f) * u1 + alpha_f * u;
+            self.vf[i] = (1.0 - alpha_f) * v1 + alpha_f * v;
+            self.am[i] = (1.0 - alpha_m) * a1 + alpha_m * a;
         }
     }
 
-    fn scaled_residual<S: SecondOrderSystem>(&mut self, system: &mut S) -> Result<f64, FemError> {
+    /// `(‖r‖∞ / max(scale, force average), scale)`.
+    fn scaled_residual<S: SecondOrderSystem>(
+        &mut self,
+        system: &mut S,
+    ) -> Result<(f64, f64), FemError> {
         let scale = system.residual(&self.uf, &self.vf, &self.am, &mut self.r)?;
         let rmax = self.r.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-        Ok(if rmax == 0.0 { 0.0 } else { rmax / scale })
+        let reference = scale.max(self.force_average);
+        Ok((if rmax == 0.0 { 0.0 } else { rmax / reference }, scale))
     }
 
     /// Advance one step `dt` from time `time` (used in error reports). On failure the state is
@@ -221,16 +250,19 @@ impl AlphaIntegrator {
         time: f64,
     ) -> Result<(), FemError> {
         // Predictor: constant acceleration, a₁ = aₙ.
-        for i in 0..self.u.len() {
-            self.u1[i] = self.u[i] + dt * self.v[i] + 0.5 * dt * dt * self.a[i];
-        }
-        self.update_from_displacement(dt);
+        self.a1.copy_from_slice(&self.a);
+        self.update_from_acceleration(dt);
+        // ∂a₁/∂u₁ of the Newmark relations: the tangent is written for Δu, the update is Δa.
+        let du_to_da = 1.0 / (self.params.beta * dt * dt);
         self.residuals.clear();
         let coefficients = self.params.tangent(dt);
-        let mut res = self.scaled_residual(system)?;
+        let (mut res, mut scale) = self.scaled_residual(system)?;
         self.residuals.push(res);
         let mut iterations = 0;
-        while !(res <= self.tol) {
+        loop {
+            if res <= self.tol {
+                break;
+            }
             if iterations == self.max_iter || !res.is_finite() {
                 return Err(FemError::NewtonDiverged {
                     step: self.steps,
@@ -241,14 +273,16 @@ impl AlphaIntegrator {
             }
             system.factor_tangent(coefficients)?;
             system.solve_tangent(&mut self.r);
-            for (u1, du) in self.u1.iter_mut().zip(&self.r) {
-                *u1 -= du;
+            for (a1, du) in self.a1.iter_mut().zip(&self.r) {
+                *a1 -= du_to_da * du;
             }
-            self.update_from_displacement(dt);
+            self.update_from_acceleration(dt);
             iterations += 1;
-            res = self.scaled_residual(system)?;
+            (res, scale) = self.scaled_residual(system)?;
             self.residuals.push(res);
         }
+        let window = (self.steps + 1).min(FORCE_AVERAGE_STEPS) as f64;
+        self.force_average += (scale - self.force_average) / window;
         self.newton_iterations += iterations;
         std::mem::swap(&mut self.u, &mut self.u1);
         std::mem::swap(&mut self.v, &mut self.v1);
