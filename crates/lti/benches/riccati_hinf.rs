@@ -23,8 +23,20 @@ fn modal_plant(n: usize) -> StateSpace {
     if n % 2 == 1 {
         a[(n - 1, n - 1)] = -20.0;
     }
-    let b = Mat::from_fn(n, 2, |i, j| if (i + j) % 2 == 1 { 1.0 + 0.1 * i as f64 } else { 0.3 });
-    let c = Mat::from_fn(2, n, |i, j| if (i + j) % 2 == 0 { 1.0 } else { 0.05 * j as f64 });
+    let b = Mat::from_fn(n, 2, |i, j| {
+        if (i + j) % 2 == 1 {
+            1.0 + 0.1 * i as f64
+        } else {
+            0.3
+        }
+    });
+    let c = Mat::from_fn(2, n, |i, j| {
+        if (i + j) % 2 == 0 {
+            1.0
+        } else {
+            0.05 * j as f64
+        }
+    });
     let d = Mat::<f64>::zeros(2, 2);
     let sys = StateSpace::new(a, b, c, d, SampleTime::Continuous).unwrap();
     c2d(&sys, 1e-3, Discretization::Zoh).unwrap()
@@ -37,7 +49,16 @@ fn bench(c: &mut Criterion) {
         let q = p.c.transpose() * &p.c + Mat::<f64>::identity(n, n) * faer::Scale(1e-3);
         let r = Mat::<f64>::identity(2, 2);
         g.bench_with_input(BenchmarkId::from_parameter(n), &n, |bch, _| {
-            bch.iter(|| dare(black_box(p.a.as_ref()), p.b.as_ref(), q.as_ref(), r.as_ref(), None).unwrap())
+            bch.iter(|| {
+                dare(
+                    black_box(p.a.as_ref()),
+                    p.b.as_ref(),
+                    q.as_ref(),
+                    r.as_ref(),
+                    None,
+                )
+                .unwrap()
+            })
         });
     }
     g.finish();
@@ -46,11 +67,32 @@ fn bench(c: &mut Criterion) {
     for &n in &[8usize, 17, 40] {
         let p = modal_plant(n);
         let gamma = 2.0 * hinf_norm(&p, 1e-8).unwrap().value;
-        let b = Mat::from_fn(n, 4, |i, j| if j < 2 { p.b[(i, j)] } else { p.b[(i, j - 2)] });
+        let b = Mat::from_fn(
+            n,
+            4,
+            |i, j| if j < 2 { p.b[(i, j)] } else { p.b[(i, j - 2)] },
+        );
         let q = p.c.transpose() * &p.c;
-        let r = Mat::from_fn(4, 4, |i, j| if i != j { 0.0 } else if i < 2 { 1.0 } else { -gamma * gamma });
+        let r = Mat::from_fn(4, 4, |i, j| {
+            if i != j {
+                0.0
+            } else if i < 2 {
+                1.0
+            } else {
+                -gamma * gamma
+            }
+        });
         g.bench_with_input(BenchmarkId::from_parameter(n), &n, |bch, _| {
-            bch.iter(|| dare(black_box(p.a.as_ref()), b.as_ref(), q.as_ref(), r.as_ref(), None).unwrap())
+            bch.iter(|| {
+                dare(
+                    black_box(p.a.as_ref()),
+                    b.as_ref(),
+                    q.as_ref(),
+                    r.as_ref(),
+                    None,
+                )
+                .unwrap()
+            })
         });
     }
     g.finish();

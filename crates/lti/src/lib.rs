@@ -1,7 +1,62 @@
-//! Linear time-invariant systems: the shared vocabulary of `sysid` and `hinf`.
+//! Linear time-invariant systems: the shared vocabulary of `sysid` and `hinf`
+//! (paper §III: the identified ARX plant, the weights, the generalized plant and the
+//! controller are all [`StateSpace`] or [`TransferFunction`] values).
 //!
-//! A [`StateSpace`] carries an explicit [`SampleTime`]; every operation that combines
-//! systems refuses to mix continuous and discrete time.
+//! Every system carries an explicit [`SampleTime`]:
+//! $$\dot x = A x + B u \ \ (\text{continuous}),\qquad
+//!   x_{k+1} = A x_k + B u_k \ \ (\text{discrete},\ dt > 0),\qquad y = C x + D u,$$
+//! and every operation that combines systems refuses to mix time domains
+//! ([`LtiError::SampleTimeMismatch`]); operations defined for one domain only say so
+//! ([`LtiError::WrongTimeDomain`]). Discrete time is never treated as continuous.
+//!
+//! | module (math) | entry points |
+//! |---|---|
+//! | matrix exponential (Padé 13, scaling and squaring) | [`expm`] |
+//! | discretization: ZOH $\exp\big(\begin{smallmatrix}A&B\\0&0\end{smallmatrix}dt\big)$, Tustin $s = k\frac{z-1}{z+1}$ | [`c2d`], [`d2c`] |
+//! | transfer functions (descending powers of s or q) | [`TransferFunction`], [`StateSpace::to_tf`] |
+//! | interconnection, LFTs $\mathcal F_l(P,K) = P_{11} + P_{12}K(I-P_{22}K)^{-1}P_{21}$ | [`series`], [`parallel`], [`feedback`], [`append`], [`lft_lower`], [`lft_upper`], [`StateSpace::select`] |
+//! | frequency response $G(j\omega)$ or $G(e^{j\omega dt})$ | [`freqresp`], [`bode`], [`StateSpace::eval`] |
+//! | poles and transmission zeros | [`StateSpace::poles`], [`StateSpace::zeros`] |
+//! | Lyapunov $AX + XA^\top + Q = 0$, $AXA^\top - X + Q = 0$ | [`lyap`], [`dlyap`] |
+//! | Riccati (stabilizing solution, indefinite $R$ allowed for the DARE) | [`dare`], [`care`] |
+//! | norms $\|G\|_2$, $\|G\|_\infty$ (level-set / Hamiltonian) | [`h2_norm`], [`hinf_norm`] |
+//! | balanced truncation, Hankel singular values | [`balanced_truncation`] |
+//! | simulation | [`lsim`], [`lsim_zoh`], [`impulse`], [`step`] |
+//!
+//! The DARE solved by [`dare`] is
+//! $$X = A^\top X A - (A^\top X B + S)(R + B^\top X B)^{-1}(B^\top X A + S^\top) + Q,$$
+//! via the ordered QZ decomposition of the extended symplectic pencil (no inverse of $A$ or
+//! $R$ is formed, so singular $A$ and the H∞ weight $R = \operatorname{diag}(R_1, -\gamma^2 I)$
+//! work) followed by Newton refinement; the result reports the relative residual, a
+//! conditioning estimate and the closed-loop poles, and a problem without a stabilizing
+//! solution is an [`LtiError::NoStabilizingSolution`].
+//!
+//! ```
+//! use lti::{c2d, dare, hinf_norm, Discretization, SampleTime, StateSpace, TransferFunction};
+//! # fn main() -> Result<(), lti::LtiError> {
+//! // A lightly damped mode ω² / (s² + 2ζω s + ω²), ω = 50 rad/s, ζ = 0.01 …
+//! let g = TransferFunction::siso(vec![2500.0], vec![1.0, 1.0, 2500.0], SampleTime::Continuous)?;
+//! // … sampled at 1 kHz with a zero-order hold.
+//! let gd = c2d(&g.to_ss()?, 1e-3, Discretization::Zoh)?;
+//! assert!(gd.is_discrete());
+//! let peak = hinf_norm(&gd, 1e-8)?;
+//! assert!((peak.value - 50.0).abs() < 0.1); // ≈ 1/(2ζ) for the sampled mode
+//!
+//! // The indefinite-R DARE of the issue: P = 1/2 + √(19/12).
+//! let sol = dare(
+//!     faer::mat![[1.0]].as_ref(),
+//!     faer::mat![[1.0, 1.0]].as_ref(),
+//!     faer::mat![[1.0]].as_ref(),
+//!     faer::mat![[1.0, 0.0], [0.0, -4.0]].as_ref(),
+//!     None,
+//! )?;
+//! assert!((sol.x[(0, 0)] - (0.5 + (19.0f64 / 12.0).sqrt())).abs() < 1e-14);
+//!
+//! // Mixing time domains is an error, never a silent conversion.
+//! assert!(lti::series(&g.to_ss()?, &gd).is_err());
+//! # Ok(())
+//! # }
+//! ```
 #![allow(non_snake_case)]
 // `!(x < y)` is used on purpose throughout: unlike `x >= y` it is also true for NaN, so a
 // NaN can never pass a check.
