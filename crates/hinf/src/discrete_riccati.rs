@@ -20,7 +20,6 @@
 use crate::linalg::{
     eye, hcat, is_pos_def, rcond, scale, solve, sym, sym_eigenvalues, tr, vcat, zeros,
 };
-use crate::lti_ext::{dare, DareFailure};
 use crate::plant::GeneralizedPlant;
 use crate::HinfError;
 use faer::{Mat, Side};
@@ -61,22 +60,54 @@ fn not_admissible(gamma: f64, reason: impl Into<String>) -> HinfError {
     }
 }
 
-fn describe(which: &str, f: DareFailure) -> String {
-    match f {
-        DareFailure::SingularR => format!("{which}-Riccati weight matrix is singular"),
-        DareFailure::Breakdown { iteration } => {
-            format!("{which}-Riccati doubling broke down at step {iteration} (singular I + G H)")
-        }
-        DareFailure::NotConverged { iterations, change } => format!(
-            "{which}-Riccati did not converge in {iterations} doublings (last change {change:.2e}): \
-             its Hamiltonian has eigenvalues on the unit circle, gamma is too small"
-        ),
-        DareFailure::NotStabilizing { spectral_radius } => format!(
-            "{which}-Riccati solution is not stabilizing (closed-loop spectral radius {spectral_radius:.6})"
-        ),
-        DareFailure::Residual { relative_residual } => {
-            format!("{which}-Riccati residual too large ({relative_residual:.2e})")
-        }
+/// The stabilizing DARE solution through `lti::dare` (ordered QZ of the extended pencil
+/// plus Newton refinement), with its failure named for the diagnostics.
+struct Riccati {
+    x: Mat<f64>,
+    spectral_radius: f64,
+    residual: f64,
+}
+
+fn solve_dare(
+    which: &str,
+    gamma: f64,
+    A: &Mat<f64>,
+    B: &Mat<f64>,
+    Q: &Mat<f64>,
+    R: &Mat<f64>,
+    L: &Mat<f64>,
+) -> Result<Riccati, HinfError> {
+    match lti::dare(
+        A.as_ref(),
+        B.as_ref(),
+        sym(Q).as_ref(),
+        sym(R).as_ref(),
+        Some(L.as_ref()),
+    ) {
+        Ok(s) => Ok(Riccati {
+            spectral_radius: s
+                .closed_loop_poles
+                .iter()
+                .map(|l| l.norm())
+                .fold(0.0, f64::max),
+            x: s.x,
+            residual: s.residual,
+        }),
+        // lti::dare rejects solutions whose backward error stays above √ε. Near γ_opt the
+        // Z-equation is that ill-conditioned (‖Z‖ ~ 1/(γ − γ_opt)) although the controller is
+        // still fine, so fall back to the doubling solver, which returns its residual and
+        // lets the closed-loop verification decide.
+        Err(primary) => match crate::lti_ext::dare(A, B, Q, R, L) {
+            Ok(s) => Ok(Riccati {
+                spectral_radius: s.closed_loop_spectral_radius,
+                x: s.x,
+                residual: s.relative_residual,
+            }),
+            Err(fallback) => Err(not_admissible(
+                gamma,
+                format!("{which}-Riccati equation: {primary}; doubling fallback: {fallback:?}"),
+            )),
+        },
     }
 }
 
@@ -119,7 +150,7 @@ pub fn central_controller(
     }
     let Q = tr(b.c1.as_ref()) * &b.c1;
     let Lx = tr(b.c1.as_ref()) * &D1;
-    let xs = dare(&b.a, &B, &Q, &R0, &Lx).map_err(|f| not_admissible(gamma, describe("X", f)))?;
+    let xs = solve_dare("X", gamma, &b.a, &B, &Q, &R0, &Lx)?;
     let X = xs.x.clone();
     min_eig_ok("X", &X, gamma)?;
 
@@ -160,8 +191,15 @@ pub fn central_controller(
     }
     let Qz = &Bt1s * tr(Bt1s.as_ref());
     let Lz = &Bt1s * tr(Dts.as_ref());
-    let zs = dare(&tr(At.as_ref()), &tr(Ct.as_ref()), &Qz, &S0, &Lz)
-        .map_err(|f| not_admissible(gamma, describe("Z", f)))?;
+    let zs = solve_dare(
+        "Z",
+        gamma,
+        &tr(At.as_ref()),
+        &tr(Ct.as_ref()),
+        &Qz,
+        &S0,
+        &Lz,
+    )?;
     let Z = zs.x.clone();
     min_eig_ok("Z", &Z, gamma)?;
 
@@ -218,10 +256,10 @@ pub fn central_controller(
         st3: rcond(&St3),
         v12: rcond(&V12),
         im2_plus_dkhat_d22: rc_mk,
-        x_closed_loop_margin: 1.0 - xs.closed_loop_spectral_radius,
-        z_closed_loop_margin: 1.0 - zs.closed_loop_spectral_radius,
-        x_residual: xs.relative_residual,
-        z_residual: zs.relative_residual,
+        x_closed_loop_margin: 1.0 - xs.spectral_radius,
+        z_closed_loop_margin: 1.0 - zs.spectral_radius,
+        x_residual: xs.residual,
+        z_residual: zs.residual,
     };
     Ok(CentralController {
         controller,

@@ -7,9 +7,14 @@
 mod error;
 mod linalg;
 
+pub mod assumptions;
+pub mod balance;
 pub mod discrete_riccati;
+pub mod hinfsyn;
 pub mod lti_ext;
 pub mod plant;
+pub mod regularize;
 
 pub use error::HinfError;
+pub use hinfsyn::{hinfsyn, HinfsynOptions, HinfsynResult, Method, Regularization};
 pub use plant::{GeneralizedPlant, PlantBlocks};

@@ -136,6 +136,6 @@ impl GeneralizedPlant {
                 ),
             });
         }
-        crate::lti_ext::lft_lower(&self.sys, k, self.nmeas, self.ncon)
+        Ok(lti::lft_lower(&self.sys, k, self.ncon, self.nmeas)?)
     }
 }

@@ -5,8 +5,8 @@ mod common;
 use common::{mat, vectors};
 use faer::c64;
 use hinf::discrete_riccati::central_controller;
-use hinf::lti_ext::{evaluate, hinf_norm, is_stable};
 use hinf::GeneralizedPlant;
+use lti::hinf_norm;
 use lti::{SampleTime, StateSpace};
 
 fn t1() -> (GeneralizedPlant, StateSpace) {
@@ -56,14 +56,14 @@ fn central_controller_at_published_gamma_matches_sb10dd() {
     // (SB10DD's RCOND(4) = 6.4e-6): measured agreement is ~1e-4 relative. Assert 1e-3.
     for th in [0.0, 0.1, 0.7, 1.5, 2.5, 3.1, std::f64::consts::PI] {
         let z = c64::new(f64::cos(th), f64::sin(th));
-        let g1 = evaluate(k, z).unwrap();
-        let g2 = evaluate(&k_pub, z).unwrap();
+        let g1 = k.eval(z).unwrap();
+        let g2 = k_pub.eval(z).unwrap();
         let diff = (&g1 - &g2).norm_l2();
         assert!(diff <= 1e-3 * g2.norm_l2(), "theta {th}: diff {diff:e}");
     }
     // The defining property: stabilizing and ‖T_zw‖∞ ≤ γ (lti_ext's level-set norm).
     let cl = p.close_loop(k).unwrap();
-    assert!(is_stable(&cl).unwrap());
+    assert!(cl.is_stable().unwrap());
     let nrm = hinf_norm(&cl, 1e-9).unwrap();
     assert!(nrm.value * (1.0 + 2e-9) <= 111.294, "{nrm:?}");
 }

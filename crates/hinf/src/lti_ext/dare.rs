@@ -1,6 +1,6 @@
 //! Discrete algebraic Riccati equation with a possibly indefinite weight `R`.
 //!
-//! TODO: move to lti (the lti crate's `dare` had not landed when hinf needed it).
+//! TODO: move to lti (see the parent module: a residual-reporting fallback for `lti::dare`).
 //!
 //! Solves for the stabilizing solution `X = Xᵀ` of
 //! $$ X = A^\top X A - (A^\top X B + L)(R + B^\top X B)^{-1}(B^\top X A + L^\top) + Q, $$
@@ -137,20 +137,25 @@ pub fn dare(
     let mut res_norm = residual_and_scale(A, B, Q, R, L, &X)
         .map(|(r, s)| normf(&r) / s)
         .ok_or(DareFailure::SingularR)?;
-    // Newton (Hewer) refinement: doubling loses accuracy when X is large (near γ_opt);
-    // each step solves the Stein equation X⁺ = A_Kᵀ X⁺ A_K + Q − L K − KᵀLᵀ + KᵀR K.
+    // Newton refinement in correction form: with A_K = A − B K(X), solve the Stein
+    // equation A_Kᵀ E A_K − E + Res(X) = 0 and set X ← X + E (the Fréchet derivative of
+    // the residual is E ↦ A_Kᵀ E A_K − E). Correcting by E keeps the rounding of the large
+    // terms out of the update, which matters when ‖X‖ is large near γ_opt.
     for _ in 0..6 {
-        if res_norm <= 1e-15 {
+        if res_norm <= 4.0 * f64::EPSILON {
             break;
         }
         let Rx = R + tr(B.as_ref()) * &X * B;
         let M = tr(B.as_ref()) * &X * A + tr(L.as_ref());
         let Some(K) = solve(&Rx, &M) else { break };
         let Ak = A - B * &K;
-        let W = Q - L * &K - tr(K.as_ref()) * tr(L.as_ref()) + tr(K.as_ref()) * R * &K;
-        let Ok(Xn) = super::norms::stein(&tr(Ak.as_ref()), &sym(&W)) else {
+        let Some((res, _)) = residual_and_scale(A, B, Q, R, L, &X) else {
             break;
         };
+        let Ok(E) = super::stein::stein(&tr(Ak.as_ref()), &sym(&res)) else {
+            break;
+        };
+        let Xn = sym(&(&X + &E));
         let Some(rn) = residual_and_scale(A, B, Q, R, L, &Xn).map(|(r, s)| normf(&r) / s) else {
             break;
         };

@@ -1,19 +1,13 @@
-//! Linear-systems algorithms hinf needs that were not yet in `lti` when hinf was written.
+//! Linear-systems algorithms hinf needs beyond what `lti` provides.
 //!
-//! TODO: move to lti. Everything here is independent of H∞ synthesis (DARE with
-//! indefinite weight, norms, Gramians, interconnections, bilinear map, ZOH, tf → ss);
-//! once `lti` provides them, hinf should call lti's and this module should go.
+//! TODO: move to lti. `lti::dare` rejects solutions whose backward error stays above √ε;
+//! near γ_opt the H∞ Z-equation is that ill-conditioned although the controller built from
+//! it still verifies, so hinf falls back to this structure-preserving doubling solver that
+//! *reports* its residual. If `lti::dare` gains an acceptance-threshold option, this module
+//! can go.
 
 mod dare;
-mod norms;
-mod ops;
+mod stein;
 
 pub use dare::{dare, dare_residual, DareFailure, DareSolution};
-pub use norms::{
-    gramian_ctrb, gramian_obsv, h2_norm, hinf_norm, hinf_norm_below, is_stable, stability_margin,
-    stein, HinfNorm,
-};
-pub use ops::{
-    append, c2d_zoh, cayley_c2d, cayley_d2c, evaluate, expm, gain, lft_lower, series, tf2ss,
-    time_scale,
-};
+pub use stein::stein;

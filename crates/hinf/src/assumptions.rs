@@ -1,0 +1,158 @@
+//! Checks of the standing assumptions of Riccati-based H∞/H2 synthesis, each failure named.
+//!
+//! (A1) `(A, B₂)` stabilizable and `(C₂, A)` detectable (PBH test at the unstable
+//! eigenvalues); (A2) `D₁₂` full column rank, `D₂₁` full row rank; (A3)
+//! `[A − λI, B₂; C₁, D₁₂]` full column rank and (A4) `[A − λI, B₁; C₂, D₂₁]` full row rank
+//! for every `λ` on the stability boundary (unit circle or imaginary axis), tested on a
+//! frequency grid refined at the arguments of the eigenvalues of `A`.
+#![allow(non_snake_case)]
+
+use crate::linalg::{blocks, eigenvalues, rank};
+use crate::plant::GeneralizedPlant;
+use crate::HinfError;
+use faer::{c64, Mat};
+
+const REL_TOL: f64 = 1e-9;
+
+fn sv_ratio(M: &Mat<c64>) -> f64 {
+    match M.singular_values() {
+        Ok(s) if !s.is_empty() => s[s.len() - 1] / s[0].max(f64::MIN_POSITIVE),
+        _ => 0.0,
+    }
+}
+
+/// `[A − λI, B]` (rows = n) has full row rank?
+fn pbh_ok(A: &Mat<f64>, B: &Mat<f64>, lam: c64) -> bool {
+    let n = A.nrows();
+    let M = Mat::from_fn(n, n + B.ncols(), |i, j| {
+        if j < n {
+            c64::new(A[(i, j)], 0.0) - if i == j { lam } else { c64::new(0.0, 0.0) }
+        } else {
+            c64::new(B[(i, j - n)], 0.0)
+        }
+    });
+    // full row rank ⇔ smallest of the n singular values is nonzero
+    let s = M.singular_values().unwrap_or_default();
+    s.len() >= n && s[n - 1] > REL_TOL * s[0].max(1.0)
+}
+
+fn boundary_points(p: &GeneralizedPlant) -> Vec<c64> {
+    let discrete = p.sys.is_discrete();
+    let mut pts = Vec::new();
+    for k in 0..=64 {
+        if discrete {
+            let th = std::f64::consts::PI * k as f64 / 64.0;
+            pts.push(c64::new(th.cos(), th.sin()));
+        } else {
+            let w = 10f64.powf(-4.0 + 8.0 * k as f64 / 64.0);
+            pts.push(c64::new(0.0, w));
+        }
+    }
+    if !discrete {
+        pts.push(c64::new(0.0, 0.0));
+    }
+    if let Some(ev) = eigenvalues(&p.sys.a) {
+        for l in ev {
+            pts.push(if discrete {
+                let th = l.im.atan2(l.re);
+                c64::new(th.cos(), th.sin())
+            } else {
+                c64::new(0.0, l.im)
+            });
+        }
+    }
+    pts
+}
+
+/// Run all checks; the first failure is returned, naming the assumption.
+pub fn check_assumptions(p: &GeneralizedPlant) -> Result<(), HinfError> {
+    let b = p.blocks();
+    let discrete = p.sys.is_discrete();
+    let ev = eigenvalues(&b.a).ok_or(HinfError::EigenFailure)?;
+    let unstable = |l: &c64| {
+        if discrete {
+            l.norm() >= 1.0 - 1e-12
+        } else {
+            l.re >= -1e-12
+        }
+    };
+    for l in ev.iter().filter(|l| unstable(l)) {
+        if !pbh_ok(&b.a, &b.b2, *l) {
+            return Err(HinfError::AssumptionFailed {
+                assumption: "(A, B2) stabilizable".into(),
+                detail: format!(
+                    "the mode at {:.6}{:+.6}i is not controllable from u",
+                    l.re, l.im
+                ),
+            });
+        }
+        let At = b.a.transpose().to_owned();
+        let Ct = b.c2.transpose().to_owned();
+        if !pbh_ok(&At, &Ct, l.conj()) {
+            return Err(HinfError::AssumptionFailed {
+                assumption: "(C2, A) detectable".into(),
+                detail: format!(
+                    "the mode at {:.6}{:+.6}i is not observable from y",
+                    l.re, l.im
+                ),
+            });
+        }
+    }
+    if rank(&b.d12, REL_TOL) < p.ncon {
+        return Err(HinfError::AssumptionFailed {
+            assumption: "D12 has full column rank".into(),
+            detail: format!(
+                "rank(D12) = {} < ncon = {} (singular problem: use regularization = shift | epsilon, or method = lmi)",
+                rank(&b.d12, REL_TOL),
+                p.ncon
+            ),
+        });
+    }
+    if rank(&b.d21, REL_TOL) < p.nmeas {
+        return Err(HinfError::AssumptionFailed {
+            assumption: "D21 has full row rank".into(),
+            detail: format!(
+                "rank(D21) = {} < nmeas = {} (singular problem: use regularization = shift | epsilon, or method = lmi)",
+                rank(&b.d21, REL_TOL),
+                p.nmeas
+            ),
+        });
+    }
+    let n = p.nstates();
+    let top = blocks(&[&[&b.a, &b.b2], &[&b.c1, &b.d12]]);
+    let bot = blocks(&[&[&b.a, &b.b1], &[&b.c2, &b.d21]]);
+    let to_c = |M: &Mat<f64>, lam: c64| {
+        Mat::from_fn(M.nrows(), M.ncols(), |i, j| {
+            let v = c64::new(M[(i, j)], 0.0);
+            if i < n && j < n && i == j {
+                v - lam
+            } else {
+                v
+            }
+        })
+    };
+    for lam in boundary_points(p) {
+        if sv_ratio(&to_c(&top, lam)) <= REL_TOL {
+            return Err(HinfError::AssumptionFailed {
+                assumption:
+                    "[A - lambda I, B2; C1, D12] has full column rank on the stability boundary"
+                        .into(),
+                detail: format!(
+                    "rank drop at lambda = {:.6}{:+.6}i (G12 has a zero there)",
+                    lam.re, lam.im
+                ),
+            });
+        }
+        if sv_ratio(&to_c(&bot, lam).transpose().to_owned()) <= REL_TOL {
+            return Err(HinfError::AssumptionFailed {
+                assumption:
+                    "[A - lambda I, B1; C2, D21] has full row rank on the stability boundary".into(),
+                detail: format!(
+                    "rank drop at lambda = {:.6}{:+.6}i (G21 has a zero there)",
+                    lam.re, lam.im
+                ),
+            });
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,158 @@
+//! Regularization of singular problems (`D₁₂` without full column rank or `D₂₁` without
+//! full row rank — the paper's plant has `D₁₂ = D₂₁ = 0`).
+//!
+//! **Exact one-sample shift (discrete time).** Multiplying performance outputs by the
+//! advance `q` or exogenous inputs by `q` changes the closed loop to
+//! `T'(q) = diag(q^{a_i}) T(q) diag(q^{b_j})`, and `|e^{jθ}| = 1`, so the H∞ norm of *every*
+//! closed loop (and its stability, since `y`, `u` and the loop are untouched) is unchanged.
+//! It is realizable when the shifted row (column) of the plant is strictly proper:
+//! a row `z_i = C_i x + 0` becomes `q z_i = C_i A x + C_i B [w; u]`, a column
+//! `x⁺ = … + b_j w_j` with zero feedthrough becomes `w_j` entering through `A b_j` with
+//! feedthrough `C b_j`. Rows/columns are shifted until `D₁₂`/`D₂₁` have full rank (at
+//! most `n` times: each shift lowers the relative degree by one).
+//!
+//! **ε-regularization.** Append `ε u` to `z` and `ε v` (a new disturbance) to `y`; this
+//! changes the problem (the achieved norm is an upper bound on the original one's closed
+//! loop norm with the same controller).
+#![allow(non_snake_case)]
+
+use crate::linalg::{blocks, eye, rank, scale, vcat, zeros};
+use crate::plant::GeneralizedPlant;
+use crate::HinfError;
+use faer::Mat;
+use lti::StateSpace;
+
+const RANK_TOL: f64 = 1e-10;
+
+/// True when `D₁₂` has full column rank and `D₂₁` full row rank.
+pub fn is_regular(p: &GeneralizedPlant) -> bool {
+    let b = p.blocks();
+    rank(&b.d12, RANK_TOL) == p.ncon && rank(&b.d21, RANK_TOL) == p.nmeas
+}
+
+fn row_is_zero(m: &Mat<f64>, i: usize) -> bool {
+    (0..m.ncols()).all(|j| m[(i, j)] == 0.0)
+}
+
+/// Apply the exact shift regularization; returns the new plant and the number of row and
+/// column shifts applied. Errors name the block that cannot be regularized this way.
+pub fn shift_regularize(
+    p: &GeneralizedPlant,
+) -> Result<(GeneralizedPlant, usize, usize), HinfError> {
+    if !p.sys.is_discrete() {
+        return Err(HinfError::WrongTimeDomain {
+            what: "the one-sample shift regularization".into(),
+            expected: "applied to a discrete plant (use regularization = epsilon or method = lmi)"
+                .into(),
+        });
+    }
+    let mut cur = p.clone();
+    let n = p.nstates();
+    let (mut row_shifts, mut col_shifts) = (0, 0);
+    let (nz, nw) = (p.nz(), p.nw());
+    for _ in 0..=n {
+        let b = cur.blocks();
+        if rank(&b.d12, RANK_TOL) == p.ncon {
+            break;
+        }
+        let s = &cur.sys;
+        let rows: Vec<usize> = (0..nz).filter(|&i| row_is_zero(&s.d, i)).collect();
+        if rows.is_empty() {
+            return Err(HinfError::AssumptionFailed {
+                assumption: "D12 has full column rank".into(),
+                detail: "D12 is rank deficient and no performance output is strictly proper, so the exact shift \
+                         does not apply; use regularization = epsilon or method = lmi"
+                    .into(),
+            });
+        }
+        let (mut C, mut D) = (s.c.clone(), s.d.clone());
+        for &i in &rows {
+            let ci = s.c.as_ref().submatrix(i, 0, 1, n).to_owned();
+            let new_c = &ci * &s.a;
+            let new_d = &ci * &s.b;
+            C.as_mut().submatrix_mut(i, 0, 1, n).copy_from(&new_c);
+            D.as_mut()
+                .submatrix_mut(i, 0, 1, s.ninputs())
+                .copy_from(&new_d);
+        }
+        cur = GeneralizedPlant::new(
+            StateSpace::new(s.a.clone(), s.b.clone(), C, D, s.sample_time)?,
+            p.nmeas,
+            p.ncon,
+        )?;
+        row_shifts += 1;
+    }
+    for _ in 0..=n {
+        let b = cur.blocks();
+        if rank(&b.d21, RANK_TOL) == p.nmeas {
+            break;
+        }
+        let s = &cur.sys;
+        let cols: Vec<usize> = (0..nw)
+            .filter(|&j| (0..s.noutputs()).all(|i| s.d[(i, j)] == 0.0))
+            .collect();
+        if cols.is_empty() {
+            return Err(HinfError::AssumptionFailed {
+                assumption: "D21 has full row rank".into(),
+                detail: "D21 is rank deficient and no disturbance column has zero feedthrough, so the exact shift \
+                         does not apply; use regularization = epsilon or method = lmi"
+                    .into(),
+            });
+        }
+        let (mut B, mut D) = (s.b.clone(), s.d.clone());
+        for &j in &cols {
+            let bj = s.b.as_ref().submatrix(0, j, n, 1).to_owned();
+            let new_b = &s.a * &bj;
+            let new_d = &s.c * &bj;
+            B.as_mut().submatrix_mut(0, j, n, 1).copy_from(&new_b);
+            D.as_mut()
+                .submatrix_mut(0, j, s.noutputs(), 1)
+                .copy_from(&new_d);
+        }
+        cur = GeneralizedPlant::new(
+            StateSpace::new(s.a.clone(), B, s.c.clone(), D, s.sample_time)?,
+            p.nmeas,
+            p.ncon,
+        )?;
+        col_shifts += 1;
+    }
+    if !is_regular(&cur) {
+        return Err(HinfError::AssumptionFailed {
+            assumption: "D12 full column rank and D21 full row rank".into(),
+            detail: format!(
+                "still rank deficient after {row_shifts} output and {col_shifts} input shifts"
+            ),
+        });
+    }
+    Ok((cur, row_shifts, col_shifts))
+}
+
+/// ε-regularization: `z ← [z; ε u]`, `w ← [w; v]` with `y ← y + ε v`.
+pub fn epsilon_regularize(p: &GeneralizedPlant, eps: f64) -> Result<GeneralizedPlant, HinfError> {
+    if !(eps.is_finite() && eps > 0.0) {
+        return Err(HinfError::InvalidOption {
+            name: "regularization epsilon".into(),
+            value: eps.to_string(),
+            allowed: "finite and > 0".into(),
+        });
+    }
+    let b = p.blocks();
+    let (n, m1, m2, p1, p2) = (p.nstates(), p.nw(), p.ncon, p.nz(), p.nmeas);
+    let B1 = crate::linalg::hcat(&b.b1, &zeros(n, p2));
+    let C1 = vcat(&b.c1, &zeros(m2, n));
+    let D11 = blocks(&[&[&b.d11, &zeros(p1, p2)], &[&zeros(m2, m1), &zeros(m2, p2)]]);
+    let D12 = vcat(&b.d12, &scale(&eye(m2), eps));
+    let D21 = crate::linalg::hcat(&b.d21, &scale(&eye(p2), eps));
+    let nb = crate::plant::PlantBlocks {
+        a: b.a,
+        b1: B1,
+        b2: b.b2,
+        c1: C1,
+        c2: b.c2,
+        d11: D11,
+        d12: D12,
+        d21: D21,
+        d22: b.d22,
+    };
+    GeneralizedPlant::from_blocks(&nb, p.sys.sample_time)
+}

@@ -1,0 +1,150 @@
+//! Published H∞ examples reproduced by `hinfsyn` (sources in tests/data/published-vectors.json).
+
+mod common;
+use common::{mat, vectors};
+use hinf::{hinfsyn, GeneralizedPlant, HinfsynOptions};
+use lti::hinf_norm;
+use lti::{SampleTime, StateSpace};
+
+fn plant_from(d: &serde_json::Value, t: SampleTime) -> StateSpace {
+    StateSpace::new(mat(&d["A"]), mat(&d["B"]), mat(&d["C"]), mat(&d["D"]), t).unwrap()
+}
+
+fn verify(p: &StateSpace, nmeas: usize, ncon: usize, r: &hinf::HinfsynResult) {
+    let gp = GeneralizedPlant::new(p.clone(), nmeas, ncon).unwrap();
+    let cl = gp.close_loop(&r.controller).unwrap();
+    assert!(cl.is_stable().unwrap(), "closed loop unstable");
+    let nrm = hinf_norm(&cl, 1e-10).unwrap().value;
+    assert!(
+        nrm <= r.gamma * (1.0 + 1e-6),
+        "norm {nrm} > gamma {}",
+        r.gamma
+    );
+}
+
+/// SLICOT SB10DD example: a γ search with SB10DD gives γ_opt ≈ 111.2932 (T1, "by the
+/// search") and the controller at γ = 111.294 is admissible. Our γ is a *verified* upper
+/// bound (stable closed loop, norm checked), so it must lie in [111.2932 − 1.7e-4, 111.294]
+/// (4 printed decimals ±5e-5 and the 1e-6 bisection tolerance ±1.2e-4 below; the published
+/// admissible γ above). Measured: 111.29376 — within 4e-6 relative of SB10DD's search; in
+/// (111.29365, 111.29376) our central controllers exist but fail the closed-loop norm
+/// check or the Z-equation is rejected by lti::dare (residual floor ≈ 1e-7 > √ε).
+#[test]
+fn sb10dd_example_gamma_opt() {
+    let v = vectors();
+    let p = plant_from(&v["vectors"]["T1"]["data"], SampleTime::Discrete(1.0));
+    let r = hinfsyn(&p, 2, 2, &HinfsynOptions::default()).unwrap();
+    println!(
+        "T1: gamma {} bracket {:?} iters {} notes {:?}",
+        r.gamma, r.gamma_bracket, r.iterations, r.preprocessing
+    );
+    assert!(
+        r.gamma >= 111.2932 - 5e-5 - 1.2e-4 && r.gamma <= 111.294,
+        "gamma {}",
+        r.gamma
+    );
+    verify(&p, 2, 2, &r);
+}
+
+/// SLICOT SB10FD example (continuous, γ = 15 published as admissible): our search
+/// must find γ_opt ≤ 15 and a controller that achieves it.
+#[test]
+fn sb10fd_example_continuous() {
+    let v = vectors();
+    let d = &v["vectors"]["T2"]["data"];
+    let p = plant_from(d, SampleTime::Continuous);
+    let r = hinfsyn(&p, 2, 2, &HinfsynOptions::default()).unwrap();
+    println!(
+        "T2: gamma {} bracket {:?} iters {} notes {:?}",
+        r.gamma, r.gamma_bracket, r.iterations, r.preprocessing
+    );
+    assert!(r.gamma <= 15.0);
+    verify(&p, 2, 2, &r);
+    // the published SB10FD controller at γ = 15 is admissible: its closed loop is stable
+    // with norm ≤ 15, so γ_opt ≤ that norm (independent check of our γ_opt).
+    let e = &d["expected"];
+    let k = StateSpace::new(
+        mat(&e["AK"]),
+        mat(&e["BK"]),
+        mat(&e["CK"]),
+        mat(&e["DK"]),
+        SampleTime::Continuous,
+    )
+    .unwrap();
+    let cl = GeneralizedPlant::new(p, 2, 2)
+        .unwrap()
+        .close_loop(&k)
+        .unwrap();
+    let n_pub = hinf_norm(&cl, 1e-10).unwrap().value;
+    println!("published SB10FD controller closed-loop norm {n_pub}");
+    assert!(n_pub <= 15.0 * (1.0 + 1e-3));
+    assert!(r.gamma <= n_pub * (1.0 + 1e-6));
+}
+
+/// python-control / Octave one-state example (T5). The published controller K = −1/(s+3)
+/// makes T_zw ≡ 0 (analytically: with x_cl = (x, x_K), (sI − A_cl)⁻¹B_cl has equal entries
+/// (s+2)/(s+2)², and C_cl = [1, −1]), so γ_opt = 0. Our search must go to (numerically)
+/// zero — below 1e-6 — with a verified stabilizing controller.
+#[test]
+fn one_state_python_control_example() {
+    let v = vectors();
+    let d = &v["vectors"]["T5"]["data"];
+    let p = plant_from(d, SampleTime::Continuous);
+    let r = hinfsyn(&p, 1, 1, &HinfsynOptions::default()).unwrap();
+    let e = &d["expected_hinf_K"];
+    let k = StateSpace::new(
+        mat(&e["A"]),
+        mat(&e["B"]),
+        mat(&e["C"]),
+        mat(&e["D"]),
+        SampleTime::Continuous,
+    )
+    .unwrap();
+    let cl = GeneralizedPlant::new(p.clone(), 1, 1)
+        .unwrap()
+        .close_loop(&k)
+        .unwrap();
+    let n_pub = hinf_norm(&cl, 1e-10).unwrap().value;
+    println!(
+        "T5: gamma {} bracket {:?}; published K gives {n_pub}",
+        r.gamma, r.gamma_bracket
+    );
+    assert!(
+        n_pub <= 1e-12,
+        "published K should give T_zw = 0, got {n_pub}"
+    );
+    assert!(r.gamma <= 1e-6, "gamma {}", r.gamma);
+    verify(&p, 1, 1, &r);
+}
+
+/// Scherer, Gahinet & Chilali 1997, Ex. 7 (H∞ part): γ_opt = 9.5080855 (python-control's
+/// hinfsyn on the same plant). Our γ is a verified upper bound: measured 9.508137
+/// (5.4e-6 relative above): within ~5e-6 of γ_opt the Z-equation's residual floor
+/// (≈ 3e-8 … 1e-7) exceeds lti::dare's √ε acceptance, so those γ are rejected. Asserted:
+/// γ_opt ≤ γ ≤ γ_opt (1 + 1e-5).
+#[test]
+fn scherer_gahinet_chilali_ex7_hinf() {
+    let v = vectors();
+    let d = &v["vectors"]["T6"]["data"][2];
+    assert_eq!(d["id"], "SGC97-Ex7-Hinf");
+    let b = hinf::PlantBlocks {
+        a: mat(&d["A"]),
+        b1: mat(&d["B1"]),
+        b2: mat(&d["B2"]),
+        c1: mat(&d["C1"]),
+        c2: mat(&d["C2"]),
+        d11: mat(&d["D11"]),
+        d12: mat(&d["D12"]),
+        d21: mat(&d["D21"]),
+        d22: mat(&d["D22"]),
+    };
+    let gp = GeneralizedPlant::from_blocks(&b, SampleTime::Continuous).unwrap();
+    let r = hinfsyn(&gp.sys, 1, 1, &HinfsynOptions::default()).unwrap();
+    println!("SGC ex7: gamma {} bracket {:?}", r.gamma, r.gamma_bracket);
+    assert!(
+        r.gamma >= 9.5080855 * (1.0 - 1e-7) && r.gamma <= 9.5080855 * (1.0 + 1e-5),
+        "gamma {}",
+        r.gamma
+    );
+    verify(&gp.sys, 1, 1, &r);
+}
