@@ -124,7 +124,9 @@ mod tests {
 
     #[test]
     fn peak_to_peak_of_known_signal() {
-        let y: Vec<f64> = (0..100).map(|k| if k % 2 == 0 { 1.0 } else { -3.0 }).collect();
+        let y: Vec<f64> = (0..100)
+            .map(|k| if k % 2 == 0 { 1.0 } else { -3.0 })
+            .collect();
         let s = amplitude_stats(&y, 0.0, 1.0);
         assert_eq!(s.half_peak_to_peak, 2.0);
         assert_eq!(s.max_abs, 3.0);

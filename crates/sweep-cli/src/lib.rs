@@ -4,6 +4,8 @@
 //! package binds the same functions.
 
 pub mod amplitude;
+pub mod experiment;
+pub mod identification;
 pub mod output;
 pub mod scenario;
 pub mod structural;

@@ -4,7 +4,7 @@ use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use sweep_cli::output::write_atomic;
-use sweep_cli::{structural, Scenario};
+use sweep_cli::{identification, structural, Scenario};
 
 #[derive(Parser)]
 #[command(
@@ -67,6 +67,32 @@ enum Command {
         #[command(flatten)]
         common: Common,
     },
+    /// Random-input experiment on the FEM + ARX order sweep; writes identification.csv (k,u,y) to --out.
+    Identify {
+        #[command(flatten)]
+        common: Common,
+    },
+    /// ARX order sweep on user data (CSV with columns u,y or k,u,y).
+    Arx {
+        /// CSV file with a header and columns u,y (or k,u,y).
+        #[arg(long)]
+        data: PathBuf,
+        /// Orders to sweep: N, A..B or A..=B (inclusive).
+        #[arg(long, default_value = "1..15")]
+        orders: String,
+        /// Sample time of the data, s.
+        #[arg(long, default_value_t = 5e-3)]
+        dt: f64,
+        /// Fraction of the record held out (at the end) for free-run validation; 0 = none.
+        #[arg(long, default_value_t = 0.0)]
+        validation_fraction: f64,
+        /// Order selection rule: paper, min-one-step, min-validation, aic.
+        #[arg(long, default_value = "paper")]
+        select: String,
+        /// Print JSON instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Print the fully resolved scenario (every key) as TOML.
     ShowScenario {
         #[command(flatten)]
@@ -86,6 +112,27 @@ fn write_file(dir: &Path, name: &str, contents: &str) -> Result<PathBuf> {
     Ok(path)
 }
 
+/// Parse `N`, `A..B` or `A..=B` (both inclusive, as the paper's order axis).
+fn parse_orders(spec: &str) -> Result<(usize, usize)> {
+    let bad = || {
+        anyhow::anyhow!(
+            "--orders = {spec} is not allowed: expected N, A..B or A..=B with 1 <= A <= B"
+        )
+    };
+    let parse = |s: &str| s.trim().parse::<usize>().map_err(|_| bad());
+    let (a, b) = match spec.split_once("..") {
+        Some((a, b)) => (parse(a)?, parse(b.trim_start_matches('='))?),
+        None => {
+            let n = parse(spec)?;
+            (n, n)
+        }
+    };
+    if a == 0 || a > b {
+        return Err(bad());
+    }
+    Ok((a, b))
+}
+
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Modes { common, count } => {
@@ -103,7 +150,10 @@ fn run(cli: Cli) -> Result<()> {
                 "natural frequencies ({} elements, clamp {:?})",
                 report.elements, report.clamp
             );
-            println!("{:>4} {:>14} {:>14} {:>12}", "mode", "FE [Hz]", "analytic [Hz]", "rel. error");
+            println!(
+                "{:>4} {:>14} {:>14} {:>12}",
+                "mode", "FE [Hz]", "analytic [Hz]", "rel. error"
+            );
             for (i, f) in report.frequencies_hz.iter().enumerate() {
                 println!(
                     "{:>4} {:>14.6} {:>14.6} {:>12.3e}",
@@ -155,6 +205,68 @@ fn run(cli: Cli) -> Result<()> {
             println!("  half peak-to-peak {:.6e} m", s.half_peak_to_peak);
             println!("  max |y|           {:.6e} m", s.max_abs);
             println!("  rms               {:.6e} m", s.rms);
+        }
+        Command::Identify { common } => {
+            let scenario = common.scenario()?;
+            let report = identification::identify(&scenario)?;
+            if let Some(dir) = &common.out {
+                write_file(dir, "identification.csv", &report.estimation.to_csv())?;
+                write_file(dir, "validation.csv", &report.validation.to_csv())?;
+                write_file(
+                    dir,
+                    "identification.json",
+                    &serde_json::to_string_pretty(&report)?,
+                )?;
+            }
+            if common.json {
+                return print_json(&report);
+            }
+            print!(
+                "{}",
+                identification::sweep_table(&report.sweep, &report.selection)
+            );
+            if let Some(f) = report.dominant_frequency_hz {
+                println!("dominant output frequency {f:.3} Hz");
+            }
+        }
+        Command::Arx {
+            data,
+            orders,
+            dt,
+            validation_fraction,
+            select,
+            json,
+        } => {
+            let (min_order, max_order) = parse_orders(&orders)?;
+            let rule: sysid::OrderSelection =
+                serde_json::from_value(serde_json::Value::String(select.clone())).map_err(|_| {
+                    anyhow::anyhow!(
+                        "--select = {select} is not allowed: expected paper, min-one-step, min-validation or aic"
+                    )
+                })?;
+            let all = sysid::IoData::read_csv_file(&data, dt)
+                .with_context(|| format!("--data {}", data.display()))?;
+            let (est, val) = if validation_fraction > 0.0 {
+                let (a, b) = all.split(1.0 - validation_fraction)?;
+                (a, Some(b))
+            } else if validation_fraction == 0.0 {
+                (all, None)
+            } else {
+                anyhow::bail!(
+                    "--validation-fraction = {validation_fraction} is not allowed: expected [0, 1)"
+                );
+            };
+            let options = sysid::SweepOptions {
+                min_order,
+                max_order,
+                ..Default::default()
+            };
+            let result = sysid::sweep(&est, val.as_ref(), &options)?;
+            let selection = sysid::select_order(&result, rule)?;
+            if json {
+                return print_json(&serde_json::json!({ "sweep": result, "selection": selection }));
+            }
+            print!("{}", identification::sweep_table(&result, &selection));
         }
         Command::ShowScenario { common } => {
             let scenario = common.scenario()?;

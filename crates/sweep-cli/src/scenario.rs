@@ -4,6 +4,7 @@
 //! built-in paper cases), then `--set section.key=value` overrides — and validated as a whole
 //! before any work starts. Unknown keys are an error naming the full key path.
 
+use crate::experiment::IdentificationConfig;
 use beam_fem::{
     ActuatorConfig, AeroConfig, BeamConfig, DisturbanceConfig, IntegratorConfig, ModelConfig,
     SamplingConfig, SensorConfig, SimulationConfig,
@@ -51,6 +52,7 @@ pub struct Scenario {
     pub sampling: SamplingConfig,
     pub integrator: IntegratorConfig,
     pub simulation: SimulationConfig,
+    pub identification: IdentificationConfig,
 }
 
 impl Scenario {
@@ -71,10 +73,11 @@ impl Scenario {
             }
         };
         let mut table: toml::Table =
-            text.parse().map_err(|e: toml::de::Error| ScenarioError::Syntax {
-                source_name: source_name.clone(),
-                message: e.message().to_string(),
-            })?;
+            text.parse()
+                .map_err(|e: toml::de::Error| ScenarioError::Syntax {
+                    source_name: source_name.clone(),
+                    message: e.message().to_string(),
+                })?;
         for o in overrides {
             apply_override(&mut table, o)?;
         }
@@ -117,6 +120,38 @@ impl Scenario {
                     self.simulation.initial_impulse
                 ),
             });
+        }
+        let id = &self.identification;
+        if !(id.sigma.is_finite() && id.sigma > 0.0) {
+            return Err(ScenarioError::Key {
+                path: "identification.sigma".into(),
+                message: format!(
+                    "{} is not allowed: expected a finite number > 0 (N)",
+                    id.sigma
+                ),
+            });
+        }
+        if id.max_order == 0 {
+            return Err(ScenarioError::Key {
+                path: "identification.max_order".into(),
+                message: "0 is not allowed: expected an integer >= 1".into(),
+            });
+        }
+        for (path, n) in [
+            ("identification.samples", id.samples),
+            ("identification.validation_samples", id.validation_samples),
+        ] {
+            // Each order n needs at least 2n + 1 equations beyond its n initial samples.
+            let need = 3 * id.max_order + 1;
+            if n < need {
+                return Err(ScenarioError::Key {
+                    path: path.into(),
+                    message: format!(
+                        "{n} is too short for identification.max_order = {}: expected >= {need}",
+                        id.max_order
+                    ),
+                });
+            }
         }
         Ok(())
     }
@@ -222,7 +257,10 @@ mod tests {
     fn out_of_range_is_named() {
         let err = Scenario::load("harmonic", &["actuator.location=1.3".into()]).unwrap_err();
         let msg = err.to_string();
-        assert!(msg.contains("actuator.location") && msg.contains("1.3"), "{msg}");
+        assert!(
+            msg.contains("actuator.location") && msg.contains("1.3"),
+            "{msg}"
+        );
     }
 
     #[test]

@@ -1,0 +1,121 @@
+//! The identification stage (paper §III.C, §IV.A.1, §IV.B.1): the random-input experiment on
+//! the nonlinear FEM, the ARX order sweep with held-out validation, the order selection, and the
+//! FFT of the measured output (the paper's figure for the flutter case).
+
+use crate::experiment::{random_input_record, Record};
+use crate::Scenario;
+use serde::Serialize;
+use sysid::{IoData, Selection, Spectrum, SweepOptions, SweepResult};
+
+/// Errors of the identification stage.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum IdentificationError {
+    #[error(transparent)]
+    Fem(#[from] beam_fem::FemError),
+    #[error(transparent)]
+    Sysid(#[from] sysid::SysidError),
+}
+
+/// Everything the identification stage produced.
+#[derive(Debug, Clone, Serialize)]
+pub struct IdentificationReport {
+    pub sweep: SweepResult,
+    pub selection: Selection,
+    /// Single-sided amplitude spectrum of the estimation record's output.
+    pub output_spectrum: Spectrum,
+    /// Dominant frequency of the output above 1 Hz (Hz).
+    pub dominant_frequency_hz: Option<f64>,
+    #[serde(skip)]
+    pub estimation: Record,
+    #[serde(skip)]
+    pub validation: Record,
+}
+
+fn io_data(r: &Record) -> Result<IoData, sysid::SysidError> {
+    IoData::new(r.u.clone(), r.y.clone(), r.dt)
+}
+
+/// Sweep orders `1..=max_order` on `estimation` (validated on `validation` when given), then select.
+pub fn sweep_and_select(
+    estimation: &IoData,
+    validation: Option<&IoData>,
+    max_order: usize,
+    rule: sysid::OrderSelection,
+) -> Result<(SweepResult, Selection), sysid::SysidError> {
+    let options = SweepOptions {
+        max_order,
+        ..Default::default()
+    };
+    let result = sysid::sweep(estimation, validation, &options)?;
+    let selection = sysid::select_order(&result, rule)?;
+    Ok((result, selection))
+}
+
+/// Run the experiment and the sweep on a scenario.
+pub fn identify(scenario: &Scenario) -> Result<IdentificationReport, IdentificationError> {
+    let id = &scenario.identification;
+    let estimation = random_input_record(scenario, id.seed, id.sigma, id.samples)?;
+    let validation = random_input_record(
+        scenario,
+        id.seed.wrapping_add(1),
+        id.sigma,
+        id.validation_samples,
+    )?;
+    let est = io_data(&estimation)?;
+    let val = io_data(&validation)?;
+    let (sweep, selection) = sweep_and_select(&est, Some(&val), id.max_order, id.selection)?;
+    let output_spectrum = sysid::amplitude_spectrum(&estimation.y, estimation.dt, true)?;
+    let dominant_frequency_hz = output_spectrum.peak(1.0).map(|(f, _)| f);
+    Ok(IdentificationReport {
+        sweep,
+        selection,
+        output_spectrum,
+        dominant_frequency_hz,
+        estimation,
+        validation,
+    })
+}
+
+/// The order-sweep table as text (one row per order).
+pub fn sweep_table(result: &SweepResult, selection: &Selection) -> String {
+    let mut s = format!(
+        "{:>5} {:>13} {:>13} {:>9} {:>11} {:>7}\n",
+        "order", "J (1-step)", "val. RMSE", "fit [%]", "max |pole|", "stable"
+    );
+    for f in &result.fits {
+        let (rmse, fit) = match &f.validation {
+            Some(v) => (v.rmse, v.fit_percent),
+            None => (None, None),
+        };
+        let opt = |x: Option<f64>, prec: usize| match x {
+            Some(v) => format!("{v:.prec$e}"),
+            None => "-".to_string(),
+        };
+        s.push_str(&format!(
+            "{:>5} {:>13.5e} {:>13} {:>9} {:>11.6} {:>7}{}\n",
+            f.order,
+            f.one_step_rmse,
+            opt(rmse, 5),
+            fit.map_or("-".to_string(), |p| format!("{p:.2}")),
+            f.max_pole_radius,
+            if f.stable { "yes" } else { "no" },
+            if f.order == selection.order {
+                "  <- selected"
+            } else {
+                ""
+            }
+        ));
+    }
+    for r in &result.rank_deficient {
+        s.push_str(&format!(
+            "{:>5} rank deficient: rank {} of {} columns\n",
+            r.order, r.rank, r.columns
+        ));
+    }
+    s.push_str(&format!(
+        "selected order {} ({}): {}\n",
+        selection.order, selection.rule, selection.reason
+    ));
+    s
+}
