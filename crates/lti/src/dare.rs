@@ -12,9 +12,7 @@
 
 use crate::dense::{eigenvalues, solve, symmetrize};
 use crate::lyapunov::dlyap;
-use crate::riccati::{
-    check_data, pencil_solution, Domain, RiccatiSolution, ACCEPT_RESIDUAL, NEWTON_STEPS,
-};
+use crate::riccati::{check_data, pencil_solution, Domain, RiccatiOptions, RiccatiSolution};
 use crate::LtiError;
 use faer::prelude::*;
 use faer::{Mat, MatRef};
@@ -79,6 +77,19 @@ pub fn dare(
     r: MatRef<'_, f64>,
     s: Option<MatRef<'_, f64>>,
 ) -> Result<RiccatiSolution, LtiError> {
+    dare_with(a, b, q, r, s, &RiccatiOptions::default())
+}
+
+/// [`dare`] with explicit [`RiccatiOptions`] (Newton steps, residual acceptance).
+pub fn dare_with(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: Option<MatRef<'_, f64>>,
+    options: &RiccatiOptions,
+) -> Result<RiccatiSolution, LtiError> {
+    options.validate()?;
     let (n, m) = check_data(a, b, q, r, s)?;
     let s_mat = s.map(|s| s.to_owned()).unwrap_or_else(|| Mat::zeros(n, m));
     let s = s_mat.as_ref();
@@ -111,7 +122,7 @@ pub fn dare(
     }
     let (mut x, rcond) = pencil_solution(mm, ll, n, m, Domain::Discrete, EQ)?;
     let mut ev = evaluate(a, b, q, r, s, &x)?;
-    for _ in 0..NEWTON_STEPS {
+    for _ in 0..options.newton_steps {
         if ev.rel <= 4.0 * f64::EPSILON {
             break;
         }
@@ -142,12 +153,12 @@ pub fn dare(
             ),
         });
     }
-    if !(ev.rel <= ACCEPT_RESIDUAL) {
+    if !(ev.rel <= options.accept_residual) {
         return Err(LtiError::NoStabilizingSolution {
             equation: EQ,
             reason: format!(
-                "relative residual {:e} after Newton refinement exceeds {ACCEPT_RESIDUAL:e}",
-                ev.rel
+                "relative residual {:e} after Newton refinement exceeds {:e} (RiccatiOptions::accept_residual)",
+                ev.rel, options.accept_residual
             ),
         });
     }

@@ -84,8 +84,8 @@ mod zeros;
 
 pub use balred::{balanced_truncation, gramians, hankel_singular_values, BalancedTruncation};
 pub use c2d::{c2d, d2c, Discretization};
-pub use care::care;
-pub use dare::dare;
+pub use care::{care, care_with};
+pub use dare::{dare, dare_with};
 pub use error::LtiError;
 pub use expm::expm;
 pub use faer::Mat;
@@ -94,7 +94,7 @@ pub use interconnect::{append, feedback, lft_lower, lft_upper, parallel, series,
 pub use lyapunov::{dlyap, lyap};
 pub use norms::{h2_norm, hinf_norm, HinfNorm};
 pub use num_complex::Complex64;
-pub use riccati::RiccatiSolution;
+pub use riccati::{RiccatiOptions, RiccatiSolution};
 pub use simulate::{impulse, lsim, lsim_zoh, step, Simulation};
 pub use state_space::{SampleTime, StateSpace};
 pub use transfer_function::TransferFunction;

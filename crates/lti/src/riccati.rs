@@ -179,10 +179,41 @@ pub(crate) fn check_data(
     Ok((n, m))
 }
 
-/// Maximum number of Newton refinement steps after the subspace solution.
-pub(crate) const NEWTON_STEPS: usize = 8;
+/// Options of [`crate::dare_with`] and [`crate::care_with`].
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RiccatiOptions {
+    /// Maximum number of Newton refinement steps after the subspace solution (default 8:
+    /// Newton converges quadratically from the subspace solution, 1–3 steps are typical;
+    /// refinement also stops as soon as a step fails to halve the residual).
+    pub newton_steps: usize,
+    /// Relative residual above which the solution is refused with
+    /// [`LtiError::NoStabilizingSolution`] (default √ε ≈ 1.5e-8: a stabilizing solution of
+    /// a well-posed equation refines to ~n·ε). `f64::INFINITY` returns every stabilizing
+    /// solution with its residual and leaves the judgement to the caller (useful near
+    /// γ_opt in H∞ synthesis, where the equation becomes ill-conditioned but the
+    /// controller may still be verified directly).
+    pub accept_residual: f64,
+}
 
-/// Relative residual above which a "solution" is refused: √ε. A stabilizing solution of a
-/// well-posed equation refines to ~n·ε; anything worse than √ε after Newton means the
-/// equation has no (numerically meaningful) stabilizing solution.
-pub(crate) const ACCEPT_RESIDUAL: f64 = 1.5e-8;
+impl Default for RiccatiOptions {
+    fn default() -> Self {
+        Self {
+            newton_steps: 8,
+            accept_residual: 1.5e-8,
+        }
+    }
+}
+
+impl RiccatiOptions {
+    /// Check the option values.
+    pub fn validate(&self) -> Result<(), LtiError> {
+        if !(self.accept_residual > 0.0) {
+            return Err(LtiError::InvalidParameter {
+                name: "accept_residual",
+                value: format!("{}", self.accept_residual),
+                allowed: "> 0 (f64::INFINITY accepts any residual)".into(),
+            });
+        }
+        Ok(())
+    }
+}
