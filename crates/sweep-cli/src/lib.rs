@@ -4,6 +4,7 @@
 //! package binds the same functions.
 
 pub mod amplitude;
+pub mod controller;
 pub mod experiment;
 pub mod identification;
 pub mod output;

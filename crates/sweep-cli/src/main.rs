@@ -3,6 +3,7 @@
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
+use sweep_cli::controller::ControllerFile;
 use sweep_cli::output::write_atomic;
 use sweep_cli::{identification, structural, Scenario};
 
@@ -62,10 +63,14 @@ enum Command {
         #[arg(long, default_value_t = 81)]
         points: usize,
     },
-    /// Sampled-data simulation of the nonlinear FEM (open loop); writes simulate.csv to --out.
+    /// Sampled-data simulation of the nonlinear FEM, open loop or closed with --controller;
+    /// writes simulate.csv (t,y,u,w) to --out.
     Simulate {
         #[command(flatten)]
         common: Common,
+        /// Controller JSON (A, B, C, D, dt) as written by `aeroctl design`.
+        #[arg(long)]
+        controller: Option<PathBuf>,
     },
     /// Random-input experiment on the FEM + ARX order sweep; writes identification.csv (k,u,y) to --out.
     Identify {
@@ -185,9 +190,13 @@ fn run(cli: Cli) -> Result<()> {
                 _ => println!("no flutter up to lambda = {lambda_max}"),
             }
         }
-        Command::Simulate { common } => {
+        Command::Simulate { common, controller } => {
             let scenario = common.scenario()?;
-            let report = structural::simulate_open_loop(&scenario)?;
+            let k = match &controller {
+                Some(path) => Some(ControllerFile::read(path)?.to_state_space()?),
+                None => None,
+            };
+            let report = structural::simulate(&scenario, k.as_ref())?;
             if let Some(dir) = &common.out {
                 write_file(dir, "simulate.csv", &report.series.to_csv())?;
             }
@@ -196,8 +205,15 @@ fn run(cli: Cli) -> Result<()> {
             }
             let s = &report.steady_state;
             println!(
-                "open loop: {} samples, T_s = {} s; steady state over the last {} samples:",
-                report.samples, report.dt, s.window
+                "{}: {} samples, T_s = {} s; steady state over the last {} samples:",
+                if report.closed_loop {
+                    "closed loop"
+                } else {
+                    "open loop"
+                },
+                report.samples,
+                report.dt,
+                s.window
             );
             if let Some(a) = s.sine_fit_amplitude {
                 println!("  tip amplitude (sine fit at the disturbance frequency) {a:.6e} m");

@@ -2,6 +2,7 @@
 //! nonlinear FEM on a scenario (`aeroctl modes`, `aeroctl flutter`, `aeroctl simulate`).
 
 use crate::amplitude::{amplitude_stats, AmplitudeStats};
+use crate::controller::RunningController;
 use crate::Scenario;
 use beam_fem::{FemError, Model, Simulator};
 use serde::Serialize;
@@ -87,6 +88,8 @@ impl TimeSeries {
 pub struct SimulationReport {
     pub samples: usize,
     pub dt: f64,
+    /// Whether a controller closed the loop.
+    pub closed_loop: bool,
     /// Statistics of y over the last quarter of the record (steady state).
     pub steady_state: AmplitudeStats,
     #[serde(skip)]
@@ -102,15 +105,23 @@ pub fn disturbance_sample(scenario: &Scenario, k: usize) -> f64 {
 /// Fraction of the record used for the steady-state statistics.
 pub const STEADY_STATE_FRACTION: f64 = 0.25;
 
-/// Open-loop sampled-data simulation of the nonlinear FEM (u = 0).
-pub fn simulate_open_loop(scenario: &Scenario) -> Result<SimulationReport, FemError> {
+/// Sampled-data simulation of the nonlinear FEM (paper §III.D): at each sample the tip is
+/// measured, the controller (if any) computes `u_k`, and `u_k` and the disturbance `w_k` are held
+/// over `[k T_s, (k+1) T_s)`. Without a controller `u_k = 0` (open loop).
+pub fn simulate(
+    scenario: &Scenario,
+    controller: Option<&lti::StateSpace>,
+) -> Result<SimulationReport, SimulationError> {
     let cfg = scenario.model();
+    let dt = cfg.sampling.dt;
+    let mut running = controller
+        .map(|k| RunningController::new(k.clone(), dt))
+        .transpose()?;
     let mut sim = Simulator::new(&cfg)?;
     if scenario.simulation.initial_impulse != 0.0 {
         sim.set_initial_velocity_impulse(scenario.simulation.initial_impulse)?;
     }
     let n = scenario.simulation.samples;
-    let dt = cfg.sampling.dt;
     let mut series = TimeSeries {
         t: Vec::with_capacity(n),
         y: Vec::with_capacity(n),
@@ -120,11 +131,12 @@ pub fn simulate_open_loop(scenario: &Scenario) -> Result<SimulationReport, FemEr
     let mut y = sim.measure();
     for k in 0..n {
         let w = disturbance_sample(scenario, k);
+        let u = running.as_mut().map_or(0.0, |c| c.step(y));
         series.t.push(k as f64 * dt);
         series.y.push(y);
-        series.u.push(0.0);
+        series.u.push(u);
         series.w.push(w);
-        y = sim.step(0.0, w)?;
+        y = sim.step(u, w)?;
     }
     let steady_state = amplitude_stats(
         &series.y,
@@ -134,7 +146,18 @@ pub fn simulate_open_loop(scenario: &Scenario) -> Result<SimulationReport, FemEr
     Ok(SimulationReport {
         samples: n,
         dt,
+        closed_loop: controller.is_some(),
         steady_state,
         series,
     })
+}
+
+/// Errors of a (closed-loop) simulation.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimulationError {
+    #[error(transparent)]
+    Fem(#[from] FemError),
+    #[error(transparent)]
+    Controller(#[from] crate::controller::ControllerError),
 }
