@@ -210,7 +210,9 @@ impl Default for SensorConfig {
 pub struct SamplingConfig {
     /// T_s in s (§IV.A: 5e-3; §IV.B: 1e-3).
     pub dt: f64,
-    /// Generalized-α steps per sample (chosen by the substep convergence study, see tests).
+    /// Generalized-α steps per sample. 100 by the substep convergence study against the exact
+    /// ZOH model (tests/simulator.rs): with T_s = 5 ms the held staircase has a harmonic on the
+    /// 4th mode (368 Hz), which needs ω₄Δt ≲ 0.1; 100 substeps give 0.8 % error, 10 give 4 %.
     pub substeps: usize,
 }
 
@@ -218,7 +220,7 @@ impl Default for SamplingConfig {
     fn default() -> Self {
         Self {
             dt: 5e-3,
-            substeps: 10,
+            substeps: 100,
         }
     }
 }

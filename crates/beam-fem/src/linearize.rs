@@ -55,12 +55,61 @@ impl Model {
     }
 
     /// [`Model::linearize`] discretized exactly (zero-order hold) at `sampling.dt`.
+    ///
+    /// The realization $[u; \dot u]$ is badly scaled for the scaling-and-squaring exponential
+    /// ($\|M^{-1}K\| = \omega_{max}^2$ beside an identity block), so `lti::c2d` is applied to
+    /// the diagonally balanced realization $T A T^{-1}$ (Osborne's iteration, the preconditioning
+    /// LAPACK's `gebal` does before an eigen-solve) and the result is transformed back exactly:
+    /// $A_d = T^{-1} A_d' T$, $B_d = T^{-1}B_d'$, states $[u; \dot u]$ as in [`Model::linearize`].
     pub fn discretize_zoh(&self) -> Result<StateSpace, FemError> {
         let sys = self.linearize()?;
-        Ok(lti::c2d(
-            &sys,
-            self.config.sampling.dt,
-            lti::Discretization::Zoh,
+        let t = osborne_scaling(&sys.a);
+        let ns = sys.nstates();
+        let a = Mat::from_fn(ns, ns, |i, j| t[i] * sys.a[(i, j)] / t[j]);
+        let b = Mat::from_fn(ns, sys.ninputs(), |i, j| t[i] * sys.b[(i, j)]);
+        let c = Mat::from_fn(sys.noutputs(), ns, |i, j| sys.c[(i, j)] / t[j]);
+        let balanced = StateSpace::new(a, b, c, sys.d.clone(), SampleTime::Continuous)?;
+        let d = lti::c2d(&balanced, self.config.sampling.dt, lti::Discretization::Zoh)?;
+        let ad = Mat::from_fn(ns, ns, |i, j| d.a[(i, j)] * t[j] / t[i]);
+        let bd = Mat::from_fn(ns, sys.ninputs(), |i, j| d.b[(i, j)] / t[i]);
+        Ok(StateSpace::new(
+            ad,
+            bd,
+            sys.c.clone(),
+            sys.d.clone(),
+            d.sample_time,
         )?)
     }
+}
+
+/// Diagonal `t` (powers of 2, so the similarity is exact in floating point) that balances
+/// the row and column 1-norms of `T A T⁻¹` (Osborne 1960; Parlett & Reinsch 1969).
+fn osborne_scaling(a: &Mat<f64>) -> Vec<f64> {
+    let n = a.nrows();
+    let mut t = vec![1.0_f64; n];
+    for _sweep in 0..100 {
+        let mut changed = false;
+        for i in 0..n {
+            let (mut row, mut col) = (0.0, 0.0);
+            for j in 0..n {
+                if j != i {
+                    row += (a[(i, j)] * t[i] / t[j]).abs();
+                    col += (a[(j, i)] * t[j] / t[i]).abs();
+                }
+            }
+            if row == 0.0 || col == 0.0 {
+                continue;
+            }
+            // Scale by the power of 2 nearest √(col/row): row·f and col/f then match.
+            let f = (0.5 * (col / row).log2()).round().exp2();
+            if f != 1.0 && (row * f + col / f) < 0.95 * (row + col) {
+                t[i] *= f;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    t
 }
