@@ -106,7 +106,4 @@ pub enum SysidError {
     /// Conversion to the `lti` types failed.
     #[error("conversion of the ARX model to lti failed: {0}")]
     Lti(#[from] lti::LtiError),
-    /// The eigenvalue solver failed on the companion matrix.
-    #[error("pole computation failed for the order-{order} model: {message}")]
-    Poles { order: usize, message: String },
 }

@@ -59,7 +59,9 @@ impl Triangle {
         let mut a = build();
         let (rows, cols) = a.shape();
         assert!(rows >= cols, "least squares needs rows >= columns");
-        let block = recommended_block_size::<f64>(rows, cols);
+        // Block size: faer recommends `cols` for a tall-skinny matrix; 8 measured ~10 % faster
+        // for the sweep's 10⁴ × 41 case here (6.3 vs 6.9 ms), and never slower in 4..41.
+        let block = recommended_block_size::<f64>(rows, cols).min(8);
         let mut coeff = Mat::<f64>::zeros(block, cols);
         let mut buffer = MemBuffer::new(qr_in_place_scratch::<f64>(
             rows,
@@ -108,7 +110,7 @@ impl Triangle {
             t[(i, q)] = self.t[(i, p)];
         }
         // ‖(r_{q+1..p}, ρ)‖ without overflow: the residual of the smaller problem.
-        t[(q, q)] = (q..=p).fold(0.0_f64, |acc, i| acc.hypot(self.t[(i, p)]));
+        t[(q, q)] = norm2((q..=p).map(|i| self.t[(i, p)]));
         Self { t, rows: self.rows }
     }
 
@@ -190,6 +192,26 @@ impl Triangle {
     }
 }
 
+/// Euclidean norm `‖x‖₂` without overflow or underflow (plain sum of squares in the safe range,
+/// rescaled by `max |x_i|` outside it); non-finite input gives a non-finite result.
+/// (`f64::hypot` folded over a long vector is exact but ~10× slower.)
+pub(crate) fn norm2<I: Iterator<Item = f64> + Clone>(x: I) -> f64 {
+    let mut max = 0.0_f64;
+    for v in x.clone() {
+        if !v.is_finite() {
+            return f64::INFINITY;
+        }
+        max = max.max(v.abs());
+    }
+    if max == 0.0 {
+        return 0.0;
+    }
+    if (1e-140..1e140).contains(&max) {
+        return x.map(|v| v * v).sum::<f64>().sqrt();
+    }
+    max * x.map(|v| (v / max) * (v / max)).sum::<f64>().sqrt()
+}
+
 /// Textbook Householder QR in place (column-major): every column gets a reflector, even a
 /// (numerically) dependent one, so `R` is triangular with `|R_jj| = dist(a_j, span(a_1..a_{j−1}))`.
 /// The strict lower part is left as garbage (only `R` is read).
@@ -197,7 +219,7 @@ fn householder_unskipped(a: &mut Mat<f64>) {
     let (rows, cols) = a.shape();
     for k in 0..cols.min(rows) {
         let x = &a.col_as_slice(k)[k..];
-        let norm = x.iter().fold(0.0_f64, |acc, v| acc.hypot(*v));
+        let norm = norm2(x.iter().copied());
         if norm == 0.0 {
             continue; // R_kk = 0 exactly: the column is already zero below the diagonal
         }
@@ -284,6 +306,18 @@ mod tests {
             assert!((x - r).abs() < 1e-12 * (1.0 + r.abs()));
         }
         assert!((updated.ssr - fresh.ssr).abs() < 1e-11 * fresh.ssr);
+    }
+
+    #[test]
+    fn norm2_is_safe_at_the_extremes() {
+        // Reference: ‖(3, 4)‖ = 5 scaled by powers of ten far outside the squaring range.
+        for scale in [1.0, 1e-200, 1e200] {
+            let v = [3.0 * scale, 4.0 * scale];
+            assert!(
+                (norm2(v.iter().copied()) - 5.0 * scale).abs() <= 4.0 * f64::EPSILON * 5.0 * scale
+            );
+        }
+        assert_eq!(norm2([f64::NAN, 1.0].iter().copied()), f64::INFINITY);
     }
 
     #[test]

@@ -25,7 +25,7 @@
 //! applied to the triangular factor). Such an order is reported, never regularized.
 
 use crate::data::IoData;
-use crate::least_squares::{LsSolution, RankTest, Triangle};
+use crate::least_squares::{norm2, LsSolution, RankTest, Triangle};
 use crate::model::ArxModel;
 use crate::poles::DiscretePole;
 use crate::regressor::ArxStructure;
@@ -198,7 +198,7 @@ impl SweepResult {
 
 /// Exact power of two closest (in log scale) to `1 / rms(x)`, or 1 for a zero signal.
 fn power_of_two_scale(x: &[f64]) -> f64 {
-    let ss = x.iter().fold(0.0_f64, |acc, v| acc.hypot(*v));
+    let ss = norm2(x.iter().copied());
     let rms = ss / (x.len().max(1) as f64).sqrt();
     if rms > 0.0 && rms.is_finite() {
         2.0_f64.powi(-(rms.log2().round() as i32))
@@ -269,12 +269,9 @@ fn validate_free_run(model: &ArxModel, v: &IoData) -> Validation {
     let sim = model.simulate(&v.u, &v.y);
     let measured = &v.y[t0..];
     let samples = measured.len();
-    let err = measured
-        .iter()
-        .zip(&sim[t0..])
-        .fold(0.0_f64, |acc, (y, s)| acc.hypot(y - s));
+    let err = norm2(measured.iter().zip(&sim[t0..]).map(|(y, s)| y - s));
     let mean = measured.iter().sum::<f64>() / samples as f64;
-    let spread = measured.iter().fold(0.0_f64, |acc, y| acc.hypot(y - mean));
+    let spread = norm2(measured.iter().map(|y| y - mean));
     let finite = err.is_finite();
     Validation {
         samples,
