@@ -28,7 +28,7 @@ use serde::{Deserialize, Serialize};
 
 /// Reciprocal condition numbers of the matrices inverted by the fixed-γ solver (the same
 /// quantities SLICOT SB10DD reports in RCOND(1..6)), and the stability margins `1 − ρ` of
-/// the two Riccati closed loops (in place of SB10DD's RCOND(7..8) estimates).
+/// the X- and Y-Riccati closed loops (in place of SB10DD's RCOND(7..8) estimates).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Conditioning {
     pub r3: f64,
@@ -38,10 +38,10 @@ pub struct Conditioning {
     pub v12: f64,
     pub im2_plus_dkhat_d22: f64,
     pub x_closed_loop_margin: f64,
-    pub z_closed_loop_margin: f64,
-    /// Backward errors of the two Riccati solutions (see `lti_ext::dare`).
+    pub y_closed_loop_margin: f64,
+    /// Backward errors of the two Riccati solutions (`lti::dare`'s measure).
     pub x_residual: f64,
-    pub z_residual: f64,
+    pub y_residual: f64,
 }
 
 /// Result of the fixed-γ solve.
@@ -132,43 +132,131 @@ fn min_eig_ok(which: &str, M: &Mat<f64>, gamma: f64) -> Result<(), HinfError> {
     Ok(())
 }
 
+/// The X-equation and its full-information conditions.
+struct XEquation {
+    x: Riccati,
+    r3: Mat<f64>,
+    neg_nabla: Mat<f64>,
+}
+
+fn x_equation(p: &GeneralizedPlant, gamma: f64, which: &str) -> Result<XEquation, HinfError> {
+    let b = p.blocks();
+    let (m1, m2) = (p.nw(), p.ncon);
+    let D1 = hcat(&b.d11, &b.d12);
+    let B = hcat(&b.b1, &b.b2);
+    let mut R0 = tr(D1.as_ref()) * &D1;
+    for i in 0..m1 {
+        R0[(i, i)] -= gamma * gamma;
+    }
+    let Q = tr(b.c1.as_ref()) * &b.c1;
+    let Lx = tr(b.c1.as_ref()) * &D1;
+    let xs = solve_dare(which, gamma, &b.a, &B, &Q, &R0, &Lx)?;
+    min_eig_ok(which, &xs.x, gamma)?;
+    let R = sym(&(&R0 + tr(B.as_ref()) * &xs.x * &B));
+    let R1 = R.as_ref().submatrix(0, 0, m1, m1).to_owned();
+    let R2 = R.as_ref().submatrix(m1, 0, m2, m1).to_owned();
+    let R3 = R.as_ref().submatrix(m1, m1, m2, m2).to_owned();
+    let L3 = chol(&R3).ok_or_else(|| {
+        not_admissible(
+            gamma,
+            format!("{which}-equation: R3 = D12'D12 + B2'X B2 is not positive definite"),
+        )
+    })?;
+    let R2t = solve(&L3, &R2).ok_or_else(|| not_admissible(gamma, "R3 is singular"))?;
+    let neg_nabla = &tr(R2t.as_ref()) * &R2t - &R1;
+    if chol(&neg_nabla).is_none() {
+        return Err(not_admissible(
+            gamma,
+            format!("{which}-equation: Nabla = R1 - R2' R3^-1 R2 is not negative definite (gamma below the {} bound)",
+                if which == "X" { "full-information" } else { "output-estimation" }),
+        ));
+    }
+    Ok(XEquation {
+        x: xs,
+        r3: R3,
+        neg_nabla,
+    })
+}
+
+/// The dual plant `Pᵀ = (Aᵀ, Cᵀ, Bᵀ, Dᵀ)` (inputs and outputs exchanged): its X-equation
+/// is the filtering Riccati equation `Y` of `P`.
+fn dual(p: &GeneralizedPlant) -> Result<GeneralizedPlant, HinfError> {
+    let s = &p.sys;
+    let d = StateSpace::new(
+        tr(s.a.as_ref()),
+        tr(s.c.as_ref()),
+        tr(s.b.as_ref()),
+        tr(s.d.as_ref()),
+        s.sample_time,
+    )?;
+    GeneralizedPlant::new(d, p.ncon, p.nmeas)
+}
+
 /// The central discrete-time H∞ controller at level γ (see the module docs). The plant
 /// must be discrete; rank conditions on `D₁₂`, `D₂₁` are the caller's (see
 /// [`crate::assumptions`]).
+///
+/// `Z` is not obtained from its own Riccati equation (whose solution grows like
+/// `1/(γ − γ_opt)` and becomes too ill-conditioned to solve near γ_opt) but from the
+/// identity `Z = Y (I − γ⁻² X Y)⁻¹`, where `Y` is the X-equation of the dual plant; the
+/// coupling condition is `ρ(XY) < γ²`. (Checked against the Z-equation solved directly:
+/// equal to 1e-13 relative on SB10DD's example at γ = 200.)
 pub fn central_controller(
     p: &GeneralizedPlant,
     gamma: f64,
+) -> Result<CentralController, HinfError> {
+    let xe = x_equation(p, gamma, "X")?;
+    let ye = x_equation(&dual(p)?, gamma, "Y")?;
+    let n = p.nstates();
+    let X = xe.x.x.clone();
+    let Y = ye.x.x.clone();
+    let XY = &X * &Y;
+    let rho = crate::linalg::spectral_radius(&XY).ok_or(HinfError::EigenFailure)?;
+    if !(rho < gamma * gamma) {
+        return Err(not_admissible(
+            gamma,
+            format!(
+                "spectral-radius coupling fails: rho(XY) = {rho:.6e} >= gamma^2 = {:.6e}",
+                gamma * gamma
+            ),
+        ));
+    }
+    let M = eye(n) - scale(&XY, 1.0 / (gamma * gamma));
+    let Z = sym(&crate::linalg::rsolve(&Y, &M)
+        .ok_or_else(|| not_admissible(gamma, "I - XY/gamma^2 is singular"))?);
+    min_eig_ok("Z", &Z, gamma)?;
+    controller_from(p, gamma, &xe, &X, &Z, ye.x.spectral_radius, ye.x.residual)
+}
+
+fn controller_from(
+    p: &GeneralizedPlant,
+    gamma: f64,
+    xe: &XEquation,
+    X: &Mat<f64>,
+    Z: &Mat<f64>,
+    y_rho: f64,
+    y_res: f64,
 ) -> Result<CentralController, HinfError> {
     let b = p.blocks();
     let (n, m1, m2, p2) = (p.nstates(), p.nw(), p.ncon, p.nmeas);
     let g2 = gamma * gamma;
     let D1 = hcat(&b.d11, &b.d12);
     let B = hcat(&b.b1, &b.b2);
-    let mut R0 = tr(D1.as_ref()) * &D1;
-    for i in 0..m1 {
-        R0[(i, i)] -= g2;
-    }
-    let Q = tr(b.c1.as_ref()) * &b.c1;
-    let Lx = tr(b.c1.as_ref()) * &D1;
-    let xs = solve_dare("X", gamma, &b.a, &B, &Q, &R0, &Lx)?;
-    let X = xs.x.clone();
-    min_eig_ok("X", &X, gamma)?;
-
-    let R = sym(&(&R0 + tr(B.as_ref()) * &X * &B));
-    let R1 = R.as_ref().submatrix(0, 0, m1, m1).to_owned();
+    let R = sym(&({
+        let mut R0 = tr(D1.as_ref()) * &D1;
+        for i in 0..m1 {
+            R0[(i, i)] -= g2;
+        }
+        R0
+    } + tr(B.as_ref()) * X * &B));
     let R2 = R.as_ref().submatrix(m1, 0, m2, m1).to_owned();
-    let R3 = R.as_ref().submatrix(m1, m1, m2, m2).to_owned();
-    let L3 = chol(&R3)
-        .ok_or_else(|| not_admissible(gamma, "R3 = D12'D12 + B2'X B2 is not positive definite"))?;
+    let R3 = xe.r3.clone();
+    let neg_nabla = xe.neg_nabla.clone();
+    let L3 = chol(&R3).ok_or_else(|| not_admissible(gamma, "R3 is not positive definite"))?;
     let R2t = solve(&L3, &R2).ok_or_else(|| not_admissible(gamma, "R3 is singular"))?;
-    let neg_nabla = &tr(R2t.as_ref()) * &R2t - &R1;
-    let Ln = chol(&neg_nabla).ok_or_else(|| {
-        not_admissible(
-            gamma,
-            "Nabla = R1 - R2' R3^-1 R2 is not negative definite (gamma below the full-information bound)",
-        )
-    })?;
-    let LL = tr(D1.as_ref()) * &b.c1 + tr(B.as_ref()) * &X * &b.a;
+    let Ln =
+        chol(&neg_nabla).ok_or_else(|| not_admissible(gamma, "Nabla is not negative definite"))?;
+    let LL = tr(D1.as_ref()) * &b.c1 + tr(B.as_ref()) * X * &b.a;
     let L1 = LL.as_ref().submatrix(0, 0, m1, n).to_owned();
     let L2 = LL.as_ref().submatrix(m1, 0, m2, n).to_owned();
     let L2t = solve(&L3, &L2).ok_or_else(|| not_admissible(gamma, "R3 is singular"))?;
@@ -189,21 +277,7 @@ pub fn central_controller(
     for i in 0..m2 {
         S0[(i, i)] -= g2;
     }
-    let Qz = &Bt1s * tr(Bt1s.as_ref());
-    let Lz = &Bt1s * tr(Dts.as_ref());
-    let zs = solve_dare(
-        "Z",
-        gamma,
-        &tr(At.as_ref()),
-        &tr(Ct.as_ref()),
-        &Qz,
-        &S0,
-        &Lz,
-    )?;
-    let Z = zs.x.clone();
-    min_eig_ok("Z", &Z, gamma)?;
-
-    let St = sym(&(&S0 + &Ct * &Z * tr(Ct.as_ref())));
+    let St = sym(&(&S0 + &Ct * Z * tr(Ct.as_ref())));
     let St1 = St.as_ref().submatrix(0, 0, m2, m2).to_owned();
     let St2 = St.as_ref().submatrix(0, m2, m2, p2).to_owned();
     let St3 = St.as_ref().submatrix(m2, m2, p2, p2).to_owned();
@@ -225,7 +299,7 @@ pub fn central_controller(
     let Ct1 = Ct.as_ref().submatrix(0, 0, m2, n).to_owned();
     let Ct2 = Ct.as_ref().submatrix(m2, 0, p2, n).to_owned();
     let Dt21s = Dts.as_ref().submatrix(m2, 0, p2, m1).to_owned();
-    let Mt2 = &Bt1s * tr(Dt21s.as_ref()) + &At * &Z * tr(Ct2.as_ref());
+    let Mt2 = &Bt1s * tr(Dt21s.as_ref()) + &At * Z * tr(Ct2.as_ref());
     let BK0 = crate::linalg::rsolve(&Mt2, &St3)
         .ok_or_else(|| not_admissible(gamma, "St3 is singular"))?;
     let V12 = tr(L3.as_ref());
@@ -256,15 +330,15 @@ pub fn central_controller(
         st3: rcond(&St3),
         v12: rcond(&V12),
         im2_plus_dkhat_d22: rc_mk,
-        x_closed_loop_margin: 1.0 - xs.spectral_radius,
-        z_closed_loop_margin: 1.0 - zs.spectral_radius,
-        x_residual: xs.residual,
-        z_residual: zs.residual,
+        x_closed_loop_margin: 1.0 - xe.x.spectral_radius,
+        y_closed_loop_margin: 1.0 - y_rho,
+        x_residual: xe.x.residual,
+        y_residual: y_res,
     };
     Ok(CentralController {
         controller,
-        x: X,
-        z: Z,
+        x: X.clone(),
+        z: Z.clone(),
         conditioning,
     })
 }

@@ -11,10 +11,14 @@ pub mod assumptions;
 pub mod balance;
 pub mod discrete_riccati;
 pub mod hinfsyn;
+pub mod interconnect;
 pub mod lti_ext;
 pub mod plant;
 pub mod regularize;
+pub mod weights;
 
 pub use error::HinfError;
 pub use hinfsyn::{hinfsyn, HinfsynOptions, HinfsynResult, Method, Regularization};
+pub use interconnect::{augw, implemented_controller, paper_literal, weighted, Interconnection};
 pub use plant::{GeneralizedPlant, PlantBlocks};
+pub use weights::Weight;

@@ -23,12 +23,8 @@ fn verify(p: &StateSpace, nmeas: usize, ncon: usize, r: &hinf::HinfsynResult) {
 }
 
 /// SLICOT SB10DD example: a γ search with SB10DD gives γ_opt ≈ 111.2932 (T1, "by the
-/// search") and the controller at γ = 111.294 is admissible. Our γ is a *verified* upper
-/// bound (stable closed loop, norm checked), so it must lie in [111.2932 − 1.7e-4, 111.294]
-/// (4 printed decimals ±5e-5 and the 1e-6 bisection tolerance ±1.2e-4 below; the published
-/// admissible γ above). Measured: 111.29376 — within 4e-6 relative of SB10DD's search; in
-/// (111.29365, 111.29376) our central controllers exist but fail the closed-loop norm
-/// check or the Z-equation is rejected by lti::dare (residual floor ≈ 1e-7 > √ε).
+/// search"). Tolerance: 4 printed decimals (±5e-5) plus the 1e-6 relative bisection
+/// tolerance (±1.2e-4). Measured: 111.293241. Also ≤ 111.294, the published admissible γ.
 #[test]
 fn sb10dd_example_gamma_opt() {
     let v = vectors();
@@ -118,10 +114,8 @@ fn one_state_python_control_example() {
 }
 
 /// Scherer, Gahinet & Chilali 1997, Ex. 7 (H∞ part): γ_opt = 9.5080855 (python-control's
-/// hinfsyn on the same plant). Our γ is a verified upper bound: measured 9.508137
-/// (5.4e-6 relative above): within ~5e-6 of γ_opt the Z-equation's residual floor
-/// (≈ 3e-8 … 1e-7) exceeds lti::dare's √ε acceptance, so those γ are rejected. Asserted:
-/// γ_opt ≤ γ ≤ γ_opt (1 + 1e-5).
+/// hinfsyn on the same plant). Our γ is a verified upper bound found to relative 1e-6;
+/// the reference has 8 digits: asserted within [−1e-7, +2e-6] relative. Measured 9.5080914.
 #[test]
 fn scherer_gahinet_chilali_ex7_hinf() {
     let v = vectors();
