@@ -5,6 +5,7 @@
 
 pub mod amplitude;
 pub mod controller;
+pub mod design;
 pub mod experiment;
 pub mod identification;
 pub mod output;

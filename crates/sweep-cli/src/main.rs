@@ -5,7 +5,7 @@ use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use sweep_cli::controller::ControllerFile;
 use sweep_cli::output::write_atomic;
-use sweep_cli::{identification, structural, Scenario};
+use sweep_cli::{design, identification, structural, Scenario};
 
 #[derive(Parser)]
 #[command(
@@ -97,6 +97,11 @@ enum Command {
         /// Print JSON instead of the table.
         #[arg(long)]
         json: bool,
+    },
+    /// Identify the model, then synthesize the H∞ controller; writes controller.json to --out.
+    Design {
+        #[command(flatten)]
+        common: Common,
     },
     /// Print the fully resolved scenario (every key) as TOML.
     ShowScenario {
@@ -283,6 +288,44 @@ fn run(cli: Cli) -> Result<()> {
                 return print_json(&serde_json::json!({ "sweep": result, "selection": selection }));
             }
             print!("{}", identification::sweep_table(&result, &selection));
+        }
+        Command::Design { common } => {
+            let scenario = common.scenario()?;
+            let id = identification::identify(&scenario)?;
+            let report = design::design(&scenario, &id)?;
+            let file = ControllerFile {
+                gamma: Some(report.gamma),
+                method: Some(format!("{:?}", report.method).to_lowercase()),
+                interconnection: Some(
+                    serde_json::to_value(report.interconnection)?
+                        .as_str()
+                        .unwrap_or_default()
+                        .to_string(),
+                ),
+                ..ControllerFile::from_state_space(&report.controller)
+            };
+            if let Some(dir) = &common.out {
+                write_file(
+                    dir,
+                    "controller.json",
+                    &serde_json::to_string_pretty(&file)?,
+                )?;
+            }
+            if common.json {
+                return print_json(&serde_json::json!({ "design": report, "controller": file }));
+            }
+            println!(
+                "model order {} (selected by {}), interconnection {:?}, method {:?}",
+                report.model_order, id.selection.rule, report.interconnection, report.method
+            );
+            println!(
+                "gamma_opt in ({:.6}, {:.6}], controller built at gamma = {:.6} (||T_zw||_inf = {:.6})",
+                report.gamma_opt_bracket.0,
+                report.gamma_opt_bracket.1,
+                report.gamma,
+                report.closed_loop_norm
+            );
+            println!("controller order {}", report.controller_order);
         }
         Command::ShowScenario { common } => {
             let scenario = common.scenario()?;

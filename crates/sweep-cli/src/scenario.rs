@@ -4,6 +4,7 @@
 //! built-in paper cases), then `--set section.key=value` overrides — and validated as a whole
 //! before any work starts. Unknown keys are an error naming the full key path.
 
+use crate::design::SynthesisConfig;
 use crate::experiment::IdentificationConfig;
 use beam_fem::{
     ActuatorConfig, AeroConfig, BeamConfig, DisturbanceConfig, IntegratorConfig, ModelConfig,
@@ -53,6 +54,7 @@ pub struct Scenario {
     pub integrator: IntegratorConfig,
     pub simulation: SimulationConfig,
     pub identification: IdentificationConfig,
+    pub synthesis: SynthesisConfig,
 }
 
 impl Scenario {
