@@ -69,7 +69,11 @@ pub(crate) fn qz(a: MatRef<'_, C64>, b: MatRef<'_, C64>) -> Result<Qz, LtiError>
     let mut z = Mat::<C64>::identity(n, n);
 
     let hess_params: gen_hessenberg::GeneralizedHessenbergParams = Auto::<C64>::auto();
-    let schur_params: GeneralizedSchurParams = Auto::<C64>::auto();
+    let mut schur_params: GeneralizedSchurParams = Auto::<C64>::auto();
+    // faer's blocked (multishift + aggressive early deflation) complex QZ is dramatically
+    // slower than the unblocked double-shift sweep at the sizes used here (2n ≤ 120: a
+    // 80×80 pencil took ~2 s blocked); use the unblocked path up to a few hundred.
+    schur_params.blocking_threshold = schur_params.blocking_threshold.max(400);
     let req = StackReq::any_of(&[
         gen_hessenberg::generalized_hessenberg_scratch::<C64>(n, hess_params),
         qz_cplx::hessenberg_to_qz_scratch::<C64>(n, Par::Seq, schur_params),

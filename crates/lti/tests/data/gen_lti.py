@@ -6,7 +6,10 @@ Writes crates/lti/tests/data/lti_golden.json. Needs numpy and scipy (generation 
 Rust tests read the committed JSON).
 
 References, all independent of the Rust implementation:
-- DARE / CARE: scipy.linalg.solve_discrete_are / solve_continuous_are (LAPACK QZ).
+- DARE / CARE: scipy.linalg.solve_discrete_are / solve_continuous_are (LAPACK QZ), then
+  Newton (Hewer / Kleinman) steps with scipy's Lyapunov solvers until the residual stops
+  decreasing: scipy returns no refined solution, and on the 40-state CARE its relative
+  residual is 1.4e-9, too coarse for a reference.
 - ZOH: scipy.linalg.expm of the augmented matrix [[A, B], [0, 0]] dt.
 - Tustin: scipy.signal.cont2discrete(method="bilinear"), compared through its frequency
   response (realizations differ; the transfer function does not).
@@ -80,10 +83,38 @@ def hinf_reference(a, b, c, d, dt):
     return float(best_v), float(best_w)
 
 
+def dare_residual(a, b, q, r, s, x):
+    k = np.linalg.solve(r + b.T @ x @ b, b.T @ x @ a + s.T)
+    res = a.T @ x @ a - x - (a.T @ x @ b + s) @ k + q
+    return res, a - b @ k
+
+
+def care_residual(a, b, q, r, s, x):
+    k = np.linalg.solve(r, b.T @ x + s.T)
+    res = a.T @ x + x @ a - (x @ b + s) @ k + q
+    return res, a - b @ k
+
+
+def refine(x, residual, step, a, b, q, r, s):
+    """Newton refinement of a Riccati solution; stops when the residual stops falling."""
+    res, ac = residual(a, b, q, r, s, x)
+    for _ in range(10):
+        e = step(ac.T, -res if step is sla.solve_continuous_lyapunov else res)
+        xn = 0.5 * ((x + e) + (x + e).T)
+        resn, acn = residual(a, b, q, r, s, xn)
+        if np.linalg.norm(resn) >= np.linalg.norm(res):
+            break
+        x, res, ac = xn, resn, acn
+    return x
+
+
 def riccati_cases():
     dare, care = [], []
-    for (n, m) in [(2, 1), (4, 2), (6, 2), (8, 3), (12, 4)]:
-        a = rng.standard_normal((n, n)) * 0.6
+    for (n, m) in [(2, 1), (4, 2), (6, 2), (8, 3), (12, 4), (40, 3)]:
+        # Small cases: 0.6·randn (strongly unstable for larger n). n = 40: spectral radius
+        # 1.05, like a real (mildly unstable) plant; 0.6·randn(40) has rho ~ 4 and gives
+        # ||X|| ~ 1e13 with scipy's own residual at 4e-3, a useless reference.
+        a = rng.standard_normal((n, n)) * 0.6 if n <= 12 else stable_discrete(n, 1.05)
         b = rng.standard_normal((n, m))
         cq = rng.standard_normal((n, n))
         q = cq.T @ cq / n + 0.1 * np.eye(n)
@@ -91,8 +122,10 @@ def riccati_cases():
         r = cr.T @ cr + 0.5 * np.eye(m)
         s = 0.1 * rng.standard_normal((n, m))
         x = sla.solve_discrete_are(a, b, q, r, s=s)
+        x = refine(x, dare_residual, sla.solve_discrete_lyapunov, a, b, q, r, s)
         dare.append(dict(name=f"random n={n} m={m} with S", a=mat(a), b=mat(b), q=mat(q), r=mat(r), s=mat(s), x=mat(x)))
         x = sla.solve_continuous_are(a, b, q, r, s=s)
+        x = refine(x, care_residual, sla.solve_continuous_lyapunov, a, b, q, r, s)
         care.append(dict(name=f"random n={n} m={m} with S", a=mat(a), b=mat(b), q=mat(q), r=mat(r), s=mat(s), x=mat(x)))
     # ARX companion model with singular A (last coefficient zero), output weight only.
     coeffs = [1.2, -0.5, 0.1, 0.0]
@@ -106,6 +139,7 @@ def riccati_cases():
     q = c.T @ c
     r = np.array([[0.01]])
     x = sla.solve_discrete_are(a, b, q, r)
+    x = refine(x, dare_residual, sla.solve_discrete_lyapunov, a, b, q, r, np.zeros((n, 1)))
     dare.append(dict(name="ARX companion, singular A", a=mat(a), b=mat(b), q=mat(q), r=mat(r), s=None, x=mat(x)))
     # Indefinite R of the discrete H-infinity form diag(R1, -gamma^2 I), gamma large enough.
     n = 3
@@ -116,6 +150,7 @@ def riccati_cases():
     q = np.eye(n)
     r = np.diag([1.0, -100.0])
     x = sla.solve_discrete_are(a, b, q, r)
+    x = refine(x, dare_residual, sla.solve_discrete_lyapunov, a, b, q, r, np.zeros((n, 2)))
     dare.append(dict(name="indefinite R = diag(1, -gamma^2)", a=mat(a), b=mat(b), q=mat(q), r=mat(r), s=None, x=mat(x)))
     return dare, care
 
@@ -143,7 +178,8 @@ def c2d_cases():
 def norm_cases():
     out = []
     for k, (n, m, p, dt) in enumerate([(3, 1, 1, None), (6, 2, 2, None), (10, 2, 3, None),
-                                        (3, 1, 1, 0.1), (6, 2, 2, 0.01), (10, 3, 2, 1.0)]):
+                                        (3, 1, 1, 0.1), (6, 2, 2, 0.01), (10, 3, 2, 1.0),
+                                        (30, 2, 2, None), (40, 2, 2, 0.05)]):
         if dt is None:
             a = stable_continuous(n, 0.05 + 0.2 * k)
         else:
