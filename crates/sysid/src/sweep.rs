@@ -196,6 +196,49 @@ impl SweepResult {
     }
 }
 
+/// The order table for a terminal: one line per order, rank-deficient orders included.
+impl std::fmt::Display for SweepResult {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let opt = |v: Option<f64>, prec: usize| match v {
+            Some(v) => format!("{v:.prec$e}"),
+            None => "-".to_string(),
+        };
+        writeln!(
+            f,
+            "{:>3} {:>5} {:>11} {:>13} {:>11} {:>8} {:>8} {:>6}",
+            "n", "N", "J", "AIC", "val RMSE", "fit %", "max|z|", "stable"
+        )?;
+        let orders = self.options.min_order..=self.options.max_order;
+        for n in orders {
+            if let Some(r) = self.fit(n) {
+                let val = r.validation.as_ref();
+                let fit = val
+                    .and_then(|v| v.fit_percent)
+                    .map_or("-".to_string(), |p| format!("{p:.2}"));
+                writeln!(
+                    f,
+                    "{:>3} {:>5} {:>11.4e} {:>13} {:>11} {:>8} {:>8.5} {:>6}",
+                    n,
+                    r.rows,
+                    r.one_step_rmse,
+                    opt(r.aic, 5),
+                    opt(val.and_then(|v| v.rmse), 4),
+                    fit,
+                    r.max_pole_radius,
+                    if r.stable { "yes" } else { "NO" }
+                )?;
+            } else if let Some(d) = self.rank_deficient.iter().find(|d| d.order == n) {
+                writeln!(
+                    f,
+                    "{n:>3}  rank deficient: rank {} of {} ({} has |R_jj|/max = {:.1e})",
+                    d.rank, d.columns, d.column_name, d.ratio
+                )?;
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Exact power of two closest (in log scale) to `1 / rms(x)`, or 1 for a zero signal.
 fn power_of_two_scale(x: &[f64]) -> f64 {
     let ss = norm2(x.iter().copied());

@@ -98,6 +98,26 @@ fn exact_recovery_from_noise_free_data() {
     assert!(swept.stable);
     // Order 3 cannot represent the system: its J is far above the rounding level.
     assert!(result.fit(3).unwrap().one_step_rmse > 1e-3);
+    // Orders above 4 are exactly rank deficient in exact arithmetic: multiplying numerator and
+    // denominator by any (q − c) gives the same data, so order n has a null space of dimension
+    // n − 4 (reference: that common-factor argument). The generated data carry rounding of
+    // ~1e-14 relative, which blurs a single null direction to |R_jj|/max|R_ii| ≈ 7e-13 at
+    // n = 5, within a factor 2 of τ = N·ε ≈ 4.4e-13; from n = 6 on they are flagged.
+    let deficient: Vec<(usize, usize)> = result
+        .rank_deficient
+        .iter()
+        .map(|d| (d.order, d.columns - d.rank))
+        .collect();
+    assert!(
+        deficient.ends_with(&[(6, 2), (7, 3), (8, 4)]),
+        "{deficient:?}"
+    );
+    if let Some(five) = result.fit(5) {
+        assert!(
+            five.diag_ratio < 1e-11,
+            "order 5 must at least look nearly deficient: {five:?}"
+        );
+    }
 }
 
 #[test]
@@ -497,6 +517,15 @@ fn zero_and_constant_input_are_rank_deficient() {
         .collect();
     // Order n has 2n columns, of which the n u-columns span one dimension: rank n + 1.
     assert_eq!(deficient, vec![(2, 3), (3, 4), (4, 5)]);
+    let table = result.to_string();
+    assert!(
+        table
+            .lines()
+            .nth(2)
+            .unwrap()
+            .contains("rank deficient: rank 3 of 4"),
+        "{table}"
+    );
     let fit_err = fit_arx(
         &data,
         None,
