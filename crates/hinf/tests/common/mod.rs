@@ -4,6 +4,8 @@
 use faer::Mat;
 use serde_json::Value;
 
+pub mod plants;
+
 /// `tests/data/published-vectors.json` (copied from `shared/testdata`, sources inside).
 pub fn vectors() -> Value {
     let path = concat!(

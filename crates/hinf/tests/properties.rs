@@ -1,0 +1,173 @@
+//! Seeded property tests: every controller `hinfsyn` returns stabilizes its plant and
+//! achieves its γ; the paper-style singular problem is solved through the exact shift.
+
+mod common;
+use common::plants::modal_plant;
+use faer::Mat;
+use hinf::{hinfsyn, weighted, HinfsynOptions, Weight};
+use lti::{hinf_norm, SampleTime, StateSpace};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Random discrete plant: n states with A scaled to spectral radius in [0.5, 1.3] (some
+/// open-loop unstable), one control, one measurement, D12 = [0; 1] and D21 = [0, 1] so that
+/// the regular-problem assumptions hold generically.
+fn random_plant(rng: &mut ChaCha8Rng) -> StateSpace {
+    let n = rng.random_range(1..=5);
+    let (m1, p1) = (2, 2);
+    let mut a = Mat::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
+    let rho = a
+        .eigenvalues()
+        .unwrap()
+        .iter()
+        .map(|l| l.norm())
+        .fold(0.0, f64::max)
+        .max(1e-3);
+    let target = rng.random_range(0.5..1.3);
+    a = Mat::from_fn(n, n, |i, j| a[(i, j)] * target / rho);
+    let b = Mat::from_fn(n, m1 + 1, |_, _| rng.random_range(-1.0..1.0));
+    let c = Mat::from_fn(p1 + 1, n, |_, _| rng.random_range(-1.0..1.0));
+    let mut d = Mat::zeros(p1 + 1, m1 + 1);
+    d[(1, 2)] = 1.0; // D12
+    d[(2, 1)] = 1.0; // D21
+    d[(0, 0)] = rng.random_range(-0.5..0.5); // D11
+    StateSpace::new(a, b, c, d, SampleTime::Discrete(1.0)).unwrap()
+}
+
+/// Reference: lti's stability test and level-set H∞ norm of the closed loop.
+#[test]
+fn every_synthesized_controller_stabilizes_and_achieves_gamma() {
+    let mut rng = ChaCha8Rng::seed_from_u64(20260514);
+    let mut solved = 0;
+    let total = 40;
+    for case in 0..total {
+        let p = random_plant(&mut rng);
+        let r = match hinfsyn(&p, 1, 1, &HinfsynOptions::default()) {
+            Ok(r) => r,
+            Err(e) => {
+                println!("case {case}: {e}");
+                continue;
+            }
+        };
+        solved += 1;
+        assert!(
+            r.closed_loop.is_stable().unwrap(),
+            "case {case}: unstable closed loop"
+        );
+        let nrm = hinf_norm(&r.closed_loop, 1e-10).unwrap().value;
+        assert!(
+            nrm <= r.gamma * (1.0 + 1e-6),
+            "case {case}: norm {nrm} > gamma {}",
+            r.gamma
+        );
+        assert!(r.gamma_bracket.0 < r.gamma_bracket.1);
+    }
+    // random plants occasionally violate an assumption (e.g. an unstable mode hidden from u);
+    // those must fail with a named reason, but most cases must be solved
+    assert!(solved >= total * 3 / 4, "only {solved}/{total} solved");
+}
+
+/// The paper's case-1 structure: a strictly proper lightly damped plant, W_y and W_u of
+/// §IV.A, the weighted interconnection (D12 = D21 = 0). The default Auto regularization
+/// applies the exact shift; the returned closed loop (on the unshifted plant) is stable and
+/// meets γ. Repeated on a badly scaled realization of the same plant (states scaled by up to
+/// 1e4): γ must agree to the bisection tolerance, since the shift and balancing change no
+/// transfer function.
+#[test]
+fn paper_style_singular_problem_and_bad_scaling() {
+    let dt = 0.005;
+    let g = modal_plant(2, dt);
+    let t = SampleTime::Discrete(dt);
+    let wy = Weight::paper_wy().to_ss(t).unwrap();
+    let wu = Weight::paper_wu().to_ss(t).unwrap();
+    let p = weighted(&g, &wy, &wu).unwrap();
+    let r = hinfsyn(&p.sys, 1, 1, &HinfsynOptions::default()).unwrap();
+    println!("paper-style: gamma {} notes {:?}", r.gamma, r.preprocessing);
+    assert!(r.preprocessing.iter().any(|s| s.contains("shift")));
+    assert!(r.closed_loop.is_stable().unwrap());
+    assert!(hinf_norm(&r.closed_loop, 1e-10).unwrap().value <= r.gamma * (1.0 + 1e-6));
+    // similarity with T = diag(10^k): same transfer functions, entries spread over 1e8
+    let n = p.sys.nstates();
+    let tvec: Vec<f64> = (0..n).map(|i| 10f64.powi((i % 5) as i32)).collect();
+    let s = &p.sys;
+    let a = Mat::from_fn(n, n, |i, j| s.a[(i, j)] * tvec[j] / tvec[i]);
+    let b = Mat::from_fn(n, s.ninputs(), |i, j| s.b[(i, j)] / tvec[i]);
+    let c = Mat::from_fn(s.noutputs(), n, |i, j| s.c[(i, j)] * tvec[j]);
+    let ps = StateSpace::new(a, b, c, s.d.clone(), t).unwrap();
+    let r2 = hinfsyn(&ps, 1, 1, &HinfsynOptions::default()).unwrap();
+    println!("badly scaled: gamma {}", r2.gamma);
+    assert!(
+        (r2.gamma - r.gamma).abs() <= 3e-6 * r.gamma,
+        "{} vs {}",
+        r2.gamma,
+        r.gamma
+    );
+}
+
+/// Bad input is a typed error naming the reason.
+#[test]
+fn bad_input_is_reported() {
+    let g = modal_plant(1, 0.01);
+    // nmeas larger than the plant
+    assert!(matches!(
+        hinfsyn(&g, 1, 1, &HinfsynOptions::default()),
+        Err(hinf::HinfError::Partition { .. })
+    ));
+    let t = SampleTime::Discrete(0.01);
+    let p = weighted(
+        &g,
+        &Weight::paper_wy().to_ss(t).unwrap(),
+        &Weight::paper_wu().to_ss(t).unwrap(),
+    )
+    .unwrap();
+    let opts = HinfsynOptions {
+        gamma_min: Some(2.0),
+        gamma_max: Some(1.0),
+        ..Default::default()
+    };
+    assert!(matches!(
+        hinfsyn(&p.sys, 1, 1, &opts),
+        Err(hinf::HinfError::InvalidOption { .. })
+    ));
+    // an infeasible range: gamma_max far below gamma_opt
+    let opts = HinfsynOptions {
+        gamma_max: Some(1e-6),
+        ..Default::default()
+    };
+    let e = hinfsyn(&p.sys, 1, 1, &opts).unwrap_err();
+    assert!(
+        matches!(e, hinf::HinfError::GammaRangeInfeasible { .. }),
+        "{e}"
+    );
+    // singular problem with regularization off names the assumption
+    let opts = HinfsynOptions {
+        regularization: hinf::Regularization::None,
+        ..Default::default()
+    };
+    let e = hinfsyn(&p.sys, 1, 1, &opts).unwrap_err();
+    assert!(e.to_string().contains("D12"), "{e}");
+    // continuous/discrete mix-up in the interconnection
+    let gc = StateSpace::new(
+        g.a.clone(),
+        g.b.clone(),
+        g.c.clone(),
+        g.d.clone(),
+        SampleTime::Continuous,
+    )
+    .unwrap();
+    assert!(weighted(
+        &gc,
+        &Weight::paper_wy().to_ss(t).unwrap(),
+        &Weight::paper_wu().to_ss(t).unwrap()
+    )
+    .is_err());
+    // plant file with a ragged matrix
+    let e = hinf::hinfsyn_from_json(
+        r#"{"a":[[0.5]],"b":[[1,1]],"c":[[1],[1]],"d":[[0,1],[1]],"dt":1}"#,
+        1,
+        1,
+        &HinfsynOptions::default(),
+    )
+    .unwrap_err();
+    assert!(matches!(e, hinf::HinfError::PlantFile { .. }), "{e}");
+}
