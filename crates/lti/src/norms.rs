@@ -15,7 +15,8 @@
 //! Starting from a lower bound (σ at ω = 0, ∞ and at the pole magnitudes), each step sets
 //! `γ = (1 + 2 tol) γ_lb`, finds the imaginary-axis eigenvalues `jω₁ < … < jω_k` of `H(γ)`,
 //! and raises `γ_lb` to the largest `σ_max G` at the interval midpoints; when `H(γ)` has no
-//! imaginary eigenvalue, `γ_lb ≤ ‖G‖∞ ≤ (1 + 2 tol) γ_lb`. The peak is finally polished by a
+//! imaginary eigenvalue, or none of the midpoints exceeds γ (so no level-set interval above γ
+//! exists), `γ_lb ≤ ‖G‖∞ ≤ (1 + 2 tol) γ_lb`. The peak is finally polished by a
 //! golden-section search inside the last level-set interval containing it (only ever raising
 //! the lower bound, which is always an attained value of σ_max).
 //!
@@ -68,8 +69,16 @@ fn sigma_at(sys: &StateSpace, w: f64) -> Result<f64, LtiError> {
     sigma_max_c(sys.eval(C64::new(0.0, w))?.as_ref())
 }
 
-/// Continuous-time level-set iteration. Returns (value, peak ω).
-fn hinf_continuous(sys: &StateSpace, tol: f64) -> Result<(f64, f64), LtiError> {
+/// Outcome of the level-set iteration: the attained lower bound, its frequency, and the
+/// level-set interval that contains the peak (for the final polish).
+struct LevelSet {
+    value: f64,
+    peak: f64,
+    bracket: Option<(f64, f64)>,
+}
+
+/// Continuous-time level-set iteration.
+fn level_set(sys: &StateSpace, tol: f64) -> Result<LevelSet, LtiError> {
     let (n, m, p) = (sys.nstates(), sys.ninputs(), sys.noutputs());
     let sd = singular_values(sys.d.as_ref(), "σ(D)")?
         .first()
@@ -77,7 +86,11 @@ fn hinf_continuous(sys: &StateSpace, tol: f64) -> Result<(f64, f64), LtiError> {
         .unwrap_or(0.0);
     let (mut glb, mut wpk) = (sd, f64::INFINITY);
     if n == 0 || m == 0 || p == 0 {
-        return Ok((glb, wpk));
+        return Ok(LevelSet {
+            value: glb,
+            peak: wpk,
+            bracket: None,
+        });
     }
     // Initial candidates: ω = 0 and the pole magnitudes (resonances sit near |λ|).
     let mut cands = vec![0.0];
@@ -94,7 +107,11 @@ fn hinf_continuous(sys: &StateSpace, tol: f64) -> Result<(f64, f64), LtiError> {
         }
     }
     if glb == 0.0 {
-        return Ok((0.0, 0.0));
+        return Ok(LevelSet {
+            value: 0.0,
+            peak: 0.0,
+            bracket: None,
+        });
     }
     let mut bracket: Option<(f64, f64)> = None;
     let mut iterations = 0;
@@ -112,9 +129,14 @@ fn hinf_continuous(sys: &StateSpace, tol: f64) -> Result<(f64, f64), LtiError> {
         if omegas.is_empty() {
             break;
         }
-        let mut pts: Vec<(f64, f64, f64)> = Vec::new(); // (point, left, right)
-        if omegas.len() == 1 {
-            pts.push((omegas[0], omegas[0], omegas[0]));
+        // Evaluation points (point, bracket): every interval midpoint, and the candidates
+        // themselves (a lone candidate is a tangency, or a crossing whose partner is at ω < 0
+        // for a real-axis symmetric pair).
+        let mut pts: Vec<(f64, f64, f64)> = Vec::new();
+        for (k, &w) in omegas.iter().enumerate() {
+            let lo = if k > 0 { omegas[k - 1] } else { 0.0 };
+            let hi = omegas.get(k + 1).copied().unwrap_or(w);
+            pts.push((w, lo, hi));
         }
         for w in omegas.windows(2) {
             pts.push((0.5 * (w[0] + w[1]), w[0], w[1]));
@@ -132,21 +154,16 @@ fn hinf_continuous(sys: &StateSpace, tol: f64) -> Result<(f64, f64), LtiError> {
             }
         }
         if !improved {
-            // Flagged eigenvalues that raise nothing: the level set is within tolerance.
+            // No interval of the level set {ω : σ_max G(jω) > γ} exists (its midpoint would
+            // have raised the bound past γ): ‖G‖∞ ≤ (1 + 2 tol) γ_lb.
             break;
         }
     }
-    // Golden-section polish inside the last level-set interval around the peak.
-    if let Some((lo, hi)) = bracket {
-        if hi > lo {
-            let (w, s) = golden_max(|w| sigma_at(sys, w), lo, hi, 80)?;
-            if s > glb {
-                glb = s;
-                wpk = w;
-            }
-        }
-    }
-    Ok((glb, wpk))
+    Ok(LevelSet {
+        value: glb,
+        peak: wpk,
+        bracket,
+    })
 }
 
 fn golden_max(
@@ -205,12 +222,14 @@ fn imaginary_eigenvalues(sys: &StateSpace, gamma: f64) -> Result<Vec<f64>, LtiEr
     check_finite("Hamiltonian H(γ)", h.as_ref())?;
     let hn = h.norm_l2();
     let ev = eigenvalues(h.as_ref(), "Hamiltonian eigenvalues")?;
-    // "On the axis": |Re λ| below 1e-7 |λ| + 1e-10 ‖H‖. Rounding moves simple imaginary
-    // eigenvalues by ~ε‖H‖ and nearly double ones by more; false positives only cost extra
-    // evaluations (the bound is always an attained σ), so the test errs on the generous side.
+    // Candidate crossings: |Re λ| ≤ 1e-5 |λ| + 1e-9 ‖H‖. Generous on purpose. A crossing
+    // pair close to a tangency is a nearly double eigenvalue and is perturbed by up to
+    // ~√ε relative, and a missed crossing misaligns the intervals; a spurious candidate only
+    // adds evaluation points (every bound is an attained σ, and a spurious point inside a
+    // true interval merely splits it), so the iteration's certificate survives.
     let mut w: Vec<f64> = ev
         .iter()
-        .filter(|z| z.im >= 0.0 && z.re.abs() <= 1e-7 * z.norm() + 1e-10 * hn)
+        .filter(|z| z.im >= 0.0 && z.re.abs() <= 1e-5 * z.norm() + 1e-9 * hn)
         .map(|z| z.im)
         .collect();
     w.sort_by(|x, y| x.partial_cmp(y).unwrap_or(std::cmp::Ordering::Equal));
@@ -257,23 +276,49 @@ pub fn hinf_norm(sys: &StateSpace, rel_tol: f64) -> Result<HinfNorm, LtiError> {
     sys.require_stable("hinf_norm")?;
     match sys.sample_time {
         SampleTime::Continuous => {
-            let (value, peak_frequency) = hinf_continuous(sys, rel_tol)?;
+            let ls = level_set(sys, rel_tol)?;
+            let (mut value, mut peak) = (ls.value, ls.peak);
+            // Golden-section polish inside the last level-set interval around the peak
+            // (only ever raising the attained lower bound).
+            if let Some((lo, hi)) = ls.bracket.filter(|(lo, hi)| hi > lo) {
+                let (w, s) = golden_max(|w| sigma_at(sys, w), lo, hi, 80)?;
+                if s > value {
+                    value = s;
+                    peak = w;
+                }
+            }
             Ok(HinfNorm {
                 value,
-                peak_frequency,
+                peak_frequency: peak,
             })
         }
         SampleTime::Discrete(dt) => {
             let c = bilinear_to_continuous(sys)?;
-            let (value, wc) = hinf_continuous(&c, rel_tol)?;
-            let theta = if wc.is_infinite() {
-                std::f64::consts::PI
-            } else {
-                2.0 * wc.atan()
+            let ls = level_set(&c, rel_tol)?;
+            // Back to the unit circle: s = j tan(θ/2). The value is re-evaluated on the
+            // original system, and the polish runs there too: forming A − I in the bilinear
+            // image costs digits for fast sampling (|λ − 1| ≪ 1), which moves lightly damped
+            // peaks by ~ε/(|λ − 1| ζ) relative.
+            let theta = |w: f64| {
+                if w.is_infinite() {
+                    std::f64::consts::PI
+                } else {
+                    2.0 * w.atan()
+                }
             };
+            let sigma_d = |w: f64| sigma_max_c(sys.eval(sys.frequency_point(w))?.as_ref());
+            let mut peak = theta(ls.peak) / dt;
+            let mut value = sigma_d(peak)?;
+            if let Some((lo, hi)) = ls.bracket.filter(|(lo, hi)| hi > lo) {
+                let (w, s) = golden_max(sigma_d, theta(lo) / dt, theta(hi) / dt, 80)?;
+                if s > value {
+                    value = s;
+                    peak = w;
+                }
+            }
             Ok(HinfNorm {
                 value,
-                peak_frequency: theta / dt,
+                peak_frequency: peak,
             })
         }
     }

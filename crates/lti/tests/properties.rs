@@ -234,3 +234,92 @@ fn riccati_residuals_are_small() {
         )
         .unwrap();
 }
+
+/// Random modal system: `modes` second-order modes with ζ ∈ [1e-4, 0.3], ωₙ ∈ [0.1, 1000],
+/// random B, C, D (scaled by `dscale`).
+fn modal(modes: usize, v: &[f64], dscale: f64) -> StateSpace {
+    let n = 2 * modes;
+    let mut a = Mat::<f64>::zeros(n, n);
+    for k in 0..modes {
+        let wn = 10f64.powf(-1.0 + 4.0 * (v[k] + 1.0) / 2.0);
+        let zeta = 10f64.powf(-4.0 + 3.5 * (v[modes + k] + 1.0) / 2.0);
+        a[(2 * k, 2 * k + 1)] = 1.0;
+        a[(2 * k + 1, 2 * k)] = -wn * wn;
+        a[(2 * k + 1, 2 * k + 1)] = -2.0 * zeta * wn;
+    }
+    let o = 2 * modes;
+    let b = Mat::from_fn(n, 2, |i, j| {
+        v[o + 2 * i + j] * if i % 2 == 1 { 1.0 } else { 0.1 }
+    });
+    let o = o + 2 * n;
+    let c = Mat::from_fn(2, n, |i, j| v[o + n * i + j]);
+    let o = o + 2 * n;
+    let d = Mat::from_fn(2, 2, |i, j| dscale * v[o + 2 * i + j]);
+    StateSpace::new(a, b, c, d, SampleTime::Continuous).unwrap()
+}
+
+// Reference: the definition ‖G‖∞ = sup σ_max(G(jω)). The level-set value must (a) be
+// attained, i.e. not exceed the σ_max at its own peak frequency, and (b) be at least every
+// σ_max on a dense grid (1500 log-spaced points plus the pole magnitudes) up to the
+// guaranteed factor 1 + 2·rel_tol. Lightly damped modes (ζ down to 1e-4) make grids miss
+// peaks, so (b) only checks that no sampled value is *above* the computed norm. Same for the
+// ZOH-discretized system on the unit circle. "Attained" allows 1e-10 relative: re-evaluating
+// at the reported frequency is a different rounding path (for discrete systems the value was
+// computed on the bilinear image), with errors ~κ(jωI − A)·ε ≈ ε/ζ ≤ 1e-12 here.
+#[test]
+fn hinf_norm_bounds_every_sampled_gain() {
+    let strat = (1usize..=6, 0.0f64..1.0).prop_flat_map(|(modes, ds)| {
+        (
+            Just(modes),
+            Just(ds),
+            proptest::collection::vec(-1.0f64..1.0, 2 * modes + 12 * modes + 4),
+        )
+    });
+    runner(40, 15)
+        .run(&strat, |(modes, ds, v)| {
+            let g = modal(modes, &v, ds);
+            for sys in [g.clone(), c2d(&g, 1e-3, Discretization::Zoh).unwrap()] {
+                let h = hinf_norm(&sys, 1e-8).unwrap();
+                let top = if sys.is_discrete() {
+                    std::f64::consts::PI / sys.dt()
+                } else {
+                    1e4
+                };
+                let mut grid: Vec<f64> = (0..1500)
+                    .map(|k| 1e-2 * (top / 1e-2f64).powf(k as f64 / 1499.0))
+                    .collect();
+                grid.extend(
+                    sys.poles()
+                        .unwrap()
+                        .iter()
+                        .map(|z| z.im.abs())
+                        .filter(|w| *w < top),
+                );
+                let mut best = 0.0f64;
+                for w in grid {
+                    let gw = sys.eval(sys.frequency_point(w)).unwrap();
+                    best = best.max(gw.singular_values().unwrap()[0]);
+                }
+                prop_assert!(
+                    best <= h.value * (1.0 + 2e-8),
+                    "{}: grid {best} > hinf {}",
+                    sys.sample_time,
+                    h.value
+                );
+                if h.peak_frequency.is_finite() {
+                    let at = sys
+                        .eval(sys.frequency_point(h.peak_frequency))
+                        .unwrap()
+                        .singular_values()
+                        .unwrap()[0];
+                    prop_assert!(
+                        (at - h.value).abs() <= 1e-10 * h.value,
+                        "value {} not attained ({at})",
+                        h.value
+                    );
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+}
