@@ -323,3 +323,133 @@ fn hinf_norm_bounds_every_sampled_gain() {
         })
         .unwrap();
 }
+
+type CMat = Mat<Complex64>;
+
+fn cinv(m: &CMat) -> CMat {
+    use faer::linalg::solvers::DenseSolveCore;
+    m.partial_piv_lu().inverse()
+}
+
+fn cmax(m: &CMat) -> f64 {
+    let mut best = 0.0f64;
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            best = best.max(m[(i, j)].norm());
+        }
+    }
+    best
+}
+
+fn blocks(g: &CMat, r: usize, c: usize) -> [CMat; 4] {
+    let (p, m) = (g.nrows(), g.ncols());
+    let s = |r0: usize, c0: usize, nr: usize, nc: usize| {
+        g.as_ref().submatrix(r0, c0, nr, nc).to_owned()
+    };
+    [
+        s(0, 0, r, c),
+        s(0, c, r, m - c),
+        s(r, 0, p - r, c),
+        s(r, c, p - r, m - c),
+    ]
+}
+
+// Reference: frequency-domain algebra. At test points s = j·0.7 and s = 0.3 + 2j the
+// state-space interconnections must equal the products/inverses of the evaluated transfer
+// matrices: series G₂G₁, parallel G₁ + G₂, feedback G₁(I − sign·G₂G₁)⁻¹,
+// F_l = P₁₁ + P₁₂K(I − P₂₂K)⁻¹P₂₁, F_u = P₂₂ + P₂₁Δ(I − P₁₁Δ)⁻¹P₁₂. Tolerance 1e-9
+// relative to the largest entry: a handful of small complex solves on random data.
+#[test]
+fn interconnections_match_frequency_domain_algebra() {
+    let strat = (dims_and_data(), dims_and_data());
+    runner(48, 17)
+        .run(&strat, |((n1, m1, p1, v1), (n2, _, _, v2))| {
+            let st = SampleTime::Continuous;
+            let (a1, b1, c1, d1, _) = split(n1, m1, p1, &v1);
+            let g1 = StateSpace::new(a1, b1, c1, d1, st).unwrap();
+            // second system shaped to fit: p1 inputs, m1 outputs (for series and feedback)
+            let len = n2 * n2 + n2 * p1 + m1 * n2 + m1 * p1;
+            let w: Vec<f64> = (0..len)
+                .map(|k| v2[k % v2.len()] * if k % 3 == 0 { -0.5 } else { 0.7 })
+                .collect();
+            let mut o = 0;
+            let mut take = |r: usize, c: usize| {
+                let out = mat_from(&w[o..o + r * c], r, c);
+                o += r * c;
+                out
+            };
+            let g2 = StateSpace::new(take(n2, n2), take(n2, p1), take(m1, n2), take(m1, p1), st)
+                .unwrap();
+            for s in [Complex64::new(0.0, 0.7), Complex64::new(0.3, 2.0)] {
+                let (Ok(e1), Ok(e2)) = (g1.eval(s), g2.eval(s)) else {
+                    continue;
+                };
+                let check = |got: CMat, want: CMat| -> Result<(), TestCaseError> {
+                    let err = cmax(&(&got - &want));
+                    prop_assert!(err <= 1e-9 * cmax(&want).max(1.0), "error {err:e}");
+                    Ok(())
+                };
+                check(series(&g1, &g2).unwrap().eval(s).unwrap(), &e2 * &e1)?;
+                let par =
+                    StateSpace::new(g1.a.clone(), g1.b.clone(), g1.c.clone(), g1.d.clone(), st)
+                        .unwrap();
+                check(parallel(&g1, &par).unwrap().eval(s).unwrap(), &e1 + &e1)?;
+                let id = CMat::identity(m1, m1);
+                if let Ok(fb) = feedback(&g1, &g2, FeedbackSign::Negative) {
+                    check(fb.eval(s).unwrap(), &e1 * cinv(&(&id + &e2 * &e1)))?;
+                }
+                if let Ok(fb) = feedback(&g1, &g2, FeedbackSign::Positive) {
+                    check(fb.eval(s).unwrap(), &e1 * cinv(&(&id - &e2 * &e1)))?;
+                }
+                // LFTs: P = g1 with nu = 1 control input (its last) and ny = 1 measurement.
+                if m1 >= 2 && p1 >= 2 {
+                    let k = g2.select(&[0], &[0]).unwrap();
+                    let ek = k.eval(s).unwrap();
+                    let [p11, p12, p21, p22] = blocks(&e1, p1 - 1, m1 - 1);
+                    let i1 = CMat::identity(1, 1);
+                    if let Ok(fl) = lft_lower(&g1, &k, 1, 1) {
+                        let want = &p11 + &p12 * &ek * cinv(&(&i1 - &p22 * &ek)) * &p21;
+                        check(fl.eval(s).unwrap(), want)?;
+                    }
+                    let [q11, q12, q21, q22] = blocks(&e1, 1, 1);
+                    if let Ok(fu) = lft_upper(&g1, &k, 1, 1) {
+                        let want = &q22 + &q21 * &ek * cinv(&(&i1 - &q11 * &ek)) * &q12;
+                        check(fu.eval(s).unwrap(), want)?;
+                    }
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+}
+
+// Reference: zeros by hand. G(s) = (s + 3)/((s + 1)(s + 2)) has the zero −3; the square
+// system diag((s + 4)/(s + 1), (s − 2)/(s + 5)) (D = I, invertible) has zeros −4 and 2.
+#[test]
+fn transmission_zeros() {
+    let g = TransferFunction::siso(vec![1.0, 3.0], vec![1.0, 3.0, 2.0], SampleTime::Continuous)
+        .unwrap();
+    let z = g.to_ss().unwrap().zeros().unwrap();
+    assert_eq!(z.len(), 1);
+    assert!((z[0] - Complex64::new(-3.0, 0.0)).norm() < 1e-12);
+    let g1 = TransferFunction::siso(vec![1.0, 4.0], vec![1.0, 1.0], SampleTime::Continuous)
+        .unwrap()
+        .to_ss()
+        .unwrap();
+    let g2 = TransferFunction::siso(vec![1.0, -2.0], vec![1.0, 5.0], SampleTime::Continuous)
+        .unwrap()
+        .to_ss()
+        .unwrap();
+    let mut z: Vec<f64> = append(&g1, &g2)
+        .unwrap()
+        .zeros()
+        .unwrap()
+        .iter()
+        .map(|z| z.re)
+        .collect();
+    z.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    assert!(
+        (z[0] + 4.0).abs() < 1e-12 && (z[1] - 2.0).abs() < 1e-12,
+        "{z:?}"
+    );
+}
