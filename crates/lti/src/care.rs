@@ -12,7 +12,10 @@
 
 use crate::dense::{eigenvalues, solve, symmetrize};
 use crate::lyapunov::lyap;
-use crate::riccati::{check_data, pencil_solution, Domain, RiccatiOptions, RiccatiSolution};
+use crate::riccati::{
+    check_data, pencil_solution, scale_problem, unscale_solution, Domain, RiccatiOptions,
+    RiccatiSolution,
+};
 use crate::LtiError;
 use faer::prelude::*;
 use faer::{Mat, MatRef};
@@ -82,6 +85,10 @@ pub fn care_with(
     )?;
     let s_mat = s.map(|s| s.to_owned()).unwrap_or_else(|| Mat::zeros(n, m));
     let s = s_mat.as_ref();
+    // Solve in balanced state coordinates, report in the caller's.
+    let (a0, b0, q0, s0) = (a, b, q, s);
+    let sc = scale_problem(a, b, q, s);
+    let (a, b, q, s) = (sc.a.as_ref(), sc.b.as_ref(), sc.q.as_ref(), sc.s.as_ref());
     let dim = 2 * n + m;
     let mut mm = Mat::<f64>::zeros(dim, dim);
     let mut ll = Mat::<f64>::zeros(dim, dim);
@@ -121,13 +128,14 @@ pub fn care_with(
         if !(ev_new.rel < 0.5 * ev.rel) {
             if ev_new.rel < ev.rel {
                 x = x_new;
-                ev = ev_new;
             }
             break;
         }
         x = x_new;
         ev = ev_new;
     }
+    let x = unscale_solution(&x, &sc.d);
+    let ev = evaluate(a0, b0, q0, r, s0, &x)?;
     let poles = eigenvalues(ev.closed_loop.as_ref(), "closed-loop poles A − BK")?;
     let abscissa = poles.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
     if !(abscissa < 0.0) {

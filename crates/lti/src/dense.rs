@@ -166,12 +166,14 @@ pub(crate) fn solve_c(
     Ok(lu.solve(b))
 }
 
-/// Eigenvalues of a real square matrix.
+/// Eigenvalues of a real square matrix (after diagonal balancing, see [`crate::balance`]).
 pub(crate) fn eigenvalues(a: MatRef<'_, f64>, what: &'static str) -> Result<Vec<C64>, LtiError> {
     if a.nrows() == 0 {
         return Ok(Vec::new());
     }
-    a.eigenvalues().map_err(|e| LtiError::Decomposition {
+    check_finite(what, a)?;
+    let (ab, _) = crate::balance::balance(a);
+    ab.eigenvalues().map_err(|e| LtiError::Decomposition {
         what,
         detail: format!("eigenvalue iteration: {e:?}"),
     })

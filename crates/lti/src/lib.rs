@@ -62,6 +62,7 @@
 // NaN can never pass a check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod balance;
 mod balred;
 mod c2d;
 mod care;

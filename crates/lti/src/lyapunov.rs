@@ -35,6 +35,12 @@ fn solve(a: MatRef<'_, f64>, q: MatRef<'_, f64>, kind: Kind) -> Result<Mat<f64>,
     if n == 0 {
         return Ok(Mat::zeros(0, 0));
     }
+    // Balance first: with A = D Ã D⁻¹ the equation holds for Ã, Y = D⁻¹ X D⁻¹ and
+    // Q̃ = D⁻¹ Q D⁻¹ (both forms), and X = D Y D; powers of two make this exact.
+    let (ab, dd) = crate::balance::balance(a);
+    let a = ab.as_ref();
+    let q_scaled = Mat::from_fn(n, n, |i, j| q[(i, j)] / (dd[i] * dd[j]));
+    let q = q_scaled.as_ref();
     let sch = schur(a)?;
     let (r, u) = (&sch.r, &sch.u);
     let qc = crate::dense::to_complex(q);
@@ -114,6 +120,7 @@ fn solve(a: MatRef<'_, f64>, q: MatRef<'_, f64>, kind: Kind) -> Result<Mat<f64>,
     }
     let x = u * &y * u.adjoint();
     let x = real_part(x.as_ref());
+    let x = Mat::from_fn(n, n, |i, j| x[(i, j)] * dd[i] * dd[j]);
     check_finite("Lyapunov solution X", x.as_ref())?;
     Ok(if is_symmetric(q) { symmetrize(&x) } else { x })
 }

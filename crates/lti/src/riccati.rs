@@ -127,9 +127,11 @@ pub(crate) fn pencil_solution(
     let x = xt.transpose().to_owned();
     let xr = real_part(x.as_ref());
     let scale = xr.norm_max().max(f64::MIN_POSITIVE);
-    // The exact stabilizing solution is real; a large imaginary part means the subspace was
-    // not the conjugation-invariant stable one (eigenvalues too close to the boundary).
-    if max_imag(x.as_ref()) > 1e-6 * scale {
+    // The exact stabilizing solution is real. A small imaginary part is rounding of an
+    // ill-conditioned subspace and is dropped (Newton refinement and the final residual and
+    // stability checks judge the result); an O(1) one means the selected subspace is not
+    // conjugation-invariant, i.e. eigenvalues sit on the stability boundary.
+    if max_imag(x.as_ref()) > 1e-2 * scale {
         return Err(LtiError::NoStabilizingSolution {
             equation,
             reason: format!(
@@ -216,4 +218,37 @@ impl RiccatiOptions {
         }
         Ok(())
     }
+}
+
+/// A Riccati problem in scaled state coordinates `x = D x̃` (see
+/// [`crate::balance::riccati_scaling`]): `Ã = D⁻¹AD`, `B̃ = D⁻¹B`, `Q̃ = DQD`, `S̃ = DS`,
+/// whose solution is `X̃ = DXD`. Powers of two keep the transformation exact.
+pub(crate) struct Scaled {
+    pub a: Mat<f64>,
+    pub b: Mat<f64>,
+    pub q: Mat<f64>,
+    pub s: Mat<f64>,
+    pub d: Vec<f64>,
+}
+
+pub(crate) fn scale_problem(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    s: MatRef<'_, f64>,
+) -> Scaled {
+    let d = crate::balance::riccati_scaling(a, b, q);
+    let (n, m) = (a.nrows(), b.ncols());
+    Scaled {
+        a: Mat::from_fn(n, n, |i, j| a[(i, j)] * d[j] / d[i]),
+        b: Mat::from_fn(n, m, |i, j| b[(i, j)] / d[i]),
+        q: Mat::from_fn(n, n, |i, j| q[(i, j)] * d[i] * d[j]),
+        s: Mat::from_fn(n, m, |i, j| s[(i, j)] * d[i]),
+        d,
+    }
+}
+
+/// `X = D⁻¹ X̃ D⁻¹`.
+pub(crate) fn unscale_solution(x: &Mat<f64>, d: &[f64]) -> Mat<f64> {
+    Mat::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)] / (d[i] * d[j]))
 }
