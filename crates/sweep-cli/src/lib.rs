@@ -9,6 +9,7 @@ pub mod design;
 pub mod experiment;
 pub mod identification;
 pub mod output;
+pub mod reproduce;
 pub mod scenario;
 pub mod structural;
 

@@ -5,7 +5,7 @@ use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use sweep_cli::controller::ControllerFile;
 use sweep_cli::output::write_atomic;
-use sweep_cli::{design, identification, structural, Scenario};
+use sweep_cli::{design, identification, reproduce, structural, Scenario};
 
 #[derive(Parser)]
 #[command(
@@ -102,6 +102,21 @@ enum Command {
     Design {
         #[command(flatten)]
         common: Common,
+    },
+    /// The main job: both paper cases end to end, every claim beside the measured value;
+    /// writes report.md, results.json and the CSV behind each figure to --out (default results/).
+    Reproduce {
+        /// harmonic, flutter or all.
+        #[arg(long, default_value = "all")]
+        case: String,
+        /// Override any scenario key in both cases (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+        /// Print results.json on stdout too.
+        #[arg(long)]
+        json: bool,
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
     },
     /// Print the fully resolved scenario (every key) as TOML.
     ShowScenario {
@@ -326,6 +341,32 @@ fn run(cli: Cli) -> Result<()> {
                 report.closed_loop_norm
             );
             println!("controller order {}", report.controller_order);
+        }
+        Command::Reproduce {
+            case,
+            overrides,
+            json,
+            out,
+        } => {
+            let case: reproduce::Case = case.parse().map_err(anyhow::Error::msg)?;
+            let r = reproduce::reproduce(case, &overrides)?;
+            reproduce::write(&r, &out)
+                .with_context(|| format!("cannot write {}", out.display()))?;
+            if json {
+                return print_json(&r);
+            }
+            println!("{:<32} {:<16} {:<28} verdict", "claim", "paper", "measured");
+            for c in &r.claims {
+                println!(
+                    "{:<32} {:<16} {:<28} {}",
+                    c.id,
+                    c.paper_value,
+                    c.measured_value,
+                    c.verdict.label()
+                );
+            }
+            println!("report: {}", out.join("report.md").display());
+            println!("total {:.1} s", r.seconds);
         }
         Command::ShowScenario { common } => {
             let scenario = common.scenario()?;

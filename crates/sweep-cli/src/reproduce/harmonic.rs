@@ -1,0 +1,390 @@
+//! Paper §IV.A: harmonic disturbance, end to end.
+
+use super::claims::{approx, Claim, Verdict};
+use super::outcome::{run_all, Job, Outcome};
+use super::{fmt_opt, CaseResults, Figure, Reading};
+use crate::design::{design, DesignReport};
+use crate::identification::identify;
+use crate::{structural, Scenario};
+
+/// Disturbance intervals of the location study (§IV.A.4, the paper's figure legends).
+pub const DISTURBANCE_INTERVALS: [(f64, f64); 5] =
+    [(0.1, 0.2), (0.3, 0.4), (0.5, 0.6), (0.7, 0.8), (0.9, 1.0)];
+/// Actuator locations of the robustness study (§IV.A.4).
+pub const ACTUATOR_LOCATIONS: [f64; 3] = [0.9, 0.7, 0.5];
+/// "Low sensitivity": the attenuation stays within this fraction of the design value.
+pub const LOW_SENSITIVITY_REL: f64 = 0.5;
+/// Same attenuation "within 5 %" for the disturbance-location study (issue 6).
+pub const LOCATION_SPREAD: f64 = 0.05;
+
+fn with(base: &[String], extra: &[String]) -> Vec<String> {
+    base.iter().chain(extra).cloned().collect()
+}
+
+fn ratio(ol: &Outcome, cl: &Outcome) -> Option<f64> {
+    match (ol.amplitude, cl.amplitude) {
+        (Some(a), Some(b)) if cl.stable && b > 0.0 => Some(a / b),
+        _ => None,
+    }
+}
+
+pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
+    let scenario = Scenario::load("harmonic", overrides)?;
+    let mut claims = Vec::new();
+    let mut readings = Vec::new();
+    let mut figures = Vec::new();
+    let mut stages = serde_json::Map::new();
+
+    // Natural frequencies vs the analytic cantilever (the paper's FEM has no table of them).
+    match structural::modes(&scenario, 5) {
+        Ok(m) => {
+            let worst = m.relative_error.iter().fold(0.0f64, |a, e| a.max(e.abs()));
+            claims.push(Claim::new(
+                "harmonic.natural_frequencies",
+                "FE natural frequencies of the 20-element cantilever equal the Euler–Bernoulli values",
+                fmt_list(&m.analytic_hz, 3),
+                fmt_list(&m.frequencies_hz, 3),
+                "Hz",
+                Verdict::from_bool(worst < 1e-3),
+                format!("largest relative error {worst:.1e} (rule: < 1e-3)"),
+            ));
+            stages.insert("modes".into(), serde_json::to_value(&m).unwrap_or_default());
+        }
+        Err(e) => claims.push(Claim::failed(
+            "harmonic.natural_frequencies",
+            "natural frequencies",
+            "analytic",
+            "Hz",
+            &e.to_string(),
+        )),
+    }
+
+    // Identification (§IV.A.1).
+    let id = match identify(&scenario) {
+        Ok(id) => id,
+        Err(e) => {
+            let msg = e.to_string();
+            for (cid, d) in [
+                ("harmonic.selected_order", "selected ARX order"),
+                ("harmonic.attenuation", "attenuation"),
+            ] {
+                claims.push(Claim::failed(cid, d, "", "", &msg));
+            }
+            return Ok(CaseResults::new(
+                "harmonic", scenario, claims, readings, figures, stages,
+            ));
+        }
+    };
+    figures.push(Figure::rmse_vs_order(
+        "harmonic_rmse_vs_order.csv",
+        &id.sweep,
+    ));
+    let unstable: Vec<usize> = id
+        .sweep
+        .fits
+        .iter()
+        .filter(|f| !f.stable)
+        .map(|f| f.order)
+        .collect();
+    let j_min = id
+        .sweep
+        .fits
+        .iter()
+        .min_by(|a, b| a.one_step_rmse.total_cmp(&b.one_step_rmse))
+        .map(|f| f.order);
+    claims.push(Claim::new(
+        "harmonic.selected_order",
+        "ARX order chosen by the minimum one-step RMSE J among stable models",
+        "5",
+        id.selection.order.to_string(),
+        "",
+        Verdict::from_bool(id.selection.order == 5),
+        format!(
+            "{}; J is smallest at n = {}",
+            id.selection.reason,
+            fmt_opt(j_min.map(|n| n as f64), 0)
+        ),
+    ));
+    claims.push(Claim::new(
+        "harmonic.unstable_orders",
+        "identified models are unstable for n > 6",
+        "n > 6 unstable",
+        if unstable.is_empty() {
+            "none unstable".to_string()
+        } else {
+            format!("unstable: {unstable:?}")
+        },
+        "",
+        Verdict::from_bool(id.sweep.fits.iter().all(|f| f.stable == (f.order <= 6))),
+        "noise-free FEM data: nothing makes high orders unstable",
+    ));
+    stages.insert(
+        "identification".into(),
+        serde_json::to_value(&id).unwrap_or_default(),
+    );
+
+    // Designs: the documented default, plus the readings the paper's ambiguities allow.
+    let designs: Vec<(String, Vec<String>)> = vec![
+        ("selected order, weighted".into(), vec![]),
+        (
+            "n = 5 (paper), weighted".into(),
+            vec!["synthesis.order=5".into()],
+        ),
+        (
+            "selected order, paper-literal".into(),
+            vec!["synthesis.interconnection=paper-literal".into()],
+        ),
+    ];
+    let mut designed: Vec<(String, Result<DesignReport, String>)> = Vec::new();
+    for (label, extra) in &designs {
+        let s = Scenario::load("harmonic", &with(overrides, extra))?;
+        designed.push((label.clone(), design(&s, &id).map_err(|e| e.to_string())));
+    }
+    stages.insert(
+        "designs".into(),
+        serde_json::Value::Array(
+            designed
+                .iter()
+                .map(|(l, d)| match d {
+                    Ok(d) => serde_json::json!({"reading": l, "design": d}),
+                    Err(e) => serde_json::json!({"reading": l, "error": e}),
+                })
+                .collect(),
+        ),
+    );
+    let primary = designed[0].1.as_ref().ok().map(|d| d.controller.clone());
+
+    // Simulations, all in parallel.
+    let mut jobs: Vec<Job> = vec![("open loop".into(), scenario.clone(), None)];
+    for (label, d) in &designed {
+        if let Ok(d) = d {
+            jobs.push((
+                format!("closed loop: {label}"),
+                scenario.clone(),
+                Some(d.controller.clone()),
+            ));
+        }
+    }
+    if let Some(k) = &primary {
+        for x in ACTUATOR_LOCATIONS {
+            let s = Scenario::load(
+                "harmonic",
+                &with(overrides, &[format!("actuator.location={x}")]),
+            )?;
+            jobs.push((format!("actuator {x}"), s, Some(k.clone())));
+        }
+        for (a, b) in DISTURBANCE_INTERVALS {
+            let s = Scenario::load(
+                "harmonic",
+                &with(
+                    overrides,
+                    &[
+                        format!("disturbance.start={a}"),
+                        format!("disturbance.end={b}"),
+                    ],
+                ),
+            )?;
+            jobs.push((format!("disturbance ({a}, {b}) open loop"), s.clone(), None));
+            jobs.push((
+                format!("disturbance ({a}, {b}) closed loop"),
+                s,
+                Some(k.clone()),
+            ));
+        }
+    }
+    let paper_literal_stretching = Scenario::load(
+        "harmonic",
+        &with(overrides, &["beam.stretching=paper-literal".into()]),
+    )?;
+    jobs.push((
+        "open loop, stretching = paper-literal".into(),
+        paper_literal_stretching,
+        None,
+    ));
+    let out = run_all(&jobs);
+    let find = |label: &str| out.iter().find(|o| o.label == label);
+    let ol = find("open loop").expect("open loop job");
+
+    // Open-loop amplitude (§IV.A.3: ≈ 2 mm).
+    let ol_mm = ol.amplitude.map(|a| a * 1e3);
+    let lit = find("open loop, stretching = paper-literal").and_then(|o| o.amplitude);
+    claims.push(Claim::new(
+        "harmonic.open_loop_amplitude",
+        "open-loop tip amplitude under the harmonic disturbance",
+        "≈ 2",
+        fmt_opt(ol_mm, 4),
+        "mm",
+        Verdict::from_bool(ol_mm.is_some_and(|a| approx(a, 2.0))),
+        format!(
+            "SI loads (disturbance.scale = {}); stretching = paper-literal gives {} mm; in the \
+             linear regime 2 mm needs the load x{} (DESIGN.md 9: the paper's 2 mm does not follow \
+             from its table with SI loads)",
+            scenario.disturbance.scale,
+            fmt_opt(lit.map(|a| a * 1e3), 4),
+            fmt_opt(ol.amplitude.map(|a| 2e-3 / a), 0),
+        ),
+    ));
+    for (label, _) in &designed {
+        readings.push(Reading::from_outcomes(
+            "harmonic",
+            label,
+            ol,
+            find(&format!("closed loop: {label}")),
+        ));
+    }
+    figures.push(Figure::series(
+        "harmonic_ol_cl.csv",
+        &[Some(ol), find("closed loop: selected order, weighted")],
+        &["y_open_loop_m", "y_closed_loop_m"],
+    ));
+
+    let cl = find("closed loop: selected order, weighted");
+    let attenuation = cl.and_then(|c| ratio(ol, c));
+    match cl {
+        Some(cl) => {
+            let cl_mm = cl.amplitude.map(|a| a * 1e3);
+            claims.push(Claim::new(
+                "harmonic.closed_loop_amplitude",
+                "closed-loop tip amplitude with the H∞ controller at the tip",
+                "≈ 0.07",
+                fmt_opt(cl_mm, 6),
+                "mm",
+                Verdict::from_bool(cl.stable && cl_mm.is_some_and(|a| approx(a, 0.07))),
+                "scales with the open-loop amplitude (SI loads); the attenuation is the load-independent claim",
+            ));
+            claims.push(Claim::new(
+                "harmonic.attenuation",
+                "open-loop over closed-loop tip amplitude",
+                "≈ 28",
+                fmt_opt(attenuation, 2),
+                "",
+                Verdict::from_bool(attenuation.is_some_and(|a| approx(a, 28.0))),
+                format!("rule: within ±{:.0} %", 100.0 * super::claims::APPROX_REL),
+            ));
+        }
+        None => {
+            let e = designed[0].1.as_ref().err().cloned().unwrap_or_default();
+            claims.push(Claim::failed(
+                "harmonic.closed_loop_amplitude",
+                "closed-loop amplitude",
+                "≈ 0.07",
+                "mm",
+                &e,
+            ));
+            claims.push(Claim::failed(
+                "harmonic.attenuation",
+                "attenuation",
+                "≈ 28",
+                "",
+                &e,
+            ));
+        }
+    }
+
+    // Actuator location (§IV.A.4: "low sensitivity to changes in actuator placement").
+    let mut act_series = vec![];
+    for x in ACTUATOR_LOCATIONS {
+        let id = format!("harmonic.actuator_{x}");
+        let desc = format!("controller designed for the tip, actuator moved to x_c = {x} m");
+        match (find(&format!("actuator {x}")), attenuation) {
+            (Some(o), Some(a0)) => {
+                let a = ratio(ol, o);
+                claims.push(Claim::new(
+                    &id,
+                    &desc,
+                    "low sensitivity (attenuation kept)",
+                    match a {
+                        Some(a) => format!("attenuation {a:.2}"),
+                        None => "unstable".into(),
+                    },
+                    "",
+                    Verdict::from_bool(a.is_some_and(|a| a >= LOW_SENSITIVITY_REL * a0)),
+                    format!(
+                        "rule: stable and attenuation >= {:.0} % of the tip design's {a0:.2}",
+                        100.0 * LOW_SENSITIVITY_REL
+                    ),
+                ));
+                act_series.push(Some(o));
+            }
+            _ => claims.push(Claim::failed(
+                &id,
+                &desc,
+                "low sensitivity",
+                "",
+                "no closed-loop design",
+            )),
+        }
+    }
+    figures.push(Figure::series(
+        "harmonic_actuator_locations.csv",
+        &act_series,
+        &["y_xc_0.9_m", "y_xc_0.7_m", "y_xc_0.5_m"],
+    ));
+
+    // Disturbance location (§IV.A.4).
+    let mut att = Vec::new();
+    let mut dist_series = Vec::new();
+    let mut dist_names = Vec::new();
+    for (a, b) in DISTURBANCE_INTERVALS {
+        let o = find(&format!("disturbance ({a}, {b}) open loop"));
+        let c = find(&format!("disturbance ({a}, {b}) closed loop"));
+        if let (Some(o), Some(c)) = (o, c) {
+            att.push(((a, b), ratio(o, c)));
+            dist_series.push(Some(o));
+            dist_series.push(Some(c));
+            dist_names.push(format!("y_ol_{a}_{b}_m"));
+            dist_names.push(format!("y_cl_{a}_{b}_m"));
+        }
+    }
+    let names: Vec<&str> = dist_names.iter().map(String::as_str).collect();
+    figures.push(Figure::series(
+        "harmonic_disturbance_locations.csv",
+        &dist_series,
+        &names,
+    ));
+    let values: Vec<f64> = att.iter().filter_map(|(_, a)| *a).collect();
+    if values.len() == DISTURBANCE_INTERVALS.len() {
+        let (lo, hi) = values
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(l, h), v| (l.min(*v), h.max(*v)));
+        let mean = values.iter().sum::<f64>() / values.len() as f64;
+        claims.push(Claim::new(
+            "harmonic.disturbance_location",
+            "attenuation for disturbance intervals (0.1,0.2) … (0.9,1.0)",
+            "low sensitivity",
+            att.iter()
+                .map(|((a, b), r)| format!("({a},{b}): {}", fmt_opt(*r, 2)))
+                .collect::<Vec<_>>()
+                .join("; "),
+            "",
+            Verdict::from_bool((hi - lo) / mean <= LOCATION_SPREAD),
+            format!(
+                "rule: spread (max − min)/mean <= {:.0} %",
+                100.0 * LOCATION_SPREAD
+            ),
+        ));
+    } else {
+        claims.push(Claim::failed(
+            "harmonic.disturbance_location",
+            "disturbance location",
+            "low sensitivity",
+            "",
+            "a closed loop failed or was not designed",
+        ));
+    }
+    figures.push(Figure::weights_bode("harmonic_weights_bode.csv", &scenario));
+    stages.insert(
+        "simulations".into(),
+        serde_json::to_value(&out).unwrap_or_default(),
+    );
+    Ok(CaseResults::new(
+        "harmonic", scenario, claims, readings, figures, stages,
+    ))
+}
+
+fn fmt_list(v: &[f64], prec: usize) -> String {
+    v.iter()
+        .map(|x| format!("{x:.prec$}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}

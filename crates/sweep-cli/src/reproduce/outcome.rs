@@ -1,0 +1,70 @@
+//! One simulation of the nonlinear FEM, reduced to what the claims need.
+
+use crate::structural::{self, TimeSeries};
+use crate::Scenario;
+use serde::Serialize;
+
+/// Amplitude, stability and the series of one sampled-data run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Outcome {
+    pub label: String,
+    /// Steady-state amplitude (m): the sine fit at the disturbance frequency when there is a
+    /// disturbance, half the peak-to-peak otherwise; `None` when the run failed.
+    pub amplitude: Option<f64>,
+    /// rms of the last quarter over rms of the third quarter: > [`GROWTH_UNSTABLE`] = growing.
+    pub growth: Option<f64>,
+    /// Bounded response (no Newton failure, not growing).
+    pub stable: bool,
+    pub error: Option<String>,
+    #[serde(skip)]
+    pub series: Option<TimeSeries>,
+}
+
+/// A response whose rms grows by more than this from the third to the last quarter is unstable.
+pub const GROWTH_UNSTABLE: f64 = 1.5;
+
+fn rms(y: &[f64]) -> f64 {
+    (y.iter().map(|v| v * v).sum::<f64>() / y.len().max(1) as f64).sqrt()
+}
+
+/// Run `scenario` with `controller` (open loop if `None`).
+pub fn run(label: &str, scenario: &Scenario, controller: Option<&lti::StateSpace>) -> Outcome {
+    match structural::simulate(scenario, controller) {
+        Ok(report) => {
+            let y = &report.series.y;
+            let q = y.len() / 4;
+            let growth =
+                (q > 0).then(|| rms(&y[3 * q..]) / rms(&y[2 * q..3 * q]).max(f64::MIN_POSITIVE));
+            let ss = &report.steady_state;
+            let amplitude = ss.sine_fit_amplitude.unwrap_or(ss.half_peak_to_peak);
+            let stable = amplitude.is_finite() && growth.is_none_or(|g| g <= GROWTH_UNSTABLE);
+            Outcome {
+                label: label.to_string(),
+                amplitude: Some(amplitude),
+                growth,
+                stable,
+                error: None,
+                series: Some(report.series),
+            }
+        }
+        Err(e) => Outcome {
+            label: label.to_string(),
+            amplitude: None,
+            growth: None,
+            stable: false,
+            error: Some(e.to_string()),
+            series: None,
+        },
+    }
+}
+
+/// A simulation to run: label, scenario, controller.
+pub type Job = (String, Scenario, Option<lti::StateSpace>);
+
+/// Run jobs in parallel (rayon), results in input order (deterministic whatever the threads).
+pub fn run_all(jobs: &[Job]) -> Vec<Outcome> {
+    use rayon::prelude::*;
+    jobs.par_iter()
+        .map(|(label, s, k)| run(label, s, k.as_ref()))
+        .collect()
+}
