@@ -2,7 +2,9 @@
 //!
 //! The CSV format is the one `aeroctl identify` writes and `aeroctl arx --data` reads:
 //! a header line, then one sample per line, columns `k,u,y` (or just `u,y`; any order,
-//! extra columns are ignored). The sample time is not in the file; the caller supplies it.
+//! extra columns are ignored, blank lines and lines starting with `#` are skipped). If there is
+//! a `k` column its integers must be consecutive. The sample time is not in the file; the
+//! caller supplies it.
 
 use crate::SysidError;
 use serde::{Deserialize, Serialize};
@@ -93,7 +95,7 @@ impl IoData {
                 }
                 Some((_, line)) => {
                     let line = line.map_err(|e| io_error("CSV input", e))?;
-                    if !line.trim().is_empty() {
+                    if !line.trim().is_empty() && !line.trim_start().starts_with('#') {
                         break line;
                     }
                 }
@@ -114,11 +116,13 @@ impl IoData {
         };
         let iu = find("u")?;
         let iy = find("y")?;
+        let ik = names.iter().position(|n| n == "k");
+        let mut previous_k: Option<i64> = None;
         let (mut u, mut y) = (Vec::new(), Vec::new());
         for (index, line) in lines {
             let line = line.map_err(|e| io_error("CSV input", e))?;
             let line_no = index + 1;
-            if line.trim().is_empty() {
+            if line.trim().is_empty() || line.trim_start().starts_with('#') {
                 continue;
             }
             let fields: Vec<&str> = line.split(',').collect();
@@ -141,6 +145,25 @@ impl IoData {
                     }),
                 }
             };
+            if let Some(ik) = ik {
+                // A gap or a shuffled row would silently corrupt every regressor row it touches.
+                let text = fields[ik].trim();
+                let k: i64 = text.parse().map_err(|_| SysidError::NotANumber {
+                    line: line_no,
+                    column: "k".into(),
+                    text: text.to_string(),
+                })?;
+                if let Some(prev) = previous_k {
+                    if k != prev + 1 {
+                        return Err(SysidError::NonConsecutiveSample {
+                            line: line_no,
+                            expected: prev + 1,
+                            found: k,
+                        });
+                    }
+                }
+                previous_k = Some(k);
+            }
             u.push(parse(iu)?);
             y.push(parse(iy)?);
         }
@@ -242,6 +265,23 @@ mod tests {
                 found: 3
             }
         ));
+        let gap = IoData::read_csv("k,u,y\n5,1,2\n6,1,2\n8,1,2\n".as_bytes(), 1.0).unwrap_err();
+        assert_eq!(
+            gap,
+            SysidError::NonConsecutiveSample {
+                line: 4,
+                expected: 7,
+                found: 8
+            }
+        );
+        let k_text = IoData::read_csv("k,u,y\n0.5,1,2\n".as_bytes(), 1.0).unwrap_err();
+        assert!(
+            matches!(k_text, SysidError::NotANumber { line: 2, .. }),
+            "{k_text}"
+        );
+        let commented =
+            IoData::read_csv("# from aeroctl\nk,u,y\n# note\n0,1,2\n".as_bytes(), 1.0).unwrap();
+        assert_eq!(commented.u, vec![1.0]);
         let empty = IoData::read_csv("u,y\n".as_bytes(), 1.0).unwrap_err();
         assert!(matches!(empty, SysidError::EmptyCsv { .. }));
         assert!(matches!(

@@ -78,7 +78,7 @@ pub enum SysidError {
         allowed: String,
     },
     /// A CSV header lacks a required column.
-    #[error("CSV header (line 1) {header:?} has no column named {column:?}; expected columns k,u,y or u,y")]
+    #[error("CSV header {header:?} has no column named {column:?}; expected columns k,u,y or u,y")]
     MissingColumn {
         column: &'static str,
         header: String,
@@ -89,6 +89,13 @@ pub enum SysidError {
         line: usize,
         expected: usize,
         found: usize,
+    },
+    /// The `k` column of a CSV file skips or repeats a sample.
+    #[error("CSV line {line}, column \"k\": sample index {found} follows {previous}, expected {expected} (samples must be consecutive)", previous = expected - 1)]
+    NonConsecutiveSample {
+        line: usize,
+        expected: i64,
+        found: i64,
     },
     /// A CSV field is not a finite number.
     #[error("CSV line {line}, column {column:?}: {text:?} is not a finite number")]
