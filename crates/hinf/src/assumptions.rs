@@ -64,6 +64,37 @@ fn boundary_points(p: &GeneralizedPlant) -> Vec<c64> {
     pts
 }
 
+/// The cheap checks: (A2) ranks of `D₁₂` and `D₂₁`.
+pub fn check_rank_conditions(p: &GeneralizedPlant) -> Result<(), HinfError> {
+    let b = p.blocks();
+    for (ok, assumption, r, need, what) in [
+        (
+            rank(&b.d12, REL_TOL) >= p.ncon,
+            "D12 has full column rank",
+            rank(&b.d12, REL_TOL),
+            p.ncon,
+            "ncon",
+        ),
+        (
+            rank(&b.d21, REL_TOL) >= p.nmeas,
+            "D21 has full row rank",
+            rank(&b.d21, REL_TOL),
+            p.nmeas,
+            "nmeas",
+        ),
+    ] {
+        if !ok {
+            return Err(HinfError::AssumptionFailed {
+                assumption: assumption.into(),
+                detail: format!(
+                    "rank = {r} < {what} = {need} (singular problem: use regularization = shift | epsilon, or method = lmi)"
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Run all checks; the first failure is returned, naming the assumption.
 pub fn check_assumptions(p: &GeneralizedPlant) -> Result<(), HinfError> {
     let b = p.blocks();

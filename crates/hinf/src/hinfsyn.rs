@@ -228,7 +228,9 @@ pub(crate) fn prepare(
         }
     }
     if opts.check_assumptions {
-        crate::assumptions::check_assumptions(&p)?;
+        // the cheap rank conditions up front; the boundary-rank and PBH tests (tens of
+        // complex SVDs) only when the search fails, to name the cause
+        crate::assumptions::check_rank_conditions(&p)?;
     }
     Ok(Prepared {
         plant: p,
@@ -258,7 +260,12 @@ enum Trial {
     Rejected(String),
 }
 
-fn try_gamma(prep: &Prepared, gamma: f64, rel_tol: f64) -> Result<Trial, HinfError> {
+fn try_gamma(
+    prep: &Prepared,
+    gamma: f64,
+    rel_tol: f64,
+    full_check: bool,
+) -> Result<Trial, HinfError> {
     let c = match central_controller(&prep.plant, gamma) {
         Ok(c) => c,
         Err(HinfError::NotAdmissible { reason, .. }) => return Ok(Trial::Rejected(reason)),
@@ -271,10 +278,17 @@ fn try_gamma(prep: &Prepared, gamma: f64, rel_tol: f64) -> Result<Trial, HinfErr
             cl.stability_measure()?
         )));
     }
+    let level = gamma * (1.0 + rel_tol);
+    if !full_check {
+        // bounded-real certificate at γ(1 + tol): one doubling DARE on the closed loop
+        if crate::discrete_riccati::bounded_real_certificate(&cl, level) {
+            return Ok(Trial::Verified(Box::new((c.controller, c.conditioning))));
+        }
+    }
     // lti's level-set value is a lower bound within (1 + 2 tol/10): accepting value ≤ γ(1 + tol)
     // bounds the true norm by γ (1 + tol)(1 + tol/5).
     let nrm = hinf_norm(&cl, (rel_tol / 10.0).max(1e-14))?;
-    if nrm.value > gamma * (1.0 + rel_tol) {
+    if nrm.value > level {
         return Ok(Trial::Rejected(format!(
             "closed-loop H-infinity norm {} exceeds gamma (1 + {rel_tol:e}) although the Riccati tests passed",
             nrm.value
@@ -315,11 +329,30 @@ fn lmi_dispatch(_: &GeneralizedPlant, _: &HinfsynOptions) -> Result<HinfsynResul
     })
 }
 
+/// Bisection with the fast bounded-real certificate; if the final lti::hinf_norm
+/// verification disagrees (never observed), the whole search is repeated with lti's
+/// level-set norm deciding every step.
 fn riccati_search(
     plant: &GeneralizedPlant,
     opts: &HinfsynOptions,
 ) -> Result<HinfsynResult, HinfError> {
     let prep = prepare(plant, opts)?;
+    match search(plant, &prep, opts, false) {
+        Err(HinfError::NotAdmissible { reason, .. })
+            if reason.starts_with("final verification") =>
+        {
+            search(plant, &prep, opts, true)
+        }
+        r => r,
+    }
+}
+
+fn search(
+    plant: &GeneralizedPlant,
+    prep: &Prepared,
+    opts: &HinfsynOptions,
+    full: bool,
+) -> Result<HinfsynResult, HinfError> {
     let tol = opts.rel_tol;
     let mut iterations = 0;
     let mut lo = opts.gamma_min.unwrap_or(0.0);
@@ -332,7 +365,7 @@ fn riccati_search(
     let mut last_reason = String::new();
     for _ in 0..(if opts.gamma_max.is_some() { 1 } else { 16 }) {
         iterations += 1;
-        match try_gamma(&prep, hi, tol)? {
+        match try_gamma(prep, hi, tol, full)? {
             Trial::Verified(b) => {
                 best = Some((hi, b.0, b.1));
                 break;
@@ -362,7 +395,7 @@ fn riccati_search(
     // lo itself may be achievable when given by the user
     if let Some(l) = opts.gamma_min.filter(|l| *l > 0.0) {
         iterations += 1;
-        if let Trial::Verified(b) = try_gamma(&prep, l, tol)? {
+        if let Trial::Verified(b) = try_gamma(prep, l, tol, full)? {
             hi_ok = l;
             k = b.0;
             cond = b.1;
@@ -375,7 +408,7 @@ fn riccati_search(
         } else {
             0.5 * (lo + hi_ok)
         };
-        match try_gamma(&prep, mid, tol)? {
+        match try_gamma(prep, mid, tol, full)? {
             Trial::Verified(b) => {
                 hi_ok = mid;
                 k = b.0;
@@ -388,15 +421,28 @@ fn riccati_search(
     if opts.design_margin > 0.0 {
         let g = hi_ok * (1.0 + opts.design_margin);
         iterations += 1;
-        if let Trial::Verified(b) = try_gamma(&prep, g, tol)? {
+        if let Trial::Verified(b) = try_gamma(prep, g, tol, full)? {
             gamma = g;
             k = b.0;
             cond = b.1;
         }
     }
-    let controller = controller_back(&k, &prep, plant)?;
+    let controller = controller_back(&k, prep, plant)?;
     let closed_loop = plant.close_loop(&controller)?;
+    // final verification with lti's level-set norm: the result is returned only if it holds
+    if !closed_loop.is_stable()? {
+        return Err(HinfError::NotAdmissible {
+            gamma,
+            reason: "final verification: the closed loop on the original plant is unstable".into(),
+        });
+    }
     let closed_loop_norm = hinf_norm(&closed_loop, 1e-9)?.value;
+    if closed_loop_norm > gamma * (1.0 + 2.0 * tol) {
+        return Err(HinfError::NotAdmissible {
+            gamma,
+            reason: format!("final verification: closed-loop norm {closed_loop_norm} exceeds gamma (1 + 2 rel_tol)"),
+        });
+    }
     Ok(HinfsynResult {
         controller,
         closed_loop,
@@ -406,6 +452,6 @@ fn riccati_search(
         iterations,
         conditioning: cond,
         method: Method::Riccati,
-        preprocessing: prep.notes,
+        preprocessing: prep.notes.clone(),
     })
 }

@@ -73,15 +73,23 @@ pub fn sym(a: &Mat<f64>) -> Mat<f64> {
 }
 
 /// Solve `a x = b` by LU with partial pivoting; `None` when `a` is numerically singular
-/// (reciprocal condition estimate below `1e-14`) or the result is not finite.
+/// (a pivot below `1e-14 ×` the largest) or the result is not finite.
 pub fn solve(a: &Mat<f64>, b: &Mat<f64>) -> Option<Mat<f64>> {
     if a.nrows() == 0 {
         return Some(zeros(0, b.ncols()));
     }
-    if rcond(a) < 1e-14 {
+    let lu = a.partial_piv_lu();
+    let u = lu.U();
+    let (mut umax, mut umin) = (0.0f64, f64::INFINITY);
+    for i in 0..u.nrows() {
+        let v = u[(i, i)].abs();
+        umax = umax.max(v);
+        umin = umin.min(v);
+    }
+    if !(umin > 1e-14 * umax) {
         return None;
     }
-    let x = a.partial_piv_lu().solve(b);
+    let x = lu.solve(b);
     all_finite(&x).then_some(x)
 }
 
