@@ -105,7 +105,31 @@ pub(crate) fn singular_threshold(n: usize) -> f64 {
     (n.max(1) as f64) * f64::EPSILON
 }
 
+/// Power-of-two row and column scalings `(r, c)` that make every row, then every column, of
+/// `diag(r) A diag(c)` have largest entry in [1, 2) (LAPACK `xGEEQU` style). `|aᵢⱼ|` comes
+/// from `abs`; zero rows or columns keep factor 1.
+fn equilibration(n: usize, abs: impl Fn(usize, usize) -> f64) -> (Vec<f64>, Vec<f64>) {
+    let pow2 = |x: f64| {
+        if x > 0.0 && x.is_finite() {
+            2f64.powi(-(x.log2().floor() as i32))
+        } else {
+            1.0
+        }
+    };
+    let r: Vec<f64> = (0..n)
+        .map(|i| pow2((0..n).map(|j| abs(i, j)).fold(0.0, f64::max)))
+        .collect();
+    let c: Vec<f64> = (0..n)
+        .map(|j| pow2((0..n).map(|i| r[i] * abs(i, j)).fold(0.0, f64::max)))
+        .collect();
+    (r, c)
+}
+
 /// Solve `A X = B` (real), refusing a singular `A` with an error naming `what`.
+///
+/// The system is equilibrated first (`(D_r A D_c)(D_c⁻¹ X) = D_r B`, exact powers of two), so
+/// the singularity test — the pivot ratio of the LU factor — is not fooled by badly scaled
+/// but regular matrices such as `jωI − A` of a physical model.
 pub(crate) fn solve(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
@@ -113,23 +137,24 @@ pub(crate) fn solve(
     why: &str,
 ) -> Result<Mat<f64>, LtiError> {
     let n = a.nrows();
-    let lu = a.partial_piv_lu();
+    let (r, c) = equilibration(n, |i, j| a[(i, j)].abs());
+    let ae = Mat::from_fn(n, n, |i, j| a[(i, j)] * r[i] * c[j]);
+    let lu = ae.partial_piv_lu();
     let u = lu.U();
     let rc = pivot_ratio((0..n).map(|i| u[(i, i)].abs()));
+    let singular = || LtiError::Singular {
+        what: what.to_string(),
+        rcond: rc,
+        why: why.to_string(),
+    };
     if !(rc > singular_threshold(n)) {
-        return Err(LtiError::Singular {
-            what: what.to_string(),
-            rcond: rc,
-            why: why.to_string(),
-        });
+        return Err(singular());
     }
-    let x = lu.solve(b);
+    let be = Mat::from_fn(n, b.ncols(), |i, j| b[(i, j)] * r[i]);
+    let y = lu.solve(&be);
+    let x = Mat::from_fn(n, b.ncols(), |i, j| y[(i, j)] * c[i]);
     if !x.is_all_finite() {
-        return Err(LtiError::Singular {
-            what: what.to_string(),
-            rcond: rc,
-            why: why.to_string(),
-        });
+        return Err(singular());
     }
     Ok(x)
 }
@@ -145,7 +170,7 @@ pub(crate) fn rsolve(
     Ok(xt.transpose().to_owned())
 }
 
-/// Solve `A X = B` (complex), refusing a singular `A`.
+/// Solve `A X = B` (complex), refusing a singular `A` (equilibrated as [`solve`]).
 pub(crate) fn solve_c(
     a: MatRef<'_, C64>,
     b: MatRef<'_, C64>,
@@ -153,17 +178,26 @@ pub(crate) fn solve_c(
     why: &str,
 ) -> Result<Mat<C64>, LtiError> {
     let n = a.nrows();
-    let lu = a.partial_piv_lu();
+    let (r, c) = equilibration(n, |i, j| a[(i, j)].norm());
+    let ae = Mat::from_fn(n, n, |i, j| a[(i, j)] * (r[i] * c[j]));
+    let lu = ae.partial_piv_lu();
     let u = lu.U();
     let rc = pivot_ratio((0..n).map(|i| u[(i, i)].norm()));
+    let singular = || LtiError::Singular {
+        what: what.to_string(),
+        rcond: rc,
+        why: why.to_string(),
+    };
     if !(rc > singular_threshold(n)) {
-        return Err(LtiError::Singular {
-            what: what.to_string(),
-            rcond: rc,
-            why: why.to_string(),
-        });
+        return Err(singular());
     }
-    Ok(lu.solve(b))
+    let be = Mat::from_fn(n, b.ncols(), |i, j| b[(i, j)] * r[i]);
+    let y = lu.solve(&be);
+    let x = Mat::from_fn(n, b.ncols(), |i, j| y[(i, j)] * c[i]);
+    if !x.is_all_finite() {
+        return Err(singular());
+    }
+    Ok(x)
 }
 
 /// Eigenvalues of a real square matrix (after diagonal balancing, see [`crate::balance`]).

@@ -43,6 +43,38 @@ fn hinf_of_lightly_damped_mode_is_its_analytic_peak() {
     }
 }
 
+// Reference: the same analytic peak, for the badly scaled realizations a user actually gets
+// from `TransferFunction::to_ss` (A = [[0, 1], [−ωₙ², −2ζωₙ]], C = [ωₙ², 0]): the H∞ norm
+// is realization-independent. Regression: without balancing the Hamiltonian eigenvalues were
+// wrong in the fourth digit and the norm came out 5e-5 low for ωₙ = 50, ζ = 0.01.
+#[test]
+fn hinf_is_realization_independent() {
+    for &(wn, zeta) in &[(50.0, 0.01), (300.0, 1e-3), (2000.0, 0.02)] {
+        let g = TransferFunction::siso(
+            vec![wn * wn],
+            vec![1.0, 2.0 * zeta * wn, wn * wn],
+            SampleTime::Continuous,
+        )
+        .unwrap()
+        .to_ss()
+        .unwrap();
+        let (peak, _) = mode_peak(wn, zeta);
+        let h = hinf_norm(&g, 1e-8).unwrap();
+        assert!(
+            (h.value - peak).abs() <= 2e-8 * peak,
+            "ωₙ = {wn}: {} vs {peak}",
+            h.value
+        );
+        let d = c2d(&g, 1e-3, Discretization::Tustin { prewarp: None }).unwrap();
+        let hd = hinf_norm(&d, 1e-8).unwrap();
+        assert!(
+            (hd.value - peak).abs() <= 2e-8 * peak,
+            "Tustin, ωₙ = {wn}: {} vs {peak}",
+            hd.value
+        );
+    }
+}
+
 // Reference: Tustin maps s = k(z−1)/(z+1) so G_d(e^{jθ}) = G_c(jω) exactly: same H∞ norm,
 // with the peak at θ = 2 atan(ω_peak/k). Tolerance 2e-8 as above.
 #[test]

@@ -453,3 +453,57 @@ fn transmission_zeros() {
         "{z:?}"
     );
 }
+
+// Reference: invariance. ‖G‖∞ and ‖G‖₂ do not depend on the realization: under a diagonal
+// state scaling x = D x̃ with dᵢ = 10^{±3} (the badly scaled coordinates of physical models)
+// they must agree with the unscaled values to the algorithm tolerance (H∞: 2·rel_tol plus
+// rounding), to the conditioning of the Stein equation for H2 (κ ≈ 1/(1 − ρ(A)²): poles at
+// ωdt ~ 1e-4 and ζ ~ 1e-4 sit within 1e-7 of the unit circle here, tolerance 10²·ε·κ), and
+// the DARE solution must transform as X̃ = D X D.
+#[test]
+fn norms_and_riccati_are_invariant_under_state_scaling() {
+    let strat = (
+        1usize..=4,
+        proptest::collection::vec(-1.0f64..1.0, 2 * 4 + 12 * 4 + 4 + 8),
+    );
+    runner(40, 18)
+        .run(&strat, |(modes, v)| {
+            let g = c2d(&modal(modes, &v, 0.2), 1e-3, Discretization::Zoh).unwrap();
+            let n = g.nstates();
+            let d: Vec<f64> = (0..n)
+                .map(|i| 10f64.powf(3.0 * v[v.len() - 1 - i]))
+                .collect();
+            let gs = StateSpace::new(
+                Mat::from_fn(n, n, |i, j| g.a[(i, j)] * d[j] / d[i]),
+                Mat::from_fn(n, 2, |i, j| g.b[(i, j)] / d[i]),
+                Mat::from_fn(2, n, |i, j| g.c[(i, j)] * d[j]),
+                g.d.clone(),
+                g.sample_time,
+            )
+            .unwrap();
+            let (h, hs) = (
+                hinf_norm(&g, 1e-8).unwrap().value,
+                hinf_norm(&gs, 1e-8).unwrap().value,
+            );
+            prop_assert!((h - hs).abs() <= 3e-8 * h, "H∞ {h} vs scaled {hs}");
+            let (h2, h2s) = (h2_norm(&g).unwrap(), h2_norm(&gs).unwrap());
+            let rho = g.poles().unwrap().iter().map(|z| z.norm()).fold(0.0, f64::max);
+            let kappa = 1.0 / (1.0 - rho * rho);
+            let tol_h2 = (1e2 * f64::EPSILON * kappa).max(1e-12);
+            prop_assert!((h2 - h2s).abs() <= tol_h2 * h2, "H2 {h2} vs scaled {h2s} (κ = {kappa:e})");
+            let q = g.c.transpose() * &g.c + Mat::<f64>::identity(n, n) * faer::Scale(1e-6);
+            let qs = Mat::from_fn(n, n, |i, j| q[(i, j)] * d[i] * d[j]);
+            let r = Mat::<f64>::identity(2, 2) * faer::Scale(1e-2);
+            let x = dare(g.a.as_ref(), g.b.as_ref(), q.as_ref(), r.as_ref(), None)
+                .unwrap()
+                .x;
+            let xs = dare(gs.a.as_ref(), gs.b.as_ref(), qs.as_ref(), r.as_ref(), None)
+                .unwrap()
+                .x;
+            let back = Mat::from_fn(n, n, |i, j| xs[(i, j)] / (d[i] * d[j]));
+            let err = (&back - &x).norm_l2() / x.norm_l2();
+            prop_assert!(err <= 1e-8, "DARE scaled solution differs by {err:e}");
+            Ok(())
+        })
+        .unwrap();
+}

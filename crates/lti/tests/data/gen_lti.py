@@ -152,6 +152,22 @@ def riccati_cases():
     x = sla.solve_discrete_are(a, b, q, r)
     x = refine(x, dare_residual, sla.solve_discrete_lyapunov, a, b, q, r, np.zeros((n, 2)))
     dare.append(dict(name="indefinite R = diag(1, -gamma^2)", a=mat(a), b=mat(b), q=mat(q), r=mat(r), s=None, x=mat(x)))
+    # Badly scaled realization of a lightly damped mode (the controllable canonical form of
+    # w^2/(s^2 + 2 zeta w s + w^2), w = 50, zeta = 0.01): continuous for the CARE, ZOH at 1 ms
+    # for the DARE; Q = C^T C (rank one), R = 1e-2.
+    w, z = 50.0, 0.01
+    a = np.array([[0.0, 1.0], [-w * w, -2 * z * w]])
+    b = np.array([[0.0], [1.0]])
+    c = np.array([[w * w, 0.0]])
+    q = c.T @ c
+    r = np.array([[1e-2]])
+    s0 = np.zeros((2, 1))
+    x = refine(sla.solve_continuous_are(a, b, q, r), care_residual, sla.solve_continuous_lyapunov, a, b, q, r, s0)
+    care.append(dict(name="badly scaled lightly damped mode", a=mat(a), b=mat(b), q=mat(q), r=mat(r), s=mat(s0), x=mat(x)))
+    e = sla.expm(np.block([[a, b], [np.zeros((1, 3))]]) * 1e-3)
+    ad, bd = e[:2, :2], e[:2, 2:]
+    x = refine(sla.solve_discrete_are(ad, bd, q, r), dare_residual, sla.solve_discrete_lyapunov, ad, bd, q, r, s0)
+    dare.append(dict(name="badly scaled lightly damped mode, ZOH", a=mat(ad), b=mat(bd), q=mat(q), r=mat(r), s=None, x=mat(x)))
     return dare, care
 
 
