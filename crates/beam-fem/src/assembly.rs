@@ -37,6 +37,9 @@ pub struct Model {
     pub(crate) geometric: Banded,
     pub(crate) aero_slope: Banded,
     pub(crate) penalty: f64,
+    /// Row sums of |K_L + K_b| and |G| (round-off scales of the residual).
+    pub(crate) stiffness_row_abs: Vec<f64>,
+    pub(crate) geometric_row_abs: Vec<f64>,
     pub(crate) damping_rate: f64,
     pub(crate) stretching: f64,
     pub(crate) excitation: Vec<f64>,
@@ -88,6 +91,8 @@ impl Model {
             (None, None)
         };
         Ok(Model {
+            stiffness_row_abs: stiffness.row_abs_sums(),
+            geometric_row_abs: geometric.row_abs_sums(),
             config: cfg.clone(),
             elements,
             h,

@@ -64,9 +64,10 @@ impl Banded {
     ///
     /// # Panics
     /// If `(i, j)` lies outside the band (an assembly bug, not a user error).
+    #[inline]
     #[track_caller]
     pub fn add(&mut self, i: usize, j: usize, v: f64) {
-        assert!(self.in_band(i, j), "({i}, {j}) outside the band");
+        debug_assert!(self.in_band(i, j), "({i}, {j}) outside the band");
         let w = self.width();
         self.data[i * w + j + self.kl - i] += v;
     }
@@ -90,6 +91,22 @@ impl Banded {
     pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
         assert!(x.len() == self.n && y.len() == self.n);
         let w = self.width();
+        if self.kl == 3 && self.ku == 3 && self.n > 6 {
+            // The Hermite band: fixed-width interior rows the compiler unrolls.
+            for i in 3..self.n - 3 {
+                let row: &[f64; 7] = self.data[i * 7..i * 7 + 7].try_into().expect("width 7");
+                let xs: &[f64; 7] = x[i - 3..i + 4].try_into().expect("width 7");
+                let mut s = 0.0;
+                for k in 0..7 {
+                    s += row[k] * xs[k];
+                }
+                y[i] = s;
+            }
+            for i in (0..3).chain(self.n - 3..self.n) {
+                y[i] = self.row_dot(i, x);
+            }
+            return;
+        }
         for (i, yi) in y.iter_mut().enumerate() {
             let j0 = i.saturating_sub(self.kl);
             let j1 = (i + self.ku).min(self.n - 1);
@@ -100,6 +117,44 @@ impl Banded {
             }
             *yi = s;
         }
+    }
+
+    fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
+        let w = self.width();
+        let j0 = i.saturating_sub(self.kl);
+        let j1 = (i + self.ku).min(self.n - 1);
+        let row = &self.data[i * w + j0 + self.kl - i..];
+        row.iter().zip(&x[j0..=j1]).map(|(a, b)| a * b).sum()
+    }
+
+    /// Row sums `Σⱼ |Aᵢⱼ|`.
+    pub fn row_abs_sums(&self) -> Vec<f64> {
+        let w = self.width();
+        (0..self.n)
+            .map(|i| self.data[i * w..(i + 1) * w].iter().map(|a| a.abs()).sum())
+            .collect()
+    }
+
+    /// `y = A x`, returning `maxᵢ Σⱼ |Aᵢⱼ xⱼ|` (the scale of the product's round-off).
+    #[track_caller]
+    pub fn mul_vec_abs(&self, x: &[f64], y: &mut [f64]) -> f64 {
+        assert!(x.len() == self.n && y.len() == self.n);
+        let w = self.width();
+        let mut big = 0.0_f64;
+        for (i, yi) in y.iter_mut().enumerate() {
+            let j0 = i.saturating_sub(self.kl);
+            let j1 = (i + self.ku).min(self.n - 1);
+            let row = &self.data[i * w + j0 + self.kl - i..];
+            let (mut s, mut t) = (0.0, 0.0);
+            for (a, xj) in row.iter().zip(&x[j0..=j1]) {
+                let p = a * xj;
+                s += p;
+                t += p.abs();
+            }
+            *yi = s;
+            big = big.max(t);
+        }
+        big
     }
 
     /// `xᵀ A y`.
@@ -122,10 +177,15 @@ impl Banded {
     }
 }
 
-/// LU factorization `P A = L U` of a band matrix with partial pivoting (the unblocked LAPACK
-/// `gbtf2` algorithm). Row interchanges widen `U` to `kl + ku` super-diagonals, so the storage
-/// is column-major with `2 kl + ku + 1` rows per column. The piston-theory Jacobian is not
-/// symmetric, hence LU rather than Cholesky.
+/// LU factorization of a band matrix. The piston-theory Jacobian is not symmetric, hence LU
+/// rather than Cholesky.
+///
+/// The Newton tangents here are dominated by `M/(βΔt²)` and `K`, both symmetric positive
+/// definite, so elimination without pivoting is tried first (no fill beyond `ku`, about half
+/// the work); if a pivot is tiny or the elements grow by more than [`MAX_GROWTH`] the matrix is
+/// refactored with partial pivoting (the unblocked LAPACK `gbtf2` algorithm), whose row
+/// interchanges widen `U` to `kl + ku` super-diagonals. Storage is column-major with
+/// `2 kl + ku + 1` rows per column, as in LAPACK.
 #[derive(Debug, Clone)]
 pub struct BandedLu {
     n: usize,
@@ -133,9 +193,17 @@ pub struct BandedLu {
     ku: usize,
     ld: usize,
     ab: Vec<f64>,
+    backup: Vec<f64>,
+    inv_diag: Vec<f64>,
     pivots: Vec<usize>,
     factored: bool,
+    pivoted: bool,
 }
+
+/// Largest loss `|a_jj| / |u_jj|` of a diagonal entry accepted from elimination without
+/// pivoting (for matrices with a positive definite symmetric part, as here, elimination without
+/// pivoting is stable; the test catches the matrices where it is not).
+pub const MAX_GROWTH: f64 = 1e6;
 
 impl BandedLu {
     /// Workspace for `n × n` matrices with band `(kl, ku)`.
@@ -147,8 +215,11 @@ impl BandedLu {
             ku,
             ld,
             ab: vec![0.0; ld * n],
+            backup: vec![0.0; ld * n],
+            inv_diag: vec![0.0; n],
             pivots: vec![0; n],
             factored: false,
+            pivoted: false,
         }
     }
 
@@ -176,6 +247,18 @@ impl BandedLu {
         }
     }
 
+    /// The loaded matrix in this workspace's storage (to cache and [`BandedLu::load_raw`]).
+    pub fn raw(&self) -> &[f64] {
+        &self.ab
+    }
+
+    /// Load a matrix previously saved from [`BandedLu::raw`] (a plain copy).
+    #[track_caller]
+    pub fn load_raw(&mut self, raw: &[f64]) {
+        self.ab.copy_from_slice(raw);
+        self.factored = false;
+    }
+
     /// Add `v` to entry `(i, j)` of the loaded (not yet factored) matrix.
     #[inline]
     #[track_caller]
@@ -184,6 +267,38 @@ impl BandedLu {
         debug_assert!(j + self.kl >= i && j <= i + self.ku);
         let k = self.idx(i, j);
         self.ab[k] += v;
+    }
+
+    /// Add the row-major 4×4 block `b` at rows and columns `k..k + 4` (an element matrix;
+    /// needs `kl, ku ≥ 3`).
+    #[inline]
+    #[track_caller]
+    pub fn add_block4(&mut self, k: usize, b: &[f64; 16]) {
+        debug_assert!(!self.factored && self.kl >= 3 && self.ku >= 3 && k + 4 <= self.n);
+        let kv = self.kl + self.ku;
+        for j in 0..4 {
+            // Column k + j: entry (k + i, k + j) at (k + j)·ld + kv + i − j.
+            let base = (k + j) * self.ld + kv - j;
+            let col = &mut self.ab[base..base + 4];
+            for (i, x) in col.iter_mut().enumerate() {
+                *x += b[4 * i + j];
+            }
+        }
+    }
+
+    /// Dense copy of the loaded matrix (before [`BandedLu::factor`]).
+    pub fn to_dense_loaded(&self) -> Mat<f64> {
+        assert!(
+            !self.factored,
+            "the matrix has been overwritten by its factors"
+        );
+        Mat::from_fn(self.n, self.n, |i, j| {
+            if j + self.kl >= i && j <= i + self.ku {
+                self.ab[self.idx(i, j)]
+            } else {
+                0.0
+            }
+        })
     }
 
     /// Add `alpha · A` to the loaded matrix.
@@ -201,6 +316,52 @@ impl BandedLu {
 
     /// Factor in place. Fails on an exactly zero or non-finite pivot.
     pub fn factor(&mut self) -> Result<(), FemError> {
+        self.backup.copy_from_slice(&self.ab);
+        if self.factor_without_pivoting() {
+            self.pivoted = false;
+            self.factored = true;
+            return Ok(());
+        }
+        std::mem::swap(&mut self.ab, &mut self.backup);
+        self.pivoted = true;
+        self.factor_with_pivoting()
+    }
+
+    /// True when every pivot was acceptable (see [`MAX_GROWTH`]).
+    fn factor_without_pivoting(&mut self) -> bool {
+        let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld);
+        let kv = kl + ku;
+        for j in 0..n {
+            let cj = j * ld + kv; // index of A(j, j); A(j + i, j) = ab[cj + i]
+                                  // A pivot that lost most of its original diagonal entry signals cancellation
+                                  // (the comparison also rejects NaN).
+            let piv = self.ab[cj];
+            if !(piv.abs() * MAX_GROWTH > self.backup[cj].abs()) {
+                return false;
+            }
+            let km = kl.min(n - 1 - j);
+            let inv = 1.0 / piv;
+            self.inv_diag[j] = inv;
+            let (head, tail) = self.ab.split_at_mut(cj + 1);
+            let l = &mut tail[..km];
+            l.iter_mut().for_each(|x| *x *= inv);
+            let _ = head;
+            for c in (j + 1)..=(j + ku).min(n - 1) {
+                let cc = c * ld + kv + j - c; // A(j, c); A(j + i, c) = ab[cc + i]
+                let t = self.ab[cc];
+                if t != 0.0 {
+                    let (lcol, ccol) = self.ab.split_at_mut(cc + 1);
+                    let lv = &lcol[cj + 1..cj + 1 + km];
+                    for (x, li) in ccol[..km].iter_mut().zip(lv) {
+                        *x -= li * t;
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    fn factor_with_pivoting(&mut self) -> Result<(), FemError> {
         let (n, kl, ku) = (self.n, self.kl, self.ku);
         let mut ju = 0usize;
         for j in 0..n {
@@ -257,6 +418,31 @@ impl BandedLu {
         assert_eq!(b.len(), self.n);
         let n = self.n;
         let kv = self.kl + self.ku;
+        if !self.pivoted {
+            let (kl, ku, ld) = (self.kl, self.ku, self.ld);
+            for j in 0..n {
+                let bj = b[j];
+                if bj != 0.0 {
+                    let cj = j * ld + kv;
+                    let km = kl.min(n - 1 - j);
+                    let l = &self.ab[cj + 1..cj + 1 + km];
+                    for (x, li) in b[j + 1..j + 1 + km].iter_mut().zip(l) {
+                        *x -= li * bj;
+                    }
+                }
+            }
+            for j in (0..n).rev() {
+                let cj = j * ld + kv;
+                let bj = b[j] * self.inv_diag[j];
+                b[j] = bj;
+                let lo = j.saturating_sub(ku);
+                let u = &self.ab[cj - (j - lo)..cj];
+                for (x, ui) in b[lo..j].iter_mut().zip(u) {
+                    *x -= ui * bj;
+                }
+            }
+            return;
+        }
         for j in 0..n {
             let p = self.pivots[j];
             if p != j {
@@ -282,6 +468,11 @@ impl BandedLu {
     pub fn is_factored(&self) -> bool {
         self.factored
     }
+
+    /// True when the last factorization needed row interchanges.
+    pub fn is_pivoted(&self) -> bool {
+        self.pivoted
+    }
 }
 
 #[cfg(test)]
@@ -306,12 +497,16 @@ mod tests {
     // with partial pivoting). With a zero-mean diagonal the pivoting is exercised.
     #[test]
     fn lu_solves_random_band_systems() {
-        for (seed, diag) in [(1, 0.0), (2, 0.1), (3, 5.0)] {
+        for (seed, diag) in [(1, 0.0), (2, 0.1), (3, 5.0), (4, 8.0)] {
             let (n, kl, ku) = (37, 3, 3);
             let a = random_banded(n, kl, ku, seed, diag);
             let mut lu = BandedLu::new(n, kl, ku);
             lu.load(&[(1.0, &a)]);
             lu.factor().unwrap();
+            if diag > 7.0 {
+                // Diagonally dominant (|a_ii| > Σ|a_ij|): elimination needs no pivoting.
+                assert!(!lu.is_pivoted(), "seed {seed}");
+            }
             let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
             let mut x = b.clone();
             lu.solve_in_place(&mut x);
@@ -322,6 +517,23 @@ mod tests {
                 assert!((ri - bi).abs() < 1e3 * f64::EPSILON * xnorm * (n as f64));
             }
         }
+    }
+
+    // Reference: a zero leading pivot forces the pivoting path (permutation of the identity
+    // solved exactly).
+    #[test]
+    fn zero_pivot_uses_partial_pivoting() {
+        let mut a = Banded::zeros(3, 1, 1);
+        a.add(0, 1, 1.0);
+        a.add(1, 0, 1.0);
+        a.add(2, 2, 2.0);
+        let mut lu = BandedLu::new(3, 1, 1);
+        lu.load(&[(1.0, &a)]);
+        lu.factor().unwrap();
+        assert!(lu.is_pivoted());
+        let mut b = vec![3.0, 5.0, 4.0];
+        lu.solve_in_place(&mut b);
+        assert_eq!(b, vec![5.0, 3.0, 2.0]);
     }
 
     // Reference: a singular matrix (zero column) must be reported, not divided by.

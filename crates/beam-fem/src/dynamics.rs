@@ -15,7 +15,7 @@
 use crate::assembly::{Model, BAND};
 use crate::banded::{Banded, BandedLu};
 use crate::config::PistonTheory;
-use crate::integrator::{SecondOrderSystem, TangentCoefficients};
+use crate::integrator::{ResidualScale, SecondOrderSystem, TangentCoefficients};
 use crate::FemError;
 use faer::Mat;
 
@@ -36,8 +36,9 @@ pub(crate) struct Workspace {
     /// p_a'(M_n) at each Gauss point (element-major) of the latest residual point.
     dp: Vec<f64>,
     base: Banded,
+    /// `base` in the LU workspace's storage (refilled by a copy).
+    base_raw: Vec<f64>,
     base_for: Option<TangentCoefficients>,
-    tangent: Banded,
     lu: BandedLu,
     factored_for: Option<TangentCoefficients>,
     mass_lu: BandedLu,
@@ -71,8 +72,8 @@ impl Workspace {
             normal_force: 0.0,
             dp: vec![0.0; 7 * model.elements],
             base: Banded::zeros(n, BAND, BAND),
+            base_raw: Vec::new(),
             base_for: None,
-            tangent: Banded::zeros(n, BAND, BAND),
             lu: BandedLu::new(n, BAND, BAND),
             factored_for: None,
             mass_lu,
@@ -95,8 +96,16 @@ pub(crate) struct FemDynamics<'a> {
     pub(crate) work: &'a mut Workspace,
 }
 
+/// ‖x‖∞ (NaN propagates through the comparison-free `abs` sum check in the integrator).
 fn max_abs(x: &[f64]) -> f64 {
-    x.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
+    let mut m = 0.0_f64;
+    for v in x {
+        let a = v.abs();
+        if a > m {
+            m = a;
+        }
+    }
+    m
 }
 
 impl FemDynamics<'_> {
@@ -143,41 +152,41 @@ impl FemDynamics<'_> {
         Ok(())
     }
 
-    /// Banded part of the tangent into `work.tangent`; the rank-one part `sm_alpha · g gᵀ`
+    /// Banded part of the tangent loaded into `work.lu`; the rank-one part `sm_alpha · g gᵀ`
     /// into `work.sm_alpha`, `work.sm_g`. Uses the values cached by the latest residual.
     pub(crate) fn assemble_tangent(&mut self, c: TangentCoefficients) -> Result<(), FemError> {
         self.refresh_base(c);
         let model = self.model;
         let w = &mut *self.work;
-        w.tangent.clone_from(&w.base);
+        w.lu.load_raw(&w.base_raw);
         if model.stretching != 0.0 {
-            w.tangent
-                .axpy(c.stiffness * w.normal_force, &model.geometric);
+            w.lu.add_banded(c.stiffness * w.normal_force, &model.geometric);
         }
         if let (Some(law), PistonTheory::Full) = (model.piston.as_ref(), model.config.aero.theory) {
             let t = &model.table;
             let off = model.offset;
             let (ck, cc) = (c.stiffness * law.mach, c.damping * law.inv_a_inf);
             for e in 0..model.elements {
-                let mut ke = [[0.0; 4]; 4];
+                let mut ke = [0.0; 16];
                 for g in 0..7 {
                     let s = -w.dp[7 * e + g] * t.weights[g];
-                    let n = &t.values[g];
-                    let sl = &t.slopes[g];
-                    for i in 0..4 {
-                        let si = s * n[i];
-                        for j in 0..4 {
-                            ke[i][j] += si * (ck * sl[j] + cc * n[j]);
-                        }
+                    let (s1, s2) = (s * ck, s * cc);
+                    let (p1, p2) = (&t.value_slope[g], &t.value_value[g]);
+                    for k in 0..16 {
+                        ke[k] += s1 * p1[k] + s2 * p2[k];
                     }
                 }
-                for (i, row) in ke.iter().enumerate() {
-                    let Some(gi) = (2 * e + i).checked_sub(off) else {
-                        continue;
-                    };
-                    for (j, &v) in row.iter().enumerate() {
-                        if let Some(gj) = (2 * e + j).checked_sub(off) {
-                            w.tangent.add(gi, gj, v);
+                if 2 * e >= off {
+                    w.lu.add_block4(2 * e - off, &ke);
+                } else {
+                    for i in 0..4 {
+                        let Some(gi) = (2 * e + i).checked_sub(off) else {
+                            continue;
+                        };
+                        for j in 0..4 {
+                            if let Some(gj) = (2 * e + j).checked_sub(off) {
+                                w.lu.add(gi, gj, ke[4 * i + j]);
+                            }
                         }
                     }
                 }
@@ -206,6 +215,9 @@ impl FemDynamics<'_> {
             w.base.axpy(c.stiffness * ka, &model.aero_slope);
             w.base.axpy(c.damping * ca / m, &model.mass);
         }
+        w.lu.load(&[(1.0, &w.base)]);
+        w.base_raw.clear();
+        w.base_raw.extend_from_slice(w.lu.raw());
         w.base_for = Some(c);
     }
 }
@@ -221,38 +233,58 @@ impl SecondOrderSystem for FemDynamics<'_> {
         v: &[f64],
         a: &[f64],
         r: &mut [f64],
-    ) -> Result<f64, FemError> {
+    ) -> Result<ResidualScale, FemError> {
         let model = self.model;
         self.piston_force(u, v)?;
         let w = &mut *self.work;
-        model.mass.mul_vec(a, &mut w.t_m);
-        model.mass.mul_vec(v, &mut w.t_c);
+        // Inertia and damping in one product: M (a + (ζ/m) v).
         let zm = model.damping_rate;
-        w.t_c.iter_mut().for_each(|x| *x *= zm);
+        for ((t, ai), vi) in w.t_c.iter_mut().zip(a).zip(v) {
+            *t = ai + zm * vi;
+        }
+        model.mass.mul_vec(&w.t_c, &mut w.t_m);
         model.stiffness.mul_vec(u, &mut w.t_k);
+        // Round-off scale of K u (+ N G u): for the smooth fields of a fine mesh the product is
+        // a fourth (second) difference far below its terms Σⱼ|Kᵢⱼ uⱼ| ≈ Σⱼ|Kᵢⱼ|·|uᵢ|.
+        let mut row_scale = 0.0_f64;
+        for (ui, k) in u.iter().zip(&model.stiffness_row_abs) {
+            let s = ui.abs() * k;
+            if s > row_scale {
+                row_scale = s;
+            }
+        }
+        let mut roundoff = row_scale;
         if model.stretching != 0.0 {
             model.geometric.mul_vec(u, &mut w.g);
             let n: f64 = model.stretching * u.iter().zip(&w.g).map(|(a, b)| a * b).sum::<f64>();
             w.normal_force = n;
+            let mut g_scale = 0.0_f64;
+            for (ui, g) in u.iter().zip(&model.geometric_row_abs) {
+                let s = ui.abs() * g;
+                if s > g_scale {
+                    g_scale = s;
+                }
+            }
+            roundoff = roundoff.max(n.abs() * g_scale);
             for (k, g) in w.t_k.iter_mut().zip(&w.g) {
                 *k += n * g;
             }
         }
-        let mut scale = max_abs(&w.t_m)
-            .max(max_abs(&w.t_c))
-            .max(max_abs(&w.t_k))
-            .max(max_abs(&w.f_ext));
+        let mut force = max_abs(&w.t_m).max(max_abs(&w.t_k)).max(max_abs(&w.f_ext));
         for i in 0..r.len() {
-            r[i] = w.t_m[i] + w.t_c[i] + w.t_k[i] - w.f_ext[i];
+            r[i] = w.t_m[i] + w.t_k[i] - w.f_ext[i];
         }
         if model.piston.is_some() {
             let fa = &w.fa_full[model.offset..];
-            scale = scale.max(max_abs(fa));
+            force = force.max(max_abs(fa));
             for (ri, f) in r.iter_mut().zip(fa) {
                 *ri -= f;
             }
         }
-        Ok(scale)
+        Ok(ResidualScale {
+            force,
+            roundoff: roundoff.max(force),
+        })
     }
 
     fn factor_tangent(&mut self, c: TangentCoefficients) -> Result<(), FemError> {
@@ -261,7 +293,6 @@ impl SecondOrderSystem for FemDynamics<'_> {
         }
         self.assemble_tangent(c)?;
         let w = &mut *self.work;
-        w.lu.load(&[(1.0, &w.tangent)]);
         w.lu.factor()?;
         if w.sm_alpha != 0.0 {
             w.sm_z.copy_from_slice(&w.sm_g);
@@ -344,7 +375,7 @@ impl Model {
         let mut jac = |c: TangentCoefficients| -> Result<Mat<f64>, FemError> {
             system.assemble_tangent(c)?;
             let w = &*system.work;
-            let mut m = w.tangent.to_dense();
+            let mut m = w.lu.to_dense_loaded();
             if w.sm_alpha != 0.0 {
                 for j in 0..self.ndof {
                     for i in 0..self.ndof {

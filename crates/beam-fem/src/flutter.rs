@@ -29,6 +29,10 @@ use faer::prelude::Solve;
 use faer::Mat;
 use serde::Serialize;
 
+/// Modes with |s| above this multiple of ω_r ≈ ω₁ are beyond the inverted problem's precision
+/// (the eigenvalues of K⁻¹M span ω₁⁻² … ω_max⁻², and ε·ω₁⁻² bounds the resolvable end).
+pub const RESOLVED_RATIO: f64 = 1e6;
+
 /// Eigenvalues reported per λ in the trace (lowest by imaginary part).
 pub const FLUTTER_TRACE_MODES: usize = 8;
 
@@ -110,8 +114,13 @@ impl FlutterProblem {
         let ev = b
             .eigenvalues()
             .map_err(|e| linalg_error("flutter eigenvalues", e))?;
+        // |z| is resolved only above the eigen-solver's absolute error ε‖B‖ ≈ ε/ω_r; modes
+        // with |s| > RESOLVED_RATIO·ω_r (a stiff penalty clamp on a fine mesh) are noise,
+        // possibly with spurious real parts, and are dropped.
+        let zmin = 1.0 / (RESOLVED_RATIO * wr);
         Ok(ev
             .iter()
+            .filter(|z| z.norm() > zmin)
             .map(|z| {
                 let d = z.re * z.re + z.im * z.im;
                 (z.re / d, -z.im / d)
@@ -191,7 +200,7 @@ pub fn flutter_analysis(cfg: &ModelConfig, lambdas: &[f64]) -> Result<FlutterRes
                 .max_by(|a, b| {
                     FlutterProblem::growth(&[**a]).total_cmp(&FlutterProblem::growth(&[**b]))
                 })
-                .expect("a 2n×2n matrix has eigenvalues");
+                .ok_or_else(|| FemError::LinearAlgebra("flutter: no resolved eigenvalue".into()))?;
             (
                 Some(0.5 * (lo + hi)),
                 Some(im.abs() / (2.0 * std::f64::consts::PI)),

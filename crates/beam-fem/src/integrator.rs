@@ -35,16 +35,36 @@ pub struct TangentCoefficients {
     pub stiffness: f64,
 }
 
+/// Magnitudes returned by [`SecondOrderSystem::residual`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ResidualScale {
+    /// `max(‖M a‖∞, ‖C v‖∞, ‖F‖∞, ‖f‖∞)`: the size of the balanced forces.
+    pub force: f64,
+    /// `maxᵢ Σⱼ |Aᵢⱼ xⱼ|` over the products forming the residual: its floating-point error is
+    /// about ε times this, which bounds the attainable residual (for a fine mesh `K u` is a
+    /// fourth difference, far smaller than its terms).
+    pub roundoff: f64,
+}
+
+/// Residuals below `ROUNDOFF_ALLOWANCE · ε · roundoff` count as converged: they are at the
+/// floating-point floor of their evaluation (measured floor ≈ 1.6 ε · roundoff on a
+/// 200-element beam).
+pub const ROUNDOFF_ALLOWANCE: f64 = 32.0;
+
 /// A second-order system $M\ddot u + C\dot u + F(u,\dot u) = f$ that [`AlphaIntegrator`] can
 /// advance. The external load is the system's business (held constant by the sampled-data
 /// simulator).
 pub trait SecondOrderSystem {
     /// Number of unknowns.
     fn ndof(&self) -> usize;
-    /// `r = M a + C v + F(u, v) − f`; returns the force scale
-    /// `max(‖M a‖∞, ‖C v‖∞, ‖F‖∞, ‖f‖∞)` used to scale the residual.
-    fn residual(&mut self, u: &[f64], v: &[f64], a: &[f64], r: &mut [f64])
-        -> Result<f64, FemError>;
+    /// `r = M a + C v + F(u, v) − f`; returns the force and round-off scales.
+    fn residual(
+        &mut self,
+        u: &[f64],
+        v: &[f64],
+        a: &[f64],
+        r: &mut [f64],
+    ) -> Result<ResidualScale, FemError>;
     /// Factor the tangent at the `(u, v)` of the most recent [`Self::residual`] call
     /// (implementations may reuse values computed there).
     fn factor_tangent(&mut self, coefficients: TangentCoefficients) -> Result<(), FemError>;
@@ -230,15 +250,20 @@ impl AlphaIntegrator {
         }
     }
 
-    /// `(‖r‖∞ / max(scale, force average), scale)`.
+    /// `(‖r‖∞ / max(force scale, force average), force scale, at round-off floor)`.
     fn scaled_residual<S: SecondOrderSystem>(
         &mut self,
         system: &mut S,
-    ) -> Result<(f64, f64), FemError> {
+    ) -> Result<(f64, f64, bool), FemError> {
         let scale = system.residual(&self.uf, &self.vf, &self.am, &mut self.r)?;
         let rmax = self.r.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-        let reference = scale.max(self.force_average);
-        Ok((if rmax == 0.0 { 0.0 } else { rmax / reference }, scale))
+        let reference = scale.force.max(self.force_average);
+        let floor = rmax <= ROUNDOFF_ALLOWANCE * f64::EPSILON * scale.roundoff;
+        Ok((
+            if rmax == 0.0 { 0.0 } else { rmax / reference },
+            scale.force,
+            floor,
+        ))
     }
 
     /// Advance one step `dt` from time `time` (used in error reports). On failure the state is
@@ -256,11 +281,11 @@ impl AlphaIntegrator {
         let du_to_da = 1.0 / (self.params.beta * dt * dt);
         self.residuals.clear();
         let coefficients = self.params.tangent(dt);
-        let (mut res, mut scale) = self.scaled_residual(system)?;
+        let (mut res, mut scale, mut floor) = self.scaled_residual(system)?;
         self.residuals.push(res);
         let mut iterations = 0;
         loop {
-            if res <= self.tol {
+            if res <= self.tol || floor {
                 break;
             }
             if iterations == self.max_iter || !res.is_finite() {
@@ -278,7 +303,7 @@ impl AlphaIntegrator {
             }
             self.update_from_acceleration(dt);
             iterations += 1;
-            (res, scale) = self.scaled_residual(system)?;
+            (res, scale, floor) = self.scaled_residual(system)?;
             self.residuals.push(res);
         }
         let window = (self.steps + 1).min(FORCE_AVERAGE_STEPS) as f64;

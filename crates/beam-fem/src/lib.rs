@@ -50,7 +50,9 @@ pub use assembly::Model;
 pub use config::*;
 pub use error::FemError;
 pub use flutter::{flutter_analysis, FlutterPoint, FlutterResult};
-pub use integrator::{AlphaIntegrator, GeneralizedAlpha, SecondOrderSystem, TangentCoefficients};
+pub use integrator::{
+    AlphaIntegrator, GeneralizedAlpha, ResidualScale, SecondOrderSystem, TangentCoefficients,
+};
 pub use modal::{analytic_cantilever_frequencies, Modes, CANTILEVER_ROOTS};
 pub use piston::{flow_parameters, FlowParameters};
 pub use simulator::Simulator;

@@ -56,16 +56,7 @@ pub(crate) fn linalg_error(what: &str, e: impl std::fmt::Debug) -> FemError {
     FemError::LinearAlgebra(format!("{what}: {e:?}"))
 }
 
-/// Lower Cholesky factor of the (dense) mass matrix.
-pub(crate) fn mass_cholesky(model: &Model) -> Result<Mat<f64>, FemError> {
-    let m = model.mass.to_dense();
-    let llt = m
-        .llt(Side::Lower)
-        .map_err(|e| linalg_error("Cholesky of the mass matrix", e))?;
-    Ok(llt.L().to_owned())
-}
-
-/// `L⁻¹ X L⁻ᵀ` for a dense square X.
+/// `L⁻¹ X L⁻ᵀ` for a dense square X and lower-triangular L.
 pub(crate) fn congruence(l: &Mat<f64>, x: &Mat<f64>) -> Mat<f64> {
     let mut y = x.clone();
     solve_lower_triangular_in_place(l.as_ref(), y.as_mut(), Par::Seq);

@@ -155,13 +155,32 @@ impl PistonLaw {
             return None;
         }
         let pm1 = match self.integer_exponent {
-            Some(k) => base.powi(k - 1),
+            // γ = 1.4 (air): (1 + M_n/5)^7, the paper's case, spelled out.
+            Some(7) => {
+                let b3 = base * base * base;
+                b3 * b3
+            }
+            Some(k) => int_power(base, k - 1),
             None => base.powf(self.exponent - 1.0),
         };
         let p = -self.p_inf * (pm1 * base - 1.0);
         let dp = -self.p_inf * self.exponent * self.kappa * pm1;
         Some((p, dp))
     }
+}
+
+/// `x^k` by binary powering, inlined (`powi` is an out-of-line libcall in the hot loop).
+#[inline]
+fn int_power(x: f64, k: i32) -> f64 {
+    let (mut base, mut e, mut acc) = (if k < 0 { 1.0 / x } else { x }, k.unsigned_abs(), 1.0);
+    while e > 0 {
+        if e & 1 == 1 {
+            acc *= base;
+        }
+        base *= base;
+        e >>= 1;
+    }
+    acc
 }
 
 #[cfg(test)]
@@ -200,6 +219,16 @@ mod tests {
                 );
             }
         }
+    }
+
+    // Reference: binary powering equals repeated multiplication (exact for small k).
+    #[test]
+    fn int_power_exact() {
+        // Dyadic values: every product is exact, so any association gives the same bits.
+        assert_eq!(int_power(1.5, 6), 11.390625);
+        assert_eq!(int_power(1.5, 7), 17.0859375);
+        assert_eq!(int_power(2.0, -3), 0.125);
+        assert_eq!(int_power(3.0, 0), 1.0);
     }
 
     // Reference: the powf path and the powi fast path compute the same function (γ = 1.4 → 7).

@@ -1,7 +1,8 @@
 //! Generalized-α on the undamped single-DOF oscillator ü + ω²u = 0 (Chung & Hulbert 1993).
 
 use beam_fem::{
-    AlphaIntegrator, FemError, GeneralizedAlpha, SecondOrderSystem, TangentCoefficients,
+    AlphaIntegrator, FemError, GeneralizedAlpha, ResidualScale, SecondOrderSystem,
+    TangentCoefficients,
 };
 use faer::Mat;
 
@@ -36,10 +37,14 @@ impl SecondOrderSystem for Oscillator {
         v: &[f64],
         a: &[f64],
         r: &mut [f64],
-    ) -> Result<f64, FemError> {
+    ) -> Result<ResidualScale, FemError> {
         let (ma, cv, ku) = (self.m * a[0], self.c * v[0], self.k * u[0]);
         r[0] = ma + cv + ku - self.f;
-        Ok(ma.abs().max(cv.abs()).max(ku.abs()).max(self.f.abs()))
+        let force = ma.abs().max(cv.abs()).max(ku.abs()).max(self.f.abs());
+        Ok(ResidualScale {
+            force,
+            roundoff: force,
+        })
     }
     fn factor_tangent(&mut self, c: TangentCoefficients) -> Result<(), FemError> {
         self.tangent = c.mass * self.m + c.damping * self.c + c.stiffness * self.k;
