@@ -231,6 +231,27 @@ mod tests {
         assert!(sol.residual < 1e-15, "{}", sol.residual);
     }
 
+    // Reference (analytic): singular R (the D₁₂ = 0 case). A = 1/2, B = 1, Q = 1, R = 0:
+    // X = X/4 − (X/2)² / X + 1 = 1, K = (R + X)⁻¹ X/2 = 1/2, A − BK = 0 (deadbeat).
+    #[test]
+    fn singular_r() {
+        let sol = dare(
+            faer::mat![[0.5]].as_ref(),
+            faer::mat![[1.0]].as_ref(),
+            faer::mat![[1.0]].as_ref(),
+            faer::mat![[0.0]].as_ref(),
+            None,
+        )
+        .unwrap();
+        assert!(
+            (sol.x[(0, 0)] - 1.0).abs() < 4.0 * f64::EPSILON,
+            "{:?}",
+            sol.x
+        );
+        assert!((sol.gain[(0, 0)] - 0.5).abs() < 4.0 * f64::EPSILON);
+        assert!(sol.closed_loop_poles[0].norm() < 1e-14);
+    }
+
     // Reference: A = 2 unstable, B = 0: not stabilizable, so no stabilizing solution.
     #[test]
     fn not_stabilizable_is_typed() {

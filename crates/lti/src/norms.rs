@@ -22,6 +22,14 @@
 //!
 //! Discrete systems are mapped by the bilinear transform `z = (1 + s)/(1 − s)` (the Tustin map
 //! with k = 1), which preserves the H∞ norm exactly and sends `e^{jθ}` to `s = j tan(θ/2)`.
+//! The reported value is re-evaluated (and polished) on the original discrete system, so it is
+//! always an attained `σ_max G(e^{jωdt})`. The certificate comes from the bilinear image,
+//! whose formation (`A − I`) costs digits when poles crowd `z = 1` (fast sampling): for a mode
+//! with damping ζ and `ω dt ~ 10⁻⁴` the image's norm can differ from the true one by ~1e-9
+//! relative, below the usual tolerance 1e-8.
+//!
+//! Both domains work on a realization balanced by exact powers of two first (eigenvalues of
+//! the Hamiltonian of a badly scaled model are otherwise wrong in the fourth digit).
 
 use crate::dense::{check_finite, eigenvalues, sigma_max_c, singular_values, solve};
 use crate::lyapunov::{dlyap, lyap};

@@ -347,6 +347,41 @@ mod tests {
         assert!((ss.a[(0, 0)] + 2.0).abs() < 1e-12);
     }
 
+    // Reference: McMillan degree by hand. [[1, 1], [1, 1]]/(s + 1) has rank one, degree 1;
+    // diag(1/(s+1), 1/(s+2)) has degree 2; the round trip returns the entries.
+    #[test]
+    fn mimo_realization_is_minimal() {
+        let st = SampleTime::Continuous;
+        let one = || vec![1.0];
+        let p1 = || vec![1.0, 1.0];
+        let g = TransferFunction::new(
+            vec![vec![one(), one()], vec![one(), one()]],
+            vec![vec![p1(), p1()], vec![p1(), p1()]],
+            st,
+        )
+        .unwrap();
+        assert_eq!(g.to_ss().unwrap().nstates(), 1);
+        let h = TransferFunction::new(
+            vec![vec![one(), vec![0.0]], vec![vec![0.0], one()]],
+            vec![vec![p1(), one()], vec![one(), vec![1.0, 2.0]]],
+            st,
+        )
+        .unwrap();
+        let ss = h.to_ss().unwrap();
+        assert_eq!(ss.nstates(), 2);
+        let back = ss.to_tf().unwrap();
+        assert!(
+            (back.den(1, 1)[1] - 2.0).abs() < 1e-12 && back.num(0, 1).iter().all(|c| *c == 0.0)
+        );
+        let s = C64::new(0.3, 0.7);
+        let (a, b) = (h.eval(s).unwrap(), back.eval(s).unwrap());
+        for i in 0..2 {
+            for j in 0..2 {
+                assert!((a[(i, j)] - b[(i, j)]).norm() < 1e-12);
+            }
+        }
+    }
+
     #[test]
     fn bad_input_is_typed() {
         let st = SampleTime::Discrete(0.1);

@@ -487,10 +487,18 @@ fn norms_and_riccati_are_invariant_under_state_scaling() {
             );
             prop_assert!((h - hs).abs() <= 3e-8 * h, "H∞ {h} vs scaled {hs}");
             let (h2, h2s) = (h2_norm(&g).unwrap(), h2_norm(&gs).unwrap());
-            let rho = g.poles().unwrap().iter().map(|z| z.norm()).fold(0.0, f64::max);
+            let rho = g
+                .poles()
+                .unwrap()
+                .iter()
+                .map(|z| z.norm())
+                .fold(0.0, f64::max);
             let kappa = 1.0 / (1.0 - rho * rho);
             let tol_h2 = (1e2 * f64::EPSILON * kappa).max(1e-12);
-            prop_assert!((h2 - h2s).abs() <= tol_h2 * h2, "H2 {h2} vs scaled {h2s} (κ = {kappa:e})");
+            prop_assert!(
+                (h2 - h2s).abs() <= tol_h2 * h2,
+                "H2 {h2} vs scaled {h2s} (κ = {kappa:e})"
+            );
             let q = g.c.transpose() * &g.c + Mat::<f64>::identity(n, n) * faer::Scale(1e-6);
             let qs = Mat::from_fn(n, n, |i, j| q[(i, j)] * d[i] * d[j]);
             let r = Mat::<f64>::identity(2, 2) * faer::Scale(1e-2);
