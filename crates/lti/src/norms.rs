@@ -28,8 +28,9 @@
 //! with damping ζ and `ω dt ~ 10⁻⁴` the image's norm can differ from the true one by ~1e-9
 //! relative, below the usual tolerance 1e-8.
 //!
-//! Both domains work on a realization balanced by exact powers of two first (eigenvalues of
-//! the Hamiltonian of a badly scaled model are otherwise wrong in the fourth digit).
+//! The Hamiltonian's eigenvalues are computed after balancing by exact powers of two, and
+//! every frequency-response solve is equilibrated: without that, a badly scaled model (a
+//! companion form of a lightly damped mode) gave a norm wrong in the fifth digit.
 
 use crate::dense::{check_finite, eigenvalues, sigma_max_c, singular_values, solve};
 use crate::lyapunov::{dlyap, lyap};
