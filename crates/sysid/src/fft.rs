@@ -1,7 +1,7 @@
 //! Discrete Fourier transform and the single-sided amplitude spectrum (paper Fig. "FFT of the
 //! beam tip displacement", §IV.B.1: a dominant frequency near 70 Hz under aero load).
 //!
-//! $$ X_m = \sum_{t=0}^{T-1} x_t\, e^{-2\pi i m t / T}, $$
+//! $$ X_m = \sum_{t=0}^{T-1} x_t e^{-2\pi i m t / T}, $$
 //! by iterative radix-2 Cooley–Tukey for `T = 2^k` and by Bluestein's chirp-z identity
 //! `m t = (m² + t² − (m − t)²) / 2` (a convolution, done with radix-2 FFTs) for other `T`,
 //! so every length costs `O(T log T)`.

@@ -2,7 +2,7 @@
 //!
 //! # Model
 //! From sampled data `u_k = u(k T_s)`, `y_k = y(k T_s)`, the paper identifies for each order `n`
-//! $$ y_{k+n} = \sum_{i=0}^{n-1} a_i\, y_{k+i} + \sum_{i=0}^{n-1} b_i\, u_{k+i}
+//! $$ y_{k+n} = \sum_{i=0}^{n-1} a_i y_{k+i} + \sum_{i=0}^{n-1} b_i u_{k+i}
 //!    \quad\Longleftrightarrow\quad
 //!    G(q) = \frac{b_{n-1} q^{n-1} + \dots + b_0}{q^n - a_{n-1} q^{n-1} - \dots - a_0}, $$
 //! strictly proper with a one-step delay. Options ([`ArxStructure`]): an extra input delay `d`

@@ -1,6 +1,6 @@
 //! An identified ARX model: the paper's difference equation and its transfer function.
 //!
-//! $$ y_{k+n} = \sum_{i=0}^{n-1} a_i\, y_{k+i} + \sum_{i=0}^{n-1+f} b_i\, u_{k+i-d}, $$
+//! $$ y_{k+n} = \sum_{i=0}^{n-1} a_i y_{k+i} + \sum_{i=0}^{n-1+f} b_i u_{k+i-d}, $$
 //! with input delay `d` and feedthrough flag `f ∈ {0, 1}` (the paper: `d = 0`, `f = 0`), i.e.
 //! $$ G(q) = \frac{\sum_i b_i q^i}{q^d \left(q^n - \sum_{i=0}^{n-1} a_i q^i\right)}, $$
 //! a proper rational function in the forward shift `q` of degree `n + d`. (The paper prints the

@@ -1,8 +1,8 @@
 //! The ARX regressor of paper §III.C, in a column order that nests the orders.
 //!
 //! With `t = k + n`, the paper's model
-//! $$ y_{k+n} = \sum_{i=0}^{n-1} a_i\, y_{k+i} + \sum_{i=0}^{n-1} b_i\, u_{k+i} $$
-//! reads $y_t = \sum_{j=1}^{n} a_{n-j}\, y_{t-j} + \sum_{j=1}^{n} b_{n-j}\, u_{t-j}$, one row
+//! $$ y_{k+n} = \sum_{i=0}^{n-1} a_i y_{k+i} + \sum_{i=0}^{n-1} b_i u_{k+i} $$
+//! reads $y_t = \sum_{j=1}^{n} a_{n-j} y_{t-j} + \sum_{j=1}^{n} b_{n-j} u_{t-j}$, one row
 //! per `t = n, …, T−1`, i.e. `N = T − n` rows. The options add an input delay `d ≥ 0`
 //! (`u_{t−j}` becomes `u_{t−d−j}`, rows start at `t = n + d`) and direct feedthrough
 //! (a column `u_{t−d}` with coefficient `b_n`).
