@@ -135,7 +135,7 @@ pub fn bounded_real_certificate(sys: &StateSpace, gamma: f64) -> bool {
     let Ok(s) = crate::lti_ext::dare(A, B, &Q, &R, &L) else {
         return false;
     };
-    if !(s.relative_residual <= 1e-8) {
+    if s.relative_residual.is_nan() || s.relative_residual > 1e-8 {
         return false;
     }
     let Rx = &R + tr(B.as_ref()) * &s.x * B;
@@ -248,7 +248,7 @@ pub fn central_controller(
     let Y = ye.x.x.clone();
     let XY = &X * &Y;
     let rho = crate::linalg::spectral_radius(&XY).ok_or(HinfError::EigenFailure)?;
-    if !(rho < gamma * gamma) {
+    if rho.is_nan() || rho >= gamma * gamma {
         return Err(not_admissible(
             gamma,
             format!(

@@ -20,7 +20,7 @@ use crate::HinfError;
 use faer::Mat;
 use lti::StateSpace;
 
-/// Result of [`h2syn`].
+/// Result of [`h2syn()`].
 #[derive(Debug, Clone)]
 pub struct H2synResult {
     pub controller: StateSpace,

@@ -45,7 +45,7 @@ pub enum Regularization {
     Epsilon(f64),
 }
 
-/// Options of [`hinfsyn`]; defaults follow MATLAB's hinfsyn where it has one.
+/// Options of [`hinfsyn()`]; defaults follow MATLAB's hinfsyn where it has one.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(default)]
 pub struct HinfsynOptions {

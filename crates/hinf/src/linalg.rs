@@ -22,11 +22,6 @@ pub fn tr(a: MatRef<'_, f64>) -> Mat<f64> {
     a.transpose().to_owned()
 }
 
-/// Copy of the sub-block `a[r0..r0+nr, c0..c0+nc]`.
-pub fn block(a: &Mat<f64>, r0: usize, c0: usize, nr: usize, nc: usize) -> Mat<f64> {
-    a.as_ref().submatrix(r0, c0, nr, nc).to_owned()
-}
-
 /// Assemble a block matrix from rows of blocks; every block row must have blocks of equal
 /// height and every block column equal width (checked by `debug_assert`).
 pub fn blocks(rows: &[&[&Mat<f64>]]) -> Mat<f64> {
@@ -60,13 +55,6 @@ pub fn hcat(a: &Mat<f64>, b: &Mat<f64>) -> Mat<f64> {
     blocks(&[&[a, b]])
 }
 
-/// Block diagonal `diag(a, b)`.
-pub fn blkdiag(a: &Mat<f64>, b: &Mat<f64>) -> Mat<f64> {
-    let z12 = zeros(a.nrows(), b.ncols());
-    let z21 = zeros(b.nrows(), a.ncols());
-    blocks(&[&[a, &z12], &[&z21, b]])
-}
-
 /// Symmetric part `(a + aᵀ)/2`.
 pub fn sym(a: &Mat<f64>) -> Mat<f64> {
     Mat::from_fn(a.nrows(), a.ncols(), |i, j| 0.5 * (a[(i, j)] + a[(j, i)]))
@@ -86,7 +74,7 @@ pub fn solve(a: &Mat<f64>, b: &Mat<f64>) -> Option<Mat<f64>> {
         umax = umax.max(v);
         umin = umin.min(v);
     }
-    if !(umin > 1e-14 * umax) {
+    if umin.is_nan() || umin <= 1e-14 * umax {
         return None;
     }
     let x = lu.solve(b);
@@ -96,11 +84,6 @@ pub fn solve(a: &Mat<f64>, b: &Mat<f64>) -> Option<Mat<f64>> {
 /// Solve `x a = b` (right division `b a⁻¹`).
 pub fn rsolve(b: &Mat<f64>, a: &Mat<f64>) -> Option<Mat<f64>> {
     solve(&tr(a.as_ref()), &tr(b.as_ref())).map(|x| tr(x.as_ref()))
-}
-
-/// Inverse, `None` when singular.
-pub fn inv(a: &Mat<f64>) -> Option<Mat<f64>> {
-    solve(a, &eye(a.nrows()))
 }
 
 /// Reciprocal 1-norm condition number `1 / (‖a‖₁ ‖a⁻¹‖₁)` computed from the explicit
@@ -156,16 +139,6 @@ pub fn sym_eigenvalues(a: &Mat<f64>) -> Option<Vec<f64>> {
 /// Spectral radius `max |λ|`.
 pub fn spectral_radius(a: &Mat<f64>) -> Option<f64> {
     Some(eigenvalues(a)?.iter().map(|l| l.norm()).fold(0.0, f64::max))
-}
-
-/// Largest real part of the eigenvalues (spectral abscissa).
-pub fn spectral_abscissa(a: &Mat<f64>) -> Option<f64> {
-    Some(
-        eigenvalues(a)?
-            .iter()
-            .map(|l| l.re)
-            .fold(f64::NEG_INFINITY, f64::max),
-    )
 }
 
 /// Singular values, descending.

@@ -69,7 +69,7 @@ impl PlantFile {
     }
 }
 
-/// Parse a plant file and run [`hinfsyn`] on it.
+/// Parse a plant file and run [`hinfsyn()`](crate::hinfsyn()) on it.
 pub fn hinfsyn_from_json(
     text: &str,
     nmeas: usize,

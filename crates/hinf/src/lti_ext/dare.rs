@@ -159,7 +159,7 @@ pub fn dare(
         let Some(rn) = residual_and_scale(A, B, Q, R, L, &Xn).map(|(r, s)| normf(&r) / s) else {
             break;
         };
-        if !(rn < res_norm) {
+        if rn.is_nan() || rn >= res_norm {
             break;
         }
         X = Xn;
@@ -169,7 +169,7 @@ pub fn dare(
     let M = tr(B.as_ref()) * &X * A + tr(L.as_ref());
     let K = solve(&Rx, &M).ok_or(DareFailure::SingularR)?;
     let rho = spectral_radius(&(A - B * &K)).unwrap_or(f64::INFINITY);
-    if !(rho < 1.0) {
+    if rho.is_nan() || rho >= 1.0 {
         return Err(DareFailure::NotStabilizing {
             spectral_radius: rho,
         });
