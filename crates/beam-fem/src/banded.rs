@@ -336,7 +336,8 @@ impl BandedLu {
                                   // A pivot that lost most of its original diagonal entry signals cancellation
                                   // (the comparison also rejects NaN).
             let piv = self.ab[cj];
-            if !(piv.abs() * MAX_GROWTH > self.backup[cj].abs()) {
+            let acceptable = piv.abs() * MAX_GROWTH > self.backup[cj].abs();
+            if !acceptable {
                 return false;
             }
             let km = kl.min(n - 1 - j);
@@ -459,8 +460,10 @@ impl BandedLu {
         for j in (0..n).rev() {
             b[j] /= self.ab[self.idx(j, j)];
             let bj = b[j];
-            for i in j.saturating_sub(kv)..j {
-                b[i] -= self.ab[self.idx(i, j)] * bj;
+            let lo = j.saturating_sub(kv);
+            let (upper, _) = b.split_at_mut(j);
+            for (i, x) in upper.iter_mut().enumerate().skip(lo) {
+                *x -= self.ab[self.idx(i, j)] * bj;
             }
         }
     }

@@ -141,12 +141,12 @@ impl FemDynamics<'_> {
                 };
                 w.dp[7 * e + g] = dp;
                 let pw = p * t.weights[g];
-                for k in 0..4 {
-                    fe[k] += pw * n[k];
+                for (f, nk) in fe.iter_mut().zip(n) {
+                    *f += pw * nk;
                 }
             }
-            for k in 0..4 {
-                w.fa_full[2 * e + k] += fe[k];
+            for (fa, f) in w.fa_full[2 * e..2 * e + 4].iter_mut().zip(&fe) {
+                *fa += f;
             }
         }
         Ok(())
@@ -271,8 +271,8 @@ impl SecondOrderSystem for FemDynamics<'_> {
             }
         }
         let mut force = max_abs(&w.t_m).max(max_abs(&w.t_k)).max(max_abs(&w.f_ext));
-        for i in 0..r.len() {
-            r[i] = w.t_m[i] + w.t_k[i] - w.f_ext[i];
+        for (((ri, m), k), f) in r.iter_mut().zip(&w.t_m).zip(&w.t_k).zip(&w.f_ext) {
+            *ri = m + k - f;
         }
         if model.piston.is_some() {
             let fa = &w.fa_full[model.offset..];
@@ -299,7 +299,8 @@ impl SecondOrderSystem for FemDynamics<'_> {
             w.lu.solve_in_place(&mut w.sm_z);
             let gz: f64 = w.sm_g.iter().zip(&w.sm_z).map(|(a, b)| a * b).sum();
             w.sm_denominator = 1.0 + w.sm_alpha * gz;
-            if !(w.sm_denominator.abs() > f64::EPSILON) {
+            let regular = w.sm_denominator.abs() > f64::EPSILON;
+            if !regular {
                 return Err(FemError::LinearAlgebra(format!(
                     "Sherman–Morrison update of the stiffening tangent is singular \
                      (1 + α gᵀS⁻¹g = {:e})",

@@ -19,10 +19,15 @@
 //! is the original paper's convention: $\rho_\infty = 1$ gives $\alpha_m = \alpha_f = \tfrac12$,
 //! the trapezoidal rule.)
 //!
-//! The Newton variable is $a_{n+1}$ (written below for $u_{n+1}$); the tangent is
-//! $\frac{1-\alpha_m}{\beta\Delta t^2} M + \frac{(1-\alpha_f)\gamma}{\beta\Delta t}(C + \partial_v F)
-//! + (1-\alpha_f)\,\partial_u F$. Convergence is tested on the scaled residual
-//! $\|r\|_\infty / \max(\|M a\|_\infty, \|C v\|_\infty, \|F\|_\infty, \|f\|_\infty)$.
+//! The Newton variable is $a_{n+1}$; written for $u_{n+1}$ the tangent is
+//!
+//! $$\frac{1-\alpha_m}{\beta\Delta t^2} M + \frac{(1-\alpha_f)\gamma}{\beta\Delta t}(C +
+//!   \partial_v F) + (1-\alpha_f)\,\partial_u F .$$
+//!
+//! Convergence is tested on the scaled residual $\|r\|_\infty / \max(\|M a + C v\|_\infty,
+//! \|F\|_\infty, \|f\|_\infty, \bar F)$, where $\bar F$ is the running average of that force
+//! scale over the last [`FORCE_AVERAGE_STEPS`] steps; a residual at its floating-point floor
+//! ([`ROUNDOFF_ALLOWANCE`]) also counts as converged.
 
 use crate::FemError;
 use serde::Serialize;

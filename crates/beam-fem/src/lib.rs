@@ -1,6 +1,6 @@
 //! Nonlinear cantilever-beam FEM with piston-theory aerodynamics (paper §II, §IV).
 //!
-//! The beam $m\ddot w + D w'''' - N[w] w'' = p$ on $[0, L]$, clamped at $x = 0$, is discretized
+//! The beam $m\ddot w + D w'''' - N(w)\,w'' = p$ on $[0, L]$, clamped at $x = 0$, is discretized
 //! with Hermite-cubic elements $w = \phi^\top u$ ([`hermite`]) into
 //!
 //! $$M\ddot u + C\dot u + \big(K_L + K_b + N(u)\,G\big)u = f_a(u,\dot u) + f_c\,u_c(t) + f_e\,w(t),$$
@@ -16,6 +16,14 @@
 //! - [`flutter_analysis`]: linear flutter boundary vs Dowell's λ ([`flutter`]);
 //! - [`Simulator`]: sampled-data co-simulation with generalized-α + Newton ([`integrator`],
 //!   [`simulator`]).
+//!
+//! Verified (see `tests/`): the first five natural frequencies against the analytic cantilever
+//! (modes 1–4 within 1e-4 on the paper's 20 elements, mode 5 within 1.7e-4, all five within 1e-4
+//! from 23 elements; error ∝ h⁴); penalty vs elimination; generalized-α order 2 and spectral
+//! radius ρ∞; quadratic Newton convergence; finite-difference checks of every Jacobian; Dowell's
+//! flutter boundary λ_cr = 135.34 (literature 135.3) by coalescence of modes 1 and 2; the
+//! sampled-data response against the exact ZOH model (within 1 % from 100 substeps at
+//! T_s = 5 ms, because the held staircase has a harmonic at 366.7 Hz on the fourth mode).
 //!
 //! Every global matrix is banded (half-bandwidth 3, [`banded`]); the Newton tangent is banded
 //! plus the rank-one stiffening term, solved by banded LU and Sherman–Morrison, so a time step

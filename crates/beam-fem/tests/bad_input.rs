@@ -15,11 +15,14 @@ fn expect_error(cfg: &ModelConfig, name: &str) {
     assert!(Simulator::new(cfg).is_err());
 }
 
+/// A change that makes a valid configuration invalid.
+type Edit = Box<dyn Fn(&mut ModelConfig)>;
+
 // Reference: the issue's list of bad inputs (issue 2, "Bad input").
 #[test]
 fn every_bad_input_names_its_parameter() {
     let base = ModelConfig::default();
-    let cases: Vec<(&str, Box<dyn Fn(&mut ModelConfig)>)> = vec![
+    let cases: Vec<(&str, Edit)> = vec![
         ("beam.length", Box::new(|c| c.beam.length = 0.0)),
         ("beam.length", Box::new(|c| c.beam.length = f64::NAN)),
         ("beam.thickness", Box::new(|c| c.beam.thickness = -1e-3)),
