@@ -61,12 +61,7 @@ fn list(orders: &[usize]) -> String {
 
 /// Apply `rule` to a sweep.
 pub fn select_order(result: &SweepResult, rule: OrderSelection) -> Result<Selection, SysidError> {
-    let unstable: Vec<usize> = result
-        .fits
-        .iter()
-        .filter(|f| !f.stable)
-        .map(|f| f.order)
-        .collect();
+    let unstable = result.unstable_orders();
     let needs_stable = rule != OrderSelection::MinOneStep;
     let candidates: Vec<&OrderFit> = result
         .fits
@@ -133,4 +128,101 @@ pub fn select_order(result: &SweepResult, rule: OrderSelection) -> Result<Select
         order: chosen.order,
         reason,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::ArxModel;
+    use crate::sweep::{SweepOptions, Validation};
+
+    /// A sweep table made by hand: (order, J, stable, validation RMSE).
+    fn table(rows: &[(usize, f64, bool, Option<f64>)]) -> SweepResult {
+        let fits = rows
+            .iter()
+            .map(|&(order, j, stable, val)| OrderFit {
+                order,
+                parameters: 2 * order,
+                rows: 100 - order,
+                model: ArxModel {
+                    a: vec![0.0; order],
+                    b: vec![0.0; order],
+                    delay: 0,
+                    dt: 1.0,
+                },
+                one_step_rmse: j,
+                ssr: j * j * (100 - order) as f64,
+                aic: Some((100 - order) as f64 * (j * j).ln() + 4.0 * order as f64),
+                validation: val.map(|rmse| Validation {
+                    samples: 50,
+                    rmse: Some(rmse),
+                    fit_percent: None,
+                }),
+                max_pole_radius: if stable { 0.9 } else { 1.1 },
+                stable,
+                poles: Vec::new(),
+                diag_ratio: 0.1,
+            })
+            .collect();
+        SweepResult {
+            options: SweepOptions {
+                max_order: rows.len(),
+                ..Default::default()
+            },
+            dt: 1.0,
+            estimation_samples: 100,
+            validation_samples: Some(50),
+            fits,
+            rank_deficient: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn each_rule_picks_its_minimum() {
+        // Reference: the rules' definitions applied by hand to this table. J falls with n (as it
+        // does on estimation data), orders 4 and 5 are unstable, validation error is lowest at 2.
+        let t = table(&[
+            (1, 1.0, true, Some(1.2)),
+            (2, 0.5, true, Some(0.6)),
+            (3, 0.4, true, Some(0.7)),
+            (4, 0.3, false, Some(9.0)),
+            (5, 0.2, false, None),
+        ]);
+        let paper = select_order(&t, OrderSelection::Paper).unwrap();
+        assert_eq!(paper.order, 3);
+        assert!(
+            paper
+                .reason
+                .contains("among the 3 stable models (unstable: n = 4, 5)"),
+            "{}",
+            paper.reason
+        );
+        assert_eq!(
+            select_order(&t, OrderSelection::MinOneStep).unwrap().order,
+            5
+        );
+        assert_eq!(
+            select_order(&t, OrderSelection::MinValidation)
+                .unwrap()
+                .order,
+            2
+        );
+        // AIC = N ln J² + 2p: order 1: 99·0 + 4 = 4; 2: 98 ln 0.25 + 8 ≈ −127.9; 3: 97 ln 0.16 + 12 ≈ −165.8.
+        assert_eq!(select_order(&t, OrderSelection::Aic).unwrap().order, 3);
+    }
+
+    #[test]
+    fn no_stable_model_is_an_error() {
+        let t = table(&[(1, 1.0, false, None), (2, 0.5, false, None)]);
+        let e = select_order(&t, OrderSelection::Paper).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("all identified orders (1, 2) are unstable"),
+            "{e}"
+        );
+        assert_eq!(
+            select_order(&t, OrderSelection::MinOneStep).unwrap().order,
+            2
+        );
+    }
 }

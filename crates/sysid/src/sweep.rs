@@ -194,6 +194,16 @@ impl SweepResult {
     pub fn fit(&self, order: usize) -> Option<&OrderFit> {
         self.fits.iter().find(|f| f.order == order)
     }
+
+    /// Orders whose identified model has a pole on or outside the unit circle, ascending
+    /// (the paper treats them as `J = ∞`).
+    pub fn unstable_orders(&self) -> Vec<usize> {
+        self.fits
+            .iter()
+            .filter(|f| !f.stable)
+            .map(|f| f.order)
+            .collect()
+    }
 }
 
 /// The order table for a terminal: one line per order, rank-deficient orders included.
