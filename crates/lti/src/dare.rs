@@ -13,11 +13,10 @@
 use crate::dense::{eigenvalues, solve, symmetrize};
 use crate::lyapunov::dlyap;
 use crate::riccati::{
-    check_data, pencil_solution, scale_problem, unscale_solution, Domain, RiccatiOptions,
-    RiccatiSolution,
+    check_data, pencil_solution, scale_problem, symplectic_pencil, unscale_solution, Domain,
+    RiccatiOptions, RiccatiSolution,
 };
 use crate::LtiError;
-use faer::prelude::*;
 use faer::{Mat, MatRef};
 
 const EQ: &str = "DARE";
@@ -100,33 +99,7 @@ pub fn dare_with(
     let (a0, b0, q0, s0) = (a, b, q, s);
     let sc = scale_problem(a, b, q, s);
     let (a, b, q, s) = (sc.a.as_ref(), sc.b.as_ref(), sc.q.as_ref(), sc.s.as_ref());
-    let dim = 2 * n + m;
-    let mut mm = Mat::<f64>::zeros(dim, dim);
-    let mut ll = Mat::<f64>::zeros(dim, dim);
-    {
-        let mut w = mm.as_mut();
-        w.rb_mut().submatrix_mut(0, 0, n, n).copy_from(a);
-        w.rb_mut().submatrix_mut(0, 2 * n, n, m).copy_from(b);
-        w.rb_mut().submatrix_mut(n, 0, n, n).copy_from(-q);
-        w.rb_mut().submatrix_mut(n, 2 * n, n, m).copy_from(-s);
-        w.rb_mut()
-            .submatrix_mut(2 * n, 0, m, n)
-            .copy_from(s.transpose());
-        w.rb_mut().submatrix_mut(2 * n, 2 * n, m, m).copy_from(r);
-        for i in 0..n {
-            w[(n + i, n + i)] = 1.0;
-        }
-        let mut v = ll.as_mut();
-        for i in 0..n {
-            v[(i, i)] = 1.0;
-        }
-        v.rb_mut()
-            .submatrix_mut(n, n, n, n)
-            .copy_from(a.transpose());
-        v.rb_mut()
-            .submatrix_mut(2 * n, n, m, n)
-            .copy_from(-b.transpose());
-    }
+    let (mm, ll) = symplectic_pencil(a, b, q, r, s);
     let (mut x, rcond) = pencil_solution(mm, ll, n, m, Domain::Discrete, EQ)?;
     let mut ev = evaluate(a, b, q, r, s, &x)?;
     for _ in 0..options.newton_steps {

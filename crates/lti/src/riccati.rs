@@ -40,6 +40,83 @@ pub(crate) enum Domain {
     Discrete,
 }
 
+/// Eliminate the last `k` (input) columns of the `(2n + k)`-dimensional extended pencil by an
+/// orthogonal compression: with `[B; −S; R] = Q [R₀; 0]`, the `2n × 2n` pencil
+/// `Wᵀ M[:, :2n] − λ Wᵀ L[:, :2n]`, `W` = the last `2n` columns of `Q`, has the same finite
+/// eigenvalues and the same (state, costate) deflating subspaces.
+pub(crate) fn compress(
+    m: Mat<f64>,
+    l: Mat<f64>,
+    n: usize,
+    k: usize,
+    equation: &'static str,
+) -> Result<(Mat<f64>, Mat<f64>), LtiError> {
+    let dim = 2 * n + k;
+    debug_assert!(m.nrows() == dim && m.ncols() == dim);
+    if k == 0 {
+        return Ok((m, l));
+    }
+    let last = m.as_ref().submatrix(0, 2 * n, dim, k);
+    let qr = last.qr();
+    let r = qr.R();
+    let rmax = (0..k).map(|i| r[(i, i)].abs()).fold(0.0, f64::max);
+    let rmin = (0..k)
+        .map(|i| r[(i, i)].abs())
+        .fold(f64::INFINITY, f64::min);
+    if !(rmin > 1e2 * f64::EPSILON * (dim as f64) * rmax.max(f64::MIN_POSITIVE)) {
+        return Err(LtiError::NoStabilizingSolution {
+            equation,
+            reason: format!(
+                "the input block [B; −S; R] of the extended pencil has rank < m = {k} \
+                 (pivot ratio {:e}); the problem is degenerate",
+                if rmax > 0.0 { rmin / rmax } else { 0.0 }
+            ),
+        });
+    }
+    let qf = qr.compute_Q();
+    let w = qf.as_ref().submatrix(0, k, dim, 2 * n);
+    Ok((
+        w.transpose() * m.as_ref().submatrix(0, 0, dim, 2 * n),
+        w.transpose() * l.as_ref().submatrix(0, 0, dim, 2 * n),
+    ))
+}
+
+/// The extended symplectic pencil of the DARE (see [`crate::dare`]):
+/// `M = [[A, 0, B], [−Q, I, −S], [Sᵀ, 0, R]]`, `L = [[I, 0, 0], [0, Aᵀ, 0], [0, −Bᵀ, 0]]`.
+/// Its finite eigenvalues are the zeros of the Popov function
+/// `Φ(z) = [(z⁻¹I − A)⁻¹B; I]ᵀ [[Q, S], [Sᵀ, R]] [(zI − A)⁻¹B; I]`.
+pub(crate) fn symplectic_pencil(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: MatRef<'_, f64>,
+) -> (Mat<f64>, Mat<f64>) {
+    let (n, m) = (a.nrows(), b.ncols());
+    let dim = 2 * n + m;
+    let mut mm = Mat::<f64>::zeros(dim, dim);
+    let mut ll = Mat::<f64>::zeros(dim, dim);
+    mm.as_mut().submatrix_mut(0, 0, n, n).copy_from(a);
+    mm.as_mut().submatrix_mut(0, 2 * n, n, m).copy_from(b);
+    mm.as_mut().submatrix_mut(n, 0, n, n).copy_from(-q);
+    mm.as_mut().submatrix_mut(n, 2 * n, n, m).copy_from(-s);
+    mm.as_mut()
+        .submatrix_mut(2 * n, 0, m, n)
+        .copy_from(s.transpose());
+    mm.as_mut().submatrix_mut(2 * n, 2 * n, m, m).copy_from(r);
+    for i in 0..n {
+        mm[(n + i, n + i)] = 1.0;
+        ll[(i, i)] = 1.0;
+    }
+    ll.as_mut()
+        .submatrix_mut(n, n, n, n)
+        .copy_from(a.transpose());
+    ll.as_mut()
+        .submatrix_mut(2 * n, n, m, n)
+        .copy_from(-b.transpose());
+    (mm, ll)
+}
+
 /// Stabilizing `X` from the extended pencil `(m, l)` of size `2n + k` (last `k` columns are
 /// the input block to compress). Returns `(X, rcond)`.
 pub(crate) fn pencil_solution(
@@ -50,35 +127,7 @@ pub(crate) fn pencil_solution(
     domain: Domain,
     equation: &'static str,
 ) -> Result<(Mat<f64>, f64), LtiError> {
-    let dim = 2 * n + k;
-    debug_assert!(m.nrows() == dim && m.ncols() == dim);
-    let (mc, lc) = if k > 0 {
-        let last = m.as_ref().submatrix(0, 2 * n, dim, k);
-        let qr = last.qr();
-        let r = qr.R();
-        let rmax = (0..k).map(|i| r[(i, i)].abs()).fold(0.0, f64::max);
-        let rmin = (0..k)
-            .map(|i| r[(i, i)].abs())
-            .fold(f64::INFINITY, f64::min);
-        if !(rmin > 1e2 * f64::EPSILON * (dim as f64) * rmax.max(f64::MIN_POSITIVE)) {
-            return Err(LtiError::NoStabilizingSolution {
-                equation,
-                reason: format!(
-                    "the input block [B; −S; R] of the extended pencil has rank < m = {k} \
-                     (pivot ratio {:e}); the problem is degenerate",
-                    if rmax > 0.0 { rmin / rmax } else { 0.0 }
-                ),
-            });
-        }
-        let qf = qr.compute_Q();
-        let w = qf.as_ref().submatrix(0, k, dim, 2 * n);
-        (
-            w.transpose() * m.as_ref().submatrix(0, 0, dim, 2 * n),
-            w.transpose() * l.as_ref().submatrix(0, 0, dim, 2 * n),
-        )
-    } else {
-        (m, l)
-    };
+    let (mc, lc) = compress(m, l, n, k, equation)?;
     let mut f = qz(
         to_complex(mc.as_ref()).as_ref(),
         to_complex(lc.as_ref()).as_ref(),
