@@ -96,18 +96,6 @@ pub(crate) struct FemDynamics<'a> {
     pub(crate) work: &'a mut Workspace,
 }
 
-/// ‖x‖∞ (NaN propagates through the comparison-free `abs` sum check in the integrator).
-fn max_abs(x: &[f64]) -> f64 {
-    let mut m = 0.0_f64;
-    for v in x {
-        let a = v.abs();
-        if a > m {
-            m = a;
-        }
-    }
-    m
-}
-
 impl FemDynamics<'_> {
     /// Piston-theory force f_a(u, v) into `work.fa_full` (full DOFs), caching p_a'.
     fn piston_force(&mut self, u: &[f64], v: &[f64]) -> Result<(), FemError> {
@@ -121,33 +109,44 @@ impl FemDynamics<'_> {
         w.v_full[off..].copy_from_slice(v);
         w.fa_full.iter_mut().for_each(|x| *x = 0.0);
         let t = &model.table;
+        let mut undefined = None;
         for e in 0..model.elements {
-            let ue = &w.u_full[2 * e..2 * e + 4];
-            let ve = &w.v_full[2 * e..2 * e + 4];
+            let ue: [f64; 4] = w.u_full[2 * e..2 * e + 4].try_into().expect("4 DOFs");
+            let ve: [f64; 4] = w.v_full[2 * e..2 * e + 4].try_into().expect("4 DOFs");
+            let dp_e: &mut [f64; 7] = (&mut w.dp[7 * e..7 * e + 7]).try_into().expect("7 points");
             let mut fe = [0.0; 4];
+            #[allow(clippy::needless_range_loop)] // g indexes four tables of the Gauss rule
             for g in 0..7 {
                 let s = &t.slopes[g];
                 let n = &t.values[g];
                 let wx = s[0] * ue[0] + s[1] * ue[1] + s[2] * ue[2] + s[3] * ue[3];
                 let wt = n[0] * ve[0] + n[1] * ve[1] + n[2] * ve[2] + n[3] * ve[3];
                 let mn = law.normal_mach(wx, wt);
-                let Some((p, dp)) = law.pressure(mn) else {
-                    let xi = 0.5 * (crate::quadrature::GAUSS7_POINTS[g] + 1.0);
-                    return Err(FemError::PistonTheoryUndefined {
-                        x: (e as f64 + xi) * model.h,
-                        normal_mach: mn,
-                        limit: -2.0 / (model.config.aero.gamma - 1.0),
-                    });
+                let (p, dp) = match law.pressure(mn) {
+                    Some(pd) => pd,
+                    None => {
+                        undefined.get_or_insert((e, g, mn));
+                        (0.0, 0.0)
+                    }
                 };
-                w.dp[7 * e + g] = dp;
+                dp_e[g] = dp;
                 let pw = p * t.weights[g];
-                for (f, nk) in fe.iter_mut().zip(n) {
-                    *f += pw * nk;
-                }
+                fe[0] += pw * n[0];
+                fe[1] += pw * n[1];
+                fe[2] += pw * n[2];
+                fe[3] += pw * n[3];
             }
             for (fa, f) in w.fa_full[2 * e..2 * e + 4].iter_mut().zip(&fe) {
                 *fa += f;
             }
+        }
+        if let Some((e, g, mn)) = undefined {
+            let xi = 0.5 * (crate::quadrature::GAUSS7_POINTS[g] + 1.0);
+            return Err(FemError::PistonTheoryUndefined {
+                x: (e as f64 + xi) * model.h,
+                normal_mach: mn,
+                limit: -2.0 / (model.config.aero.gamma - 1.0),
+            });
         }
         Ok(())
     }
@@ -244,42 +243,49 @@ impl SecondOrderSystem for FemDynamics<'_> {
         }
         model.mass.mul_vec(&w.t_c, &mut w.t_m);
         model.stiffness.mul_vec(u, &mut w.t_k);
-        // Round-off scale of K u (+ N G u): for the smooth fields of a fine mesh the product is
-        // a fourth (second) difference far below its terms Σⱼ|Kᵢⱼ uⱼ| ≈ Σⱼ|Kᵢⱼ|·|uᵢ|.
-        let mut row_scale = 0.0_f64;
-        for (ui, k) in u.iter().zip(&model.stiffness_row_abs) {
-            let s = ui.abs() * k;
-            if s > row_scale {
-                row_scale = s;
-            }
-        }
-        let mut roundoff = row_scale;
-        if model.stretching != 0.0 {
+        let stretching = model.stretching != 0.0;
+        let mut n = 0.0;
+        if stretching {
             model.geometric.mul_vec(u, &mut w.g);
-            let n: f64 = model.stretching * u.iter().zip(&w.g).map(|(a, b)| a * b).sum::<f64>();
-            w.normal_force = n;
-            let mut g_scale = 0.0_f64;
-            for (ui, g) in u.iter().zip(&model.geometric_row_abs) {
-                let s = ui.abs() * g;
-                if s > g_scale {
-                    g_scale = s;
-                }
-            }
-            roundoff = roundoff.max(n.abs() * g_scale);
-            for (k, g) in w.t_k.iter_mut().zip(&w.g) {
-                *k += n * g;
-            }
+            n = model.stretching * u.iter().zip(&w.g).map(|(a, b)| a * b).sum::<f64>();
         }
-        let mut force = max_abs(&w.t_m).max(max_abs(&w.t_k)).max(max_abs(&w.f_ext));
-        for (((ri, m), k), f) in r.iter_mut().zip(&w.t_m).zip(&w.t_k).zip(&w.f_ext) {
-            *ri = m + k - f;
-        }
-        if model.piston.is_some() {
-            let fa = &w.fa_full[model.offset..];
-            force = force.max(max_abs(fa));
-            for (ri, f) in r.iter_mut().zip(fa) {
-                *ri -= f;
+        w.normal_force = n;
+        let fa: &[f64] = if model.piston.is_some() {
+            &w.fa_full[model.offset..]
+        } else {
+            &w.fa_full[..0]
+        };
+        // One fused pass: r = M(a + (ζ/m)v) + K u + N G u − f_ext − f_a, the force scale
+        // (largest term) and the round-off scale of K u (+ N G u). For the smooth fields of a
+        // fine mesh K u is a fourth (G u a second) difference far below its terms
+        // Σⱼ|Kᵢⱼ uⱼ| ≈ Σⱼ|Kᵢⱼ|·|uᵢ|, and its round-off follows the terms.
+        let (mut force, mut roundoff) = (0.0_f64, 0.0_f64);
+        let big = |m: &mut f64, x: f64| {
+            if x > *m {
+                *m = x;
             }
+        };
+        #[allow(clippy::needless_range_loop)] // six parallel arrays: an index reads best
+        for i in 0..r.len() {
+            let ui = u[i].abs();
+            let mut k = w.t_k[i];
+            let mut scale = ui * model.stiffness_row_abs[i];
+            if stretching {
+                k += n * w.g[i];
+                scale = scale.max(n.abs() * ui * model.geometric_row_abs[i]);
+            }
+            let f = w.f_ext[i];
+            let m = w.t_m[i];
+            let mut ri = m + k - f;
+            big(&mut force, m.abs());
+            big(&mut force, k.abs());
+            big(&mut force, f.abs());
+            if let Some(&a) = fa.get(i) {
+                ri -= a;
+                big(&mut force, a.abs());
+            }
+            big(&mut roundoff, scale);
+            r[i] = ri;
         }
         Ok(ResidualScale {
             force,

@@ -261,7 +261,16 @@ impl AlphaIntegrator {
         system: &mut S,
     ) -> Result<(f64, f64, bool), FemError> {
         let scale = system.residual(&self.uf, &self.vf, &self.am, &mut self.r)?;
-        let rmax = self.r.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let mut rmax = 0.0_f64;
+        let mut finite = scale.force.is_finite();
+        for x in &self.r {
+            finite &= x.is_finite();
+            rmax = rmax.max(x.abs());
+        }
+        if !finite {
+            // A NaN or ∞ anywhere must fail the step, not pass a comparison silently.
+            return Ok((f64::NAN, scale.force, false));
+        }
         let reference = scale.force.max(self.force_average);
         let floor = rmax <= ROUNDOFF_ALLOWANCE * f64::EPSILON * scale.roundoff;
         Ok((
