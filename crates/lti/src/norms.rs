@@ -20,23 +20,23 @@
 //! golden-section search inside the last level-set interval containing it (only ever raising
 //! the lower bound, which is always an attained value of σ_max).
 //!
-//! Discrete systems are mapped by the bilinear transform `z = (1 + s)/(1 − s)` (the Tustin map
-//! with k = 1), which preserves the H∞ norm exactly and sends `e^{jθ}` to `s = j tan(θ/2)`.
-//! The reported value is re-evaluated (and polished) on the original discrete system, so it is
-//! always an attained `σ_max G(e^{jωdt})`. The certificate comes from the bilinear image,
-//! whose formation (`A − I`) costs digits when poles crowd `z = 1` (fast sampling): for a mode
-//! with damping ζ and `ω dt ~ 10⁻⁴` the image's norm can differ from the true one by ~1e-9
-//! relative, below the usual tolerance 1e-8.
+//! Discrete systems use the same iteration on the unit circle: `γ` is a singular value of
+//! `G(e^{jθ})` iff `e^{jθ}` is a zero of the Popov function `γ²I − G(z⁻¹)ᵀ G(z)`, i.e. a
+//! generalized eigenvalue of the symplectic pencil of the DARE with `Q = −CᵀC`, `S = −CᵀD`,
+//! `R = γ²I − DᵀD` (computed by QZ after compression and a structure-preserving scaling).
+//! Working with `A` itself avoids the bilinear map `(A + I)⁻¹(A − I)`, which loses digits
+//! when fast sampling crowds the poles at `z = 1`.
 //!
 //! The Hamiltonian's eigenvalues are computed after balancing by exact powers of two, and
 //! every frequency-response solve is equilibrated: without that, a badly scaled model (a
 //! companion form of a lightly damped mode) gave a norm wrong in the fifth digit.
 
-use crate::dense::{check_finite, eigenvalues, sigma_max_c, singular_values, solve};
+use crate::dense::{check_finite, eigenvalues, sigma_max_c, singular_values, solve, to_complex};
 use crate::lyapunov::{dlyap, lyap};
+use crate::riccati::{compress, scale_problem, symplectic_pencil};
+use crate::schur::qz;
 use crate::{LtiError, SampleTime, StateSpace};
 use faer::Mat;
-use num_complex::Complex64 as C64;
 
 /// H2 norm of a stable system (see the module equations).
 ///
@@ -74,8 +74,9 @@ pub struct HinfNorm {
 
 const MAX_ITER: usize = 60;
 
+/// `σ_max G(jω)` or `σ_max G(e^{jω dt})`.
 fn sigma_at(sys: &StateSpace, w: f64) -> Result<f64, LtiError> {
-    sigma_max_c(sys.eval(C64::new(0.0, w))?.as_ref())
+    sigma_max_c(sys.eval(sys.frequency_point(w))?.as_ref())
 }
 
 /// Outcome of the level-set iteration: the attained lower bound, its frequency, and the
@@ -89,24 +90,49 @@ struct LevelSet {
 /// Continuous-time level-set iteration.
 fn level_set(sys: &StateSpace, tol: f64) -> Result<LevelSet, LtiError> {
     let (n, m, p) = (sys.nstates(), sys.ninputs(), sys.noutputs());
-    let sd = singular_values(sys.d.as_ref(), "σ(D)")?
-        .first()
-        .copied()
-        .unwrap_or(0.0);
-    let (mut glb, mut wpk) = (sd, f64::INFINITY);
+    // Initial lower bound from σ_max at the ends of the frequency range and at the pole
+    // frequencies (resonances sit near |λ| in continuous time, at arg λ / dt in discrete).
+    let (mut glb, mut wpk, cands) = match sys.sample_time {
+        SampleTime::Continuous => {
+            let sd = singular_values(sys.d.as_ref(), "σ(D)")?
+                .first()
+                .copied()
+                .unwrap_or(0.0);
+            let mut c = vec![0.0];
+            c.extend(
+                sys.poles()?
+                    .iter()
+                    .filter(|z| z.im >= 0.0)
+                    .map(|z| z.norm()),
+            );
+            (sd, f64::INFINITY, c)
+        }
+        SampleTime::Discrete(dt) => {
+            let nyq = std::f64::consts::PI / dt;
+            let mut c = vec![0.0, nyq];
+            c.extend(
+                sys.poles()?
+                    .iter()
+                    .filter(|z| z.im >= 0.0)
+                    .map(|z| z.arg().abs() / dt),
+            );
+            (0.0, 0.0, c)
+        }
+    };
     if n == 0 || m == 0 || p == 0 {
+        let sd = singular_values(sys.d.as_ref(), "σ(D)")?
+            .first()
+            .copied()
+            .unwrap_or(0.0);
         return Ok(LevelSet {
-            value: glb,
-            peak: wpk,
+            value: sd,
+            peak: if sys.is_discrete() {
+                0.0
+            } else {
+                f64::INFINITY
+            },
             bracket: None,
         });
-    }
-    // Initial candidates: ω = 0 and the pole magnitudes (resonances sit near |λ|).
-    let mut cands = vec![0.0];
-    for z in sys.poles()? {
-        if z.im >= 0.0 {
-            cands.push(z.norm());
-        }
     }
     for &w in &cands {
         let s = sigma_at(sys, w)?;
@@ -134,7 +160,10 @@ fn level_set(sys: &StateSpace, tol: f64) -> Result<LevelSet, LtiError> {
             });
         }
         let gamma = (1.0 + 2.0 * tol) * glb;
-        let omegas = imaginary_eigenvalues(sys, gamma)?;
+        let omegas = match sys.sample_time {
+            SampleTime::Continuous => imaginary_eigenvalues(sys, gamma)?,
+            SampleTime::Discrete(dt) => unit_circle_eigenvalues(sys, gamma, dt)?,
+        };
         if omegas.is_empty() {
             break;
         }
@@ -246,28 +275,42 @@ fn imaginary_eigenvalues(sys: &StateSpace, gamma: f64) -> Result<Vec<f64>, LtiEr
     Ok(w)
 }
 
-/// Bilinear map of a discrete system, `z = (1 + s)/(1 − s)`: `G_c(s) = G_d((1+s)/(1−s))`.
-fn bilinear_to_continuous(sys: &StateSpace) -> Result<StateSpace, LtiError> {
-    let n = sys.nstates();
-    let api = &sys.a + Mat::<f64>::identity(n, n);
-    let why = "A has an eigenvalue at z = −1";
-    let ac = solve(
-        api.as_ref(),
-        (&sys.a - Mat::<f64>::identity(n, n)).as_ref(),
-        "A + I",
-        why,
+/// Sorted frequencies `ω = θ/dt ∈ [0, π/dt]` with `e^{jθ}` a generalized eigenvalue of the
+/// symplectic pencil of the Popov function `γ²I − G(z⁻¹)ᵀG(z)`, i.e. of the DARE pencil with
+/// `Q = −CᵀC`, `S = −CᵀD`, `R = γ²I − DᵀD` (see [`crate::riccati::symplectic_pencil`]).
+fn unit_circle_eigenvalues(sys: &StateSpace, gamma: f64, dt: f64) -> Result<Vec<f64>, LtiError> {
+    let m = sys.ninputs();
+    let (c, d) = (&sys.c, &sys.d);
+    let q = -(c.transpose() * c);
+    let s = -(c.transpose() * d);
+    let r = Mat::<f64>::identity(m, m) * faer::Scale(gamma * gamma) - d.transpose() * d;
+    let sc = scale_problem(sys.a.as_ref(), sys.b.as_ref(), q.as_ref(), s.as_ref());
+    let (mm, ll) = symplectic_pencil(
+        sc.a.as_ref(),
+        sc.b.as_ref(),
+        sc.q.as_ref(),
+        r.as_ref(),
+        sc.s.as_ref(),
+    );
+    let (mc, lc) = compress(mm, ll, sys.nstates(), m, "H∞ level set (symplectic pencil)")?;
+    let f = qz(
+        to_complex(mc.as_ref()).as_ref(),
+        to_complex(lc.as_ref()).as_ref(),
     )?;
-    let pb = solve(api.as_ref(), sys.b.as_ref(), "A + I", why)?;
-    let cp = crate::dense::rsolve(api.as_ref(), sys.c.as_ref(), "A + I", why)?;
-    let r = std::f64::consts::SQRT_2;
-    let d = &sys.d - &sys.c * &pb;
-    StateSpace::new(
-        ac,
-        &pb * faer::Scale(r),
-        &cp * faer::Scale(r),
-        d,
-        SampleTime::Continuous,
-    )
+    // Candidate crossings: ||λ| − 1| ≤ 1e-5 (generous, for the reasons given in
+    // `imaginary_eigenvalues`).
+    let mut w: Vec<f64> = f
+        .pairs()
+        .iter()
+        .filter(|(al, be)| {
+            let (x, y) = (al.norm(), be.norm());
+            y > 0.0 && (x - y).abs() <= 1e-5 * x.max(y)
+        })
+        .map(|(al, be)| (al / be).arg().abs() / dt)
+        .collect();
+    w.sort_by(|x, y| x.partial_cmp(y).unwrap_or(std::cmp::Ordering::Equal));
+    w.dedup_by(|x, y| (*x - *y).abs() <= 1e-14 * y.abs().max(1.0 / dt));
+    Ok(w)
 }
 
 /// H∞ norm of a stable system to relative tolerance `rel_tol` (e.g. `1e-8`).
@@ -283,52 +326,19 @@ pub fn hinf_norm(sys: &StateSpace, rel_tol: f64) -> Result<HinfNorm, LtiError> {
         });
     }
     sys.require_stable("hinf_norm")?;
-    match sys.sample_time {
-        SampleTime::Continuous => {
-            let ls = level_set(sys, rel_tol)?;
-            let (mut value, mut peak) = (ls.value, ls.peak);
-            // Golden-section polish inside the last level-set interval around the peak
-            // (only ever raising the attained lower bound).
-            if let Some((lo, hi)) = ls.bracket.filter(|(lo, hi)| hi > lo) {
-                let (w, s) = golden_max(|w| sigma_at(sys, w), lo, hi, 80)?;
-                if s > value {
-                    value = s;
-                    peak = w;
-                }
-            }
-            Ok(HinfNorm {
-                value,
-                peak_frequency: peak,
-            })
-        }
-        SampleTime::Discrete(dt) => {
-            let c = bilinear_to_continuous(sys)?;
-            let ls = level_set(&c, rel_tol)?;
-            // Back to the unit circle: s = j tan(θ/2). The value is re-evaluated on the
-            // original system, and the polish runs there too: forming A − I in the bilinear
-            // image costs digits for fast sampling (|λ − 1| ≪ 1), which moves lightly damped
-            // peaks by ~ε/(|λ − 1| ζ) relative.
-            let theta = |w: f64| {
-                if w.is_infinite() {
-                    std::f64::consts::PI
-                } else {
-                    2.0 * w.atan()
-                }
-            };
-            let sigma_d = |w: f64| sigma_max_c(sys.eval(sys.frequency_point(w))?.as_ref());
-            let mut peak = theta(ls.peak) / dt;
-            let mut value = sigma_d(peak)?;
-            if let Some((lo, hi)) = ls.bracket.filter(|(lo, hi)| hi > lo) {
-                let (w, s) = golden_max(sigma_d, theta(lo) / dt, theta(hi) / dt, 80)?;
-                if s > value {
-                    value = s;
-                    peak = w;
-                }
-            }
-            Ok(HinfNorm {
-                value,
-                peak_frequency: peak,
-            })
+    let ls = level_set(sys, rel_tol)?;
+    let (mut value, mut peak) = (ls.value, ls.peak);
+    // Golden-section polish inside the last level-set interval around the peak (only ever
+    // raising the attained lower bound).
+    if let Some((lo, hi)) = ls.bracket.filter(|(lo, hi)| hi > lo) {
+        let (w, s) = golden_max(|w| sigma_at(sys, w), lo, hi, 80)?;
+        if s > value {
+            value = s;
+            peak = w;
         }
     }
+    Ok(HinfNorm {
+        value,
+        peak_frequency: peak,
+    })
 }
