@@ -16,6 +16,7 @@ pub mod interconnect;
 pub mod lti_ext;
 pub mod plant;
 pub mod plant_file;
+pub mod reduction;
 pub mod regularize;
 pub mod weights;
 
@@ -25,4 +26,5 @@ pub use hinfsyn::{hinfsyn, HinfsynOptions, HinfsynResult, Method, Regularization
 pub use interconnect::{augw, implemented_controller, paper_literal, weighted, Interconnection};
 pub use plant::{GeneralizedPlant, PlantBlocks};
 pub use plant_file::{hinfsyn_from_json, PlantFile};
+pub use reduction::{reduce_controller, ReducedController};
 pub use weights::Weight;

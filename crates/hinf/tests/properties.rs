@@ -171,3 +171,47 @@ fn bad_input_is_reported() {
     .unwrap_err();
     assert!(matches!(e, hinf::HinfError::PlantFile { .. }), "{e}");
 }
+
+/// Balanced truncation of the paper-style H∞ controller: keeping its minimal part
+/// reproduces the full closed-loop norm (reference: the full-order closed loop, to 1e-6
+/// relative — only numerically zero Hankel values are dropped), and a reduced controller
+/// reports its closed-loop effect; the open-loop error bound is 2 Σ of the dropped Hankel
+/// singular values (reference: the definition).
+#[test]
+fn controller_reduction_reports_the_closed_loop_effect() {
+    let dt = 0.005;
+    let g = modal_plant(2, dt);
+    let t = SampleTime::Discrete(dt);
+    let p = weighted(
+        &g,
+        &Weight::paper_wy().to_ss(t).unwrap(),
+        &Weight::paper_wu().to_ss(t).unwrap(),
+    )
+    .unwrap();
+    let opts = HinfsynOptions {
+        design_margin: 0.05,
+        ..Default::default()
+    };
+    let r = hinfsyn(&p.sys, 1, 1, &opts).unwrap();
+    if !r.controller.is_stable().unwrap() {
+        // balanced truncation needs a stable controller; nothing to test for this design
+        return;
+    }
+    // the controller of the shifted plant is not minimal: count the nonzero Hankel values
+    let hsv = lti::hankel_singular_values(&r.controller).unwrap();
+    let n = hsv.iter().filter(|s| **s > 1e-10 * hsv[0]).count();
+    let same = hinf::reduce_controller(&p, &r.controller, n).unwrap();
+    assert!(same.closed_loop_stable);
+    assert!((same.closed_loop_norm - same.full_order_norm).abs() <= 1e-6 * same.full_order_norm);
+    assert!(same.error_bound <= 1e-9 * hsv[0]);
+    let red = hinf::reduce_controller(&p, &r.controller, n - 2).unwrap();
+    let tail: f64 = red.hankel_singular_values.iter().skip(n - 2).sum();
+    assert!((red.error_bound - 2.0 * tail).abs() <= 1e-15 * tail.max(1.0));
+    println!(
+        "reduced to {}: stable {} norm {} (full {})",
+        n - 2,
+        red.closed_loop_stable,
+        red.closed_loop_norm,
+        red.full_order_norm
+    );
+}
