@@ -103,6 +103,28 @@ enum Command {
         #[command(flatten)]
         common: Common,
     },
+    /// H∞ synthesis on any generalized plant given as JSON (A, B, C, D row lists, dt; dt = 0 is
+    /// continuous); the last --ncon inputs are u, the last --nmeas outputs are y, u = K y.
+    Hinfsyn {
+        #[arg(long)]
+        plant: PathBuf,
+        #[arg(long, default_value_t = 1)]
+        nmeas: usize,
+        #[arg(long, default_value_t = 1)]
+        ncon: usize,
+        /// riccati or lmi.
+        #[arg(long, default_value = "riccati")]
+        method: String,
+        /// Relative tolerance of the γ bisection.
+        #[arg(long, default_value_t = 1e-6)]
+        rel_tol: f64,
+        /// Print JSON (controller A, B, C, D, dt and gamma) instead of a summary.
+        #[arg(long)]
+        json: bool,
+        /// Folder for controller.json.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// The main job: both paper cases end to end, every claim beside the measured value;
     /// writes report.md, results.json and the CSV behind each figure to --out (default results/).
     Reproduce {
@@ -341,6 +363,61 @@ fn run(cli: Cli) -> Result<()> {
                 report.closed_loop_norm
             );
             println!("controller order {}", report.controller_order);
+        }
+        Command::Hinfsyn {
+            plant,
+            nmeas,
+            ncon,
+            method,
+            rel_tol,
+            json,
+            out,
+        } => {
+            let method: hinf::Method = serde_json::from_value(serde_json::Value::String(
+                method.clone(),
+            ))
+            .map_err(|_| {
+                anyhow::anyhow!("--method = {method} is not allowed: expected riccati or lmi")
+            })?;
+            let text = std::fs::read_to_string(&plant)
+                .with_context(|| format!("--plant {}", plant.display()))?;
+            let opts = hinf::HinfsynOptions {
+                method,
+                rel_tol,
+                ..Default::default()
+            };
+            let r = hinf::hinfsyn_from_json(&text, nmeas, ncon, &opts)
+                .with_context(|| format!("--plant {}", plant.display()))?;
+            let file = ControllerFile {
+                gamma: Some(r.gamma),
+                method: Some(format!("{:?}", r.method).to_lowercase()),
+                ..ControllerFile::from_state_space(&r.controller)
+            };
+            if let Some(dir) = &out {
+                write_file(
+                    dir,
+                    "controller.json",
+                    &serde_json::to_string_pretty(&file)?,
+                )?;
+            }
+            if json {
+                return print_json(&serde_json::json!({
+                    "controller": file,
+                    "gamma": r.gamma,
+                    "gamma_opt_bracket": r.gamma_bracket,
+                    "closed_loop_norm": r.closed_loop_norm,
+                    "iterations": r.iterations,
+                    "preprocessing": r.preprocessing,
+                }));
+            }
+            println!(
+                "gamma_opt in ({:.6}, {:.6}], controller at gamma = {:.6}, ||T_zw||_inf = {:.6}, {} states",
+                r.gamma_bracket.0,
+                r.gamma_bracket.1,
+                r.gamma,
+                r.closed_loop_norm,
+                r.controller.nstates()
+            );
         }
         Command::Reproduce {
             case,

@@ -104,3 +104,51 @@ fn show_scenario_round_trips() {
     assert!(a.status.success(), "{}", stderr(&a));
     assert_eq!(a.stdout, b.stdout);
 }
+
+/// Reference: Scherer, Gahinet & Chilali (IEEE TAC 1997) Ex. 7, γ_opt = 9.5080855
+/// (`shared/testdata/published-vectors.json`, T6). The bisection runs to 1e-6 relative, so the
+/// reported upper end of the bracket is within 2e-6 of the published value.
+#[test]
+fn hinfsyn_reproduces_scherer_gahinet_chilali_example_7() {
+    let dir = tempfile::tempdir().unwrap();
+    let plant = dir.path().join("sgc7.json");
+    std::fs::write(
+        &plant,
+        r#"{"A": [[0, 10, 2], [-1, 1, 0], [0, 2, -5]],
+            "B": [[1, 0], [0, 1], [1, 0]],
+            "C": [[1, 0, 0], [0, 0, 0], [0, 1, 0]],
+            "D": [[0, 0], [0, 1], [2, 0]], "dt": 0}"#,
+    )
+    .unwrap();
+    let o = aeroctl(&["hinfsyn", "--plant", plant.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let hi = v["gamma_opt_bracket"][1].as_f64().unwrap();
+    assert!((hi / 9.5080855 - 1.0).abs() < 2e-6, "{v}");
+    assert_eq!(v["controller"]["A"].as_array().unwrap().len(), 3);
+}
+
+/// Bad input to `arx`: a CSV with text in a numeric field, a missing column, orders 0.
+#[test]
+fn arx_bad_input_names_the_problem() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, "u,y\n1,2\n3,abc\n").unwrap();
+    let missing = dir.path().join("missing.csv");
+    std::fs::write(&missing, "u,z\n1,2\n").unwrap();
+    let cases: [(&[&str], &str); 3] = [
+        (&["arx", "--data", bad.to_str().unwrap()], "abc"),
+        (&["arx", "--data", missing.to_str().unwrap()], "y"),
+        (
+            &["arx", "--data", bad.to_str().unwrap(), "--orders", "0..3"],
+            "--orders",
+        ),
+    ];
+    for (args, needle) in cases {
+        let o = aeroctl(args);
+        let err = stderr(&o);
+        assert!(!o.status.success(), "{args:?}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
