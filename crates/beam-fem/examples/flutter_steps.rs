@@ -1,5 +1,6 @@
 //! Time the flutter scenario's generalized-α steps (the benchmark's workload, as a plain
-//! program for profilers): `cargo run --release -p beam-fem --example flutter_steps -- 20`.
+//! program for profilers):
+//! `cargo run --release -p beam-fem --example flutter_steps -- ELEMENTS [SAMPLES] [NEWTON_TOL]`.
 
 use beam_fem::{Model, ModelConfig, Simulator};
 use std::time::Instant;
@@ -16,6 +17,9 @@ fn main() -> Result<(), beam_fem::FemError> {
     cfg.aero.mu = Some(0.1);
     cfg.sampling.dt = 1e-3;
     cfg.sampling.substeps = 10;
+    if let Some(tol) = std::env::args().nth(3).and_then(|s| s.parse().ok()) {
+        cfg.integrator.newton_tol = tol;
+    }
     let mut sim = Simulator::new(&cfg)?;
     // Smooth start: the first in-vacuo mode with a 0.1 m/s tip velocity (a point impulse
     // is mesh-dependent: v₀ = M⁻¹f_c·I grows like 1/h at x_c).

@@ -78,6 +78,9 @@ impl Simulator {
 
     /// Advance one sample with control force `u` (N at x_c) and disturbance pressure `w`
     /// (N/m on (ℓ1, ℓ2), any load scale already applied) held; returns y at the new time.
+    ///
+    /// On error (Newton failure, piston theory out of its domain) the state is left at the
+    /// start of the failing substep and the sample is not counted.
     pub fn step(&mut self, u: f64, w: f64) -> Result<f64, FemError> {
         let bad = |name: &str, v: f64| FemError::InvalidParameter {
             name: name.into(),
@@ -131,6 +134,11 @@ impl Simulator {
 
     /// Restart at t = 0 from the undeformed state with the velocity an impulse `impulse` (N·s)
     /// at x_c imparts: v₀ = M⁻¹ f_c · impulse (paper §IV.B).
+    ///
+    /// A point impulse on a continuum is a delta in velocity, so v₀ near x_c grows like 1/h
+    /// under mesh refinement (0.3 m/s at the tip for 1e-5 N·s on 20 elements, ten times that on
+    /// 200, where ẇ/a∞ already leaves piston theory's domain). For mesh-independent studies
+    /// start from a smooth state with [`Simulator::restart`].
     pub fn set_initial_velocity_impulse(&mut self, impulse: f64) -> Result<(), FemError> {
         crate::config::in_range(
             "simulation.initial_impulse",

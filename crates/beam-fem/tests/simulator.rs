@@ -156,3 +156,25 @@ fn impulse_and_reset() {
     assert_eq!((sim.time(), sim.measure()), (0.0, 0.0));
     assert!(sim.step(f64::NAN, 0.0).is_err());
 }
+
+// Reference: a Newton iteration that cannot meet its tolerance is reported as
+// `NewtonDiverged` (not a panic, not NaN): one correction is not enough on the limit cycle,
+// where two are needed (see `newton_converges_quadratically`).
+#[test]
+fn newton_failure_is_an_error() {
+    let mut cfg = flutter_config();
+    cfg.integrator.newton_max_iter = 1;
+    let mut sim = Simulator::new(&cfg).unwrap();
+    sim.set_initial_velocity_impulse(1e-5).unwrap();
+    let err = (0..1000).find_map(|_| sim.step(0.0, 0.0).err());
+    match err {
+        Some(beam_fem::FemError::NewtonDiverged {
+            iterations: 1,
+            residual,
+            ..
+        }) => {
+            assert!(residual.is_finite() && residual > cfg.integrator.newton_tol);
+        }
+        other => panic!("{other:?}"),
+    }
+}
