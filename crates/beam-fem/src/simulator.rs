@@ -136,9 +136,10 @@ impl Simulator {
     /// at x_c imparts: v₀ = M⁻¹ f_c · impulse (paper §IV.B).
     ///
     /// A point impulse on a continuum is a delta in velocity, so v₀ near x_c grows like 1/h
-    /// under mesh refinement (0.3 m/s at the tip for 1e-5 N·s on 20 elements, ten times that on
-    /// 200, where ẇ/a∞ already leaves piston theory's domain). For mesh-independent studies
-    /// start from a smooth state with [`Simulator::restart`].
+    /// under mesh refinement (tip velocity 1.38 m/s for 1e-5 N·s on 20 elements, 13.8 m/s on
+    /// 200, with slope rates growing like 1/h², so that on 200 elements M∞ w_x leaves piston
+    /// theory's domain within the first step of the flutter case). For mesh-independent
+    /// studies start from a smooth state with [`Simulator::restart`].
     pub fn set_initial_velocity_impulse(&mut self, impulse: f64) -> Result<(), FemError> {
         crate::config::in_range(
             "simulation.initial_impulse",
