@@ -25,7 +25,9 @@
 //! generalized eigenvalue of the symplectic pencil of the DARE with `Q = −CᵀC`, `S = −CᵀD`,
 //! `R = γ²I − DᵀD` (computed by QZ after compression and a structure-preserving scaling).
 //! Working with `A` itself avoids the bilinear map `(A + I)⁻¹(A − I)`, which loses digits
-//! when fast sampling crowds the poles at `z = 1`.
+//! when fast sampling crowds the poles at `z = 1`; the bilinear image (which preserves the norm
+//! exactly in exact arithmetic) is only used for a fast first pass whose result the pencil
+//! then certifies.
 //!
 //! The Hamiltonian's eigenvalues are computed after balancing by exact powers of two, and
 //! every frequency-response solve is equilibrated: without that, a badly scaled model (a
@@ -88,7 +90,8 @@ struct LevelSet {
 }
 
 /// Continuous-time level-set iteration.
-fn level_set(sys: &StateSpace, tol: f64) -> Result<LevelSet, LtiError> {
+/// `start`: a known attained `(σ, ω)` to begin from instead of the initial candidates.
+fn level_set(sys: &StateSpace, tol: f64, start: Option<(f64, f64)>) -> Result<LevelSet, LtiError> {
     let (n, m, p) = (sys.nstates(), sys.ninputs(), sys.noutputs());
     // Initial lower bound from σ_max at the ends of the frequency range and at the pole
     // frequencies (resonances sit near |λ| in continuous time, at arg λ / dt in discrete).
@@ -134,11 +137,16 @@ fn level_set(sys: &StateSpace, tol: f64) -> Result<LevelSet, LtiError> {
             bracket: None,
         });
     }
-    for &w in &cands {
-        let s = sigma_at(sys, w)?;
-        if s > glb {
-            glb = s;
-            wpk = w;
+    if let Some((v, w)) = start {
+        glb = v;
+        wpk = w;
+    } else {
+        for &w in &cands {
+            let s = sigma_at(sys, w)?;
+            if s > glb {
+                glb = s;
+                wpk = w;
+            }
         }
     }
     if glb == 0.0 {
@@ -313,6 +321,62 @@ fn unit_circle_eigenvalues(sys: &StateSpace, gamma: f64, dt: f64) -> Result<Vec<
     Ok(w)
 }
 
+/// Bilinear map of a discrete system, `z = (1 + s)/(1 − s)`: `G_c(s) = G_d((1+s)/(1−s))`.
+fn bilinear_to_continuous(sys: &StateSpace) -> Result<StateSpace, LtiError> {
+    let n = sys.nstates();
+    let api = &sys.a + Mat::<f64>::identity(n, n);
+    let why = "A has an eigenvalue at z = −1";
+    let ac = solve(
+        api.as_ref(),
+        (&sys.a - Mat::<f64>::identity(n, n)).as_ref(),
+        "A + I",
+        why,
+    )?;
+    let pb = solve(api.as_ref(), sys.b.as_ref(), "A + I", why)?;
+    let cp = crate::dense::rsolve(api.as_ref(), sys.c.as_ref(), "A + I", why)?;
+    let r = std::f64::consts::SQRT_2;
+    let d = &sys.d - &sys.c * &pb;
+    StateSpace::new(
+        ac,
+        &pb * faer::Scale(r),
+        &cp * faer::Scale(r),
+        d,
+        SampleTime::Continuous,
+    )
+}
+
+/// Discrete level set: a fast first pass on the bilinear image (real Hamiltonian
+/// eigenvalues), then certification — and, if needed, continuation — on the unit circle
+/// with the symplectic pencil, starting from the first pass's peak re-evaluated on the
+/// original system. Typically the second stage is a single QZ that finds no crossing.
+fn level_set_discrete(sys: &StateSpace, tol: f64, dt: f64) -> Result<LevelSet, LtiError> {
+    let theta = |w: f64| {
+        if w.is_infinite() {
+            std::f64::consts::PI
+        } else {
+            2.0 * w.atan()
+        }
+    };
+    let Ok(image) = bilinear_to_continuous(sys) else {
+        return level_set(sys, tol, None);
+    };
+    let coarse = level_set(&image, tol, None)?;
+    let peak = theta(coarse.peak) / dt;
+    let mut start = (sigma_at(sys, peak)?, peak);
+    // the ends of the range on the original system, in case rounding in the image hid them
+    for w in [0.0, std::f64::consts::PI / dt] {
+        let s = sigma_at(sys, w)?;
+        if s > start.0 {
+            start = (s, w);
+        }
+    }
+    let fine = level_set(sys, tol, Some(start))?;
+    let bracket = fine.bracket.or(coarse
+        .bracket
+        .map(|(lo, hi)| (theta(lo) / dt, theta(hi) / dt)));
+    Ok(LevelSet { bracket, ..fine })
+}
+
 /// H∞ norm of a stable system to relative tolerance `rel_tol` (e.g. `1e-8`).
 ///
 /// Errors: [`LtiError::Unstable`]; `rel_tol` outside `[1e-14, 0.1]`;
@@ -326,7 +390,10 @@ pub fn hinf_norm(sys: &StateSpace, rel_tol: f64) -> Result<HinfNorm, LtiError> {
         });
     }
     sys.require_stable("hinf_norm")?;
-    let ls = level_set(sys, rel_tol)?;
+    let ls = match sys.sample_time {
+        SampleTime::Continuous => level_set(sys, rel_tol, None)?,
+        SampleTime::Discrete(dt) => level_set_discrete(sys, rel_tol, dt)?,
+    };
     let (mut value, mut peak) = (ls.value, ls.peak);
     // Golden-section polish inside the last level-set interval around the peak (only ever
     // raising the attained lower bound).
