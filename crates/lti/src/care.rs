@@ -185,6 +185,28 @@ mod tests {
         assert!((sol.closed_loop_poles[0].re + (a * a + q / r).sqrt()).abs() < 1e-14);
     }
 
+    // Reference (analytic): indefinite R of the continuous H∞ form. A = −1, B = [1 1], Q = 1,
+    // R = diag(1, −4): B R⁻¹ Bᵀ = 3/4, so −2X − (3/4)X² + 1 = 0, X = (√7 − 2)/(3/2), and
+    // A − BK = −1 − (3/4)X = −√7/2.
+    #[test]
+    fn indefinite_r_scalar_case() {
+        let sol = care(
+            faer::mat![[-1.0]].as_ref(),
+            faer::mat![[1.0, 1.0]].as_ref(),
+            faer::mat![[1.0]].as_ref(),
+            faer::mat![[1.0, 0.0], [0.0, -4.0]].as_ref(),
+            None,
+        )
+        .unwrap();
+        let x = (7f64.sqrt() - 2.0) / 1.5;
+        assert!(
+            (sol.x[(0, 0)] - x).abs() < 8.0 * f64::EPSILON,
+            "{}",
+            sol.x[(0, 0)]
+        );
+        assert!((sol.closed_loop_poles[0].re + 7f64.sqrt() / 2.0).abs() < 1e-14);
+    }
+
     // Reference: undamped oscillator without input: not stabilizable, typed error.
     #[test]
     fn no_stabilizing_solution() {
