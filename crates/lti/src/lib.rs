@@ -13,14 +13,14 @@
 //! |---|---|
 //! | matrix exponential (Padé 13, scaling and squaring) | [`expm`] |
 //! | discretization: ZOH $\exp\big(\begin{smallmatrix}A&B\\0&0\end{smallmatrix}dt\big)$, Tustin $s = k\frac{z-1}{z+1}$ | [`c2d`], [`d2c`] |
-//! | transfer functions (descending powers of s or q) | [`TransferFunction`], [`StateSpace::to_tf`] |
+//! | transfer functions (descending powers of s or q), minimal realizations | [`TransferFunction`], [`StateSpace::to_tf`], [`StateSpace::minreal`] |
 //! | interconnection, LFTs $\mathcal F_l(P,K) = P_{11} + P_{12}K(I-P_{22}K)^{-1}P_{21}$ | [`series`], [`parallel`], [`feedback`], [`append`], [`lft_lower`], [`lft_upper`], [`StateSpace::select`] |
 //! | frequency response $G(j\omega)$ or $G(e^{j\omega dt})$ | [`freqresp`], [`bode`], [`StateSpace::eval`] |
 //! | poles and transmission zeros | [`StateSpace::poles`], [`StateSpace::zeros`] |
 //! | Lyapunov $AX + XA^\top + Q = 0$, $AXA^\top - X + Q = 0$ | [`lyap`], [`dlyap`] |
-//! | Riccati (stabilizing solution, indefinite $R$ allowed for the DARE) | [`dare`], [`care`] |
+//! | Riccati (stabilizing solution, indefinite $R$ allowed) | [`dare`], [`care`], [`dare_with`], [`care_with`], [`RiccatiOptions`] |
 //! | norms $\|G\|_2$, $\|G\|_\infty$ (level-set / Hamiltonian) | [`h2_norm`], [`hinf_norm`] |
-//! | balanced truncation, Hankel singular values | [`balanced_truncation`] |
+//! | balanced truncation, Gramians, Hankel singular values | [`balanced_truncation`], [`gramians`], [`hankel_singular_values`] |
 //! | simulation | [`lsim`], [`lsim_zoh`], [`impulse`], [`step`] |
 //!
 //! The DARE solved by [`dare`] is

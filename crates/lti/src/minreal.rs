@@ -3,8 +3,8 @@
 //!
 //! The controllable subspace `𝒦 = span[B, AB, A²B, …]` is built one Krylov block at a time
 //! with full re-orthogonalization; each new block's rank is decided by its singular values
-//! (`σ > tol · max(1, ‖A‖_F, ‖B‖_F)`), which is the orthogonal staircase reduction in exact
-//! arithmetic. With an orthonormal basis `V` of `𝒦` the controllable part is
+//! (`σ > tol · ‖B‖_F` for the first block, `σ > tol · ‖A‖_F` for the later ones, in balanced
+//! coordinates), which is the orthogonal staircase reduction in exact arithmetic. With an orthonormal basis `V` of `𝒦` the controllable part is
 //! `(Vᵀ A V, Vᵀ B, C V, D)`; applying the same to the dual `(Aᵀ, Cᵀ)` removes the
 //! unobservable part. Transfer function and sample time are unchanged.
 
@@ -19,7 +19,10 @@ fn controllable_basis(
     tol: f64,
 ) -> Result<Mat<f64>, LtiError> {
     let n = a.nrows();
-    let scale = 1.0f64.max(a.norm_l2()).max(b.norm_l2());
+    // Rank thresholds relative to the natural size of each block: ‖B‖ for the first block
+    // (so a rescaled input changes nothing) and ‖A‖ for the later ones, which are A times an
+    // orthonormal basis.
+    let mut scale = b.norm_l2();
     let mut basis: Vec<Col<f64>> = Vec::new();
     let mut block = b.to_owned();
     while basis.len() < n && block.ncols() > 0 {
@@ -54,6 +57,7 @@ fn controllable_basis(
         let next = Mat::from_fn(n, added.len(), |i, j| added[j][i]);
         block = a * &next;
         basis.extend(added);
+        scale = a.norm_l2();
     }
     Ok(Mat::from_fn(n, basis.len(), |i, j| basis[j][i]))
 }
@@ -73,10 +77,16 @@ impl StateSpace {
                 allowed: "finite and > 0".into(),
             });
         }
-        let vc = controllable_basis(self.a.as_ref(), self.b.as_ref(), tol)?;
-        let ac = vc.transpose() * &self.a * &vc;
-        let bc = vc.transpose() * &self.b;
-        let cc = &self.c * &vc;
+        // Work in balanced coordinates (an exact similarity), so badly scaled physical
+        // states do not masquerade as rank deficiency.
+        let (a, dd) = crate::balance::balance(self.a.as_ref());
+        let n = self.nstates();
+        let b = Mat::from_fn(n, self.ninputs(), |i, j| self.b[(i, j)] / dd[i]);
+        let c = Mat::from_fn(self.noutputs(), n, |i, j| self.c[(i, j)] * dd[j]);
+        let vc = controllable_basis(a.as_ref(), b.as_ref(), tol)?;
+        let ac = vc.transpose() * &a * &vc;
+        let bc = vc.transpose() * &b;
+        let cc = &c * &vc;
         let vo = controllable_basis(ac.transpose(), cc.transpose(), tol)?;
         let am = vo.transpose() * &ac * &vo;
         let bm = vo.transpose() * &bc;
@@ -104,5 +114,27 @@ mod tests {
         let m = sys.minreal(None).unwrap();
         assert_eq!(m.nstates(), 1);
         assert!((m.a[(0, 0)] + 1.0).abs() < 1e-14);
+    }
+
+    // Reference: a minimal system is left alone whatever its scaling — the ZOH model of a
+    // lightly damped mode (A ≈ I, B ~ 1e-7…1e-3) and the same system with B scaled by 1e-9
+    // both stay at two states.
+    #[test]
+    fn badly_scaled_minimal_systems_are_kept() {
+        let sys = StateSpace::new(
+            faer::mat![[0.0, 1.0], [-250000.0, -10.0]],
+            faer::mat![[0.0], [1.0]],
+            faer::mat![[1.0, 0.0]],
+            faer::mat![[0.0]],
+            SampleTime::Continuous,
+        )
+        .unwrap();
+        let d = crate::c2d(&sys, 1e-3, crate::Discretization::Zoh).unwrap();
+        assert_eq!(d.minreal(None).unwrap().nstates(), 2);
+        let tiny = StateSpace {
+            b: &d.b * faer::Scale(1e-9),
+            ..d.clone()
+        };
+        assert_eq!(tiny.minreal(None).unwrap().nstates(), 2);
     }
 }
