@@ -155,6 +155,28 @@ mod tests {
         assert_eq!(d.sample_time, SampleTime::Discrete(t));
     }
 
+    // Reference (analytic): double integrator (singular A), ZOH: A_d = [[1, T], [0, 1]],
+    // B_d = [T²/2; T]. Tolerance: a few ulps.
+    #[test]
+    fn zoh_double_integrator() {
+        let t = 0.05;
+        let sys = StateSpace::new(
+            faer::mat![[0.0, 1.0], [0.0, 0.0]],
+            faer::mat![[0.0], [1.0]],
+            faer::mat![[1.0, 0.0]],
+            faer::mat![[0.0]],
+            SampleTime::Continuous,
+        )
+        .unwrap();
+        let d = c2d(&sys, t, Discretization::Zoh).unwrap();
+        let (ad, bd) = (
+            faer::mat![[1.0, t], [0.0, 1.0]],
+            faer::mat![[t * t / 2.0], [t]],
+        );
+        assert!((&d.a - &ad).norm_max() < 4.0 * f64::EPSILON);
+        assert!((&d.b - &bd).norm_max() < 4.0 * f64::EPSILON * t);
+    }
+
     #[test]
     fn refuses_wrong_domain_and_dt() {
         let sys = StateSpace::new(
