@@ -67,7 +67,8 @@ pub fn h2_norm(sys: &StateSpace) -> Result<f64, LtiError> {
 /// Result of [`hinf_norm`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HinfNorm {
-    /// `‖G‖∞`, a lower bound within the requested relative tolerance (attained at the peak).
+    /// An attained value `σ_max G` at `peak_frequency` with
+    /// `value ≤ ‖G‖∞ ≤ (1 + 2·rel_tol)·value`.
     pub value: f64,
     /// Frequency of the peak in rad/s (`∞` for a continuous system whose peak is at ω = ∞;
     /// in `[0, π/dt]` for a discrete one).
