@@ -12,5 +12,6 @@ pub mod output;
 pub mod reproduce;
 pub mod scenario;
 pub mod structural;
+pub mod sweep;
 
 pub use scenario::{Scenario, ScenarioError};

@@ -5,7 +5,7 @@ use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use sweep_cli::controller::ControllerFile;
 use sweep_cli::output::write_atomic;
-use sweep_cli::{design, identification, reproduce, structural, Scenario};
+use sweep_cli::{design, identification, reproduce, structural, sweep, Scenario};
 
 #[derive(Parser)]
 #[command(
@@ -124,6 +124,32 @@ enum Command {
         /// Folder for controller.json.
         #[arg(long)]
         out: Option<PathBuf>,
+    },
+    /// Sweep any scenario keys over a grid, in parallel and resumable; one JSON line per case
+    /// appended to --out (default results/sweep.jsonl) in case order.
+    Sweep {
+        /// Base scenario: harmonic, flutter or FILE.toml.
+        #[arg(long, default_value = "harmonic")]
+        case: String,
+        /// Overrides applied to every case (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+        /// An axis: key=v1,v2,... or key=a..b (integers); repeat for a product grid.
+        #[arg(long = "grid", value_name = "KEY=VALUES", required = true)]
+        grid: Vec<String>,
+        /// What each case computes.
+        #[arg(long, value_enum, default_value = "pipeline")]
+        stage: sweep::Stage,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Grids larger than this need --yes.
+        #[arg(long, default_value_t = 1000)]
+        max_cases: usize,
+        #[arg(long)]
+        yes: bool,
+        #[arg(long, default_value = "results/sweep.jsonl")]
+        out: PathBuf,
     },
     /// The main job: both paper cases end to end, every claim beside the measured value;
     /// writes report.md, results.json and the CSV behind each figure to --out (default results/).
@@ -417,6 +443,34 @@ fn run(cli: Cli) -> Result<()> {
                 r.gamma,
                 r.closed_loop_norm,
                 r.controller.nstates()
+            );
+        }
+        Command::Sweep {
+            case,
+            overrides,
+            grid,
+            stage,
+            jobs,
+            max_cases,
+            yes,
+            out,
+        } => {
+            use std::io::IsTerminal;
+            let opts = sweep::SweepOptions {
+                case: &case,
+                overrides: &overrides,
+                grid: &grid,
+                stage,
+                jobs: jobs
+                    .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+                max_cases,
+                yes,
+                progress: std::io::stderr().is_terminal(),
+            };
+            let (ran, skipped) = sweep::run_sweep(&opts, &out)?;
+            println!(
+                "{ran} cases run, {skipped} already in {} (skipped)",
+                out.display()
             );
         }
         Command::Reproduce {
