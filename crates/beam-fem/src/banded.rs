@@ -259,6 +259,15 @@ impl BandedLu {
         self.factored = false;
     }
 
+    /// Add `alpha ·` a matrix saved from [`BandedLu::raw`] to the loaded matrix.
+    #[track_caller]
+    pub fn axpy_raw(&mut self, alpha: f64, raw: &[f64]) {
+        debug_assert!(!self.factored);
+        for (x, r) in self.ab.iter_mut().zip(raw) {
+            *x += alpha * r;
+        }
+    }
+
     /// Add `v` to entry `(i, j)` of the loaded (not yet factored) matrix.
     #[inline]
     #[track_caller]
@@ -331,24 +340,42 @@ impl BandedLu {
     fn factor_without_pivoting(&mut self) -> bool {
         let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld);
         let kv = kl + ku;
+        // In column-major band storage A(j + i, j) = ab[cj + i] and A(j, j + k) =
+        // ab[cj + (ld − 1) k], with cj = j·ld + kv the diagonal.
+        let step = ld - 1;
         for j in 0..n {
-            let cj = j * ld + kv; // index of A(j, j); A(j + i, j) = ab[cj + i]
-                                  // A pivot that lost most of its original diagonal entry signals cancellation
-                                  // (the comparison also rejects NaN).
+            let cj = j * ld + kv;
+            // A pivot that lost most of its original diagonal entry signals cancellation (the
+            // comparison also rejects NaN).
             let piv = self.ab[cj];
             let acceptable = piv.abs() * MAX_GROWTH > self.backup[cj].abs();
             if !acceptable {
                 return false;
             }
-            let km = kl.min(n - 1 - j);
             let inv = 1.0 / piv;
             self.inv_diag[j] = inv;
-            let (head, tail) = self.ab.split_at_mut(cj + 1);
-            let l = &mut tail[..km];
-            l.iter_mut().for_each(|x| *x *= inv);
-            let _ = head;
-            for c in (j + 1)..=(j + ku).min(n - 1) {
-                let cc = c * ld + kv + j - c; // A(j, c); A(j + i, c) = ab[cc + i]
+            if kl == 3 && ku == 3 && j + 3 < n {
+                // The Hermite band, interior column: a fixed 4×4 window the compiler unrolls.
+                let w: &mut [f64; 31] = (&mut self.ab[cj..cj + 31]).try_into().expect("window");
+                let l = [w[1] * inv, w[2] * inv, w[3] * inv];
+                w[1] = l[0];
+                w[2] = l[1];
+                w[3] = l[2];
+                for k in 1..=3 {
+                    let cc = 9 * k;
+                    let t = w[cc];
+                    w[cc + 1] -= l[0] * t;
+                    w[cc + 2] -= l[1] * t;
+                    w[cc + 3] -= l[2] * t;
+                }
+                continue;
+            }
+            let km = kl.min(n - 1 - j);
+            for x in &mut self.ab[cj + 1..cj + 1 + km] {
+                *x *= inv;
+            }
+            for k in 1..=ku.min(n - 1 - j) {
+                let cc = cj + step * k;
                 let t = self.ab[cc];
                 if t != 0.0 {
                     let (lcol, ccol) = self.ab.split_at_mut(cc + 1);
@@ -423,6 +450,15 @@ impl BandedLu {
             let (kl, ku, ld) = (self.kl, self.ku, self.ld);
             for j in 0..n {
                 let bj = b[j];
+                if kl == 3 && j + 3 < n {
+                    let cj = j * ld + kv;
+                    let l: &[f64; 3] = self.ab[cj + 1..cj + 4].try_into().expect("L column");
+                    let x: &mut [f64; 3] = (&mut b[j + 1..j + 4]).try_into().expect("window");
+                    x[0] -= l[0] * bj;
+                    x[1] -= l[1] * bj;
+                    x[2] -= l[2] * bj;
+                    continue;
+                }
                 if bj != 0.0 {
                     let cj = j * ld + kv;
                     let km = kl.min(n - 1 - j);
@@ -436,6 +472,14 @@ impl BandedLu {
                 let cj = j * ld + kv;
                 let bj = b[j] * self.inv_diag[j];
                 b[j] = bj;
+                if ku == 3 && j >= 3 {
+                    let u: &[f64; 3] = self.ab[cj - 3..cj].try_into().expect("U column");
+                    let x: &mut [f64; 3] = (&mut b[j - 3..j]).try_into().expect("window");
+                    x[0] -= u[0] * bj;
+                    x[1] -= u[1] * bj;
+                    x[2] -= u[2] * bj;
+                    continue;
+                }
                 let lo = j.saturating_sub(ku);
                 let u = &self.ab[cj - (j - lo)..cj];
                 for (x, ui) in b[lo..j].iter_mut().zip(u) {

@@ -39,6 +39,8 @@ pub(crate) struct Workspace {
     /// `base` in the LU workspace's storage (refilled by a copy).
     base_raw: Vec<f64>,
     base_for: Option<TangentCoefficients>,
+    /// G in the LU workspace's storage (the stiffening term N G is added by an axpy).
+    geometric_raw: Vec<f64>,
     lu: BandedLu,
     factored_for: Option<TangentCoefficients>,
     mass_lu: BandedLu,
@@ -53,6 +55,9 @@ impl Workspace {
     pub(crate) fn new(model: &Model) -> Result<Self, FemError> {
         let n = model.ndof;
         let nf = n + model.offset;
+        let mut lu = BandedLu::new(n, BAND, BAND);
+        lu.load(&[(1.0, &model.geometric)]);
+        let geometric_raw = lu.raw().to_vec();
         let mut mass_lu = BandedLu::new(n, BAND, BAND);
         mass_lu.load(&[(1.0, &model.mass)]);
         mass_lu.factor()?;
@@ -74,7 +79,8 @@ impl Workspace {
             base: Banded::zeros(n, BAND, BAND),
             base_raw: Vec::new(),
             base_for: None,
-            lu: BandedLu::new(n, BAND, BAND),
+            geometric_raw,
+            lu,
             factored_for: None,
             mass_lu,
             sm_g: vec![0.0; n],
@@ -159,20 +165,29 @@ impl FemDynamics<'_> {
         let w = &mut *self.work;
         w.lu.load_raw(&w.base_raw);
         if model.stretching != 0.0 {
-            w.lu.add_banded(c.stiffness * w.normal_force, &model.geometric);
+            w.lu.axpy_raw(c.stiffness * w.normal_force, &w.geometric_raw);
         }
         if let (Some(law), PistonTheory::Full) = (model.piston.as_ref(), model.config.aero.theory) {
             let t = &model.table;
             let off = model.offset;
             let (ck, cc) = (c.stiffness * law.mach, c.damping * law.inv_a_inf);
             for e in 0..model.elements {
+                // ke = Σ_g s_g N_g (ck N'_g + cc N_g)ᵀ, as outer products N_g ⊗ q_g.
                 let mut ke = [0.0; 16];
                 for g in 0..7 {
                     let s = -w.dp[7 * e + g] * t.weights[g];
                     let (s1, s2) = (s * ck, s * cc);
-                    let (p1, p2) = (&t.value_slope[g], &t.value_value[g]);
-                    for k in 0..16 {
-                        ke[k] += s1 * p1[k] + s2 * p2[k];
+                    let (n, sl) = (&t.values[g], &t.slopes[g]);
+                    let q = [
+                        s1 * sl[0] + s2 * n[0],
+                        s1 * sl[1] + s2 * n[1],
+                        s1 * sl[2] + s2 * n[2],
+                        s1 * sl[3] + s2 * n[3],
+                    ];
+                    for (row, ni) in ke.chunks_exact_mut(4).zip(n) {
+                        for (x, qj) in row.iter_mut().zip(&q) {
+                            *x += ni * qj;
+                        }
                     }
                 }
                 if 2 * e >= off {

@@ -24,10 +24,6 @@ pub struct GaussTable {
     pub slopes: [[f64; 4]; 7],
     /// $N_k''$ at each point.
     pub curvatures: [[f64; 4]; 7],
-    /// Outer products $N_i N_j'$ at each point, row-major (the piston slope tangent).
-    pub value_slope: [[f64; 16]; 7],
-    /// Outer products $N_i N_j$ at each point, row-major (the piston rate tangent).
-    pub value_value: [[f64; 16]; 7],
 }
 
 impl GaussTable {
@@ -37,8 +33,6 @@ impl GaussTable {
             values: [[0.0; 4]; 7],
             slopes: [[0.0; 4]; 7],
             curvatures: [[0.0; 4]; 7],
-            value_slope: [[0.0; 16]; 7],
-            value_value: [[0.0; 16]; 7],
         };
         for g in 0..7 {
             let xi = 0.5 * (GAUSS7_POINTS[g] + 1.0);
@@ -46,12 +40,6 @@ impl GaussTable {
             t.values[g] = hermite::values(xi, h);
             t.slopes[g] = hermite::slopes(xi, h);
             t.curvatures[g] = hermite::curvatures(xi, h);
-            for i in 0..4 {
-                for j in 0..4 {
-                    t.value_slope[g][4 * i + j] = t.values[g][i] * t.slopes[g][j];
-                    t.value_value[g][4 * i + j] = t.values[g][i] * t.values[g][j];
-                }
-            }
         }
         t
     }
