@@ -124,3 +124,19 @@ fn bad_grids_are_rejected() {
         assert!(e.contains("lambdas"), "{e}");
     }
 }
+
+// Reference: aerodynamic damping (ρ∞a∞ ẇ from first-order piston theory, μ = 0.1, M∞ = 8)
+// can only delay the coalescence instability (it adds a positive-definite ∝ M damping), and the
+// crossing is then a Hopf crossing with one eigenvalue pair reaching Re s = 0.
+#[test]
+fn aero_damping_delays_flutter() {
+    let mut cfg = undamped(20, ClampMethod::Eliminate);
+    cfg.aero.lambda = Some(600.0);
+    cfg.aero.mu = Some(0.1);
+    cfg.aero.flutter_damping = true;
+    let r = flutter_analysis(&cfg, &grid()).unwrap();
+    let lc = r.critical_lambda.unwrap();
+    assert!(lc > 135.4 && lc < 200.0, "{lc}");
+    let just_below = flutter_analysis(&cfg, &[0.999 * lc]).unwrap();
+    assert!(just_below.trace[0].eigenvalues.iter().all(|e| e.0 < 0.0));
+}
