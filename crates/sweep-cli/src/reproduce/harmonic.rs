@@ -295,6 +295,10 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
                     "low sensitivity (attenuation kept)",
                     match a {
                         Some(a) => format!("attenuation {a:.2}"),
+                        None if o.self_excited => format!(
+                            "unstable: self-excited oscillation, rms {} mm",
+                            fmt_opt(o.rms.map(|r| 1e3 * r), 3)
+                        ),
                         None => "unstable".into(),
                     },
                     "",

@@ -11,9 +11,16 @@ pub struct Outcome {
     /// Steady-state amplitude (m): the sine fit at the disturbance frequency when there is a
     /// disturbance, half the peak-to-peak otherwise; `None` when the run failed.
     pub amplitude: Option<f64>,
+    /// rms of the last quarter (m).
+    pub rms: Option<f64>,
     /// rms of the last quarter over rms of the third quarter: > [`GROWTH_UNSTABLE`] = growing.
     pub growth: Option<f64>,
-    /// Bounded response (no Newton failure, not growing).
+    /// The response is dominated by an oscillation the disturbance does not explain: with a
+    /// harmonic disturbance, the rms exceeds [`SELF_EXCITED_RMS`] × the rms of the sine fit.
+    /// (A loop destabilized by a moved actuator can saturate into a limit cycle of the
+    /// stiffening nonlinearity: bounded, yet unstable about the origin.)
+    pub self_excited: bool,
+    /// Bounded, not growing and not self-excited (no Newton failure).
     pub stable: bool,
     pub error: Option<String>,
     #[serde(skip)]
@@ -22,6 +29,8 @@ pub struct Outcome {
 
 /// A response whose rms grows by more than this from the third to the last quarter is unstable.
 pub const GROWTH_UNSTABLE: f64 = 1.5;
+/// rms / (sine-fit amplitude / √2) above this is an oscillation other than the forced one.
+pub const SELF_EXCITED_RMS: f64 = 2.0;
 
 fn rms(y: &[f64]) -> f64 {
     (y.iter().map(|v| v * v).sum::<f64>() / y.len().max(1) as f64).sqrt()
@@ -37,11 +46,18 @@ pub fn run(label: &str, scenario: &Scenario, controller: Option<&lti::StateSpace
                 (q > 0).then(|| rms(&y[3 * q..]) / rms(&y[2 * q..3 * q]).max(f64::MIN_POSITIVE));
             let ss = &report.steady_state;
             let amplitude = ss.sine_fit_amplitude.unwrap_or(ss.half_peak_to_peak);
-            let stable = amplitude.is_finite() && growth.is_none_or(|g| g <= GROWTH_UNSTABLE);
+            let self_excited = ss
+                .sine_fit_amplitude
+                .is_some_and(|a| ss.rms > SELF_EXCITED_RMS * a / std::f64::consts::SQRT_2);
+            let stable = amplitude.is_finite()
+                && !self_excited
+                && growth.is_none_or(|g| g <= GROWTH_UNSTABLE);
             Outcome {
                 label: label.to_string(),
                 amplitude: Some(amplitude),
+                rms: Some(ss.rms),
                 growth,
+                self_excited,
                 stable,
                 error: None,
                 series: Some(report.series),
@@ -50,7 +66,9 @@ pub fn run(label: &str, scenario: &Scenario, controller: Option<&lti::StateSpace
         Err(e) => Outcome {
             label: label.to_string(),
             amplitude: None,
+            rms: None,
             growth: None,
+            self_excited: false,
             stable: false,
             error: Some(e.to_string()),
             series: None,
