@@ -1,0 +1,67 @@
+"""aeroctl: low-order H2/H∞ controller design for aeroelastic vibration suppression.
+
+Python bindings of the Rust pipeline (nonlinear cantilever-beam FEM with piston theory, ARX
+identification, discrete H∞ synthesis, sampled-data validation) with numpy arrays in and out,
+and :mod:`aeroctl.plot`, which redraws every figure of the paper from a ``reproduce`` folder.
+
+>>> import aeroctl
+>>> sc = aeroctl.Scenario.builtin("harmonic").with_(beam__elements=20)
+>>> K = aeroctl.design(sc)                     # identify + H∞ design
+>>> t, y, u = aeroctl.simulate(sc, controller=K)
+"""
+
+from ._core import (
+    IdentificationError,
+    InputError,
+    InternalError,
+    ScenarioError,
+    SimulationError,
+    SynthesisError,
+    __version__,
+)
+from .pipeline import (
+    ArxModel,
+    ArxResult,
+    Controller,
+    HinfsynResult,
+    IdentificationResult,
+    Scenario,
+    SimulationResult,
+    StateSpace,
+    arx,
+    design,
+    flutter,
+    hinfsyn,
+    identify,
+    modes,
+    reproduce,
+    simulate,
+    sweep,
+)
+
+__all__ = [
+    "__version__",
+    "Scenario",
+    "StateSpace",
+    "Controller",
+    "SimulationResult",
+    "ArxModel",
+    "ArxResult",
+    "IdentificationResult",
+    "HinfsynResult",
+    "modes",
+    "flutter",
+    "simulate",
+    "identify",
+    "design",
+    "hinfsyn",
+    "arx",
+    "reproduce",
+    "sweep",
+    "ScenarioError",
+    "InputError",
+    "SimulationError",
+    "IdentificationError",
+    "SynthesisError",
+    "InternalError",
+]

@@ -1,0 +1,531 @@
+"""The public Python API over the native module ``aeroctl._core``.
+
+Everything here only converts: Python values to the override strings and float64 arrays the
+Rust functions take, and the Rust results (JSON text, the same serialization ``aeroctl ... --json``
+prints, and numpy arrays) back to small Python objects. No numerics happen in Python.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _core
+from ._core import InputError
+
+__all__ = [
+    "Scenario",
+    "StateSpace",
+    "Controller",
+    "SimulationResult",
+    "ArxModel",
+    "ArxResult",
+    "IdentificationResult",
+    "HinfsynResult",
+    "modes",
+    "flutter",
+    "simulate",
+    "identify",
+    "design",
+    "hinfsyn",
+    "arx",
+    "reproduce",
+    "sweep",
+]
+
+
+# --------------------------------------------------------------------------- scenarios
+
+
+def _override_value(value: Any) -> str:
+    """A Python value in the ``--set key=value`` syntax (TOML literals, bare words, ``none``)."""
+    if value is None:
+        return "none"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float, np.integer, np.floating)):
+        return repr(float(value)) if isinstance(value, (float, np.floating)) else str(int(value))
+    if isinstance(value, str):
+        return value
+    raise InputError(
+        f"override value {value!r} of type {type(value).__name__} is not allowed: "
+        "expected a number, a bool, a string or None"
+    )
+
+
+class Scenario:
+    """A resolved aeroctl scenario: a built-in paper case or a TOML file, plus overrides.
+
+    ``Scenario.builtin("harmonic").with_(beam__elements=40, **{"actuator.location": 0.7})``.
+    The scenario is validated (in Rust) when it is created, so a bad key or value raises
+    :class:`aeroctl.ScenarioError` here, not later in a simulation.
+    """
+
+    __slots__ = ("case", "overrides")
+
+    def __init__(self, case: Union[str, os.PathLike] = "harmonic", overrides: Sequence[str] = ()):
+        self.case = os.fspath(case)
+        self.overrides: Tuple[str, ...] = tuple(overrides)
+        _core.scenario_toml(self.case, list(self.overrides))
+
+    @classmethod
+    def builtin(cls, name: str) -> "Scenario":
+        """One of the paper's cases: ``"harmonic"`` (§IV.A) or ``"flutter"`` (§IV.B)."""
+        return cls(name)
+
+    @classmethod
+    def from_file(cls, path: Union[str, os.PathLike]) -> "Scenario":
+        """A scenario TOML file (the format ``aeroctl show-scenario`` prints)."""
+        return cls(path)
+
+    def with_(self, **overrides: Any) -> "Scenario":
+        """A copy with ``section.key = value`` overrides; ``beam__elements=40`` means
+        ``beam.elements=40`` (keyword names cannot hold dots) and ``None`` removes a key."""
+        extra = [f"{k.replace('__', '.')}={_override_value(v)}" for k, v in overrides.items()]
+        return Scenario(self.case, self.overrides + tuple(extra))
+
+    def to_toml(self) -> str:
+        """The fully resolved scenario (every key) as TOML."""
+        return _core.scenario_toml(self.case, list(self.overrides))
+
+    def to_dict(self) -> Dict[str, Any]:
+        """The fully resolved scenario as nested dicts."""
+        return json.loads(_core.scenario_json(self.case, list(self.overrides)))
+
+    def cli_args(self) -> List[str]:
+        """The equivalent ``aeroctl`` command-line options."""
+        args = ["--case", self.case]
+        for o in self.overrides:
+            args += ["--set", o]
+        return args
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Scenario) and self.to_dict() == other.to_dict()
+
+    def __repr__(self) -> str:
+        extra = "".join(f", {o!r}" for o in self.overrides)
+        return f"Scenario({self.case!r}{extra})"
+
+
+ScenarioLike = Union[Scenario, str]
+
+
+def _scenario(sc: ScenarioLike) -> Scenario:
+    return sc if isinstance(sc, Scenario) else Scenario(sc)
+
+
+def _args(sc: ScenarioLike) -> Tuple[str, List[str]]:
+    s = _scenario(sc)
+    return s.case, list(s.overrides)
+
+
+def _matrix(name: str, x: Any) -> np.ndarray:
+    """A 2-D C-contiguous float64 copy of ``x`` (a scalar is 1x1, a vector one row)."""
+    try:
+        a = np.array(x, dtype=np.float64, order="C", ndmin=2)
+    except (TypeError, ValueError) as e:
+        raise InputError(f"{name} is not a real matrix: {e}") from None
+    if a.ndim != 2:
+        raise InputError(f"{name} has {a.ndim} dimensions: expected a 2-D matrix")
+    return a
+
+
+def _vector(name: str, x: Any) -> np.ndarray:
+    try:
+        a = np.array(x, dtype=np.float64, order="C")
+    except (TypeError, ValueError) as e:
+        raise InputError(f"{name} is not a real vector: {e}") from None
+    if a.ndim != 1:
+        raise InputError(f"{name} has shape {a.shape}: expected a 1-D array")
+    return a
+
+
+# --------------------------------------------------------------------------- systems
+
+
+@dataclass
+class StateSpace:
+    """A state-space system ``x+ = A x + B u, y = C x + D u`` with python-control's ``dt``
+    (0 for continuous time, the sample period in seconds otherwise)."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    dt: float
+
+    @property
+    def nstates(self) -> int:
+        return int(self.A.shape[0])
+
+    @property
+    def ninputs(self) -> int:
+        return int(self.B.shape[1])
+
+    @property
+    def noutputs(self) -> int:
+        return int(self.C.shape[0])
+
+    def to_control(self) -> Any:
+        """The same system as a ``control.StateSpace`` (needs python-control)."""
+        import control  # optional dependency
+
+        return control.ss(self.A, self.B, self.C, self.D, self.dt)
+
+
+@dataclass
+class Controller(StateSpace):
+    """A designed controller ``u = K y`` and the γ it was built at."""
+
+    gamma: Optional[float] = None
+    method: Optional[str] = None
+    interconnection: Optional[str] = None
+    report: Dict[str, Any] = field(default_factory=dict, repr=False)
+
+    def to_dict(self) -> Dict[str, Any]:
+        """The ``controller.json`` layout that ``aeroctl simulate --controller`` reads."""
+        d: Dict[str, Any] = {k: getattr(self, k).tolist() for k in ("A", "B", "C", "D")}
+        d["dt"] = self.dt
+        for k in ("gamma", "method", "interconnection"):
+            if getattr(self, k) is not None:
+                d[k] = getattr(self, k)
+        return d
+
+    def save(self, path: Union[str, os.PathLike]) -> None:
+        """Write ``controller.json`` (readable by the CLI)."""
+        Path(path).write_text(json.dumps(self.to_dict(), indent=2))
+
+    @classmethod
+    def load(cls, path: Union[str, os.PathLike]) -> "Controller":
+        """Read a ``controller.json`` written by ``aeroctl design --out``."""
+        d = json.loads(Path(path).read_text())
+        return cls(
+            *(_matrix(k, d[k]) for k in ("A", "B", "C", "D")),
+            float(d["dt"]),
+            gamma=d.get("gamma"),
+            method=d.get("method"),
+            interconnection=d.get("interconnection"),
+        )
+
+
+def _ss(mats: Tuple[np.ndarray, ...], dt: float) -> StateSpace:
+    return StateSpace(*mats, dt)
+
+
+# --------------------------------------------------------------------------- structural
+
+
+def modes(sc: ScenarioLike = "harmonic", count: int = 5) -> Dict[str, Any]:
+    """Natural frequencies (aero off): ``frequencies_hz``, ``analytic_hz``, ``relative_error``
+    (float64 arrays), ``elements``, ``clamp``; the keys of ``aeroctl modes --json``."""
+    r = json.loads(_core.modes(*_args(sc), count))
+    for k in ("frequencies_hz", "analytic_hz", "relative_error"):
+        r[k] = np.asarray(r[k], dtype=np.float64)
+    return r
+
+
+def flutter(sc: ScenarioLike = "flutter", lambda_max: float = 400.0, points: int = 81) -> Dict[str, Any]:
+    """Linear flutter boundary on ``λ = 0..lambda_max``: ``critical_lambda``, ``frequency_hz``
+    (None without flutter), ``trace`` (as ``aeroctl flutter --json``), plus ``lambdas`` (points,)
+    and ``eigenvalues`` (points, modes) complex arrays in rad/s."""
+    r = json.loads(_core.flutter(*_args(sc), float(lambda_max), points))
+    r["lambdas"] = np.array([p["lambda"] for p in r["trace"]], dtype=np.float64)
+    r["eigenvalues"] = np.array(
+        [[complex(re, im) for re, im in p["eigenvalues"]] for p in r["trace"]], dtype=np.complex128
+    )
+    return r
+
+
+@dataclass
+class SimulationResult:
+    """A sampled-data run: tip deflection ``y`` (m), control force ``u`` (N) and disturbance
+    ``w`` (N/m) at ``t = k dt`` (s); unpacks as ``t, y, u = result``."""
+
+    t: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+    w: np.ndarray
+    dt: float
+    samples: int
+    closed_loop: bool
+    steady_state: Dict[str, Any]
+
+    def __iter__(self) -> Iterator[np.ndarray]:
+        return iter((self.t, self.y, self.u))
+
+
+def simulate(sc: ScenarioLike = "harmonic", controller: Optional[StateSpace] = None) -> SimulationResult:
+    """Simulate the nonlinear FEM (paper §III.D), open loop or closed with ``controller``.
+
+    The GIL is released while the FEM runs, so threads can simulate in parallel.
+    """
+    k = None
+    if controller is not None:
+        k = tuple(_matrix(n, getattr(controller, n)) for n in ("A", "B", "C", "D")) + (
+            float(controller.dt),
+        )
+    text, t, y, u, w = _core.simulate(*_args(sc), k)
+    r = json.loads(text)
+    return SimulationResult(
+        t=t, y=y, u=u, w=w, dt=r["dt"], samples=r["samples"], closed_loop=r["closed_loop"],
+        steady_state=r["steady_state"],
+    )
+
+
+# --------------------------------------------------------------------------- identification
+
+
+@dataclass
+class ArxModel:
+    """``y_{k+n} = Σ a_i y_{k+i} + Σ b_i u_{k+i}`` (paper §III.C), sample time ``dt`` (s)."""
+
+    a: np.ndarray
+    b: np.ndarray
+    dt: float
+    delay: int = 0
+
+    @property
+    def order(self) -> int:
+        return int(self.a.shape[0])
+
+
+@dataclass
+class ArxResult:
+    """An ARX order sweep: ``table`` (dict of float64 arrays, one entry per order: ``order``,
+    ``one_step_rmse``, ``validation_rmse``, ``fit_percent``, ``aic``, ``max_pole_radius``,
+    ``stable``), ``models`` by order, the selected order, and the raw report (``sweep``,
+    ``selection`` as in ``aeroctl arx --json``)."""
+
+    table: Dict[str, np.ndarray]
+    models: Dict[int, ArxModel]
+    selected_order: int
+    selection: Dict[str, Any]
+    report: Dict[str, Any] = field(repr=False)
+
+    @property
+    def selected_model(self) -> ArxModel:
+        return self.models[self.selected_order]
+
+
+def _nan(x: Optional[float]) -> float:
+    return np.nan if x is None else float(x)
+
+
+def _arx_result(report: Dict[str, Any]) -> ArxResult:
+    fits = report["sweep"]["fits"]
+    val = [f.get("validation") or {} for f in fits]
+    table = {
+        "order": np.array([f["order"] for f in fits], dtype=np.float64),
+        "one_step_rmse": np.array([f["one_step_rmse"] for f in fits], dtype=np.float64),
+        "validation_rmse": np.array([_nan(v.get("rmse")) for v in val], dtype=np.float64),
+        "fit_percent": np.array([_nan(v.get("fit_percent")) for v in val], dtype=np.float64),
+        "aic": np.array([_nan(f.get("aic")) for f in fits], dtype=np.float64),
+        "max_pole_radius": np.array([f["max_pole_radius"] for f in fits], dtype=np.float64),
+        "stable": np.array([f["stable"] for f in fits], dtype=bool),
+    }
+    models = {
+        int(f["order"]): ArxModel(
+            a=np.asarray(f["model"]["a"], dtype=np.float64),
+            b=np.asarray(f["model"]["b"], dtype=np.float64),
+            dt=float(f["model"]["dt"]),
+            delay=int(f["model"].get("delay", 0)),
+        )
+        for f in fits
+    }
+    return ArxResult(
+        table=table,
+        models=models,
+        selected_order=int(report["selection"]["order"]),
+        selection=report["selection"],
+        report=report,
+    )
+
+
+@dataclass
+class IdentificationResult(ArxResult):
+    """:class:`ArxResult` of the random-input experiment, plus its records and the output
+    spectrum (``spectrum_hz``, ``spectrum_m``) and the dominant frequency (Hz)."""
+
+    estimation: Dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    validation: Dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    dt: float = 0.0
+    spectrum_hz: np.ndarray = field(default_factory=lambda: np.empty(0))
+    spectrum_m: np.ndarray = field(default_factory=lambda: np.empty(0))
+    dominant_frequency_hz: Optional[float] = None
+
+
+def identify(sc: ScenarioLike = "harmonic") -> IdentificationResult:
+    """The random-input experiment on the nonlinear FEM and the ARX order sweep (§III.C);
+    the report's keys are those of ``aeroctl identify --json``."""
+    text, eu, ey, vu, vy, dt = _core.identify(*_args(sc))
+    report = json.loads(text)
+    base = _arx_result(report)
+    spec = report["output_spectrum"]
+    return IdentificationResult(
+        table=base.table,
+        models=base.models,
+        selected_order=base.selected_order,
+        selection=base.selection,
+        report=report,
+        estimation={"u": eu, "y": ey},
+        validation={"u": vu, "y": vy},
+        dt=dt,
+        spectrum_hz=np.asarray(spec["frequency_hz"], dtype=np.float64),
+        spectrum_m=np.asarray(spec["amplitude"], dtype=np.float64),
+        dominant_frequency_hz=report["dominant_frequency_hz"],
+    )
+
+
+def arx(
+    u: Any,
+    y: Any,
+    orders: Union[int, Sequence[int], range] = 15,
+    dt: float = 5e-3,
+    validation: Optional[Tuple[Any, Any]] = None,
+    select: str = "paper",
+) -> ArxResult:
+    """ARX order sweep on arrays (``aeroctl arx``): ``orders`` is ``N`` (1..N), a range, or
+    ``(min, max)`` inclusive; ``validation=(u_val, y_val)`` adds held-out RMSE and fit."""
+    if isinstance(orders, range):
+        if len(orders) == 0 or orders.step != 1:
+            raise InputError(f"orders = {orders!r} is not allowed: expected a non-empty range with step 1")
+        lo, hi = orders.start, orders.stop - 1
+    elif isinstance(orders, (int, np.integer)):
+        lo, hi = 1, int(orders)
+    else:
+        try:
+            lo, hi = (int(o) for o in orders)
+        except (TypeError, ValueError):
+            raise InputError(
+                f"orders = {orders!r} is not allowed: expected N, range(a, b) or (min, max)"
+            ) from None
+    val = None
+    if validation is not None:
+        val = (_vector("validation u", validation[0]), _vector("validation y", validation[1]))
+    text = _core.arx(_vector("u", u), _vector("y", y), float(dt), lo, hi, val, select)
+    return _arx_result(json.loads(text))
+
+
+# --------------------------------------------------------------------------- synthesis
+
+
+def design(sc: ScenarioLike = "harmonic") -> Controller:
+    """Identify, then design the discrete H∞ controller (§III.A–B): the controller's
+    ``A, B, C, D, dt, gamma``; ``report`` holds ``aeroctl design --json``'s ``design`` and
+    ``report["model"]`` the identified plant model (a :class:`StateSpace`)."""
+    s = _scenario(sc)
+    text, kmats, dt, gmats = _core.design(s.case, list(s.overrides))
+    report = json.loads(text)
+    report["model"] = _ss(gmats, dt)
+    return Controller(
+        *kmats,
+        dt,
+        gamma=report["gamma"],
+        method=report["method"],
+        interconnection=report["interconnection"],
+        report=report,
+    )
+
+
+@dataclass
+class HinfsynResult:
+    """python-control's ``K, CL, gam, rcond = hinfsyn(P, nmeas, ncon)`` in spirit: unpacks as
+    ``K, CL, gamma = result``."""
+
+    controller: Controller
+    closed_loop: StateSpace
+    gamma: float
+    gamma_bracket: Tuple[float, float]
+    closed_loop_norm: float
+    iterations: int
+    preprocessing: List[str]
+
+    def __iter__(self) -> Iterator[Any]:
+        return iter((self.controller, self.closed_loop, self.gamma))
+
+
+def hinfsyn(
+    A: Any,
+    B: Any,
+    C: Any,
+    D: Any,
+    nmeas: int,
+    ncon: int,
+    dt: float,
+    method: str = "riccati",
+    rel_tol: float = 1e-6,
+    design_margin: float = 0.0,
+) -> HinfsynResult:
+    """Discrete H∞ synthesis on the generalized plant ``(A, B, C, D, dt)`` whose last ``nmeas``
+    outputs are measurements and last ``ncon`` inputs controls (``aeroctl hinfsyn``)."""
+    mats = [_matrix(n, m) for n, m in zip("ABCD", (A, B, C, D))]
+    text, kmats, clmats = _core.hinfsyn(*mats, float(dt), nmeas, ncon, method, rel_tol, design_margin)
+    r = json.loads(text)
+    return HinfsynResult(
+        controller=Controller(*kmats, float(dt), gamma=r["gamma"], method=r["method"]),
+        closed_loop=_ss(clmats, float(dt)),
+        gamma=r["gamma"],
+        gamma_bracket=tuple(r["gamma_opt_bracket"]),
+        closed_loop_norm=r["closed_loop_norm"],
+        iterations=r["iterations"],
+        preprocessing=r["preprocessing"],
+    )
+
+
+# --------------------------------------------------------------------------- batch
+
+
+def reproduce(
+    out_dir: Union[str, os.PathLike] = "results",
+    case: str = "all",
+    overrides: Sequence[str] = (),
+) -> Dict[str, Any]:
+    """Both paper cases end to end (``aeroctl reproduce``): writes ``report.md``,
+    ``results.json`` and the figure CSVs into ``out_dir`` and returns ``results.json``."""
+    return json.loads(_core.reproduce(case, list(overrides), os.fspath(out_dir)))
+
+
+def _grid_specs(grid: Union[Mapping[str, Any], Sequence[str]]) -> List[str]:
+    if isinstance(grid, Mapping):
+        specs = []
+        for key, values in grid.items():
+            if isinstance(values, (str, range)) or not hasattr(values, "__iter__"):
+                values = [values] if not isinstance(values, range) else list(values)
+            specs.append(f"{key}={','.join(_override_value(v) for v in values)}")
+        return specs
+    return list(grid)
+
+
+def sweep(
+    grid: Union[Mapping[str, Any], Sequence[str]],
+    jobs: Optional[int] = None,
+    scenario: ScenarioLike = "harmonic",
+    stage: str = "pipeline",
+    out: Optional[Union[str, os.PathLike]] = None,
+    max_cases: int = 1000,
+) -> Any:
+    """Run every case of the product ``grid`` (``{"actuator.location": [0.5, 0.7]}`` or
+    ``["actuator.location=0.5,0.7"]``) on ``jobs`` threads (``aeroctl sweep``).
+
+    Returns the rows (keys as in the README: ``index``, ``overrides``, ``selected_order``,
+    ``gamma``, ``open_loop_amplitude``, ...) as a pandas DataFrame when pandas is installed,
+    else a list of dicts. With ``out`` the JSON-lines file is kept (and resumed if re-run).
+    """
+    s = _scenario(scenario)
+    jobs = (os.cpu_count() or 1) if jobs is None else jobs
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(out) if out is not None else Path(tmp) / "sweep.jsonl"
+        _core.sweep(s.case, list(s.overrides), _grid_specs(grid), stage, jobs, max_cases, os.fspath(path))
+        lines = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    rows = [r for r in lines if "index" in r]
+    try:
+        import pandas  # optional dependency
+    except ImportError:
+        return rows
+    return pandas.DataFrame(rows)

@@ -1,0 +1,322 @@
+//! `aeroctl._core`: the native half of the Python package `aeroctl`.
+//!
+//! Thin bindings over the `sweep_cli` pipeline library (and `sysid`, `hinf` for the
+//! array-level entry points): each function converts its arguments, releases the GIL for the
+//! computation, delegates, and maps the Rust error to a Python exception with the Rust message.
+//! Nested reports cross the boundary as JSON text (the same serde serialization the `aeroctl`
+//! CLI prints with `--json`, so the numbers are identical); time series and matrices cross as
+//! numpy float64 arrays. The pure-Python package `aeroctl` wraps these functions in the public API.
+
+mod convert;
+mod errors;
+
+use convert::{array1, count, json, matrices, option, state_space, Matrices};
+use errors::detached;
+use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+use sweep_cli::{design as design_stage, identification, reproduce as repro, structural};
+use sweep_cli::{sweep as sweep_stage, Scenario};
+
+fn load(case: &str, overrides: &[String]) -> PyResult<Scenario> {
+    Scenario::load(case, overrides).map_err(errors::scenario)
+}
+
+/// The fully resolved scenario as TOML text.
+#[pyfunction]
+fn scenario_toml(case: &str, overrides: Vec<String>) -> PyResult<String> {
+    Ok(load(case, &overrides)?.to_toml())
+}
+
+/// The fully resolved scenario as JSON text.
+#[pyfunction]
+fn scenario_json(case: &str, overrides: Vec<String>) -> PyResult<String> {
+    json(&load(case, &overrides)?)
+}
+
+/// `aeroctl modes --json`.
+#[pyfunction]
+#[pyo3(signature = (case, overrides, count=5))]
+fn modes(py: Python<'_>, case: &str, overrides: Vec<String>, count: i64) -> PyResult<String> {
+    let n = convert::count("count", count, 1)?;
+    let sc = load(case, &overrides)?;
+    detached(py, || {
+        json(&structural::modes(&sc, n).map_err(errors::fem)?)
+    })
+}
+
+/// `aeroctl flutter --json`.
+#[pyfunction]
+fn flutter(
+    py: Python<'_>,
+    case: &str,
+    overrides: Vec<String>,
+    lambda_max: f64,
+    points: i64,
+) -> PyResult<String> {
+    let points = count("points", points, 2)?;
+    let sc = load(case, &overrides)?;
+    detached(py, || {
+        json(&structural::flutter(&sc, lambda_max, points).map_err(errors::fem)?)
+    })
+}
+
+type Series<'py> = (
+    String,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+);
+
+/// `aeroctl simulate --json` plus the series `(t, y, u, w)`; closed loop when a controller
+/// `(A, B, C, D, dt)` is given.
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+#[pyo3(signature = (case, overrides, controller=None))]
+fn simulate<'py>(
+    py: Python<'py>,
+    case: &str,
+    overrides: Vec<String>,
+    controller: Option<(
+        PyReadonlyArray2<'py, f64>,
+        PyReadonlyArray2<'py, f64>,
+        PyReadonlyArray2<'py, f64>,
+        PyReadonlyArray2<'py, f64>,
+        f64,
+    )>,
+) -> PyResult<Series<'py>> {
+    let sc = load(case, &overrides)?;
+    let k = controller
+        .map(|(a, b, c, d, dt)| state_space(&a, &b, &c, &d, dt))
+        .transpose()?;
+    let (report, text) = detached(py, || {
+        let r = structural::simulate(&sc, k.as_ref()).map_err(errors::simulation)?;
+        let text = json(&r)?;
+        Ok((r, text))
+    })?;
+    let s = report.series;
+    Ok((
+        text,
+        array1(py, s.t),
+        array1(py, s.y),
+        array1(py, s.u),
+        array1(py, s.w),
+    ))
+}
+
+/// `aeroctl identify --json` plus the estimation and validation records `(u, y)` and `dt`.
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn identify<'py>(
+    py: Python<'py>,
+    case: &str,
+    overrides: Vec<String>,
+) -> PyResult<(
+    String,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    f64,
+)> {
+    let sc = load(case, &overrides)?;
+    let (r, text) = detached(py, || {
+        let r = identification::identify(&sc).map_err(errors::identification)?;
+        let text = json(&r)?;
+        Ok((r, text))
+    })?;
+    Ok((
+        text,
+        array1(py, r.estimation.u),
+        array1(py, r.estimation.y),
+        array1(py, r.validation.u),
+        array1(py, r.validation.y),
+        r.estimation.dt,
+    ))
+}
+
+/// `aeroctl design --json`: `(design report JSON, controller (A, B, C, D), dt, model (A, B, C, D))`.
+#[pyfunction]
+fn design<'py>(
+    py: Python<'py>,
+    case: &str,
+    overrides: Vec<String>,
+) -> PyResult<(String, Matrices<'py>, f64, Matrices<'py>)> {
+    let sc = load(case, &overrides)?;
+    let (r, text) = detached(py, || {
+        let id = identification::identify(&sc).map_err(errors::identification)?;
+        let r = design_stage::design(&sc, &id).map_err(errors::design)?;
+        let text = json(&r)?;
+        Ok((r, text))
+    })?;
+    Ok((
+        text,
+        matrices(py, &r.controller),
+        r.controller.sample_time.dt(),
+        matrices(py, &r.model),
+    ))
+}
+
+/// `hinf::hinfsyn` on a plant `(A, B, C, D, dt)`: `(summary JSON, controller, closed loop)`.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (a, b, c, d, dt, nmeas, ncon, method="riccati", rel_tol=1e-6, design_margin=0.0))]
+fn hinfsyn<'py>(
+    py: Python<'py>,
+    a: PyReadonlyArray2<'py, f64>,
+    b: PyReadonlyArray2<'py, f64>,
+    c: PyReadonlyArray2<'py, f64>,
+    d: PyReadonlyArray2<'py, f64>,
+    dt: f64,
+    nmeas: i64,
+    ncon: i64,
+    method: &str,
+    rel_tol: f64,
+    design_margin: f64,
+) -> PyResult<(String, Matrices<'py>, Matrices<'py>)> {
+    let plant = state_space(&a, &b, &c, &d, dt)?;
+    let nmeas = count("nmeas", nmeas, 1)?;
+    let ncon = count("ncon", ncon, 1)?;
+    let opts = hinf::HinfsynOptions {
+        method: option("method", method, "riccati or lmi")?,
+        rel_tol,
+        design_margin,
+        ..Default::default()
+    };
+    let r = detached(py, || {
+        hinf::hinfsyn(&plant, nmeas, ncon, &opts).map_err(errors::hinf)
+    })?;
+    let summary = serde_json::json!({
+        "gamma": r.gamma,
+        "gamma_opt_bracket": r.gamma_bracket,
+        "closed_loop_norm": r.closed_loop_norm,
+        "iterations": r.iterations,
+        "method": r.method,
+        "preprocessing": r.preprocessing,
+    });
+    Ok((
+        json(&summary)?,
+        matrices(py, &r.controller),
+        matrices(py, &r.closed_loop),
+    ))
+}
+
+/// `aeroctl arx --json` on arrays: the ARX order sweep `min_order..=max_order` and the selection.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (u, y, dt, min_order, max_order, validation=None, select="paper"))]
+fn arx<'py>(
+    py: Python<'py>,
+    u: PyReadonlyArray1<'py, f64>,
+    y: PyReadonlyArray1<'py, f64>,
+    dt: f64,
+    min_order: i64,
+    max_order: i64,
+    validation: Option<(PyReadonlyArray1<'py, f64>, PyReadonlyArray1<'py, f64>)>,
+    select: &str,
+) -> PyResult<String> {
+    let min_order = count("min order", min_order, 1)?;
+    let max_order = count("max order", max_order, 1)?;
+    let rule: sysid::OrderSelection = option(
+        "select",
+        select,
+        "paper, min-one-step, min-validation or aic",
+    )?;
+    let est = sysid::IoData::new(convert::vec(&u), convert::vec(&y), dt).map_err(errors::sysid)?;
+    let val = validation
+        .map(|(vu, vy)| sysid::IoData::new(convert::vec(&vu), convert::vec(&vy), dt))
+        .transpose()
+        .map_err(errors::sysid)?;
+    let options = sysid::SweepOptions {
+        min_order,
+        max_order,
+        ..Default::default()
+    };
+    detached(py, || {
+        let result = sysid::sweep(&est, val.as_ref(), &options).map_err(errors::sysid)?;
+        let selection = sysid::select_order(&result, rule).map_err(errors::sysid)?;
+        json(&serde_json::json!({ "sweep": result, "selection": selection }))
+    })
+}
+
+/// `aeroctl reproduce --out DIR`: runs the case(s), writes the folder, returns `results.json`'s text.
+#[pyfunction]
+fn reproduce(
+    py: Python<'_>,
+    case: &str,
+    overrides: Vec<String>,
+    out_dir: std::path::PathBuf,
+) -> PyResult<String> {
+    let which: repro::Case = case.parse().map_err(errors::scenario)?;
+    detached(py, || {
+        let r = repro::reproduce(which, &overrides).map_err(errors::scenario)?;
+        repro::write(&r, &out_dir).map_err(|e| {
+            pyo3::exceptions::PyOSError::new_err(format!("{}: {e}", out_dir.display()))
+        })?;
+        json(&r)
+    })
+}
+
+/// `aeroctl sweep`: runs (or resumes) the grid into the JSON-lines file `out`; returns
+/// `(cases run now, cases skipped)`.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn sweep(
+    py: Python<'_>,
+    case: &str,
+    overrides: Vec<String>,
+    grid: Vec<String>,
+    stage: &str,
+    jobs: i64,
+    max_cases: i64,
+    out: std::path::PathBuf,
+) -> PyResult<(usize, usize)> {
+    let opts_stage: sweep_stage::Stage = option("stage", stage, "pipeline, identify or simulate")?;
+    let jobs = count("jobs", jobs, 1)?;
+    let max_cases = count("max_cases", max_cases, 1)?;
+    detached(py, || {
+        let opts = sweep_stage::SweepOptions {
+            case,
+            overrides: &overrides,
+            grid: &grid,
+            stage: opts_stage,
+            jobs,
+            max_cases,
+            yes: false,
+            progress: false,
+        };
+        sweep_stage::run_sweep(&opts, &out).map_err(|e| match e {
+            sweep_stage::SweepError::Io { .. } => {
+                pyo3::exceptions::PyOSError::new_err(e.to_string())
+            }
+            _ => errors::scenario(e),
+        })
+    })
+}
+
+/// Panics on purpose, so that the tests can check a Rust panic arrives as `InternalError`.
+#[pyfunction]
+fn _panic_for_tests(py: Python<'_>) -> PyResult<()> {
+    detached(py, || -> PyResult<()> {
+        panic!("deliberate panic from aeroctl._core._panic_for_tests")
+    })
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    errors::register(m)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(scenario_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_json, m)?)?;
+    m.add_function(wrap_pyfunction!(modes, m)?)?;
+    m.add_function(wrap_pyfunction!(flutter, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(identify, m)?)?;
+    m.add_function(wrap_pyfunction!(design, m)?)?;
+    m.add_function(wrap_pyfunction!(hinfsyn, m)?)?;
+    m.add_function(wrap_pyfunction!(arx, m)?)?;
+    m.add_function(wrap_pyfunction!(reproduce, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
+    Ok(())
+}
