@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Build the aeroctl wheel in a fresh virtualenv and run the Python test suite against the CLI.
+#
+#   bash python/test.sh            (from the repository root or anywhere)
+#
+# The wheel and the CLI share the workspace's target/ folder, so compiled dependencies are
+# reused. Needs python3 (>= 3.9) with venv, Rust, and network access to PyPI for the first run.
+set -euo pipefail
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+root="$(dirname "$here")"
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$root/target}"
+tmp="$(mktemp -d "${TMPDIR:-/tmp}/aeroctl-py.XXXXXX")"
+trap 'rm -rf "$tmp"' EXIT
+
+echo "== python: fresh virtualenv in $tmp/venv"
+python3 -m venv "$tmp/venv"
+# shellcheck disable=SC1091
+source "$tmp/venv/bin/activate"
+python -m pip install --quiet --upgrade pip
+python -m pip install --quiet "maturin>=1.5,<2" pytest numpy matplotlib
+
+echo "== python: the CLI the tests compare against (cargo build --release -p sweep-cli)"
+(cd "$root" && cargo build --quiet --release -p sweep-cli)
+export AEROCTL_CLI="$CARGO_TARGET_DIR/release/aeroctl"
+
+echo "== python: build and install the wheel"
+maturin build --quiet --release -m "$here/Cargo.toml" -o "$tmp/wheels"
+python -m pip install --quiet "$tmp"/wheels/aeroctl-*.whl
+
+echo "== python: pytest"
+# Run from the tests folder so `import aeroctl` is the installed wheel, not the source tree.
+cd "$here/tests"
+MPLBACKEND=Agg python -m pytest -q -p no:cacheprovider "$@"

@@ -1,0 +1,61 @@
+"""Shapes, dtypes and the small conveniences of the Python API."""
+
+import numpy as np
+import pytest
+
+import aeroctl
+
+
+def test_scenario_overrides_and_toml():
+    sc = aeroctl.Scenario.builtin("harmonic").with_(beam__elements=40, **{"actuator.location": 0.7})
+    d = sc.to_dict()
+    assert d["beam"]["elements"] == 40 and d["actuator"]["location"] == 0.7
+    assert "elements = 40" in sc.to_toml()
+    assert sc == aeroctl.Scenario("harmonic", ["beam.elements=40", "actuator.location=0.7"])
+    assert sc.with_(actuator__location=None).to_dict()["actuator"]["location"] == 1.0
+
+
+def test_simulate_arrays():
+    r = aeroctl.simulate(aeroctl.Scenario("harmonic").with_(simulation__samples=300))
+    for a in (r.t, r.y, r.u, r.w):
+        assert isinstance(a, np.ndarray) and a.dtype == np.float64 and a.shape == (300,)
+    t, y, u = r
+    assert t[1] - t[0] == pytest.approx(r.dt, rel=1e-12)  # t_k = k T_s
+    assert not u.any()  # open loop: u = 0 exactly
+
+
+def test_identify_table_and_models():
+    sc = aeroctl.Scenario("harmonic").with_(identification__max_order=4,
+                                             identification__samples=600,
+                                             identification__validation_samples=300)
+    r = aeroctl.identify(sc)
+    for k, a in r.table.items():
+        assert a.shape == (4,), k
+        assert a.dtype == (bool if k == "stable" else np.float64), k
+    assert sorted(r.models) == [1, 2, 3, 4]
+    assert r.models[3].a.shape == (3,) and r.models[3].b.dtype == np.float64
+    assert r.estimation["u"].shape == (600,) and r.validation["y"].shape == (300,)
+    assert r.spectrum_hz.shape == r.spectrum_m.shape
+
+
+def test_design_controller_matrices():
+    sc = aeroctl.Scenario("harmonic").with_(identification__max_order=5)
+    K = aeroctl.design(sc)
+    n = K.nstates
+    assert K.A.shape == (n, n) and K.B.shape == (n, 1) and K.C.shape == (1, n) and K.D.shape == (1, 1)
+    assert all(getattr(K, m).dtype == np.float64 for m in "ABCD")
+    assert K.dt == sc.to_dict()["sampling"]["dt"] and K.gamma > 0
+    assert isinstance(K.report["model"], aeroctl.StateSpace)
+
+
+def test_to_control_when_installed():
+    control = pytest.importorskip("control")
+    r = aeroctl.hinfsyn([[0.5]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]],
+                        [[0.0, 0.0], [0.0, 1.0], [1.0, 0.0]], 1, 1, 0.01)
+    sys = r.controller.to_control()
+    assert isinstance(sys, control.StateSpace) and sys.dt == 0.01
+
+
+def test_all_names_exist():
+    for name in aeroctl.__all__:
+        assert hasattr(aeroctl, name), name
