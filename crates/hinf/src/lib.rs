@@ -2,7 +2,32 @@
 //!
 //! Conventions (python-control's): the generalized plant maps `[w; u] → [z; y]`; the last
 //! `ncon` inputs are the controls `u`, the last `nmeas` outputs the measurements `y`, and the
-//! controller closes the loop as `u = K y` (lower LFT, `T_zw = F_l(P, K)`).
+//! controller closes the loop as `u = K y` (lower LFT, `T_zw = F_l(P, K)`):
+//! $$ \begin{bmatrix} z \\ y \end{bmatrix} =
+//!    \begin{bmatrix} P_{11} & P_{12} \\ P_{21} & P_{22} \end{bmatrix}
+//!    \begin{bmatrix} w \\ u \end{bmatrix},\qquad
+//!    T_{zw} = P_{11} + P_{12} K (I - P_{22} K)^{-1} P_{21}. $$
+//!
+//! * [`hinfsyn()`] — γ-iteration on the discrete two-Riccati solution (Green & Limebeer; the
+//!   SB10DD route, [`discrete_riccati`]), every accepted γ verified on the closed loop;
+//!   continuous plants through the bilinear map; singular problems by the exact one-sample
+//!   shift ([`regularize`]); `method = lmi` with the `sdp` feature.
+//! * [`h2syn()`] — discrete H2 (SB10ED route).
+//! * `lmi` (feature `sdp`) — H∞, H2 and mixed H2/H∞ LMIs with Clarabel.
+//! * [`weighted`], [`paper_literal`], [`augw`] — generalized plants from `G` and weights
+//!   ([`Weight`]: discrete in `q` as the paper writes them, or continuous + c2d).
+//! * [`reduce_controller`] — balanced truncation with the closed-loop effect.
+//!
+//! ```
+//! use hinf::{hinfsyn, weighted, HinfsynOptions, Weight};
+//! use lti::{SampleTime, StateSpace, TransferFunction};
+//! let t = SampleTime::Discrete(0.005);
+//! // a strictly proper, lightly damped plant and the paper's case-1 weights (§IV.A)
+//! let g = TransferFunction::siso(vec![0.2, 0.1], vec![1.0, -1.2, 0.5], t).unwrap().to_ss().unwrap();
+//! let p = weighted(&g, &Weight::paper_wy().to_ss(t).unwrap(), &Weight::paper_wu().to_ss(t).unwrap()).unwrap();
+//! let r = hinfsyn(&p.sys, 1, 1, &HinfsynOptions::default()).unwrap();
+//! assert!(r.closed_loop.is_stable().unwrap() && r.closed_loop_norm <= r.gamma * (1.0 + 1e-6));
+//! ```
 
 mod error;
 mod linalg;
@@ -13,6 +38,8 @@ pub mod discrete_riccati;
 pub mod h2syn;
 pub mod hinfsyn;
 pub mod interconnect;
+#[cfg(feature = "sdp")]
+pub mod lmi;
 pub mod lti_ext;
 pub mod plant;
 pub mod plant_file;
