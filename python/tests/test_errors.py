@@ -32,6 +32,8 @@ def test_unknown_key_has_the_cli_message(cli):
         ("harmonic", ["beam.elements=many"], "beam.elements"),
         ("harmonic", ["identification.max_order=0"], "identification.max_order"),
         ("harmonic", ["novalue"], "section.key=value"),
+        ("harmonic", ["beam.length=nan"], "NaN"),
+        ("harmonic", ["identification.max_order=-2"], "identification.max_order"),
     ],
 )
 def test_bad_scenarios(case, overrides, needle):
@@ -73,6 +75,12 @@ def test_synthesis_failure_is_synthesis_error():
 def test_wrong_controller_is_input_error():
     k = aeroctl.StateSpace(np.eye(2) * 0.5, np.ones((2, 2)), np.ones((1, 2)), np.zeros((1, 2)), 5e-3)
     with pytest.raises(ValueError):
+        aeroctl.simulate(aeroctl.Scenario("harmonic").with_(simulation__samples=10), controller=k)
+
+
+def test_nan_controller_is_input_error():
+    k = aeroctl.StateSpace(np.array([[np.nan]]), np.ones((1, 1)), np.ones((1, 1)), np.zeros((1, 1)), 5e-3)
+    with pytest.raises(aeroctl.InputError, match="A"):
         aeroctl.simulate(aeroctl.Scenario("harmonic").with_(simulation__samples=10), controller=k)
 
 
