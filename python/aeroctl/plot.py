@@ -38,9 +38,10 @@ __all__ = [
 
 PathLike = Union[str, os.PathLike]
 
-#: Open loop and closed loop are told apart by colour and line style (readable in grey too).
+#: Open loop (solid red) and closed loop (dashed blue) stay distinguishable even where they
+#: coincide, and in grey print.
 OPEN_LOOP = dict(color="tab:red", linestyle="-", linewidth=1.0, alpha=0.9)
-CLOSED_LOOP = dict(color="tab:blue", linestyle="-", linewidth=1.2, alpha=0.75)
+CLOSED_LOOP = dict(color="tab:blue", linestyle="--", linewidth=1.2, alpha=0.8)
 #: Tip deflection is plotted in mm (the paper's unit); the CSVs are in m.
 MM = 1e3
 
@@ -119,14 +120,21 @@ def _time_axis(ax, title: str) -> None:
 
 
 def ol_vs_cl(results: PathLike, case: str = "harmonic") -> Figure:
-    """Open- vs closed-loop tip deflection on the nonlinear FEM (paper Figs. 5, 14)."""
+    """Open- vs closed-loop tip deflection on the nonlinear FEM (paper Figs. 5, 14), with the
+    last 5 % of the record enlarged on the right so that the individual oscillations (and an
+    open and a closed loop of similar amplitude) can be told apart."""
     d = _csv(results, f"{case}_ol_cl.csv")
-    fig, ax = _figure(size=(7.0, 4.0))
-    ax = ax[0, 0]
-    ax.plot(d["t_s"], MM * d["y_open_loop_m"], label="open loop", **OPEN_LOOP)
-    if np.isfinite(d["y_closed_loop_m"]).any():
-        ax.plot(d["t_s"], MM * d["y_closed_loop_m"], label="closed loop (H∞)", **CLOSED_LOOP)
-    _time_axis(ax, f"open vs closed loop, {_title(case)}")
+    fig = Figure(figsize=(9.0, 4.0), layout="constrained")
+    full, zoom = fig.subplots(1, 2, gridspec_kw={"width_ratios": [3, 1]})
+    t = d["t_s"]
+    tail = t >= t[0] + 0.95 * (t[-1] - t[0])
+    for ax, sel in ((full, slice(None)), (zoom, tail)):
+        ax.plot(t[sel], MM * d["y_open_loop_m"][sel], label="open loop", **OPEN_LOOP)
+        if np.isfinite(d["y_closed_loop_m"]).any():
+            ax.plot(t[sel], MM * d["y_closed_loop_m"][sel], label="closed loop (H∞)",
+                    **CLOSED_LOOP)
+    _time_axis(full, f"open vs closed loop, {_title(case)}")
+    _time_axis(zoom, "last 5 % of the record")
     return fig
 
 
