@@ -5,7 +5,7 @@
 //! is hinf's `u = K y` (the lower LFT). The JSON file holds `A, B, C, D` as row lists, `dt`, and
 //! how it was designed (`gamma`, `method`, `interconnection`).
 
-use lti::{Mat, SampleTime, StateSpace};
+use lti::StateSpace;
 use serde::{Deserialize, Serialize};
 
 /// Errors reading or using a controller.
@@ -20,8 +20,6 @@ pub enum ControllerError {
         got: String,
         expected: String,
     },
-    #[error(transparent)]
-    Lti(#[from] lti::LtiError),
 }
 
 /// The controller JSON file (`aeroctl design` writes it, `aeroctl simulate --controller` reads it).
@@ -47,52 +45,35 @@ pub struct ControllerFile {
     pub interconnection: Option<String>,
 }
 
-/// Rows → matrix with `cols` columns (needed when there are no rows, e.g. a static gain's A).
-fn to_mat(name: &str, rows: &[Vec<f64>], cols: usize) -> Result<Mat<f64>, ControllerError> {
-    for (i, r) in rows.iter().enumerate() {
-        if r.len() != cols {
-            return Err(ControllerError::Mismatch {
-                what: format!("{name} row {i}"),
-                got: format!("{} entries", r.len()),
-                expected: format!("{cols}"),
-            });
-        }
-    }
-    Ok(Mat::from_fn(rows.len(), cols, |i, j| rows[i][j]))
-}
-
-fn rows(m: &Mat<f64>) -> Vec<Vec<f64>> {
-    (0..m.nrows())
-        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
-        .collect()
-}
-
 impl ControllerFile {
     pub fn from_state_space(k: &StateSpace) -> Self {
+        let f = hinf::PlantFile::from_state_space(k);
         Self {
-            a: rows(&k.a),
-            b: rows(&k.b),
-            c: rows(&k.c),
-            d: rows(&k.d),
-            dt: k.dt(),
+            a: f.a,
+            b: f.b,
+            c: f.c,
+            d: f.d,
+            dt: f.dt,
             gamma: None,
             method: None,
             interconnection: None,
         }
     }
 
-    /// The controller as a checked discrete state-space system.
+    /// The controller as a checked discrete state-space system (the same matrix-file rules as
+    /// `aeroctl hinfsyn --plant`).
     pub fn to_state_space(&self) -> Result<StateSpace, ControllerError> {
-        let n = self.a.len();
-        let ny = self
-            .b
-            .first()
-            .map_or(self.d.first().map_or(0, |r| r.len()), |r| r.len());
-        let a = to_mat("A", &self.a, n)?;
-        let b = to_mat("B", &self.b, ny)?;
-        let c = to_mat("C", &self.c, n)?;
-        let d = to_mat("D", &self.d, ny)?;
-        Ok(StateSpace::new(a, b, c, d, SampleTime::from_dt(self.dt)?)?)
+        let f = hinf::PlantFile {
+            a: self.a.clone(),
+            b: self.b.clone(),
+            c: self.c.clone(),
+            d: self.d.clone(),
+            dt: self.dt,
+        };
+        f.to_state_space().map_err(|e| ControllerError::File {
+            path: "controller".into(),
+            message: e.to_string(),
+        })
     }
 
     pub fn read(path: &std::path::Path) -> Result<Self, ControllerError> {
@@ -161,6 +142,7 @@ impl RunningController {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use lti::{Mat, SampleTime};
 
     /// Reference: the difference equation of a first-order controller computed by hand.
     #[test]
