@@ -59,13 +59,7 @@ fn identified_models_reproduce_the_first_two_modes() {
     // What the paper's claims become here is reported, not asserted (the reproduction report
     // gives the verdict): on noise-free FEM data the one-step J keeps falling with n, so the
     // paper's rule picks the largest order, and no order up to 15 is unstable.
-    let unstable: Vec<usize> = report
-        .sweep
-        .fits
-        .iter()
-        .filter(|f| !f.stable)
-        .map(|f| f.order)
-        .collect();
+    let unstable = report.sweep.unstable_orders();
     eprintln!(
         "selected order {} ({}); unstable orders {unstable:?}",
         report.selection.order, report.selection.reason

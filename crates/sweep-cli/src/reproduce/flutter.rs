@@ -2,7 +2,7 @@
 
 use super::claims::{approx, Claim, Verdict};
 use super::outcome::{run_all, Job, Outcome};
-use super::{fmt_opt, CaseResults, Figure, Reading};
+use super::{fmt_opt, with, CaseResults, Figure, Reading};
 use crate::design::design;
 use crate::identification::identify;
 use crate::Scenario;
@@ -14,10 +14,6 @@ pub const ACTUATOR_LOCATIONS: [f64; 3] = [0.9, 0.7, 0.5];
 pub const SUPPRESSED_FRACTION: f64 = 0.1;
 /// "Continues to provide attenuation" (§IV.B.4): closed loop below half the open loop.
 pub const ATTENUATES_FRACTION: f64 = 0.5;
-
-fn with(base: &[String], extra: &[String]) -> Vec<String> {
-    base.iter().chain(extra).cloned().collect()
-}
 
 fn fraction(ol: &Outcome, cl: &Outcome) -> Option<f64> {
     match (ol.amplitude, cl.amplitude) {

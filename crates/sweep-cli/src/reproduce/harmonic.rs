@@ -2,7 +2,7 @@
 
 use super::claims::{approx, Claim, Verdict};
 use super::outcome::{run_all, Job, Outcome};
-use super::{fmt_opt, CaseResults, Figure, Reading};
+use super::{fmt_opt, with, CaseResults, Figure, Reading};
 use crate::design::{design, DesignReport};
 use crate::identification::identify;
 use crate::{structural, Scenario};
@@ -16,10 +16,6 @@ pub const ACTUATOR_LOCATIONS: [f64; 3] = [0.9, 0.7, 0.5];
 pub const LOW_SENSITIVITY_REL: f64 = 0.5;
 /// Same attenuation "within 5 %" for the disturbance-location study (issue 6).
 pub const LOCATION_SPREAD: f64 = 0.05;
-
-fn with(base: &[String], extra: &[String]) -> Vec<String> {
-    base.iter().chain(extra).cloned().collect()
-}
 
 fn ratio(ol: &Outcome, cl: &Outcome) -> Option<f64> {
     match (ol.amplitude, cl.amplitude) {
@@ -79,13 +75,7 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         "harmonic_rmse_vs_order.csv",
         &id.sweep,
     ));
-    let unstable: Vec<usize> = id
-        .sweep
-        .fits
-        .iter()
-        .filter(|f| !f.stable)
-        .map(|f| f.order)
-        .collect();
+    let unstable = id.sweep.unstable_orders();
     let j_min = id
         .sweep
         .fits

@@ -245,6 +245,11 @@ pub struct Reproduction {
     pub seconds: f64,
 }
 
+/// The case's overrides followed by a reading's extra ones.
+fn with(base: &[String], extra: &[String]) -> Vec<String> {
+    base.iter().chain(extra).cloned().collect()
+}
+
 pub(crate) fn fmt_opt(x: Option<f64>, prec: usize) -> String {
     match x {
         Some(v) if v.is_finite() => format!("{v:.prec$}"),
