@@ -13,8 +13,8 @@
 use crate::dense::{eigenvalues, solve, symmetrize};
 use crate::lyapunov::lyap;
 use crate::riccati::{
-    check_data, pencil_solution, scale_problem, unscale_solution, Domain, RiccatiOptions,
-    RiccatiSolution,
+    check_data, pencil_solution, scale_problem, unscale_solution, Domain, RiccatiMethod,
+    RiccatiOptions, RiccatiSolution,
 };
 use crate::LtiError;
 use faer::prelude::*;
@@ -67,6 +67,10 @@ pub fn care(
 }
 
 /// [`care`] with explicit [`RiccatiOptions`] (Newton steps, residual acceptance).
+///
+/// The CARE is always solved by QZ: `method` may be [`RiccatiMethod::Qz`] or
+/// [`RiccatiMethod::Auto`]; [`RiccatiMethod::Doubling`] (discrete-time only) is an
+/// [`LtiError::InvalidParameter`].
 pub fn care_with(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
@@ -76,6 +80,13 @@ pub fn care_with(
     options: &RiccatiOptions,
 ) -> Result<RiccatiSolution, LtiError> {
     options.validate()?;
+    if options.method == RiccatiMethod::Doubling {
+        return Err(LtiError::InvalidParameter {
+            name: "RiccatiOptions::method",
+            value: "Doubling".into(),
+            allowed: "Qz or Auto for the CARE (the doubling solver is for the DARE)".into(),
+        });
+    }
     let (n, m) = check_data(a, b, q, r, s)?;
     solve(
         r,
@@ -161,6 +172,7 @@ pub fn care_with(
         residual: ev.rel,
         rcond,
         closed_loop_poles: poles,
+        method: RiccatiMethod::Qz,
     })
 }
 

@@ -11,10 +11,11 @@
 //! (the Fréchet derivative of `Res` at `X` is `E ↦ A_kᵀ E A_k − E`).
 
 use crate::dense::{eigenvalues, solve, symmetrize};
+use crate::doubling::{graph_rcond, sda};
 use crate::lyapunov::dlyap;
 use crate::riccati::{
     check_data, pencil_solution, scale_problem, symplectic_pencil, unscale_solution, Domain,
-    RiccatiOptions, RiccatiSolution,
+    RiccatiMethod, RiccatiOptions, RiccatiSolution,
 };
 use crate::LtiError;
 use faer::{Mat, MatRef};
@@ -82,7 +83,17 @@ pub fn dare(
     dare_with(a, b, q, r, s, &RiccatiOptions::default())
 }
 
-/// [`dare`] with explicit [`RiccatiOptions`] (Newton steps, residual acceptance).
+/// [`dare`] with explicit [`RiccatiOptions`]: Newton steps, residual acceptance and the
+/// subspace method ([`RiccatiMethod::Qz`], [`RiccatiMethod::Doubling`] for invertible `R`,
+/// or [`RiccatiMethod::Auto`]: doubling, then QZ if doubling fails).
+///
+/// Every method ends with the same Newton refinement, the same stabilization check
+/// (`ρ(A − BK) < 1`) and the same residual acceptance test (`accept_residual`).
+///
+/// Errors: as [`dare`]; with `Doubling`, also [`LtiError::Singular`] for singular `R` and
+/// [`LtiError::NoConvergence`] when the doubling iteration does not converge (eigenvalues
+/// on or near the unit circle); with `Auto`, a [`LtiError::NoStabilizingSolution`] naming
+/// both failures.
 pub fn dare_with(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
@@ -95,12 +106,48 @@ pub fn dare_with(
     let (n, m) = check_data(a, b, q, r, s)?;
     let s_mat = s.map(|s| s.to_owned()).unwrap_or_else(|| Mat::zeros(n, m));
     let s = s_mat.as_ref();
+    match options.method {
+        RiccatiMethod::Auto => {
+            solve_by(a, b, q, r, s, options, RiccatiMethod::Doubling).or_else(|doubling| {
+                solve_by(a, b, q, r, s, options, RiccatiMethod::Qz).map_err(|qz| {
+                    LtiError::NoStabilizingSolution {
+                        equation: EQ,
+                        reason: format!("doubling: {doubling}; QZ: {qz}"),
+                    }
+                })
+            })
+        }
+        method => solve_by(a, b, q, r, s, options, method),
+    }
+}
+
+/// One method: subspace solution in balanced coordinates, Newton refinement, checks in the
+/// caller's coordinates.
+fn solve_by(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    q: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    s: MatRef<'_, f64>,
+    options: &RiccatiOptions,
+    method: RiccatiMethod,
+) -> Result<RiccatiSolution, LtiError> {
+    let (n, m) = (a.nrows(), b.ncols());
     // Solve in balanced state coordinates, report in the caller's.
     let (a0, b0, q0, s0) = (a, b, q, s);
     let sc = scale_problem(a, b, q, s);
     let (a, b, q, s) = (sc.a.as_ref(), sc.b.as_ref(), sc.q.as_ref(), sc.s.as_ref());
-    let (mm, ll) = symplectic_pencil(a, b, q, r, s);
-    let (mut x, rcond) = pencil_solution(mm, ll, n, m, Domain::Discrete, EQ)?;
+    let (mut x, rcond) = match method {
+        RiccatiMethod::Doubling => {
+            let x = sda(a, b, q, r, s)?;
+            let rcond = graph_rcond(&x)?;
+            (x, rcond)
+        }
+        _ => {
+            let (mm, ll) = symplectic_pencil(a, b, q, r, s);
+            pencil_solution(mm, ll, n, m, Domain::Discrete, EQ)?
+        }
+    };
     let mut ev = evaluate(a, b, q, r, s, &x)?;
     for _ in 0..options.newton_steps {
         if ev.rel <= 4.0 * f64::EPSILON {
@@ -149,6 +196,7 @@ pub fn dare_with(
         residual: ev.rel,
         rcond,
         closed_loop_poles: poles,
+        method,
     })
 }
 
@@ -223,6 +271,165 @@ mod tests {
         );
         assert!((sol.gain[(0, 0)] - 0.5).abs() < 4.0 * f64::EPSILON);
         assert!(sol.closed_loop_poles[0].norm() < 1e-14);
+    }
+
+    fn with(method: RiccatiMethod) -> RiccatiOptions {
+        RiccatiOptions {
+            method,
+            ..RiccatiOptions::default()
+        }
+    }
+
+    // Reference (analytic): a = 2, b = 1, q = 1, r = 1, s = 0 gives
+    // x = 4x − 4x²/(1 + x) + 1 ⇒ x² − 4x − 1 = 0 ⇒ x = 2 + √5 (the stabilizing root;
+    // a − bk = 2/(1 + x) = 2/(3 + √5) ≈ 0.38). Tolerance: a few ulps of x ≈ 4.24.
+    #[test]
+    fn doubling_scalar_analytic_root() {
+        let sol = dare_with(
+            faer::mat![[2.0]].as_ref(),
+            faer::mat![[1.0]].as_ref(),
+            faer::mat![[1.0]].as_ref(),
+            faer::mat![[1.0]].as_ref(),
+            None,
+            &with(RiccatiMethod::Doubling),
+        )
+        .unwrap();
+        let x = 2.0 + 5f64.sqrt();
+        assert!(
+            (sol.x[(0, 0)] - x).abs() < 8.0 * f64::EPSILON * x,
+            "{:?}",
+            sol.x
+        );
+        assert!((sol.closed_loop_poles[0].re - 2.0 / (1.0 + x)).abs() < 1e-14);
+        assert_eq!(sol.method, RiccatiMethod::Doubling);
+    }
+
+    // Reference (analytic): the indefinite-R case of `indefinite_r_scalar_case`,
+    // P = 1/2 + √(19/12), now by doubling. Same tolerance.
+    #[test]
+    fn doubling_indefinite_r_scalar_case() {
+        let sol = dare_with(
+            faer::mat![[1.0]].as_ref(),
+            faer::mat![[1.0, 1.0]].as_ref(),
+            faer::mat![[1.0]].as_ref(),
+            faer::mat![[1.0, 0.0], [0.0, -4.0]].as_ref(),
+            None,
+            &with(RiccatiMethod::Doubling),
+        )
+        .unwrap();
+        let p = 0.5 + (19.0f64 / 12.0).sqrt();
+        assert!(
+            (sol.x[(0, 0)] - p).abs() < 8.0 * f64::EPSILON * p,
+            "{:?}",
+            sol.x
+        );
+        assert!(sol.residual < 1e-15, "{}", sol.residual);
+    }
+
+    // Reference (analytic): the static state-feedback H∞ X-equation (γ = 5) a = 0.9,
+    // b = [1 1], q = 1, r = diag(−25, 1). With M = r + bᵀxb = [[x − 25, x], [x, x + 1]],
+    // det M = −24x − 25 and [1 1] M⁻¹ [1 1]ᵀ = 24/(24x + 25), so the DARE is
+    // x = a²x − 24a²x²/(24x + 25) + 1 ⇔ 24x² + (25(1 − a²) − 24)x − 25 = 0
+    // ⇔ 24x² − 19.25x − 25 = 0. The + root x = (19.25 + √2770.5625)/48 ≈ 1.498 gives
+    // a − bK = 25a/(24x + 25) ≈ 0.37 (stabilizing); the − root gives ≈ 2.7. QZ (independent
+    // method) must agree. Tolerance: a few ulps of x, times the root's condition (≲ 2).
+    #[test]
+    fn doubling_indefinite_r_gamma_5() {
+        let (a, b, q) = (faer::mat![[0.9]], faer::mat![[1.0, 1.0]], faer::mat![[1.0]]);
+        let r = faer::mat![[-25.0, 0.0], [0.0, 1.0]];
+        let solve = |method| {
+            dare_with(
+                a.as_ref(),
+                b.as_ref(),
+                q.as_ref(),
+                r.as_ref(),
+                None,
+                &with(method),
+            )
+            .unwrap()
+        };
+        let x = (19.25 + 2770.5625f64.sqrt()) / 48.0;
+        for method in [RiccatiMethod::Doubling, RiccatiMethod::Qz] {
+            let sol = solve(method);
+            assert!(
+                (sol.x[(0, 0)] - x).abs() < 16.0 * f64::EPSILON * x,
+                "{method:?}: {:?} vs {x}",
+                sol.x
+            );
+            let pole = 25.0 * 0.9 / (24.0 * x + 25.0);
+            assert!(
+                (sol.closed_loop_poles[0].re - pole).abs() < 1e-14,
+                "{method:?}"
+            );
+        }
+    }
+
+    // Reference (analytic, `singular_r`): A = 1/2, B = 1, Q = 1, R = 0 has X = 1. Doubling
+    // needs R⁻¹ and refuses with a typed error; Auto falls back to QZ and finds X = 1.
+    #[test]
+    fn doubling_singular_r_is_typed_and_auto_falls_back() {
+        let (a, b, q, r) = (
+            faer::mat![[0.5]],
+            faer::mat![[1.0]],
+            faer::mat![[1.0]],
+            faer::mat![[0.0]],
+        );
+        let solve = |method| {
+            dare_with(
+                a.as_ref(),
+                b.as_ref(),
+                q.as_ref(),
+                r.as_ref(),
+                None,
+                &with(method),
+            )
+        };
+        let e = solve(RiccatiMethod::Doubling);
+        assert!(matches!(e, Err(LtiError::Singular { .. })), "{e:?}");
+        let sol = solve(RiccatiMethod::Auto).unwrap();
+        assert_eq!(sol.method, RiccatiMethod::Qz);
+        assert!(
+            (sol.x[(0, 0)] - 1.0).abs() < 4.0 * f64::EPSILON,
+            "{:?}",
+            sol.x
+        );
+    }
+
+    // Reference: A = 2, B = 0 is not stabilizable (the symplectic eigenvalues 2 and 1/2 do
+    // not split with a graph subspace): every method must refuse with a typed error.
+    #[test]
+    fn doubling_not_stabilizable_is_typed() {
+        for method in [RiccatiMethod::Doubling, RiccatiMethod::Auto] {
+            let e = dare_with(
+                faer::mat![[2.0]].as_ref(),
+                faer::mat![[0.0]].as_ref(),
+                faer::mat![[1.0]].as_ref(),
+                faer::mat![[1.0]].as_ref(),
+                None,
+                &with(method),
+            );
+            assert!(
+                matches!(
+                    e,
+                    Err(LtiError::NoStabilizingSolution { .. } | LtiError::NoConvergence { .. })
+                ),
+                "{method:?}: {e:?}"
+            );
+        }
+    }
+
+    // The CARE has no doubling solver: asking for it is a typed parameter error.
+    #[test]
+    fn care_refuses_doubling() {
+        let e = crate::care_with(
+            faer::mat![[-1.0]].as_ref(),
+            faer::mat![[1.0]].as_ref(),
+            faer::mat![[1.0]].as_ref(),
+            faer::mat![[1.0]].as_ref(),
+            None,
+            &with(RiccatiMethod::Doubling),
+        );
+        assert!(matches!(e, Err(LtiError::InvalidParameter { .. })), "{e:?}");
     }
 
     // Reference: A = 2 unstable, B = 0: not stabilizable, so no stabilizing solution.

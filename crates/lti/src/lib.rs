@@ -18,7 +18,7 @@
 //! | frequency response $G(j\omega)$ or $G(e^{j\omega dt})$ | [`freqresp`], [`bode`], [`StateSpace::eval`] |
 //! | poles and transmission zeros | [`StateSpace::poles`], [`StateSpace::zeros`] |
 //! | Lyapunov $AX + XA^\top + Q = 0$, $AXA^\top - X + Q = 0$ | [`lyap`], [`dlyap`] |
-//! | Riccati (stabilizing solution, indefinite $R$ allowed) | [`dare`], [`care`], [`dare_with`], [`care_with`], [`RiccatiOptions`] |
+//! | Riccati (stabilizing solution, indefinite $R$ allowed) | [`dare`], [`care`], [`dare_with`], [`care_with`], [`RiccatiOptions`], [`RiccatiMethod`] (QZ or doubling) |
 //! | norms $\|G\|_2$, $\|G\|_\infty$ (level-set / Hamiltonian) | [`h2_norm`], [`hinf_norm`] |
 //! | balanced truncation, Gramians, Hankel singular values | [`balanced_truncation`], [`gramians`], [`hankel_singular_values`] |
 //! | simulation | [`lsim`], [`lsim_zoh`], [`impulse`], [`step`] |
@@ -68,6 +68,7 @@ mod c2d;
 mod care;
 mod dare;
 mod dense;
+mod doubling;
 mod error;
 mod expm;
 mod freqresp;
@@ -95,7 +96,7 @@ pub use interconnect::{append, feedback, lft_lower, lft_upper, parallel, series,
 pub use lyapunov::{dlyap, lyap};
 pub use norms::{h2_norm, hinf_norm, HinfNorm};
 pub use num_complex::Complex64;
-pub use riccati::{RiccatiOptions, RiccatiSolution};
+pub use riccati::{RiccatiMethod, RiccatiOptions, RiccatiSolution};
 pub use simulate::{impulse, lsim, lsim_zoh, step, Simulation};
 pub use state_space::{SampleTime, StateSpace};
 pub use transfer_function::TransferFunction;

@@ -9,6 +9,10 @@
 //! generalized eigenvalues are moved to the top of an ordered complex QZ form; if
 //! `[U₁; U₂]` spans that subspace, the stabilizing solution is `X = U₂ U₁⁻¹`. A few Newton
 //! steps on the equation itself then remove the rounding of the subspace computation.
+//!
+//! For the DARE with invertible `R`, [`RiccatiMethod::Doubling`] replaces the QZ step by the
+//! structure-preserving doubling iteration (module `doubling`); refinement and checks
+//! are shared.
 
 use crate::dense::{max_imag, real_part, singular_values, solve_c, symmetrize, to_complex};
 use crate::schur::{qz, reorder};
@@ -31,6 +35,24 @@ pub struct RiccatiSolution {
     pub rcond: f64,
     /// Eigenvalues of `A − B K`.
     pub closed_loop_poles: Vec<Complex64>,
+    /// The method that produced `x` (with [`RiccatiMethod::Auto`]: the one that succeeded).
+    pub method: RiccatiMethod,
+}
+
+/// How [`crate::dare_with`] computes the stabilizing solution before Newton refinement.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[non_exhaustive]
+pub enum RiccatiMethod {
+    /// Ordered QZ of the extended pencil (see the module docs): works for singular `A` and
+    /// singular or indefinite `R`. The only method of [`crate::care_with`].
+    #[default]
+    Qz,
+    /// Structure-preserving doubling (DARE only): needs an invertible (possibly indefinite)
+    /// `R`; several times faster than QZ on small dense problems (see `BENCHMARKS.md`).
+    Doubling,
+    /// Doubling first; QZ when doubling fails (singular `R`, breakdown, no convergence, not
+    /// stabilizing, or residual above `accept_residual`). For the CARE: QZ.
+    Auto,
 }
 
 /// Which half-plane / disk is "stable".
@@ -244,6 +266,10 @@ pub struct RiccatiOptions {
     /// γ_opt in H∞ synthesis, where the equation becomes ill-conditioned but the
     /// controller may still be verified directly).
     pub accept_residual: f64,
+    /// Subspace method (default [`RiccatiMethod::Qz`]); absent in serialized options means
+    /// the default.
+    #[serde(default)]
+    pub method: RiccatiMethod,
 }
 
 impl Default for RiccatiOptions {
@@ -251,6 +277,7 @@ impl Default for RiccatiOptions {
         Self {
             newton_steps: 8,
             accept_residual: 1.5e-8,
+            method: RiccatiMethod::Qz,
         }
     }
 }

@@ -2,7 +2,8 @@
 //! independent grid+refinement H∞ reference); the JSON is committed beside the script.
 
 use lti::{
-    c2d, care, dare, h2_norm, hinf_norm, Complex64, Discretization, Mat, SampleTime, StateSpace,
+    c2d, care, dare, dare_with, h2_norm, hinf_norm, Complex64, Discretization, Mat, RiccatiMethod,
+    RiccatiOptions, SampleTime, StateSpace,
 };
 use serde_json::Value;
 
@@ -58,6 +59,75 @@ fn dare_matches_scipy() {
             c["name"],
             sol.residual
         );
+    }
+}
+
+/// A DARE case: name, `[A, B, Q, R]`, optional `S`, reference `X`.
+type DareCase = (String, [Mat<f64>; 4], Option<Mat<f64>>, Mat<f64>);
+
+// Reference: the QZ solution (an independent method) and scipy's, on every golden DARE case
+// (all have invertible R, as doubling needs) plus the analytic indefinite-R case
+// A = 1, B = [1 1], Q = 1, R = diag(1, −4), P = 1/2 + √(19/12) (3P² − 3P − 4 = 0, see
+// `dare.rs`). Tolerance 1e-10 relative, as in `dare_matches_scipy`: both results are refined
+// to a backward error ≲ 1e-12 and the condition numbers are ≲ 10³.
+#[test]
+fn dare_doubling_agrees_with_qz() {
+    let g = golden();
+    let with = |method| RiccatiOptions {
+        method,
+        ..RiccatiOptions::default()
+    };
+    let mut cases: Vec<DareCase> = g["dare"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            let s = (!c["s"].is_null()).then(|| m(&c["s"]));
+            let data = [m(&c["a"]), m(&c["b"]), m(&c["q"]), m(&c["r"])];
+            (c["name"].as_str().unwrap().to_string(), data, s, m(&c["x"]))
+        })
+        .collect();
+    cases.push((
+        "analytic indefinite R = diag(1, −4)".into(),
+        [
+            faer::mat![[1.0]],
+            faer::mat![[1.0, 1.0]],
+            faer::mat![[1.0]],
+            faer::mat![[1.0, 0.0], [0.0, -4.0]],
+        ],
+        None,
+        faer::mat![[0.5 + (19.0f64 / 12.0).sqrt()]],
+    ));
+    for (name, [a, b, q, r], s, x_ref) in &cases {
+        let solve = |method| {
+            dare_with(
+                a.as_ref(),
+                b.as_ref(),
+                q.as_ref(),
+                r.as_ref(),
+                s.as_ref().map(|s| s.as_ref()),
+                &with(method),
+            )
+            .unwrap_or_else(|e| panic!("{name} ({method:?}): {e}"))
+        };
+        let qz = solve(RiccatiMethod::Qz);
+        let sda = solve(RiccatiMethod::Doubling);
+        assert_eq!(sda.method, RiccatiMethod::Doubling);
+        let err = rel(&sda.x, &qz.x);
+        assert!(err < 1e-10, "{name}: doubling vs QZ {err:e}");
+        let err = rel(&sda.x, x_ref);
+        assert!(err < 1e-10, "{name}: doubling vs reference {err:e}");
+        assert!(rel(&sda.gain, &qz.gain) < 1e-10, "{name}: gains differ");
+        assert!(sda.residual < 1e-12, "{name}: residual {:e}", sda.residual);
+        // rcond is a property of the stable subspace, not of the method (see `doubling.rs`).
+        assert!(
+            (sda.rcond - qz.rcond).abs() < 1e-6 * qz.rcond,
+            "{name}: rcond {} vs {}",
+            sda.rcond,
+            qz.rcond
+        );
+        let auto = solve(RiccatiMethod::Auto);
+        assert_eq!(auto.method, RiccatiMethod::Doubling, "{name}");
     }
 }
 
