@@ -60,13 +60,33 @@ fn not_admissible(gamma: f64, reason: impl Into<String>) -> HinfError {
     }
 }
 
-/// The stabilizing DARE solution through `lti::dare` (ordered QZ of the extended pencil
-/// plus Newton refinement), with its failure named for the diagnostics.
+/// The stabilizing DARE solution through `lti::dare_with` (structure-preserving doubling or
+/// ordered QZ of the extended pencil, then Newton refinement), with its failure named for
+/// the diagnostics.
 struct Riccati {
     x: Mat<f64>,
     spectral_radius: f64,
     residual: f64,
 }
+
+impl From<lti::RiccatiSolution> for Riccati {
+    fn from(s: lti::RiccatiSolution) -> Self {
+        Self {
+            spectral_radius: s
+                .closed_loop_poles
+                .iter()
+                .map(|l| l.norm())
+                .fold(0.0, f64::max),
+            x: s.x,
+            residual: s.residual,
+        }
+    }
+}
+
+/// Residual up to which the doubling solution is taken without trying QZ: well inside
+/// `lti`'s default acceptance √ε, so that QZ gets the chance to do better on the
+/// ill-conditioned equations near γ_opt.
+const DOUBLING_ACCEPT: f64 = 1e-10;
 
 fn solve_dare(
     which: &str,
@@ -77,43 +97,39 @@ fn solve_dare(
     R: &Mat<f64>,
     L: &Mat<f64>,
 ) -> Result<Riccati, HinfError> {
-    // The structure-preserving doubling solver first: on these small dense problems it is
-    // 20-50x faster than the QZ route (a 17-state X-equation: ~0.1 ms vs 3 ms) and every
-    // result is checked (stabilizing, backward error, and the closed loop is verified by
-    // the caller). lti's QZ solver is the fallback when doubling breaks down or does not
-    // converge, and vice versa.
-    let fast = crate::lti_ext::dare(A, B, Q, R, L);
-    match fast {
-        Ok(s) if s.relative_residual <= 1e-10 => Ok(Riccati {
-            spectral_radius: s.closed_loop_spectral_radius,
-            x: s.x,
-            residual: s.relative_residual,
-        }),
-        fast => match lti::dare(
+    // Structure-preserving doubling first: on these small dense problems it is several
+    // times faster than the QZ route (see lti's BENCHMARKS.md) and every result is checked
+    // (stabilizing, backward error, and the closed loop is verified by the caller). Its
+    // residual is only reported here (accept_residual = ∞): near γ_opt the Z-equation has
+    // ‖Z‖ ~ 1/(γ − γ_opt) and its residual cannot be evaluated to √ε although the
+    // controller still verifies. QZ with lti's default acceptance is the fallback when
+    // doubling breaks down or its residual exceeds DOUBLING_ACCEPT; if QZ refuses too, a
+    // stabilizing doubling solution is used whatever its residual.
+    let (Q, R) = (sym(Q), sym(R));
+    let dare = |options: &lti::RiccatiOptions| {
+        lti::dare_with(
             A.as_ref(),
             B.as_ref(),
-            sym(Q).as_ref(),
-            sym(R).as_ref(),
+            Q.as_ref(),
+            R.as_ref(),
             Some(L.as_ref()),
-        ) {
-            Ok(s) => Ok(Riccati {
-                spectral_radius: s
-                    .closed_loop_poles
-                    .iter()
-                    .map(|l| l.norm())
-                    .fold(0.0, f64::max),
-                x: s.x,
-                residual: s.residual,
-            }),
-            Err(primary) => match fast {
-                Ok(s) => Ok(Riccati {
-                    spectral_radius: s.closed_loop_spectral_radius,
-                    x: s.x,
-                    residual: s.relative_residual,
-                }),
-                Err(f) => Err(not_admissible(
+            options,
+        )
+    };
+    let doubling = dare(&lti::RiccatiOptions {
+        method: lti::RiccatiMethod::Doubling,
+        accept_residual: f64::INFINITY,
+        ..lti::RiccatiOptions::default()
+    });
+    match doubling {
+        Ok(s) if s.residual <= DOUBLING_ACCEPT => Ok(s.into()),
+        doubling => match dare(&lti::RiccatiOptions::default()) {
+            Ok(s) => Ok(s.into()),
+            Err(qz) => match doubling {
+                Ok(s) => Ok(s.into()),
+                Err(d) => Err(not_admissible(
                     gamma,
-                    format!("{which}-Riccati equation: {primary}; doubling solver: {f:?}"),
+                    format!("{which}-Riccati equation: {qz}; doubling solver: {d}"),
                 )),
             },
         },
@@ -132,12 +148,22 @@ pub fn bounded_real_certificate(sys: &StateSpace, gamma: f64) -> bool {
     }
     let Q = tr(C.as_ref()) * C;
     let L = tr(C.as_ref()) * D;
-    let Ok(s) = crate::lti_ext::dare(A, B, &Q, &R, &L) else {
+    // Doubling only (no QZ fallback): a certificate that is not quickly established is
+    // reported as not established; the residual must be below 1e-8.
+    let Ok(s) = lti::dare_with(
+        A.as_ref(),
+        B.as_ref(),
+        sym(&Q).as_ref(),
+        sym(&R).as_ref(),
+        Some(L.as_ref()),
+        &lti::RiccatiOptions {
+            method: lti::RiccatiMethod::Doubling,
+            accept_residual: 1e-8,
+            ..lti::RiccatiOptions::default()
+        },
+    ) else {
         return false;
     };
-    if s.relative_residual.is_nan() || s.relative_residual > 1e-8 {
-        return false;
-    }
     let Rx = &R + tr(B.as_ref()) * &s.x * B;
     let neg = scale(&Rx, -1.0);
     let ev = sym_eigenvalues(&s.x).unwrap_or_default();

@@ -40,7 +40,6 @@ pub mod hinfsyn;
 pub mod interconnect;
 #[cfg(feature = "sdp")]
 pub mod lmi;
-pub mod lti_ext;
 pub mod plant;
 pub mod plant_file;
 pub mod reduction;

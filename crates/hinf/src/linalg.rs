@@ -108,11 +108,6 @@ pub fn norm1(a: &Mat<f64>) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Frobenius norm.
-pub fn normf(a: &Mat<f64>) -> f64 {
-    a.norm_l2()
-}
-
 /// True when every entry is finite.
 pub fn all_finite(a: &Mat<f64>) -> bool {
     (0..a.ncols()).all(|j| (0..a.nrows()).all(|i| a[(i, j)].is_finite()))

@@ -61,7 +61,7 @@ fn central_controller_at_published_gamma_matches_sb10dd() {
         let diff = (&g1 - &g2).norm_l2();
         assert!(diff <= 1e-3 * g2.norm_l2(), "theta {th}: diff {diff:e}");
     }
-    // The defining property: stabilizing and ‖T_zw‖∞ ≤ γ (lti_ext's level-set norm).
+    // The defining property: stabilizing and ‖T_zw‖∞ ≤ γ (lti's level-set norm).
     let cl = p.close_loop(k).unwrap();
     assert!(cl.is_stable().unwrap());
     let nrm = hinf_norm(&cl, 1e-9).unwrap();
