@@ -116,9 +116,12 @@ fn solve_dare(
             options,
         )
     };
+    // Newton refinement (one Stein equation per step, the dominant cost after doubling)
+    // only while the residual is above 1e-12, two orders inside DOUBLING_ACCEPT.
     let doubling = dare(&lti::RiccatiOptions {
         method: lti::RiccatiMethod::Doubling,
         accept_residual: f64::INFINITY,
+        newton_tolerance: 1e-2 * DOUBLING_ACCEPT,
         ..lti::RiccatiOptions::default()
     });
     match doubling {
@@ -149,7 +152,8 @@ pub fn bounded_real_certificate(sys: &StateSpace, gamma: f64) -> bool {
     let Q = tr(C.as_ref()) * C;
     let L = tr(C.as_ref()) * D;
     // Doubling only (no QZ fallback): a certificate that is not quickly established is
-    // reported as not established; the residual must be below 1e-8.
+    // reported as not established; the residual must be below 1e-8 (Newton refinement
+    // only while it is above 1e-10).
     let Ok(s) = lti::dare_with(
         A.as_ref(),
         B.as_ref(),
@@ -159,6 +163,7 @@ pub fn bounded_real_certificate(sys: &StateSpace, gamma: f64) -> bool {
         &lti::RiccatiOptions {
             method: lti::RiccatiMethod::Doubling,
             accept_residual: 1e-8,
+            newton_tolerance: 1e-10,
             ..lti::RiccatiOptions::default()
         },
     ) else {

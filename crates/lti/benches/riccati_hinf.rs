@@ -3,7 +3,10 @@
 //! `cargo bench -p lti --bench riccati_hinf -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use lti::{c2d, dare, hinf_norm, Discretization, Mat, SampleTime, StateSpace};
+use lti::{
+    c2d, dare, dare_with, hinf_norm, Discretization, Mat, RiccatiMethod, RiccatiOptions,
+    SampleTime, StateSpace,
+};
 use std::hint::black_box;
 
 /// A lightly damped modal model (ζ = 0.01, modes spread over 5…500 rad/s; one real pole when
@@ -82,7 +85,7 @@ fn bench(c: &mut Criterion) {
                 -gamma * gamma
             }
         });
-        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |bch, _| {
+        g.bench_with_input(BenchmarkId::new("qz", n), &n, |bch, _| {
             bch.iter(|| {
                 dare(
                     black_box(p.a.as_ref()),
@@ -90,6 +93,24 @@ fn bench(c: &mut Criterion) {
                     q.as_ref(),
                     r.as_ref(),
                     None,
+                )
+                .unwrap()
+            })
+        });
+        // The same equation by structure-preserving doubling (what hinf tries first).
+        let doubling = RiccatiOptions {
+            method: RiccatiMethod::Doubling,
+            ..RiccatiOptions::default()
+        };
+        g.bench_with_input(BenchmarkId::new("doubling", n), &n, |bch, _| {
+            bch.iter(|| {
+                dare_with(
+                    black_box(p.a.as_ref()),
+                    b.as_ref(),
+                    q.as_ref(),
+                    r.as_ref(),
+                    None,
+                    &doubling,
                 )
                 .unwrap()
             })

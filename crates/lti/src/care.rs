@@ -126,7 +126,7 @@ pub fn care_with(
     let (mut x, rcond) = pencil_solution(mm, ll, n, m, Domain::Continuous, EQ)?;
     let mut ev = evaluate(a, b, q, r, s, &x)?;
     for _ in 0..options.newton_steps {
-        if ev.rel <= 4.0 * f64::EPSILON {
+        if ev.rel <= options.newton_tolerance {
             break;
         }
         let Ok(e) = lyap(ev.closed_loop.transpose(), ev.res.as_ref()) else {

@@ -150,7 +150,7 @@ fn solve_by(
     };
     let mut ev = evaluate(a, b, q, r, s, &x)?;
     for _ in 0..options.newton_steps {
-        if ev.rel <= 4.0 * f64::EPSILON {
+        if ev.rel <= options.newton_tolerance {
             break;
         }
         let Ok(e) = dlyap(ev.closed_loop.transpose(), ev.res.as_ref()) else {
@@ -416,6 +416,44 @@ mod tests {
                 "{method:?}: {e:?}"
             );
         }
+    }
+
+    // Reference: the fully refined solution (default newton_tolerance 4ε). With
+    // newton_tolerance = 1e-10 the refinement may stop early, but the residual is then at
+    // most 1e-10 and X agrees with the refined one to that backward error times the
+    // (modest, ≲ 10) condition number of this 3-state problem: 1e-8 relative.
+    #[test]
+    fn newton_tolerance_stops_refinement_early() {
+        let a = faer::mat![[0.9, 0.3, 0.0], [-0.3, 0.9, 0.3], [0.0, -0.3, 0.5]];
+        let b = faer::mat![[1.0, 0.2], [0.0, 1.0], [0.5, -0.4]];
+        let q = Mat::<f64>::identity(3, 3);
+        let r = faer::mat![[1.0, 0.0], [0.0, -100.0]];
+        let solve = |newton_tolerance| {
+            dare_with(
+                a.as_ref(),
+                b.as_ref(),
+                q.as_ref(),
+                r.as_ref(),
+                None,
+                &RiccatiOptions {
+                    newton_tolerance,
+                    ..with(RiccatiMethod::Doubling)
+                },
+            )
+        };
+        let full = solve(4.0 * f64::EPSILON).unwrap();
+        let quick = solve(1e-10).unwrap();
+        assert!(full.residual < 1e-14, "{}", full.residual);
+        assert!(quick.residual <= 1e-10, "{}", quick.residual);
+        let diff = (&quick.x - &full.x).norm_l2() / full.x.norm_l2();
+        assert!(diff < 1e-8, "{diff:e}");
+        assert!(matches!(
+            solve(f64::NAN),
+            Err(LtiError::InvalidParameter {
+                name: "newton_tolerance",
+                ..
+            })
+        ));
     }
 
     // The CARE has no doubling solver: asking for it is a typed parameter error.

@@ -26,8 +26,10 @@ use faer::{Mat, MatRef, Side};
 /// eigenvalues numerically on the unit circle.
 const MAX_ITERATIONS: usize = 100;
 
-/// Stop when `‖H_{k+1} − H_k‖_F ≤ TOL · max(‖H_{k+1}‖_F, 1)`: the update then is below the
-/// rounding of `H_k` itself (Newton refinement takes the remaining few ulps).
+/// Stop when `‖H_{k+1} − H_k‖_F ≤ TOL · ‖H_{k+1}‖_F`: the update then is below the rounding
+/// of `H_k` itself (Newton refinement takes the remaining few ulps). The test is relative
+/// to `‖H‖` alone (not `max(‖H‖, 1)`): weighted plants can have `‖X‖ ~ 1e-3`, where an
+/// absolute floor stops the iteration early at a non-stabilizing iterate.
 const TOL: f64 = 1e-14;
 
 const EQ: &str = "DARE";
@@ -88,7 +90,7 @@ pub(crate) fn sda(
         if !(h_next.is_all_finite() && g_next.is_all_finite() && a_next.is_all_finite()) {
             return Err(breakdown("an iterate is not finite".into()));
         }
-        change = (&h_next - &hk).norm_l2() / h_next.norm_l2().max(1.0);
+        change = (&h_next - &hk).norm_l2() / h_next.norm_l2().max(f64::MIN_POSITIVE);
         hk = h_next;
         gk = g_next;
         ak = a_next;

@@ -270,6 +270,16 @@ pub struct RiccatiOptions {
     /// the default.
     #[serde(default)]
     pub method: RiccatiMethod,
+    /// Newton refinement stops once the relative residual is at most this (default 4ε:
+    /// refine to rounding level). A caller that only needs, say, a 1e-10 backward error can
+    /// skip the Newton steps (each one a Stein equation, the dominant cost after doubling)
+    /// when the subspace solution is already that good.
+    #[serde(default = "default_newton_tolerance")]
+    pub newton_tolerance: f64,
+}
+
+fn default_newton_tolerance() -> f64 {
+    4.0 * f64::EPSILON
 }
 
 impl Default for RiccatiOptions {
@@ -278,6 +288,7 @@ impl Default for RiccatiOptions {
             newton_steps: 8,
             accept_residual: 1.5e-8,
             method: RiccatiMethod::Qz,
+            newton_tolerance: default_newton_tolerance(),
         }
     }
 }
@@ -290,6 +301,14 @@ impl RiccatiOptions {
                 name: "accept_residual",
                 value: format!("{}", self.accept_residual),
                 allowed: "> 0 (f64::INFINITY accepts any residual)".into(),
+            });
+        }
+        if !(self.newton_tolerance >= 0.0) {
+            return Err(LtiError::InvalidParameter {
+                name: "newton_tolerance",
+                value: format!("{}", self.newton_tolerance),
+                allowed: ">= 0 (0 refines for all newton_steps while a step halves the residual)"
+                    .into(),
             });
         }
         Ok(())

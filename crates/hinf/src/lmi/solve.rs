@@ -16,6 +16,21 @@ use clarabel::solver::{
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
+extern "C" {
+    /// OpenBLAS's thread-count setter (the library is linked through `openblas-src`).
+    fn openblas_set_num_threads(num_threads: std::os::raw::c_int);
+}
+
+/// Run OpenBLAS single-threaded, once per process. Clarabel's PSD cone calls LAPACK on small
+/// dense blocks, where threads buy nothing; with the default thread pool the solves on this
+/// 2-core machine came out different (and failed the SGC97 Ex. 7 and H2 tests) while one
+/// thread reproduces them — results must not depend on the thread count.
+fn single_threaded_blas() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    // SAFETY: a plain setter of OpenBLAS's global configuration, called before any solve.
+    ONCE.call_once(|| unsafe { openblas_set_num_threads(1) });
+}
+
 /// Solver limits and acceptance (defaults: Clarabel's tolerances, 200 iterations, 60 s —
 /// the SDPs here are small; a hung solve is a bug, so both limits are always set).
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -122,6 +137,7 @@ pub fn solve_lmis(
         colptr[j + 1] += colptr[j];
     }
     let A = CscMatrix::new(m, nvars, colptr, rowval, nzval);
+    single_threaded_blas();
     let P = CscMatrix::zeros((nvars, nvars));
     let settings = DefaultSettingsBuilder::default()
         .max_iter(opts.max_iter)
