@@ -116,12 +116,14 @@ fn solve_dare(
             options,
         )
     };
-    // Newton refinement (one Stein equation per step, the dominant cost after doubling)
-    // only while the residual is above 1e-12, two orders inside DOUBLING_ACCEPT.
+    // No Newton refinement of the doubling result: each step is a Bartels–Stewart Stein
+    // equation (complex Schur by QZ in lti), which made the γ search 1.7× slower
+    // (249 ms vs 143 ms, BENCHMARKS.md); the doubling limit is accepted only when its own
+    // residual is ≤ DOUBLING_ACCEPT, otherwise QZ (fully refined) is tried first.
     let doubling = dare(&lti::RiccatiOptions {
         method: lti::RiccatiMethod::Doubling,
         accept_residual: f64::INFINITY,
-        newton_tolerance: 1e-2 * DOUBLING_ACCEPT,
+        newton_steps: 0,
         ..lti::RiccatiOptions::default()
     });
     match doubling {
@@ -152,8 +154,8 @@ pub fn bounded_real_certificate(sys: &StateSpace, gamma: f64) -> bool {
     let Q = tr(C.as_ref()) * C;
     let L = tr(C.as_ref()) * D;
     // Doubling only (no QZ fallback): a certificate that is not quickly established is
-    // reported as not established; the residual must be below 1e-8 (Newton refinement
-    // only while it is above 1e-10).
+    // reported as not established; the unrefined doubling residual must be below 1e-8
+    // (no Newton steps, for speed as in `solve_dare`).
     let Ok(s) = lti::dare_with(
         A.as_ref(),
         B.as_ref(),
@@ -163,7 +165,7 @@ pub fn bounded_real_certificate(sys: &StateSpace, gamma: f64) -> bool {
         &lti::RiccatiOptions {
             method: lti::RiccatiMethod::Doubling,
             accept_residual: 1e-8,
-            newton_tolerance: 1e-10,
+            newton_steps: 0,
             ..lti::RiccatiOptions::default()
         },
     ) else {
