@@ -97,8 +97,9 @@ fn solve_dare(
     R: &Mat<f64>,
     L: &Mat<f64>,
 ) -> Result<Riccati, HinfError> {
-    // Structure-preserving doubling first: on these small dense problems it is several
-    // times faster than the QZ route (see lti's BENCHMARKS.md) and every result is checked
+    // Structure-preserving doubling first: unrefined, on these small dense problems it is
+    // ~3× faster than the QZ route (0.53 vs 1.8 ms at 17 states, lti's BENCHMARKS.md) and
+    // every result is checked
     // (stabilizing, backward error, and the closed loop is verified by the caller). Its
     // residual is only reported here (accept_residual = ∞): near γ_opt the Z-equation has
     // ‖Z‖ ~ 1/(γ − γ_opt) and its residual cannot be evaluated to √ε although the

@@ -48,7 +48,7 @@ pub enum RiccatiMethod {
     #[default]
     Qz,
     /// Structure-preserving doubling (DARE only): needs an invertible (possibly indefinite)
-    /// `R`; several times faster than QZ on small dense problems (see `BENCHMARKS.md`).
+    /// `R`; faster than QZ on small dense problems (1.2–2.7× at 8–40 states, `BENCHMARKS.md`).
     Doubling,
     /// Doubling first; QZ when doubling fails (singular `R`, breakdown, no convergence, not
     /// stabilizing, or residual above `accept_residual`). For the CARE: QZ.
