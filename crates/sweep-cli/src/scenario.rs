@@ -139,6 +139,17 @@ impl Scenario {
                 message: "0 is not allowed: expected an integer >= 1".into(),
             });
         }
+        if let Some(n) = self.synthesis.order {
+            if n == 0 || n > id.max_order {
+                return Err(ScenarioError::Key {
+                    path: "synthesis.order".into(),
+                    message: format!(
+                        "{n} is not allowed: expected 1 ..= identification.max_order = {}",
+                        id.max_order
+                    ),
+                });
+            }
+        }
         for (path, n) in [
             ("identification.samples", id.samples),
             ("identification.validation_samples", id.validation_samples),
@@ -263,6 +274,12 @@ mod tests {
             msg.contains("actuator.location") && msg.contains("1.3"),
             "{msg}"
         );
+    }
+
+    #[test]
+    fn synthesis_order_must_be_identified() {
+        let err = Scenario::load("harmonic", &["synthesis.order=30".into()]).unwrap_err();
+        assert!(err.to_string().contains("synthesis.order"), "{err}");
     }
 
     #[test]
