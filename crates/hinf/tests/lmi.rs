@@ -3,22 +3,15 @@
 #![cfg(feature = "sdp")]
 
 mod common;
-use common::{mat, vectors};
+use common::{blocks_from, plant_from, vectors};
 use hinf::lmi::{h2hinf_lmi, hinfsyn_lmi, LmiOptions, MixedSpec};
 use hinf::{h2syn, hinfsyn, GeneralizedPlant, HinfsynOptions};
-use lti::{SampleTime, StateSpace};
+use lti::SampleTime;
 
 fn t1() -> GeneralizedPlant {
     let v = vectors();
     let d = &v["vectors"]["T1"]["data"];
-    let sys = StateSpace::new(
-        mat(&d["A"]),
-        mat(&d["B"]),
-        mat(&d["C"]),
-        mat(&d["D"]),
-        SampleTime::Discrete(1.0),
-    )
-    .unwrap();
+    let sys = plant_from(d, SampleTime::Discrete(1.0));
     GeneralizedPlant::new(sys, 2, 2).unwrap()
 }
 
@@ -47,17 +40,7 @@ fn lmi_and_riccati_agree_on_sb10dd_example() {
 fn lmi_on_sgc97_example7() {
     let v = vectors();
     let d = &v["vectors"]["T6"]["data"][2];
-    let b = hinf::PlantBlocks {
-        a: mat(&d["A"]),
-        b1: mat(&d["B1"]),
-        b2: mat(&d["B2"]),
-        c1: mat(&d["C1"]),
-        c2: mat(&d["C2"]),
-        d11: mat(&d["D11"]),
-        d12: mat(&d["D12"]),
-        d21: mat(&d["D21"]),
-        d22: mat(&d["D22"]),
-    };
+    let b = blocks_from(d);
     let p = GeneralizedPlant::from_blocks(&b, SampleTime::Continuous).unwrap();
     let l = hinfsyn_lmi(&p, &HinfsynOptions::default(), &LmiOptions::default()).unwrap();
     println!("SGC lmi {:?} achieved {}", l.gamma_bracket, l.gamma);
@@ -71,14 +54,7 @@ fn lmi_on_sgc97_example7() {
 fn h2_and_mixed_designs() {
     let v = vectors();
     let d = &v["vectors"]["T3"]["data"];
-    let sys = StateSpace::new(
-        mat(&d["A"]),
-        mat(&d["B"]),
-        mat(&d["C"]),
-        mat(&d["D"]),
-        SampleTime::Discrete(1.0),
-    )
-    .unwrap();
+    let sys = plant_from(d, SampleTime::Discrete(1.0));
     let p = GeneralizedPlant::new(sys.clone(), 2, 2).unwrap();
     let ric = h2syn(&sys, 2, 2).unwrap();
     let lmi = h2hinf_lmi(&p, None, &LmiOptions::default()).unwrap();

@@ -1,14 +1,10 @@
 //! Published H∞ examples reproduced by `hinfsyn` (sources in tests/data/published-vectors.json).
 
 mod common;
-use common::{mat, vectors};
+use common::{blocks_from, mat, plant_from, vectors};
 use hinf::{hinfsyn, GeneralizedPlant, HinfsynOptions};
 use lti::hinf_norm;
 use lti::{SampleTime, StateSpace};
-
-fn plant_from(d: &serde_json::Value, t: SampleTime) -> StateSpace {
-    StateSpace::new(mat(&d["A"]), mat(&d["B"]), mat(&d["C"]), mat(&d["D"]), t).unwrap()
-}
 
 fn verify(p: &StateSpace, nmeas: usize, ncon: usize, r: &hinf::HinfsynResult) {
     let gp = GeneralizedPlant::new(p.clone(), nmeas, ncon).unwrap();
@@ -121,17 +117,7 @@ fn scherer_gahinet_chilali_ex7_hinf() {
     let v = vectors();
     let d = &v["vectors"]["T6"]["data"][2];
     assert_eq!(d["id"], "SGC97-Ex7-Hinf");
-    let b = hinf::PlantBlocks {
-        a: mat(&d["A"]),
-        b1: mat(&d["B1"]),
-        b2: mat(&d["B2"]),
-        c1: mat(&d["C1"]),
-        c2: mat(&d["C2"]),
-        d11: mat(&d["D11"]),
-        d12: mat(&d["D12"]),
-        d21: mat(&d["D21"]),
-        d22: mat(&d["D22"]),
-    };
+    let b = blocks_from(d);
     let gp = GeneralizedPlant::from_blocks(&b, SampleTime::Continuous).unwrap();
     let r = hinfsyn(&gp.sys, 1, 1, &HinfsynOptions::default()).unwrap();
     println!("SGC ex7: gamma {} bracket {:?}", r.gamma, r.gamma_bracket);

@@ -2,7 +2,7 @@
 //! Source: SLICOT SB10DD.html example, vector T1 of tests/data/published-vectors.json.
 
 mod common;
-use common::{mat, vectors};
+use common::{mat, plant_from, vectors};
 use faer::c64;
 use hinf::discrete_riccati::central_controller;
 use hinf::GeneralizedPlant;
@@ -12,14 +12,7 @@ use lti::{SampleTime, StateSpace};
 fn t1() -> (GeneralizedPlant, StateSpace) {
     let v = vectors();
     let d = &v["vectors"]["T1"]["data"];
-    let sys = StateSpace::new(
-        mat(&d["A"]),
-        mat(&d["B"]),
-        mat(&d["C"]),
-        mat(&d["D"]),
-        SampleTime::Discrete(1.0),
-    )
-    .unwrap();
+    let sys = plant_from(d, SampleTime::Discrete(1.0));
     let e = &d["expected"];
     let k = StateSpace::new(
         mat(&e["AK"]),

@@ -2,7 +2,7 @@
 //! Source: SLICOT SB10ED.html example, vector T3 of tests/data/published-vectors.json.
 
 mod common;
-use common::{mat, vectors};
+use common::{mat, plant_from, vectors};
 use hinf::h2syn;
 use lti::{SampleTime, StateSpace};
 
@@ -14,14 +14,7 @@ use lti::{SampleTime, StateSpace};
 fn h2_controller_matches_sb10ed() {
     let v = vectors();
     let d = &v["vectors"]["T3"]["data"];
-    let sys = StateSpace::new(
-        mat(&d["A"]),
-        mat(&d["B"]),
-        mat(&d["C"]),
-        mat(&d["D"]),
-        SampleTime::Discrete(1.0),
-    )
-    .unwrap();
+    let sys = plant_from(d, SampleTime::Discrete(1.0));
     let r = h2syn(&sys, 2, 2).unwrap();
     let e = &d["expected"];
     let k_pub = StateSpace::new(

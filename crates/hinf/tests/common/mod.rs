@@ -22,6 +22,26 @@ pub fn mat(v: &Value) -> Mat<f64> {
     Mat::from_fn(r, c, |i, j| rows[i][j])
 }
 
+/// A published plant `{A, B, C, D}` (whole matrices) with sample time `t`.
+pub fn plant_from(d: &Value, t: lti::SampleTime) -> lti::StateSpace {
+    lti::StateSpace::new(mat(&d["A"]), mat(&d["B"]), mat(&d["C"]), mat(&d["D"]), t).unwrap()
+}
+
+/// A published plant given by its partitioned blocks `A, B1, B2, C1, C2, D11, …, D22`.
+pub fn blocks_from(d: &Value) -> hinf::PlantBlocks {
+    hinf::PlantBlocks {
+        a: mat(&d["A"]),
+        b1: mat(&d["B1"]),
+        b2: mat(&d["B2"]),
+        c1: mat(&d["C1"]),
+        c2: mat(&d["C2"]),
+        d11: mat(&d["D11"]),
+        d12: mat(&d["D12"]),
+        d21: mat(&d["D21"]),
+        d22: mat(&d["D22"]),
+    }
+}
+
 pub fn m(rows: &[&[f64]]) -> Mat<f64> {
     Mat::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
 }
