@@ -4,11 +4,12 @@
 //! Run: `cargo bench -p sysid --bench sweep -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use faer::Par;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use std::hint::black_box;
-use sysid::{fit_arx, sweep, ArxStructure, IoData, SweepOptions};
+use sysid::{fit_arx, sweep, sweep_with, ArxStructure, IoData, SweepOptions};
 
 const T: usize = 10_000;
 const N_MAX: usize = 20;
@@ -51,6 +52,10 @@ fn bench(c: &mut Criterion) {
     // What numpy's loop computes: θ and J for every order.
     group.bench_function("sweep", |bch| {
         bch.iter(|| sweep(black_box(&estimation), None, &options).unwrap())
+    });
+    // The same with the factorization's row segments on two rayon threads (identical result).
+    group.bench_function("sweep_2_threads", |bch| {
+        bch.iter(|| sweep_with(black_box(&estimation), None, &options, Par::rayon(2)).unwrap())
     });
     // Plus the free-run validation on another 10⁴ samples for every order.
     group.bench_function("sweep_with_validation", |bch| {

@@ -13,7 +13,10 @@
 //! - **a new row** `[φ | y]` is absorbed by `q + 1` Givens rotations (`O(q²)` work), giving
 //!   the triangle of the enlarged row set exactly (in exact arithmetic).
 
+use crate::tall_skinny_qr::triangular_factor;
+#[cfg(test)]
 use faer::dyn_stack::{MemBuffer, MemStack};
+#[cfg(test)]
 use faer::linalg::qr::no_pivoting::factor::{
     qr_in_place, qr_in_place_scratch, recommended_block_size,
 };
@@ -46,7 +49,24 @@ pub(crate) struct LsSolution {
 }
 
 impl Triangle {
-    /// Householder QR of `[Φ | Y]` (from `build`, which is called once, or twice on the rare
+    /// The triangle of the matrix `[Φ | Y]` whose columns are `columns` (`Y` last), by the
+    /// blocked TSQR of [`crate::tall_skinny_qr`]: Householder reflectors, every column reflected
+    /// (no skipped column), so `R` has its textbook meaning and the rank test sees a deficiency.
+    /// Requires `rows ≥ columns`.
+    pub fn from_columns(columns: &[&[f64]], par: Par) -> Self {
+        let rows = columns.first().map_or(0, |c| c.len());
+        let cols = columns.len();
+        assert!(rows >= cols, "least squares needs rows >= columns");
+        let upper = triangular_factor(columns, par);
+        let t = Mat::from_fn(
+            cols,
+            cols,
+            |i, j| if i <= j { upper.get(i, j) } else { 0.0 },
+        );
+        Self { t, rows }
+    }
+
+    /// Reference path for the tests: faer's Householder QR of the stored `[Φ | Y]` (from `build`, which is called once, or twice on the rare
     /// rank-deficient path).
     ///
     /// The fast path is faer's blocked Householder QR (sequential: the caller parallelizes
@@ -55,6 +75,7 @@ impl Triangle {
     /// drop the matrix is refactored by [`householder_unskipped`], so `R` always has its
     /// textbook meaning (`|R_jj|` is the distance of column `j` from the span of the previous
     /// ones) and the rank test sees the deficiency. Requires `rows ≥ columns`.
+    #[cfg(test)]
     pub fn factor(build: impl Fn() -> Mat<f64>) -> Self {
         let mut a = build();
         let (rows, cols) = a.shape();
@@ -215,6 +236,7 @@ pub(crate) fn norm2<I: Iterator<Item = f64> + Clone>(x: I) -> f64 {
 /// Textbook Householder QR in place (column-major): every column gets a reflector, even a
 /// (numerically) dependent one, so `R` is triangular with `|R_jj| = dist(a_j, span(a_1..a_{j−1}))`.
 /// The strict lower part is left as garbage (only `R` is read).
+#[cfg(test)]
 fn householder_unskipped(a: &mut Mat<f64>) {
     let (rows, cols) = a.shape();
     for k in 0..cols.min(rows) {

@@ -58,6 +58,7 @@ pub mod poles;
 pub mod regressor;
 pub mod selection;
 pub mod sweep;
+mod tall_skinny_qr;
 
 pub use data::IoData;
 pub use error::SysidError;
@@ -66,4 +67,6 @@ pub use model::ArxModel;
 pub use poles::DiscretePole;
 pub use regressor::ArxStructure;
 pub use selection::{select_order, OrderSelection, Selection};
-pub use sweep::{fit_arx, sweep, OrderFit, RankDeficiency, SweepOptions, SweepResult, Validation};
+pub use sweep::{
+    fit_arx, sweep, sweep_with, OrderFit, RankDeficiency, SweepOptions, SweepResult, Validation,
+};

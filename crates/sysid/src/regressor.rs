@@ -14,6 +14,7 @@
 //! (see [`mod@crate::sweep`]). The coefficients are mapped back to the paper's `a_i`, `b_i`.
 
 use crate::SysidError;
+#[cfg(test)]
 use faer::Mat;
 use serde::{Deserialize, Serialize};
 
@@ -124,31 +125,38 @@ impl ArxStructure {
         }
     }
 
-    /// The augmented regression matrix `[Φ | Y]` over rows `t = t_start, …, T−1`
-    /// (`t_start ≥ n + d`), `p(n) + 1` columns, column-major as Householder QR wants it.
-    pub(crate) fn augmented_matrix(&self, u: &[f64], y: &[f64], t_start: usize) -> Mat<f64> {
+    /// The columns of the augmented regression matrix `[Φ | Y]` over rows `t = t_start, …, T−1`
+    /// (`t_start ≥ n + d`), `p(n) + 1` of them: each is a shifted window of `u` or `y`, so they
+    /// are borrowed, not copied.
+    pub(crate) fn augmented_columns<'a>(
+        &self,
+        u: &'a [f64],
+        y: &'a [f64],
+        t_start: usize,
+    ) -> Vec<&'a [f64]> {
         debug_assert!(t_start >= self.first_row());
-        let rows = y.len() - t_start;
         let p = self.parameters();
-        let mut m = Mat::<f64>::zeros(rows, p + 1);
-        for col in 0..=p {
-            // Each column is a shifted copy of one signal: a contiguous slice.
-            let (signal, lag) = if col == p {
-                (Signal::Output, 0)
-            } else {
-                self.column(col)
-            };
-            let source = match signal {
-                Signal::Input => u,
-                Signal::Output => y,
-            };
-            let slice = &source[t_start - lag..y.len() - lag];
-            let mut dst = m.col_mut(col);
-            for (i, &v) in slice.iter().enumerate() {
-                dst[i] = v;
-            }
-        }
-        m
+        (0..=p)
+            .map(|col| {
+                let (signal, lag) = if col == p {
+                    (Signal::Output, 0)
+                } else {
+                    self.column(col)
+                };
+                let source = match signal {
+                    Signal::Input => u,
+                    Signal::Output => y,
+                };
+                &source[t_start - lag..y.len() - lag]
+            })
+            .collect()
+    }
+
+    /// [`Self::augmented_columns`] as a column-major matrix (for the reference factorizations).
+    #[cfg(test)]
+    pub(crate) fn augmented_matrix(&self, u: &[f64], y: &[f64], t_start: usize) -> Mat<f64> {
+        let cols = self.augmented_columns(u, y, t_start);
+        Mat::from_fn(cols[0].len(), cols.len(), |i, j| cols[j][i])
     }
 
     /// Split an interleaved coefficient vector `θ` (length `p(n)`) into the paper's

@@ -30,6 +30,7 @@ use crate::model::ArxModel;
 use crate::poles::DiscretePole;
 use crate::regressor::ArxStructure;
 use crate::SysidError;
+use faer::Par;
 use serde::{Deserialize, Serialize};
 
 /// Options of an order sweep (serde: the scenario's `[identification]` table).
@@ -397,9 +398,10 @@ pub fn fit_arx(
     structure.check_samples(estimation.len())?;
     check_validation(validation, estimation, structure)?;
     let scaled = Scaled::new(estimation);
-    let tri = Triangle::factor(|| {
-        structure.augmented_matrix(&scaled.u, &scaled.y, structure.first_row())
-    });
+    let tri = Triangle::from_columns(
+        &structure.augmented_columns(&scaled.u, &scaled.y, structure.first_row()),
+        Par::Seq,
+    );
     let rows = tri.rows();
     let tol = rank_tolerance(rank_tolerance_override, rows, structure.parameters());
     let rank = tri.rank_test(tol);
@@ -417,7 +419,8 @@ pub fn fit_arx(
     )
 }
 
-/// Fit every order `min_order ..= max_order` from one QR factorization (see the module docs).
+/// Fit every order `min_order ..= max_order` from one QR factorization (see the module docs),
+/// on the calling thread.
 ///
 /// Rank-deficient orders are listed in [`SweepResult::rank_deficient`] and skipped; if every
 /// order is rank deficient the lowest one's [`SysidError::RankDeficient`] is returned.
@@ -426,6 +429,20 @@ pub fn sweep(
     validation: Option<&IoData>,
     options: &SweepOptions,
 ) -> Result<SweepResult, SysidError> {
+    sweep_with(estimation, validation, options, Par::Seq)
+}
+
+/// [`sweep()`] with the QR factorization's parallelism chosen by the caller: with
+/// `Par::rayon(k)`, `k > 1`, the row segments of the factorization run on rayon's pool. The result
+/// is identical bit for bit to the sequential one (fixed segments and reduction tree, see
+/// `tall_skinny_qr`). For a sweep over many cases, parallelize across the cases instead and keep
+/// `Par::Seq` here.
+pub fn sweep_with(
+    estimation: &IoData,
+    validation: Option<&IoData>,
+    options: &SweepOptions,
+    par: Par,
+) -> Result<SweepResult, SysidError> {
     estimation.validate()?;
     options.validate()?;
     let top = options.structure(options.max_order);
@@ -433,7 +450,10 @@ pub fn sweep(
     check_validation(validation, estimation, &top)?;
     let scaled = Scaled::new(estimation);
 
-    let mut tri = Triangle::factor(|| top.augmented_matrix(&scaled.u, &scaled.y, top.first_row()));
+    let mut tri = Triangle::from_columns(
+        &top.augmented_columns(&scaled.u, &scaled.y, top.first_row()),
+        par,
+    );
     let mut fits = Vec::new();
     let mut rank_deficient = Vec::new();
     for order in (options.min_order..=options.max_order).rev() {
