@@ -1,0 +1,58 @@
+//! Write the flutter-scenario reference trajectory that `tests/golden.rs` compares against:
+//! `cargo run --release -p beam-fem --example flutter_golden -- [ELEMENTS] [SAMPLES] > FILE`.
+//!
+//! The workload is the benchmark's (`benches/steps.rs`): full piston theory at λ = 600,
+//! μ = 0.1, M∞ = 8, stretching on, T_s = 1 ms with 10 generalized-α substeps, started from the
+//! first in-vacuo mode with a 0.1 m/s tip velocity. The output (JSON, every float printed in
+//! its shortest round-trip form, so the file is exact) holds the measured tip displacement
+//! after every sample and the final state (u, u̇). The committed file
+//! `tests/data/flutter_golden_20.json` was produced with `20 600` at the commit named in it.
+
+use beam_fem::{Model, ModelConfig, Simulator};
+
+/// The benchmark's flutter configuration on `elements` elements.
+fn flutter_config(elements: usize) -> ModelConfig {
+    let mut cfg = ModelConfig::default();
+    cfg.beam.elements = elements;
+    cfg.aero.enabled = true;
+    cfg.aero.lambda = Some(600.0);
+    cfg.aero.mu = Some(0.1);
+    cfg.sampling.dt = 1e-3;
+    cfg.sampling.substeps = 10;
+    cfg
+}
+
+fn main() -> Result<(), beam_fem::FemError> {
+    let arg = |k: usize, default: usize| {
+        std::env::args()
+            .nth(k)
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(default)
+    };
+    let (elements, samples) = (arg(1, 20), arg(2, 600));
+    let cfg = flutter_config(elements);
+    let mut sim = Simulator::new(&cfg)?;
+    let mut structural = cfg.clone();
+    structural.aero.enabled = false;
+    let shape = Model::new(&structural)?.modes(1)?.shapes.remove(0);
+    let tip = shape[shape.len() - 2];
+    let off = shape.len() - sim.model().ndof();
+    let v: Vec<f64> = shape[off..].iter().map(|x| 0.1 * x / tip).collect();
+    sim.restart(&vec![0.0; v.len()], &v)?;
+    let mut y = Vec::with_capacity(samples);
+    for _ in 0..samples {
+        y.push(sim.step(0.0, 0.0)?);
+    }
+    let out = serde_json::json!({
+        "scenario": "flutter: full piston theory lambda=600 mu=0.1 M=8, stretching on, \
+                     dt=1e-3 s, 10 substeps, first mode with 0.1 m/s tip velocity",
+        "commit": std::env::var("GOLDEN_COMMIT").unwrap_or_else(|_| "unknown".into()),
+        "elements": elements,
+        "samples": samples,
+        "y": y,
+        "u": sim.displacement(),
+        "v": sim.velocity(),
+    });
+    println!("{out}");
+    Ok(())
+}

@@ -1,0 +1,81 @@
+//! Regression test of the flutter-scenario trajectory against golden data.
+//!
+//! Reference: `tests/data/flutter_golden_20.json`, written by `examples/flutter_golden.rs`
+//! (`20 600`) with the beam-fem sources of commit 0472d2eb (unchanged up to workspace commit
+//! 88d9754), before the step-loop optimizations of issue #2. Optimizations may reorder
+//! floating-point operations (rounding of the tangent and of the piston quadrature) but must
+//! not change the converged solution: with the Newton tolerance kept at 1e-10 each step
+//! converges to a scaled residual of ~1e-13, so 1e-12 relative to the peak allows accumulated
+//! round-off and flags any change of the discrete solution or of the Newton path.
+
+use beam_fem::{Model, ModelConfig, Simulator};
+use serde::Deserialize;
+
+#[derive(Deserialize)]
+struct Golden {
+    elements: usize,
+    samples: usize,
+    y: Vec<f64>,
+    u: Vec<f64>,
+    v: Vec<f64>,
+}
+
+/// The benchmark's flutter configuration (full piston theory λ = 600, μ = 0.1, M∞ = 8,
+/// stretching on, T_s = 1 ms, 10 substeps), as in `examples/flutter_golden.rs`.
+fn flutter_simulator(elements: usize) -> Simulator {
+    let mut cfg = ModelConfig::default();
+    cfg.beam.elements = elements;
+    cfg.aero.enabled = true;
+    cfg.aero.lambda = Some(600.0);
+    cfg.aero.mu = Some(0.1);
+    cfg.sampling.dt = 1e-3;
+    cfg.sampling.substeps = 10;
+    let mut sim = Simulator::new(&cfg).unwrap();
+    let mut structural = cfg.clone();
+    structural.aero.enabled = false;
+    let shape = Model::new(&structural)
+        .unwrap()
+        .modes(1)
+        .unwrap()
+        .shapes
+        .remove(0);
+    let tip = shape[shape.len() - 2];
+    let off = shape.len() - sim.model().ndof();
+    let v: Vec<f64> = shape[off..].iter().map(|x| 0.1 * x / tip).collect();
+    sim.restart(&vec![0.0; v.len()], &v).unwrap();
+    sim
+}
+
+/// `max |a − b| / max |b|`.
+fn relative_error(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    let scale = b.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let diff = a
+        .iter()
+        .zip(b)
+        .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+    diff / scale
+}
+
+#[test]
+fn flutter_trajectory_matches_golden_data() {
+    let golden: Golden =
+        serde_json::from_str(include_str!("data/flutter_golden_20.json")).unwrap();
+    let mut sim = flutter_simulator(golden.elements);
+    let y: Vec<f64> = (0..golden.samples)
+        .map(|_| sim.step(0.0, 0.0).unwrap())
+        .collect();
+    // The run reaches the limit cycle (tip amplitude ≈ 5.6 mm), so the nonlinear terms are
+    // exercised.
+    let peak = y.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    assert!(peak > 5e-3, "peak {peak}");
+    let tol = 1e-12;
+    for (name, a, b) in [
+        ("y", &y[..], &golden.y[..]),
+        ("u", sim.displacement(), &golden.u[..]),
+        ("v", sim.velocity(), &golden.v[..]),
+    ] {
+        let e = relative_error(a, b);
+        assert!(e <= tol, "{name}: relative deviation {e:e} > {tol:e}");
+    }
+}
