@@ -107,6 +107,12 @@ impl Triangle {
         Self { t, rows }
     }
 
+    /// Entry `(i, j)` of the triangle.
+    #[cfg(test)]
+    pub fn entry(&self, i: usize, j: usize) -> f64 {
+        self.t[(i, j)]
+    }
+
     /// Number of unknowns `p`.
     pub fn parameters(&self) -> usize {
         self.t.ncols() - 1

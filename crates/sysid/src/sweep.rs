@@ -31,6 +31,7 @@ use crate::poles::DiscretePole;
 use crate::regressor::ArxStructure;
 use crate::SysidError;
 use faer::Par;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Options of an order sweep (serde: the scenario's `[identification]` table).
@@ -433,7 +434,8 @@ pub fn sweep(
 }
 
 /// [`sweep()`] with the QR factorization's parallelism chosen by the caller: with
-/// `Par::rayon(k)`, `k > 1`, the row segments of the factorization run on rayon's pool. The result
+/// `Par::rayon(k)`, `k > 1`, the row segments of the factorization and the per-order reports
+/// (poles, free-run validation) run on rayon's pool. The result
 /// is identical bit for bit to the sequential one (fixed segments and reduction tree, see
 /// `tall_skinny_qr`). For a sweep over many cases, parallelize across the cases instead and keep
 /// `Par::Seq` here.
@@ -454,7 +456,9 @@ pub fn sweep_with(
         &top.augmented_columns(&scaled.u, &scaled.y, top.first_row()),
         par,
     );
-    let mut fits = Vec::new();
+    // The walk down the orders is sequential (each triangle comes from the previous one) and
+    // cheap; the per-order reports (poles, free run) are independent and may run in parallel.
+    let mut solved = Vec::new();
     let mut rank_deficient = Vec::new();
     for order in (options.min_order..=options.max_order).rev() {
         let s = options.structure(order);
@@ -470,16 +474,19 @@ pub fn sweep_with(
             rank_deficient.push(deficiency(&s, &rank, tol));
             continue;
         }
-        fits.push(finish(
-            &s,
-            &tri.solve(),
-            &rank,
-            tri.rows(),
-            &scaled,
-            estimation.dt,
-            validation,
-        )?);
+        solved.push((s, tri.solve(), rank, tri.rows()));
     }
+    let report = |(s, sol, rank, rows): &(ArxStructure, LsSolution, RankTest, usize)| {
+        finish(s, sol, rank, *rows, &scaled, estimation.dt, validation)
+    };
+    // Collected in order either way, and the first error in that order is returned.
+    let reports: Vec<Result<OrderFit, SysidError>> = match par {
+        Par::Rayon(threads) if threads.get() > 1 => {
+            solved.par_iter().with_max_len(1).map(report).collect()
+        }
+        _ => solved.iter().map(report).collect(),
+    };
+    let mut fits = reports.into_iter().collect::<Result<Vec<_>, _>>()?;
     fits.reverse();
     rank_deficient.reverse();
     if fits.is_empty() {

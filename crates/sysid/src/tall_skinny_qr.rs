@@ -68,111 +68,150 @@ impl Upper {
     }
 }
 
+/// Instruction set the kernel is compiled for (same arithmetic in each, see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Isa {
+    /// Whatever the compilation target guarantees (SSE2 on x86-64).
+    Baseline,
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+}
+
+impl Isa {
+    /// The widest one this CPU has.
+    pub fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                return Isa::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                return Isa::Avx2;
+            }
+        }
+        Isa::Baseline
+    }
+}
+
 /// Triangular factor of the matrix whose columns are `columns` (all of the same length `N`).
 pub(crate) fn triangular_factor(columns: &[&[f64]], par: Par) -> Upper {
+    triangular_factor_isa(columns, par, Isa::detect())
+}
+
+/// [`triangular_factor`] with the instruction set chosen (`isa` must be supported by the CPU:
+/// [`Isa::detect`] or a narrower one).
+pub(crate) fn triangular_factor_isa(columns: &[&[f64]], par: Par, isa: Isa) -> Upper {
     let rows = columns.first().map_or(0, |c| c.len());
     debug_assert!(columns.iter().all(|c| c.len() == rows));
     let segments = (rows / MIN_SEGMENT_ROWS).clamp(1, MAX_SEGMENTS);
-    factor_segments(columns, rows, 0, segments, segments, par)
+    let job = Segments {
+        columns,
+        rows,
+        segments,
+        par,
+        isa,
+    };
+    job.factor(0, segments)
 }
 
-/// Rows of segment `s` of `segments`: an even split, the remainder spread over the first ones.
-fn segment_rows(rows: usize, segments: usize, s: usize) -> std::ops::Range<usize> {
-    let (base, extra) = (rows / segments, rows % segments);
-    let start = s * base + s.min(extra);
-    start..start + base + usize::from(s < extra)
-}
-
-/// Triangle of segments `lo..hi`: halves factored (possibly in parallel), then merged.
-fn factor_segments(
-    columns: &[&[f64]],
+/// The fixed partition of the rows into segments, and how to run it.
+struct Segments<'a> {
+    columns: &'a [&'a [f64]],
     rows: usize,
-    lo: usize,
-    hi: usize,
     segments: usize,
     par: Par,
-) -> Upper {
-    if hi - lo == 1 {
-        return factor_rows(columns, segment_rows(rows, segments, lo));
-    }
-    let mid = lo + (hi - lo) / 2;
-    let left = || factor_segments(columns, rows, lo, mid, segments, par);
-    let right = || factor_segments(columns, rows, mid, hi, segments, par);
-    let (mut a, b) = match par {
-        Par::Rayon(threads) if threads.get() > 1 => rayon::join(left, right),
-        _ => (left(), right()),
-    };
-    merge(&mut a, &b);
-    a
+    isa: Isa,
 }
 
-/// Absorb the triangle `b` into `a`: the triangle of `[a; b]`.
-fn merge(a: &mut Upper, b: &Upper) {
-    let m = a.m;
-    let nb = m.div_ceil(LANES) * LANES;
-    let mut block = vec![0.0; nb * m];
-    for (j, col) in block.chunks_exact_mut(nb).enumerate() {
-        for (i, v) in col.iter_mut().enumerate().take(j + 1) {
-            *v = b.get(i, j);
+impl Segments<'_> {
+    /// Rows of segment `s`: an even split, the remainder spread over the first segments.
+    fn rows_of(&self, s: usize) -> std::ops::Range<usize> {
+        let (base, extra) = (self.rows / self.segments, self.rows % self.segments);
+        let start = s * base + s.min(extra);
+        start..start + base + usize::from(s < extra)
+    }
+
+    /// Triangle of segments `lo..hi`: the two halves (possibly in parallel), then merged.
+    fn factor(&self, lo: usize, hi: usize) -> Upper {
+        if hi - lo == 1 {
+            return self.factor_rows(self.rows_of(lo));
         }
+        let mid = lo + (hi - lo) / 2;
+        let left = || self.factor(lo, mid);
+        let right = || self.factor(mid, hi);
+        let (mut a, b) = match self.par {
+            Par::Rayon(threads) if threads.get() > 1 => rayon::join(left, right),
+            _ => (left(), right()),
+        };
+        self.merge(&mut a, &b);
+        a
     }
-    with_simd(|| absorb_block(&mut a.r, m, &mut block, nb, nb));
-}
 
-/// Sequential TSQR over a contiguous range of rows.
-fn factor_rows(columns: &[&[f64]], range: std::ops::Range<usize>) -> Upper {
-    let m = columns.len();
-    let mut upper = Upper::zeros(m);
-    let mut block = vec![0.0; BLOCK_ROWS * m];
-    with_simd(|| {
+    /// Absorb the triangle `b` into `a`: the triangle of `[a; b]`.
+    fn merge(&self, a: &mut Upper, b: &Upper) {
+        let m = a.m;
+        let nb = m.div_ceil(LANES) * LANES;
+        let mut block = vec![0.0; nb * m];
+        for (j, col) in block.chunks_exact_mut(nb).enumerate() {
+            for (i, v) in col.iter_mut().enumerate().take(j + 1) {
+                *v = b.get(i, j);
+            }
+        }
+        absorb_block(self.isa, &mut a.r, m, &mut block, nb, nb);
+    }
+
+    /// Sequential TSQR over a contiguous range of rows.
+    fn factor_rows(&self, range: std::ops::Range<usize>) -> Upper {
+        let m = self.columns.len();
+        let mut upper = Upper::zeros(m);
+        let mut block = vec![0.0; BLOCK_ROWS * m];
         let mut start = range.start;
         while start < range.end {
             let len = (range.end - start).min(BLOCK_ROWS);
             // Pad to whole LANES with zero rows: they stay zero under every reflector and
             // change no sum.
             let nb = len.div_ceil(LANES) * LANES;
-            for (dst, src) in block.chunks_exact_mut(BLOCK_ROWS).zip(columns) {
+            for (dst, src) in block.chunks_exact_mut(BLOCK_ROWS).zip(self.columns) {
                 dst[..len].copy_from_slice(&src[start..start + len]);
                 dst[len..nb].fill(0.0);
             }
-            absorb_block(&mut upper.r, m, &mut block, BLOCK_ROWS, nb);
+            absorb_block(self.isa, &mut upper.r, m, &mut block, BLOCK_ROWS, nb);
             start += len;
         }
-    });
-    upper
+        upper
+    }
 }
 
-/// Run `f` compiled for the widest SIMD instruction set the CPU has. The arithmetic is the same
-/// in every variant (see the module docs), only the vector width changes.
-#[inline(always)]
-fn with_simd<R>(f: impl FnOnce() -> R) -> R {
+/// [`absorb_block_impl`] compiled for `isa`.
+fn absorb_block(isa: Isa, r: &mut [f64], m: usize, block: &mut [f64], ld: usize, nb: usize) {
     #[cfg(target_arch = "x86_64")]
     {
         #[target_feature(enable = "avx512f")]
-        unsafe fn avx512<R>(f: impl FnOnce() -> R) -> R {
-            f()
+        unsafe fn avx512(r: &mut [f64], m: usize, block: &mut [f64], ld: usize, nb: usize) {
+            absorb_block_impl(r, m, block, ld, nb)
         }
         #[target_feature(enable = "avx2")]
-        unsafe fn avx2<R>(f: impl FnOnce() -> R) -> R {
-            f()
+        unsafe fn avx2(r: &mut [f64], m: usize, block: &mut [f64], ld: usize, nb: usize) {
+            absorb_block_impl(r, m, block, ld, nb)
         }
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports AVX-512F (checked just above).
-            return unsafe { avx512(f) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2 (checked just above).
-            return unsafe { avx2(f) };
+        match isa {
+            // SAFETY: `Isa::Avx512` and `Isa::Avx2` come from `Isa::detect` (or a narrower
+            // choice), so the CPU has the feature.
+            Isa::Avx512 => return unsafe { avx512(r, m, block, ld, nb) },
+            Isa::Avx2 => return unsafe { avx2(r, m, block, ld, nb) },
+            Isa::Baseline => {}
         }
     }
-    f()
+    absorb_block_impl(r, m, block, ld, nb)
 }
 
 /// One structured step: replace the triangle `r` (`m × m`, row-major) by that of `[r; B]`, `B`
 /// being the first `nb` rows (a multiple of [`LANES`]) of the column-major `block` with column
 /// stride `ld`. `B` is overwritten.
 #[inline(always)]
-fn absorb_block(r: &mut [f64], m: usize, block: &mut [f64], ld: usize, nb: usize) {
+fn absorb_block_impl(r: &mut [f64], m: usize, block: &mut [f64], ld: usize, nb: usize) {
     for k in 0..m {
         let (done, rest) = block.split_at_mut((k + 1) * ld);
         let x = &done[k * ld..k * ld + nb];
@@ -205,7 +244,7 @@ fn absorb_block(r: &mut [f64], m: usize, block: &mut [f64], ld: usize, nb: usize
             let (c1, g) = g.split_at_mut(ld);
             let (c2, c3) = g.split_at_mut(ld);
             let cols = [&mut c0[..nb], &mut c1[..nb], &mut c2[..nb], &mut c3[..nb]];
-            let dots = dot4(x, &cols);
+            let dots = dot4(x, [&*cols[0], &*cols[1], &*cols[2], &*cols[3]]);
             let mut s = [0.0; GROUP];
             for (c, si) in s.iter_mut().enumerate() {
                 *si = (v0 * tail[j + c] + dots[c]) / norm / denom;
@@ -257,37 +296,153 @@ fn dot(x: &[f64], c: &[f64]) -> f64 {
     reduce(acc)
 }
 
-/// `xᵀc` for four columns in one pass over `x` (each sum exactly as [`dot`] forms it).
+/// `xᵀc_g` for four columns in one pass over `x` (each sum exactly as [`dot`] forms it).
 #[inline(always)]
-fn dot4(x: &[f64], cols: &[&mut [f64]; GROUP]) -> [f64; GROUP] {
-    let mut acc = [[0.0; LANES]; GROUP];
-    let chunks = x.len() / LANES;
-    for i in 0..chunks {
-        let range = i * LANES..(i + 1) * LANES;
-        let xv: &[f64; LANES] = x[range.clone()].try_into().unwrap();
-        for (a, col) in acc.iter_mut().zip(cols) {
-            let cv: &[f64; LANES] = col[range.clone()].try_into().unwrap();
-            for l in 0..LANES {
-                a[l] += xv[l] * cv[l];
-            }
+fn dot4(x: &[f64], c: [&[f64]; GROUP]) -> [f64; GROUP] {
+    let (mut a0, mut a1, mut a2, mut a3) = ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
+    let chunks = x
+        .chunks_exact(LANES)
+        .zip(c[0].chunks_exact(LANES))
+        .zip(c[1].chunks_exact(LANES))
+        .zip(c[2].chunks_exact(LANES))
+        .zip(c[3].chunks_exact(LANES));
+    for ((((xv, v0), v1), v2), v3) in chunks {
+        for l in 0..LANES {
+            a0[l] += xv[l] * v0[l];
+            a1[l] += xv[l] * v1[l];
+            a2[l] += xv[l] * v2[l];
+            a3[l] += xv[l] * v3[l];
         }
     }
-    acc.map(reduce)
+    [reduce(a0), reduce(a1), reduce(a2), reduce(a3)]
 }
 
 /// `c_g −= s_g x` for four columns in one pass over `x`.
 #[inline(always)]
-fn axpy4(x: &[f64], s: [f64; GROUP], cols: [&mut [f64]; GROUP]) {
-    let chunks = x.len() / LANES;
-    let [c0, c1, c2, c3] = cols;
-    for i in 0..chunks {
-        let range = i * LANES..(i + 1) * LANES;
-        let xv: &[f64; LANES] = x[range.clone()].try_into().unwrap();
-        for (col, &sg) in [&mut *c0, &mut *c1, &mut *c2, &mut *c3].into_iter().zip(&s) {
-            let cv: &mut [f64; LANES] = (&mut col[range.clone()]).try_into().unwrap();
-            for l in 0..LANES {
-                cv[l] -= sg * xv[l];
+fn axpy4(x: &[f64], s: [f64; GROUP], c: [&mut [f64]; GROUP]) {
+    let [c0, c1, c2, c3] = c;
+    let chunks = x
+        .chunks_exact(LANES)
+        .zip(c0.chunks_exact_mut(LANES))
+        .zip(c1.chunks_exact_mut(LANES))
+        .zip(c2.chunks_exact_mut(LANES))
+        .zip(c3.chunks_exact_mut(LANES));
+    for ((((xv, v0), v1), v2), v3) in chunks {
+        for l in 0..LANES {
+            v0[l] -= s[0] * xv[l];
+            v1[l] -= s[1] * xv[l];
+            v2[l] -= s[2] * xv[l];
+            v3[l] -= s[3] * xv[l];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::least_squares::Triangle;
+    use faer::Mat;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+    use rand_distr::{Distribution, StandardNormal};
+
+    /// Columns of a Gaussian `rows × cols` matrix with a seeded generator.
+    fn gaussian_columns(rows: usize, cols: usize, seed: u64) -> Vec<Vec<f64>> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        (0..cols)
+            .map(|_| (0..rows).map(|_| StandardNormal.sample(&mut rng)).collect())
+            .collect()
+    }
+
+    fn borrow(columns: &[Vec<f64>]) -> Vec<&[f64]> {
+        columns.iter().map(Vec::as_slice).collect()
+    }
+
+    #[test]
+    fn agrees_with_faer_householder_qr() {
+        // Reference: faer's Householder QR of the stored matrix (`Triangle::factor`). R is unique
+        // up to the signs of its rows for a full-rank matrix, and both are backward stable with
+        // ‖ΔA‖ ≲ m √N ε ‖A‖ (the probabilistic size of γ_{mN}, Higham & Mary 2019); R's
+        // perturbation bound ‖ΔR‖ ≤ c κ₂(A) ‖ΔA‖ (Higham, Thm 19.4 and §19.9) gives the
+        // tolerance 2 κ₂ m √N ε ‖A‖₂ per entry. Sizes: one block, several blocks with a ragged
+        // last one, and four segments (merged along the tree), with ARX's widest 41 columns.
+        for (rows, cols, seed) in [(100, 5, 1), (1000, 41, 2), (5003, 41, 3), (10_000, 9, 4)] {
+            let columns = gaussian_columns(rows, cols, seed);
+            let fast = triangular_factor(&borrow(&columns), Par::Seq);
+            let a = Mat::from_fn(rows, cols, |i, j| columns[j][i]);
+            let reference = Triangle::factor(|| a.clone());
+            let sv = a.singular_values().unwrap();
+            let smax = sv.iter().copied().fold(0.0, f64::max);
+            let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
+            let tol =
+                2.0 * (smax / smin) * cols as f64 * (rows as f64).sqrt() * f64::EPSILON * smax;
+            for i in 0..cols {
+                let sign = (fast.get(i, i) * reference.entry(i, i)).signum();
+                for j in i..cols {
+                    let err = (fast.get(i, j) - sign * reference.entry(i, j)).abs();
+                    assert!(
+                        err <= tol,
+                        "{rows}×{cols}, R[{i},{j}]: error {err:.2e} > {tol:.2e}"
+                    );
+                }
             }
+        }
+    }
+
+    #[test]
+    fn dependent_column_gets_a_tiny_diagonal() {
+        // Reference: column 3 = column 0 − 2 · column 1 exactly (small integers: exact in
+        // floating point), so in exact arithmetic R_33 = 0; rounding leaves |R_33| of order
+        // √N ε ‖A‖, far below the rank tolerance max(N, p) ε relative to max |R_ii|.
+        let rows = 3000;
+        let mut columns: Vec<Vec<f64>> = (0..5)
+            .map(|j| {
+                (0..rows)
+                    .map(|i| ((i * (7 + j) + j * j) % 13) as f64 - 6.0)
+                    .collect()
+            })
+            .collect();
+        columns[3] = (0..rows)
+            .map(|i| columns[0][i] - 2.0 * columns[1][i])
+            .collect();
+        let r = triangular_factor(&borrow(&columns), Par::Seq);
+        let max = (0..5).map(|i| r.get(i, i).abs()).fold(0.0, f64::max);
+        assert!(
+            r.get(3, 3).abs() <= rows as f64 * f64::EPSILON * max,
+            "{}",
+            r.get(3, 3)
+        );
+        assert!(r.get(4, 4).abs() > 0.1 * max);
+    }
+
+    #[test]
+    fn identical_bits_for_any_thread_count() {
+        // Reference: the sequential result; the segment partition and merge tree do not depend
+        // on the thread count, so the parallel results must equal it exactly.
+        let columns = gaussian_columns(10_000, 41, 5);
+        let cols = borrow(&columns);
+        let seq = triangular_factor(&cols, Par::Seq);
+        for threads in [2, 3, 4] {
+            assert_eq!(
+                triangular_factor(&cols, Par::rayon(threads)),
+                seq,
+                "{threads} threads"
+            );
+        }
+    }
+
+    #[test]
+    fn identical_bits_for_every_instruction_set() {
+        // Reference: the baseline (SSE2) build of the kernel. Same partial sums, same order, no
+        // fused multiply-add: the wider vectors must not change a bit.
+        let columns = gaussian_columns(3001, 41, 6);
+        let cols = borrow(&columns);
+        let baseline = triangular_factor_isa(&cols, Par::Seq, Isa::Baseline);
+        let detected = Isa::detect();
+        assert_eq!(triangular_factor_isa(&cols, Par::Seq, detected), baseline);
+        #[cfg(target_arch = "x86_64")]
+        if detected == Isa::Avx512 {
+            assert_eq!(triangular_factor_isa(&cols, Par::Seq, Isa::Avx2), baseline);
         }
     }
 }

@@ -1,10 +1,12 @@
 //! Identification on data from known systems (analytic test models kept as code).
 
+use faer::Par;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use sysid::{
-    fit_arx, select_order, sweep, ArxStructure, IoData, OrderSelection, SweepOptions, SysidError,
+    fit_arx, select_order, sweep, sweep_with, ArxStructure, IoData, OrderSelection, SweepOptions,
+    SysidError,
 };
 
 /// Denominator coefficients `a_0..a_{n−1}` of `Π (q² − 2 r cos θ q + r²)` in the paper's sign
@@ -166,6 +168,34 @@ fn sweep_equals_independent_fits() {
                 fresh.one_step_rmse
             );
         }
+    }
+}
+
+#[test]
+fn parallel_sweep_is_identical_to_the_sequential_one() {
+    // Reference: the sequential sweep. Fixed row segments and merge tree in the QR, per-order
+    // reports collected in order: every field must be equal bit for bit, with validation, for
+    // 2 and 4 threads (the 7000 estimation rows give the QR four segments).
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let (a, b) = two_mode_system();
+    let len = 10_000;
+    let u = gaussian(&mut rng, len, 1.0);
+    let e = gaussian(&mut rng, len, 0.05);
+    let y = simulate(&a, &b, &u, &e, &vec![0.0; len]);
+    let (estimation, validation) = IoData::new(u, y, 1e-3).unwrap().split(0.7).unwrap();
+    let options = SweepOptions {
+        max_order: 20,
+        ..Default::default()
+    };
+    let seq = sweep(&estimation, Some(&validation), &options).unwrap();
+    for threads in [2, 4] {
+        let par = sweep_with(
+            &estimation,
+            Some(&validation),
+            &options,
+            Par::rayon(threads),
+        );
+        assert_eq!(par.unwrap(), seq, "{threads} threads");
     }
 }
 
