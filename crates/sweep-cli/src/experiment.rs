@@ -44,7 +44,7 @@ impl Default for IdentificationConfig {
 }
 
 /// One input/output record `(k, u_k, y_k)` with its sample time.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Record {
     pub dt: f64,
     pub u: Vec<f64>,

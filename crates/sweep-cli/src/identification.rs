@@ -4,7 +4,7 @@
 
 use crate::experiment::{random_input_record, Record};
 use crate::Scenario;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use sysid::{IoData, Selection, Spectrum, SweepOptions, SweepResult};
 
 /// Errors of the identification stage.
@@ -15,10 +15,15 @@ pub enum IdentificationError {
     Fem(#[from] beam_fem::FemError),
     #[error(transparent)]
     Sysid(#[from] sysid::SysidError),
+    #[error("identification file {path}: {message}")]
+    File { path: String, message: String },
 }
 
-/// Everything the identification stage produced.
-#[derive(Debug, Clone, Serialize)]
+/// Everything the identification stage produced. It round-trips through JSON (`aeroctl
+/// identify --out DIR` writes `identification.json`), so the synthesis stage can run alone from
+/// a saved identification (`aeroctl design --identification FILE`); the raw records are saved
+/// separately as CSV and are not part of the JSON.
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct IdentificationReport {
     pub sweep: SweepResult,
     pub selection: Selection,
@@ -50,6 +55,30 @@ pub fn sweep_and_select(
     let result = sysid::sweep(estimation, validation, &options)?;
     let selection = sysid::select_order(&result, rule)?;
     Ok((result, selection))
+}
+
+/// A saved identification (`identification.json` of `aeroctl identify --out`) for `scenario`:
+/// its sample time must be the scenario's `sampling.dt`, since the controller runs at it.
+pub fn read_report(
+    path: &std::path::Path,
+    scenario: &Scenario,
+) -> Result<IdentificationReport, IdentificationError> {
+    let err = |message: String| IdentificationError::File {
+        path: path.display().to_string(),
+        message,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| err(e.to_string()))?;
+    let mut de = serde_json::Deserializer::from_str(&text);
+    let report: IdentificationReport =
+        serde_path_to_error::deserialize(&mut de).map_err(|e| err(e.to_string()))?;
+    let dt = scenario.sampling.dt;
+    if !((report.sweep.dt - dt).abs() <= 1e-12 * dt) {
+        return Err(err(format!(
+            "sample time {} s differs from the scenario's sampling.dt = {dt} s",
+            report.sweep.dt
+        )));
+    }
+    Ok(report)
 }
 
 /// Run the experiment and the sweep on a scenario.

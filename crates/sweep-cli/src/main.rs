@@ -102,6 +102,10 @@ enum Command {
     Design {
         #[command(flatten)]
         common: Common,
+        /// Design from a saved identification (`identification.json` of `aeroctl identify
+        /// --out`) instead of running the experiment; the scenario's [synthesis] applies.
+        #[arg(long, value_name = "FILE")]
+        identification: Option<PathBuf>,
     },
     /// H∞ synthesis on any generalized plant given as JSON (A, B, C, D row lists, dt; dt = 0 is
     /// continuous); the last --ncon inputs are u, the last --nmeas outputs are y, u = K y.
@@ -352,9 +356,15 @@ fn run(cli: Cli) -> Result<()> {
             }
             print!("{}", identification::sweep_table(&result, &selection));
         }
-        Command::Design { common } => {
+        Command::Design {
+            common,
+            identification: saved,
+        } => {
             let scenario = common.scenario()?;
-            let id = identification::identify(&scenario)?;
+            let id = match &saved {
+                Some(path) => identification::read_report(path, &scenario)?,
+                None => identification::identify(&scenario)?,
+            };
             let report = design::design(&scenario, &id)?;
             let file = ControllerFile {
                 gamma: Some(report.gamma),

@@ -152,3 +152,54 @@ fn arx_bad_input_names_the_problem() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+/// Stages run alone from saved results: `design --identification` on the `identification.json`
+/// written by `identify --out` gives the same controller, bit for bit, as `design` running the
+/// experiment itself (reference: the one-shot command; the JSON keeps f64 round-trip exact).
+/// A saved identification at another sample time is refused with a one-line error.
+#[test]
+fn design_runs_alone_from_a_saved_identification() {
+    let dir = tempfile::tempdir().unwrap();
+    let saved = dir.path().join("id");
+    let fast = [
+        "--set",
+        "identification.samples=600",
+        "--set",
+        "identification.max_order=6",
+    ];
+    let mut args = vec!["identify", "--out", saved.to_str().unwrap()];
+    args.extend(fast);
+    let o = aeroctl(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let file = saved.join("identification.json");
+
+    let mut alone = vec![
+        "design",
+        "--json",
+        "--identification",
+        file.to_str().unwrap(),
+    ];
+    alone.extend(fast);
+    let mut direct = vec!["design", "--json"];
+    direct.extend(fast);
+    let a = aeroctl(&alone);
+    let d = aeroctl(&direct);
+    assert!(
+        a.status.success() && d.status.success(),
+        "{}{}",
+        stderr(&a),
+        stderr(&d)
+    );
+    let a: serde_json::Value = serde_json::from_slice(&a.stdout).unwrap();
+    let d: serde_json::Value = serde_json::from_slice(&d.stdout).unwrap();
+    assert_eq!(a["controller"], d["controller"]);
+    assert_eq!(a["design"]["gamma"], d["design"]["gamma"]);
+
+    let mut wrong = alone.clone();
+    wrong.extend(["--set", "sampling.dt=0.001"]);
+    let o = aeroctl(&wrong);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+    assert!(e.contains("sampling.dt"), "{e}");
+}
