@@ -2,10 +2,11 @@
 
 use super::claims::{approx, Claim, Verdict};
 use super::outcome::{run_all, Job, Outcome};
-use super::{fmt_opt, with, CaseResults, Figure, Reading};
-use crate::design::design;
-use crate::identification::identify;
+use super::{fmt_opt, timed, with, CaseResults, Figure, Reading};
+use crate::design::{design, DesignReport};
+use crate::identification::{identify, IdentificationReport};
 use crate::Scenario;
+use serde::Serialize;
 
 /// Actuator locations of the robustness study (§IV.B.4).
 pub const ACTUATOR_LOCATIONS: [f64; 3] = [0.9, 0.7, 0.5];
@@ -28,10 +29,13 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
     let mut readings = Vec::new();
     let mut figures = Vec::new();
     let mut stages = serde_json::Map::new();
+    let mut times = Vec::new();
 
     // Linear flutter boundary: context for the λ reading (not a claim of the paper).
     let lambdas: Vec<f64> = (0..=80).map(|i| 10.0 * i as f64).collect();
-    match beam_fem::flutter_analysis(&scenario.model(), &lambdas) {
+    match timed(&mut times, "linear flutter analysis", || {
+        beam_fem::flutter_analysis(&scenario.model(), &lambdas)
+    }) {
         Ok(f) => {
             figures.push(Figure::flutter_trace("flutter_eigenvalue_trace.csv", &f));
             stages.insert(
@@ -52,7 +56,7 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         serde_json::to_value(derived).unwrap_or_default(),
     );
 
-    let id = identify(&scenario);
+    let id = timed(&mut times, "identification", || identify(&scenario));
     let id = match id {
         Ok(id) => id,
         Err(e) => {
@@ -64,9 +68,10 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
             ] {
                 claims.push(Claim::failed(cid, d, "", "", &msg));
             }
-            return Ok(CaseResults::new(
-                "flutter", scenario, claims, readings, figures, stages,
-            ));
+            return Ok(
+                CaseResults::new("flutter", scenario, claims, readings, figures, stages)
+                    .with_times(times),
+            );
         }
     };
     figures.push(Figure::rmse_vs_order(
@@ -98,7 +103,9 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         serde_json::to_value(&id).unwrap_or_default(),
     );
 
-    let d = design(&scenario, &id).map_err(|e| e.to_string());
+    let d = timed(&mut times, "synthesis", || {
+        design(&scenario, &id).map_err(|e| e.to_string())
+    });
     stages.insert(
         "design".into(),
         match &d {
@@ -138,7 +145,11 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         )?;
         jobs.push(("open loop, p_inf = 1.88 Pa".into(), s, None));
     }
-    let out = run_all(&jobs);
+    let out = timed(
+        &mut times,
+        &format!("{} simulations in parallel", jobs.len()),
+        || run_all(&jobs),
+    );
     let find = |label: &str| out.iter().find(|o| o.label == label);
     let ol = find("open loop").expect("open loop job");
     let dimensional = find("open loop, p_inf = 1.88 Pa");
@@ -170,6 +181,24 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         &["y_open_loop_m", "y_closed_loop_m"],
     ));
 
+    // The other readings of §IV.B, each end to end (identification, synthesis, open and
+    // closed loop at the tip), in parallel.
+    let alternatives = timed(&mut times, "alternative readings (end to end)", || {
+        alternative_readings(&scenario, overrides)
+    })?;
+    for a in &alternatives {
+        readings.push(a.reading());
+    }
+    let suppressing: Vec<&str> = alternatives
+        .iter()
+        .filter(|a| a.suppressed())
+        .map(|a| a.label.as_str())
+        .collect();
+    stages.insert(
+        "alternative_readings".into(),
+        serde_json::to_value(&alternatives).unwrap_or_default(),
+    );
+
     match cl {
         Some(cl) => {
             let f = fraction(ol, cl);
@@ -185,8 +214,14 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
                 "mm",
                 Verdict::from_bool(f.is_some_and(|f| f <= SUPPRESSED_FRACTION)),
                 format!(
-                    "rule: closed-loop half peak-to-peak <= {:.0} % of the open loop's",
-                    100.0 * SUPPRESSED_FRACTION
+                    "rule: closed-loop half peak-to-peak <= {:.0} % of the open loop's; \
+                     readings that suppress it: {}",
+                    100.0 * SUPPRESSED_FRACTION,
+                    if suppressing.is_empty() {
+                        "none".to_string()
+                    } else {
+                        suppressing.join("; ")
+                    }
                 ),
             ));
         }
@@ -249,7 +284,161 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         "simulations".into(),
         serde_json::to_value(&out).unwrap_or_default(),
     );
-    Ok(CaseResults::new(
-        "flutter", scenario, claims, readings, figures, stages,
-    ))
+    Ok(CaseResults::new("flutter", scenario, claims, readings, figures, stages).with_times(times))
+}
+
+/// Table 2's λ = 600 read as `q L³ / D`, without Dowell's `2/β`: Dowell's λ is then `2 λ / β`
+/// (≈ 151 at M∞ = 8, just past the linear boundary ≈ 135, where the flutter frequency is
+/// ≈ 72 Hz — the paper's ≈ 70 Hz; Dowell's reading λ = 600 is 4.4× past it).
+fn lambda_without_dowell_factor(scenario: &Scenario) -> Option<f64> {
+    let a = &scenario.aero;
+    let beta = (a.mach * a.mach - 1.0).sqrt();
+    a.lambda.map(|l| 2.0 * l / beta)
+}
+
+/// Identification in the linear regime about the undeformed state: a record short and small
+/// enough that the flutter instability has not yet grown into the limit cycle, so the ARX model
+/// sees the unstable flutter pair the controller must stabilize (a record of the limit cycle
+/// yields its describing-function model instead, with poles on the unit circle). σ = 3e-6 N
+/// keeps the response above the FE round-off floor, 200 samples (0.2 s) keep its peak a few
+/// percent of the limit cycle (the measured ratio is in the reading's note); the order is the
+/// minimum one-step J over all orders, as §IV.B.1 states it ("the order that minimizes the
+/// RMSE"), since the models of an unstable plant are unstable.
+const LINEAR_REGIME_IDENTIFICATION: [&str; 4] = [
+    "identification.sigma=3e-6",
+    "identification.samples=200",
+    "identification.validation_samples=200",
+    "identification.selection=min-one-step",
+];
+
+/// The paper's flutter W_y with the output in millimetres (× 10³): the paper does not state the
+/// unit of y its filters were scaled for.
+const WY_MILLIMETRES: &str = "synthesis.w_y.num=[4.2, -4.2]";
+
+/// One alternative reading of §IV.B run end to end.
+#[derive(Debug, Clone, Serialize)]
+pub struct AlternativeReading {
+    pub label: String,
+    /// The overrides on top of the flutter scenario (and the user's).
+    pub overrides: Vec<String>,
+    pub dominant_frequency_hz: Option<f64>,
+    pub selected_order: Option<usize>,
+    /// Peak |y| of the identification record over the open-loop amplitude.
+    pub identification_peak_ratio: Option<f64>,
+    pub gamma: Option<f64>,
+    pub error: Option<String>,
+    pub open_loop: Outcome,
+    pub closed_loop: Option<Outcome>,
+}
+
+impl AlternativeReading {
+    fn suppressed(&self) -> bool {
+        self.closed_loop
+            .as_ref()
+            .and_then(|c| fraction(&self.open_loop, c))
+            .is_some_and(|f| f <= SUPPRESSED_FRACTION)
+    }
+
+    fn reading(&self) -> Reading {
+        let mut r = Reading::from_outcomes(
+            "flutter",
+            &format!("{} [{}]", self.label, self.overrides.join(" ")),
+            &self.open_loop,
+            self.closed_loop.as_ref(),
+        );
+        let mut note = format!(
+            "FFT peak {} Hz, n = {}, γ = {}, identification peak / LCO = {}; {}",
+            fmt_opt(self.dominant_frequency_hz, 2),
+            self.selected_order
+                .map_or("—".to_string(), |n| n.to_string()),
+            fmt_opt(self.gamma, 4),
+            fmt_opt(self.identification_peak_ratio, 3),
+            if self.suppressed() {
+                "**suppressed**"
+            } else {
+                "not suppressed"
+            }
+        );
+        if let Some(e) = &self.error {
+            note.push_str(&format!("; {e}"));
+        }
+        if !r.note.is_empty() {
+            note.push_str(&format!("; {}", r.note));
+        }
+        r.note = note;
+        r
+    }
+}
+
+/// The alternatives: λ read without `2/β`, with the default and with the linear-regime
+/// identification, and the latter with W_y for y in mm; the default reading itself is the main
+/// pipeline of [`run`].
+fn alternative_readings(
+    scenario: &Scenario,
+    overrides: &[String],
+) -> Result<Vec<AlternativeReading>, crate::ScenarioError> {
+    use rayon::prelude::*;
+    let Some(lambda) = lambda_without_dowell_factor(scenario) else {
+        return Ok(Vec::new());
+    };
+    let l = format!("aero.lambda={lambda}");
+    let linear: Vec<String> = LINEAR_REGIME_IDENTIFICATION.map(String::from).to_vec();
+    let specs: Vec<(&str, Vec<String>)> = vec![
+        ("λ = q L³/D", vec![l.clone()]),
+        (
+            "λ = q L³/D, linear-regime identification",
+            [vec![l.clone()], linear.clone()].concat(),
+        ),
+        (
+            "λ = q L³/D, linear-regime identification, W_y for y in mm",
+            [vec![l.clone()], linear.clone(), vec![WY_MILLIMETRES.into()]].concat(),
+        ),
+        (
+            "λ = 600 (Dowell), linear-regime identification",
+            linear.clone(),
+        ),
+    ];
+    let scenarios = specs
+        .iter()
+        .map(|(_, extra)| Scenario::load("flutter", &with(overrides, extra)))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(specs
+        .par_iter()
+        .zip(&scenarios)
+        .map(|((label, extra), s)| end_to_end(label, extra, s))
+        .collect())
+}
+
+fn end_to_end(label: &str, extra: &[String], s: &Scenario) -> AlternativeReading {
+    let (id, d): (Option<IdentificationReport>, Result<DesignReport, String>) = match identify(s) {
+        Ok(id) => {
+            let d = design(s, &id).map_err(|e| e.to_string());
+            (Some(id), d)
+        }
+        Err(e) => (None, Err(e.to_string())),
+    };
+    let mut jobs: Vec<Job> = vec![("open loop".into(), s.clone(), None)];
+    if let Ok(d) = &d {
+        jobs.push(("closed loop".into(), s.clone(), Some(d.controller.clone())));
+    }
+    let mut out = run_all(&jobs).into_iter();
+    let open_loop = out.next().expect("open-loop job");
+    let closed_loop = out.next();
+    let peak = id
+        .as_ref()
+        .map(|id| id.estimation.y.iter().fold(0.0_f64, |m, y| m.max(y.abs())));
+    AlternativeReading {
+        label: label.into(),
+        overrides: extra.to_vec(),
+        dominant_frequency_hz: id.as_ref().and_then(|id| id.dominant_frequency_hz),
+        selected_order: d.as_ref().ok().map(|d| d.model_order),
+        identification_peak_ratio: match (peak, open_loop.amplitude) {
+            (Some(p), Some(a)) if a > 0.0 => Some(p / a),
+            _ => None,
+        },
+        gamma: d.as_ref().ok().map(|d| d.gamma),
+        error: d.as_ref().err().cloned(),
+        open_loop,
+        closed_loop,
+    }
 }

@@ -2,7 +2,7 @@
 
 use super::claims::{approx, Claim, Verdict};
 use super::outcome::{run_all, Job, Outcome};
-use super::{fmt_opt, with, CaseResults, Figure, Reading};
+use super::{fmt_opt, timed, with, CaseResults, Figure, Reading};
 use crate::design::{design, DesignReport};
 use crate::identification::identify;
 use crate::{structural, Scenario};
@@ -30,9 +30,10 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
     let mut readings = Vec::new();
     let mut figures = Vec::new();
     let mut stages = serde_json::Map::new();
+    let mut times = Vec::new();
 
     // Natural frequencies vs the analytic cantilever (the paper's FEM has no table of them).
-    match structural::modes(&scenario, 5) {
+    match timed(&mut times, "modes", || structural::modes(&scenario, 5)) {
         Ok(m) => {
             let worst = m.relative_error.iter().fold(0.0f64, |a, e| a.max(e.abs()));
             claims.push(Claim::new(
@@ -56,7 +57,7 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
     }
 
     // Identification (§IV.A.1).
-    let id = match identify(&scenario) {
+    let id = match timed(&mut times, "identification", || identify(&scenario)) {
         Ok(id) => id,
         Err(e) => {
             let msg = e.to_string();
@@ -66,9 +67,10 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
             ] {
                 claims.push(Claim::failed(cid, d, "", "", &msg));
             }
-            return Ok(CaseResults::new(
-                "harmonic", scenario, claims, readings, figures, stages,
-            ));
+            return Ok(
+                CaseResults::new("harmonic", scenario, claims, readings, figures, stages)
+                    .with_times(times),
+            );
         }
     };
     figures.push(Figure::rmse_vs_order(
@@ -128,7 +130,10 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
     let mut designed: Vec<(String, Result<DesignReport, String>)> = Vec::new();
     for (label, extra) in &designs {
         let s = Scenario::load("harmonic", &with(overrides, extra))?;
-        designed.push((label.clone(), design(&s, &id).map_err(|e| e.to_string())));
+        let d = timed(&mut times, &format!("synthesis ({label})"), || {
+            design(&s, &id).map_err(|e| e.to_string())
+        });
+        designed.push((label.clone(), d));
     }
     stages.insert(
         "designs".into(),
@@ -191,7 +196,11 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         paper_literal_stretching,
         None,
     ));
-    let out = run_all(&jobs);
+    let out = timed(
+        &mut times,
+        &format!("{} simulations in parallel", jobs.len()),
+        || run_all(&jobs),
+    );
     let find = |label: &str| out.iter().find(|o| o.label == label);
     let ol = find("open loop").expect("open loop job");
 
@@ -371,9 +380,7 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         "simulations".into(),
         serde_json::to_value(&out).unwrap_or_default(),
     );
-    Ok(CaseResults::new(
-        "harmonic", scenario, claims, readings, figures, stages,
-    ))
+    Ok(CaseResults::new("harmonic", scenario, claims, readings, figures, stages).with_times(times))
 }
 
 fn fmt_list(v: &[f64], prec: usize) -> String {

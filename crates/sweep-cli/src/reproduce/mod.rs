@@ -213,7 +213,27 @@ pub struct CaseResults {
     pub readings: Vec<Reading>,
     pub figures: Vec<Figure>,
     pub stages: serde_json::Map<String, serde_json::Value>,
+    /// Wall-clock seconds per stage, in the order the stages ran.
+    pub stage_seconds: Vec<StageTime>,
     pub seconds: f64,
+}
+
+/// Wall-clock time of one stage of a case.
+#[derive(Debug, Clone, Serialize)]
+pub struct StageTime {
+    pub stage: String,
+    pub seconds: f64,
+}
+
+/// Run `f` as stage `stage`, recording its wall-clock time in `times`.
+pub(crate) fn timed<T>(times: &mut Vec<StageTime>, stage: &str, f: impl FnOnce() -> T) -> T {
+    let t = Instant::now();
+    let out = f();
+    times.push(StageTime {
+        stage: stage.into(),
+        seconds: t.elapsed().as_secs_f64(),
+    });
+    out
 }
 
 impl CaseResults {
@@ -232,8 +252,14 @@ impl CaseResults {
             readings,
             figures,
             stages,
+            stage_seconds: Vec::new(),
             seconds: 0.0,
         }
+    }
+
+    fn with_times(mut self, times: Vec<StageTime>) -> Self {
+        self.stage_seconds = times;
+        self
     }
 }
 
@@ -327,7 +353,17 @@ pub fn report_markdown(r: &Reproduction) -> String {
     }
     s.push_str("\n## Timing\n\n");
     for c in &r.cases {
-        s.push_str(&format!("- {}: {:.1} s\n", c.case, c.seconds));
+        let stages: Vec<String> = c
+            .stage_seconds
+            .iter()
+            .map(|t| format!("{} {:.2} s", t.stage, t.seconds))
+            .collect();
+        s.push_str(&format!(
+            "- {}: {:.1} s ({})\n",
+            c.case,
+            c.seconds,
+            stages.join(", ")
+        ));
     }
     s.push_str(&format!("- total: {:.1} s\n", r.seconds));
     s
