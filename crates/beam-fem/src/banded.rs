@@ -119,6 +119,40 @@ impl Banded {
         }
     }
 
+    /// `yₖ = Aₖ xₖ` for `K` matrices of one shape in one pass over the rows (each product
+    /// summed exactly as [`Banded::mul_vec`] does: the same values, fewer loop overheads, and
+    /// the `K` independent sums overlap).
+    #[track_caller]
+    pub fn mul_vecs<const K: usize>(a: [&Banded; K], x: [&[f64]; K], y: [&mut [f64]; K]) {
+        let n = a[0].n;
+        for k in 0..K {
+            assert!(a[k].n == n && a[k].kl == a[0].kl && a[k].ku == a[0].ku);
+            assert!(x[k].len() == n && y[k].len() == n);
+        }
+        if a[0].kl != 3 || a[0].ku != 3 || n <= 6 {
+            for ((a, x), y) in a.into_iter().zip(x).zip(y) {
+                a.mul_vec(x, y);
+            }
+            return;
+        }
+        for i in 3..n - 3 {
+            for k in 0..K {
+                let row: &[f64; 7] = a[k].data[i * 7..i * 7 + 7].try_into().expect("width 7");
+                let xs: &[f64; 7] = x[k][i - 3..i + 4].try_into().expect("width 7");
+                let mut s = 0.0;
+                for (r, xj) in row.iter().zip(xs) {
+                    s += r * xj;
+                }
+                y[k][i] = s;
+            }
+        }
+        for i in (0..3).chain(n - 3..n) {
+            for k in 0..K {
+                y[k][i] = a[k].row_dot(i, x[k]);
+            }
+        }
+    }
+
     fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
         let w = self.width();
         let j0 = i.saturating_sub(self.kl);
@@ -259,6 +293,17 @@ impl BandedLu {
         self.factored = false;
     }
 
+    /// Load `raw + alpha · other`, two matrices saved from [`BandedLu::raw`] (one pass; the
+    /// same values as [`BandedLu::load_raw`] followed by [`BandedLu::axpy_raw`]).
+    #[track_caller]
+    pub fn load_raw_axpy(&mut self, raw: &[f64], alpha: f64, other: &[f64]) {
+        assert!(raw.len() == self.ab.len() && other.len() == self.ab.len());
+        for ((x, r), o) in self.ab.iter_mut().zip(raw).zip(other) {
+            *x = r + alpha * o;
+        }
+        self.factored = false;
+    }
+
     /// Add `alpha ·` a matrix saved from [`BandedLu::raw`] to the loaded matrix.
     #[track_caller]
     pub fn axpy_raw(&mut self, alpha: f64, raw: &[f64]) {
@@ -291,6 +336,21 @@ impl BandedLu {
             let col = &mut self.ab[base..base + 4];
             for (i, x) in col.iter_mut().enumerate() {
                 *x += b[4 * i + j];
+            }
+        }
+    }
+
+    /// Add the column-major 4×4 block `b` (`b[4 j + i]` is entry `(k + i, k + j)`) at rows and
+    /// columns `k..k + 4`: each block column is a contiguous run of the band storage.
+    #[inline]
+    #[track_caller]
+    pub fn add_block4_col_major(&mut self, k: usize, b: &[f64; 16]) {
+        debug_assert!(!self.factored && self.kl >= 3 && self.ku >= 3 && k + 4 <= self.n);
+        let kv = self.kl + self.ku;
+        for (j, bj) in b.chunks_exact(4).enumerate() {
+            let base = (k + j) * self.ld + kv - j;
+            for (x, v) in self.ab[base..base + 4].iter_mut().zip(bj) {
+                *x += v;
             }
         }
     }
@@ -446,6 +506,10 @@ impl BandedLu {
         assert_eq!(b.len(), self.n);
         let n = self.n;
         let kv = self.kl + self.ku;
+        if self.hermite_unpivoted() {
+            self.substitute_hermite([b]);
+            return;
+        }
         if !self.pivoted {
             let (kl, ku, ld) = (self.kl, self.ku, self.ld);
             for j in 0..n {
@@ -512,6 +576,109 @@ impl BandedLu {
         }
     }
 
+    /// Solve `A x = b` and `A y = c` in place with the current factorization: the same
+    /// operations as two calls of [`BandedLu::solve_in_place`], interleaved so that the two
+    /// substitutions' dependency chains overlap and `L`, `U` are read once.
+    ///
+    /// # Panics
+    /// If [`BandedLu::factor`] has not succeeded since the last load.
+    #[track_caller]
+    pub fn solve2_in_place(&self, b: &mut [f64], c: &mut [f64]) {
+        assert!(self.factored, "BandedLu::solve2_in_place before factor");
+        assert!(b.len() == self.n && c.len() == self.n);
+        if self.hermite_unpivoted() {
+            self.substitute_hermite([b, c]);
+        } else {
+            self.solve_in_place(b);
+            self.solve_in_place(c);
+        }
+    }
+
+    /// True when the factors have the Hermite band (three sub- and super-diagonals, no row
+    /// interchanges), the case [`BandedLu::substitute_hermite`] handles.
+    fn hermite_unpivoted(&self) -> bool {
+        !self.pivoted && self.kl == 3 && self.ku == 3 && self.n >= 4
+    }
+
+    /// Forward and back substitution with unpivoted Hermite-band factors for `R` right-hand
+    /// sides. The three entries below (forward) or above (backward) the current one are carried
+    /// in registers, so the dependency chain from one unknown to the next is one multiply and
+    /// one subtraction, not a round trip through memory. Every entry receives the same
+    /// updates in the same order as in the column-oriented loops of
+    /// [`BandedLu::solve_in_place`], so the results are identical.
+    fn substitute_hermite<const R: usize>(&self, rhs: [&mut [f64]; R]) {
+        let (n, ld) = (self.n, self.ld);
+        let kv = self.kl + self.ku;
+        let mut rhs = rhs;
+        // Forward, unit lower triangle: `cur` = x_j (final), `p1`, `p2` = x_{j+1}, x_{j+2}
+        // (partially updated); x_{j+3} is first updated by column j.
+        let mut cur = [0.0; R];
+        let mut p1 = [0.0; R];
+        let mut p2 = [0.0; R];
+        for r in 0..R {
+            (cur[r], p1[r], p2[r]) = (rhs[r][0], rhs[r][1], rhs[r][2]);
+        }
+        for j in 0..n - 3 {
+            let cj = j * ld + kv;
+            let l: &[f64; 3] = self.ab[cj + 1..cj + 4].try_into().expect("L column");
+            for r in 0..R {
+                let x = cur[r];
+                rhs[r][j] = x;
+                let p3 = rhs[r][j + 3] - l[2] * x;
+                cur[r] = p1[r] - l[0] * x;
+                p1[r] = p2[r] - l[1] * x;
+                p2[r] = p3;
+            }
+        }
+        for r in 0..R {
+            (rhs[r][n - 3], rhs[r][n - 2], rhs[r][n - 1]) = (cur[r], p1[r], p2[r]);
+        }
+        for j in n - 3..n {
+            let cj = j * ld + kv;
+            let l = &self.ab[cj + 1..cj + n - j];
+            for b in rhs.iter_mut() {
+                let bj = b[j];
+                if bj != 0.0 {
+                    for (x, li) in b[j + 1..].iter_mut().zip(l) {
+                        *x -= li * bj;
+                    }
+                }
+            }
+        }
+        // Backward, U with the reciprocal diagonal `inv_diag`: `cur` = x_j (before scaling),
+        // `p1`, `p2` = x_{j−1}, x_{j−2}; x_{j−3} is first updated by column j.
+        for r in 0..R {
+            (cur[r], p1[r], p2[r]) = (rhs[r][n - 1], rhs[r][n - 2], rhs[r][n - 3]);
+        }
+        for j in (3..n).rev() {
+            let cj = j * ld + kv;
+            let d = self.inv_diag[j];
+            let u: &[f64; 3] = self.ab[cj - 3..cj].try_into().expect("U column");
+            for r in 0..R {
+                let x = cur[r] * d;
+                rhs[r][j] = x;
+                let p3 = rhs[r][j - 3] - u[0] * x;
+                cur[r] = p1[r] - u[2] * x;
+                p1[r] = p2[r] - u[1] * x;
+                p2[r] = p3;
+            }
+        }
+        for r in 0..R {
+            (rhs[r][2], rhs[r][1], rhs[r][0]) = (cur[r], p1[r], p2[r]);
+        }
+        for j in (0..3).rev() {
+            let cj = j * ld + kv;
+            let u = &self.ab[cj - j..cj];
+            for b in rhs.iter_mut() {
+                let bj = b[j] * self.inv_diag[j];
+                b[j] = bj;
+                for (x, ui) in b[..j].iter_mut().zip(u) {
+                    *x -= ui * bj;
+                }
+            }
+        }
+    }
+
     pub fn is_factored(&self) -> bool {
         self.factored
     }
@@ -563,6 +730,38 @@ mod tests {
             for (ri, bi) in r.iter().zip(&b) {
                 assert!((ri - bi).abs() < 1e3 * f64::EPSILON * xnorm * (n as f64));
             }
+        }
+    }
+
+    // Reference: the fused kernels promise the same operations as the plain ones, so the
+    // results must be identical bit for bit (two single solves; three single products).
+    #[test]
+    fn fused_kernels_equal_plain_ones() {
+        for n in [4, 5, 7, 37] {
+            let a = random_banded(n, 3, 3, 11 + n as u64, 8.0);
+            let mut lu = BandedLu::new(n, 3, 3);
+            lu.load(&[(1.0, &a)]);
+            lu.factor().unwrap();
+            assert!(!lu.is_pivoted());
+            let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
+            let c: Vec<f64> = (0..n).map(|i| (i as f64 * 1.3).cos()).collect();
+            let (mut b1, mut c1) = (b.clone(), c.clone());
+            lu.solve_in_place(&mut b1);
+            lu.solve_in_place(&mut c1);
+            let (mut b2, mut c2) = (b.clone(), c.clone());
+            lu.solve2_in_place(&mut b2, &mut c2);
+            assert_eq!((b1, c1), (b2, c2), "n = {n}");
+            let (a2, a3) = (
+                random_banded(n, 3, 3, 100 + n as u64, 0.0),
+                random_banded(n, 3, 3, 200 + n as u64, 0.0),
+            );
+            let mut plain = vec![vec![0.0; n]; 3];
+            for (m, y) in [&a, &a2, &a3].into_iter().zip(plain.iter_mut()) {
+                m.mul_vec(&b, y);
+            }
+            let (mut y1, mut y2, mut y3) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            Banded::mul_vecs([&a, &a2, &a3], [&b, &b, &b], [&mut y1, &mut y2, &mut y3]);
+            assert_eq!(plain, vec![y1, y2, y3], "n = {n}");
         }
     }
 

@@ -16,6 +16,7 @@ use crate::assembly::{Model, BAND};
 use crate::banded::{Banded, BandedLu};
 use crate::config::PistonTheory;
 use crate::integrator::{ResidualScale, SecondOrderSystem, TangentCoefficients};
+use crate::piston::{dp_index, element_tangents, LANES};
 use crate::FemError;
 use faer::Mat;
 
@@ -33,7 +34,7 @@ pub(crate) struct Workspace {
     g: Vec<f64>,
     /// N(u) at the latest residual point.
     normal_force: f64,
-    /// p_a'(M_n) at each Gauss point (element-major) of the latest residual point.
+    /// p_a'(M_n) at each Gauss point of the latest residual point ([`dp_index`] layout).
     dp: Vec<f64>,
     base: Banded,
     /// `base` in the LU workspace's storage (refilled by a copy).
@@ -55,6 +56,10 @@ impl Workspace {
     pub(crate) fn new(model: &Model) -> Result<Self, FemError> {
         let n = model.ndof;
         let nf = n + model.offset;
+        // The piston kernels take the elements in groups of LANES; the state copies are padded
+        // with zeros up to the last group's last DOF.
+        let groups = model.elements.div_ceil(LANES);
+        let padded = 2 * (groups * LANES + 1);
         let mut lu = BandedLu::new(n, BAND, BAND);
         lu.load(&[(1.0, &model.geometric)]);
         let geometric_raw = lu.raw().to_vec();
@@ -67,15 +72,15 @@ impl Workspace {
             .is_some_and(|_| model.config.aero.theory == PistonTheory::Full);
         Ok(Self {
             f_ext: vec![0.0; n],
-            u_full: vec![0.0; nf],
-            v_full: vec![0.0; nf],
+            u_full: vec![0.0; padded],
+            v_full: vec![0.0; padded],
             fa_full: vec![0.0; nf],
             t_m: vec![0.0; n],
             t_c: vec![0.0; n],
             t_k: vec![0.0; n],
             g: vec![0.0; n],
             normal_force: 0.0,
-            dp: vec![0.0; 7 * model.elements],
+            dp: vec![0.0; 7 * LANES * groups],
             base: Banded::zeros(n, BAND, BAND),
             base_raw: Vec::new(),
             base_for: None,
@@ -89,6 +94,33 @@ impl Workspace {
             sm_denominator: 1.0,
             linear: model.stretching == 0.0 && !nonlinear_aero,
         })
+    }
+
+    /// The denominator $1 + \alpha g^\top z$ of Sherman–Morrison, once `sm_z` holds
+    /// $z = S^{-1} g$.
+    fn set_sherman_morrison(&mut self) -> Result<(), FemError> {
+        let gz: f64 = self.sm_g.iter().zip(&self.sm_z).map(|(a, b)| a * b).sum();
+        self.sm_denominator = 1.0 + self.sm_alpha * gz;
+        let regular = self.sm_denominator.abs() > f64::EPSILON;
+        if !regular {
+            return Err(FemError::LinearAlgebra(format!(
+                "Sherman–Morrison update of the stiffening tangent is singular \
+                 (1 + α gᵀS⁻¹g = {:e})",
+                self.sm_denominator
+            )));
+        }
+        Ok(())
+    }
+
+    /// `y ← y − z α gᵀy / (1 + α gᵀz)` for `y = S⁻¹ rhs`: the rank-one stiffening term.
+    fn apply_sherman_morrison(&self, y: &mut [f64]) {
+        if self.sm_alpha != 0.0 {
+            let gy: f64 = self.sm_g.iter().zip(y.iter()).map(|(a, b)| a * b).sum();
+            let k = self.sm_alpha * gy / self.sm_denominator;
+            for (x, z) in y.iter_mut().zip(&self.sm_z) {
+                *x -= k * z;
+            }
+        }
     }
 
     pub(crate) fn solve_mass(&self, rhs: &mut [f64]) {
@@ -111,15 +143,38 @@ impl FemDynamics<'_> {
         };
         let w = &mut *self.work;
         let off = model.offset;
-        w.u_full[off..].copy_from_slice(u);
-        w.v_full[off..].copy_from_slice(v);
+        let ne = model.elements;
+        w.u_full[off..off + u.len()].copy_from_slice(u);
+        w.v_full[off..off + v.len()].copy_from_slice(v);
         w.fa_full.iter_mut().for_each(|x| *x = 0.0);
         let t = &model.table;
+        if let Some(fast) = law.seventh_power() {
+            // Elements in groups of LANES (see `SeventhPowerLaw::element_loads`); each load is
+            // added in the element order of the general loop below, so the sums are the same.
+            let (uf, vf, fa) = (&w.u_full, &w.v_full, &mut w.fa_full);
+            let mut ok = true;
+            for (group, dp) in w.dp.chunks_exact_mut(7 * LANES).enumerate() {
+                let e0 = group * LANES;
+                let mut fe = [[0.0; LANES]; 4];
+                let dp: &mut [f64; 7 * LANES] = dp.try_into().expect("group");
+                ok &= fast.element_loads(t, uf, vf, e0, dp, &mut fe);
+                for l in 0..LANES.min(ne - e0) {
+                    for (k, f) in fe.iter().enumerate() {
+                        fa[2 * (e0 + l) + k] += f[l];
+                    }
+                }
+            }
+            if ok {
+                return Ok(());
+            }
+            // Outside piston theory somewhere (or a false alarm of the cheap check): the
+            // general loop finds and reports the point.
+            w.fa_full.iter_mut().for_each(|x| *x = 0.0);
+        }
         let mut undefined = None;
         for e in 0..model.elements {
             let ue: [f64; 4] = w.u_full[2 * e..2 * e + 4].try_into().expect("4 DOFs");
             let ve: [f64; 4] = w.v_full[2 * e..2 * e + 4].try_into().expect("4 DOFs");
-            let dp_e: &mut [f64; 7] = (&mut w.dp[7 * e..7 * e + 7]).try_into().expect("7 points");
             let mut fe = [0.0; 4];
             #[allow(clippy::needless_range_loop)] // g indexes four tables of the Gauss rule
             for g in 0..7 {
@@ -135,7 +190,7 @@ impl FemDynamics<'_> {
                         (0.0, 0.0)
                     }
                 };
-                dp_e[g] = dp;
+                w.dp[dp_index(e, g)] = dp;
                 let pw = p * t.weights[g];
                 fe[0] += pw * n[0];
                 fe[1] += pw * n[1];
@@ -163,43 +218,34 @@ impl FemDynamics<'_> {
         self.refresh_base(c);
         let model = self.model;
         let w = &mut *self.work;
-        w.lu.load_raw(&w.base_raw);
         if model.stretching != 0.0 {
-            w.lu.axpy_raw(c.stiffness * w.normal_force, &w.geometric_raw);
+            w.lu.load_raw_axpy(&w.base_raw, c.stiffness * w.normal_force, &w.geometric_raw);
+        } else {
+            w.lu.load_raw(&w.base_raw);
         }
         if let (Some(law), PistonTheory::Full) = (model.piston.as_ref(), model.config.aero.theory) {
-            let t = &model.table;
             let off = model.offset;
+            let t = &model.table;
             let (ck, cc) = (c.stiffness * law.mach, c.damping * law.inv_a_inf);
-            for e in 0..model.elements {
-                // ke = Σ_g s_g N_g (ck N'_g + cc N_g)ᵀ, as outer products N_g ⊗ q_g.
-                let mut ke = [0.0; 16];
-                for g in 0..7 {
-                    let s = -w.dp[7 * e + g] * t.weights[g];
-                    let (s1, s2) = (s * ck, s * cc);
-                    let (n, sl) = (&t.values[g], &t.slopes[g]);
-                    let q = [
-                        s1 * sl[0] + s2 * n[0],
-                        s1 * sl[1] + s2 * n[1],
-                        s1 * sl[2] + s2 * n[2],
-                        s1 * sl[3] + s2 * n[3],
-                    ];
-                    for (row, ni) in ke.chunks_exact_mut(4).zip(n) {
-                        for (x, qj) in row.iter_mut().zip(&q) {
-                            *x += ni * qj;
-                        }
-                    }
-                }
-                if 2 * e >= off {
-                    w.lu.add_block4(2 * e - off, &ke);
-                } else {
-                    for i in 0..4 {
-                        let Some(gi) = (2 * e + i).checked_sub(off) else {
-                            continue;
-                        };
+            let ne = model.elements;
+            for (group, dp) in w.dp.chunks_exact(7 * LANES).enumerate() {
+                let mut ke = [[0.0; 16]; LANES];
+                element_tangents(t, dp.try_into().expect("group"), ck, cc, &mut ke);
+                // Element by element, in order: the entries two elements share are summed as
+                // in a plain element loop.
+                for (l, ke) in ke.iter().enumerate().take(ne - group * LANES) {
+                    let e = group * LANES + l;
+                    if 2 * e >= off {
+                        w.lu.add_block4_col_major(2 * e - off, ke);
+                    } else {
                         for j in 0..4 {
-                            if let Some(gj) = (2 * e + j).checked_sub(off) {
-                                w.lu.add(gi, gj, ke[4 * i + j]);
+                            let Some(gj) = (2 * e + j).checked_sub(off) else {
+                                continue;
+                            };
+                            for i in 0..4 {
+                                if let Some(gi) = (2 * e + i).checked_sub(off) {
+                                    w.lu.add(gi, gj, ke[4 * j + i]);
+                                }
                             }
                         }
                     }
@@ -209,6 +255,43 @@ impl FemDynamics<'_> {
         w.sm_alpha = 2.0 * c.stiffness * model.stretching;
         if w.sm_alpha != 0.0 {
             w.sm_g.copy_from_slice(&w.g);
+        }
+        Ok(())
+    }
+
+    /// Factor the tangent for `c` and, with `rhs`, solve with it: the Sherman–Morrison vector
+    /// $z = S^{-1} g$ and $S^{-1}$ `rhs` then go through the triangular factors together.
+    fn factor(&mut self, c: TangentCoefficients, rhs: Option<&mut [f64]>) -> Result<(), FemError> {
+        if self.work.linear && self.work.factored_for == Some(c) {
+            if let Some(rhs) = rhs {
+                self.solve_tangent(rhs);
+            }
+            return Ok(());
+        }
+        self.assemble_tangent(c)?;
+        let w = &mut *self.work;
+        w.factored_for = None;
+        w.lu.factor()?;
+        if w.sm_alpha == 0.0 {
+            w.factored_for = Some(c);
+            if let Some(rhs) = rhs {
+                w.lu.solve_in_place(rhs);
+            }
+            return Ok(());
+        }
+        w.sm_z.copy_from_slice(&w.sm_g);
+        match rhs {
+            Some(rhs) => {
+                w.lu.solve2_in_place(rhs, &mut w.sm_z);
+                w.set_sherman_morrison()?;
+                w.factored_for = Some(c);
+                w.apply_sherman_morrison(rhs);
+            }
+            None => {
+                w.lu.solve_in_place(&mut w.sm_z);
+                w.set_sherman_morrison()?;
+                w.factored_for = Some(c);
+            }
         }
         Ok(())
     }
@@ -256,13 +339,21 @@ impl SecondOrderSystem for FemDynamics<'_> {
         for ((t, ai), vi) in w.t_c.iter_mut().zip(a).zip(v) {
             *t = ai + zm * vi;
         }
-        model.mass.mul_vec(&w.t_c, &mut w.t_m);
-        model.stiffness.mul_vec(u, &mut w.t_k);
         let stretching = model.stretching != 0.0;
         let mut n = 0.0;
         if stretching {
-            model.geometric.mul_vec(u, &mut w.g);
+            Banded::mul_vecs(
+                [&model.mass, &model.stiffness, &model.geometric],
+                [&w.t_c, u, u],
+                [&mut w.t_m, &mut w.t_k, &mut w.g],
+            );
             n = model.stretching * u.iter().zip(&w.g).map(|(a, b)| a * b).sum::<f64>();
+        } else {
+            Banded::mul_vecs(
+                [&model.mass, &model.stiffness],
+                [&w.t_c, u],
+                [&mut w.t_m, &mut w.t_k],
+            );
         }
         w.normal_force = n;
         let fa: &[f64] = if model.piston.is_some() {
@@ -309,40 +400,21 @@ impl SecondOrderSystem for FemDynamics<'_> {
     }
 
     fn factor_tangent(&mut self, c: TangentCoefficients) -> Result<(), FemError> {
-        if self.work.linear && self.work.factored_for == Some(c) {
-            return Ok(());
-        }
-        self.assemble_tangent(c)?;
-        let w = &mut *self.work;
-        w.lu.factor()?;
-        if w.sm_alpha != 0.0 {
-            w.sm_z.copy_from_slice(&w.sm_g);
-            w.lu.solve_in_place(&mut w.sm_z);
-            let gz: f64 = w.sm_g.iter().zip(&w.sm_z).map(|(a, b)| a * b).sum();
-            w.sm_denominator = 1.0 + w.sm_alpha * gz;
-            let regular = w.sm_denominator.abs() > f64::EPSILON;
-            if !regular {
-                return Err(FemError::LinearAlgebra(format!(
-                    "Sherman–Morrison update of the stiffening tangent is singular \
-                     (1 + α gᵀS⁻¹g = {:e})",
-                    w.sm_denominator
-                )));
-            }
-        }
-        w.factored_for = Some(c);
-        Ok(())
+        self.factor(c, None)
+    }
+
+    fn factor_and_solve_tangent(
+        &mut self,
+        c: TangentCoefficients,
+        rhs: &mut [f64],
+    ) -> Result<(), FemError> {
+        self.factor(c, Some(rhs))
     }
 
     fn solve_tangent(&mut self, rhs: &mut [f64]) {
         let w = &mut *self.work;
         w.lu.solve_in_place(rhs);
-        if w.sm_alpha != 0.0 {
-            let gy: f64 = w.sm_g.iter().zip(rhs.iter()).map(|(a, b)| a * b).sum();
-            let k = w.sm_alpha * gy / w.sm_denominator;
-            for (x, z) in rhs.iter_mut().zip(&w.sm_z) {
-                *x -= k * z;
-            }
-        }
+        w.apply_sherman_morrison(rhs);
     }
 
     fn solve_mass(&mut self, rhs: &mut [f64]) {

@@ -75,6 +75,17 @@ pub trait SecondOrderSystem {
     fn factor_tangent(&mut self, coefficients: TangentCoefficients) -> Result<(), FemError>;
     /// Overwrite `rhs` with the tangent's inverse applied to it.
     fn solve_tangent(&mut self, rhs: &mut [f64]);
+    /// [`Self::factor_tangent`] then [`Self::solve_tangent`] (what a Newton correction does);
+    /// implementations may fuse the two, e.g. solve for several right-hand sides at once.
+    fn factor_and_solve_tangent(
+        &mut self,
+        coefficients: TangentCoefficients,
+        rhs: &mut [f64],
+    ) -> Result<(), FemError> {
+        self.factor_tangent(coefficients)?;
+        self.solve_tangent(rhs);
+        Ok(())
+    }
     /// Overwrite `rhs` with `M⁻¹ rhs`.
     fn solve_mass(&mut self, rhs: &mut [f64]);
 }
@@ -310,8 +321,7 @@ impl AlphaIntegrator {
                     iterations,
                 });
             }
-            system.factor_tangent(coefficients)?;
-            system.solve_tangent(&mut self.r);
+            system.factor_and_solve_tangent(coefficients, &mut self.r)?;
             for (a1, du) in self.a1.iter_mut().zip(&self.r) {
                 *a1 -= du_to_da * du;
             }

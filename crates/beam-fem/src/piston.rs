@@ -22,6 +22,7 @@
 //! [`FlowParameters::lambda_piston`] reports the effective λ the FE model sees.
 
 use crate::config::{AeroConfig, BeamConfig, PistonTheory};
+use crate::element::GaussTable;
 use crate::FemError;
 use serde::Serialize;
 
@@ -166,6 +167,149 @@ impl PistonLaw {
         let p = -self.p_inf * (pm1 * base - 1.0);
         let dp = -self.p_inf * self.exponent * self.kappa * pm1;
         Some((p, dp))
+    }
+}
+
+/// The law of a diatomic gas (γ = 1.4, 2γ/(γ−1) = 7) in the form the time loop evaluates:
+/// $p_a = -p_\infty(b^7 - 1)$, $p_a' = -p_\infty \cdot 7 \cdot \kappa\, b^6$ with
+/// $b = 1 + \kappa M_n$, $\kappa = (\gamma-1)/2$: the same operations, in the same order, as
+/// [`PistonLaw::pressure`], so the results are bit for bit the same.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SeventhPowerLaw {
+    mach: f64,
+    inv_a_inf: f64,
+    kappa: f64,
+    p_inf: f64,
+    /// $-p_\infty \cdot 7 \cdot \kappa$, evaluated left to right as in [`PistonLaw::pressure`].
+    derivative: f64,
+}
+
+impl PistonLaw {
+    /// The γ = 1.4 fast path of the full theory, when it applies.
+    pub(crate) fn seventh_power(&self) -> Option<SeventhPowerLaw> {
+        (!self.linear && self.integer_exponent == Some(7)).then(|| SeventhPowerLaw {
+            mach: self.mach,
+            inv_a_inf: self.inv_a_inf,
+            kappa: self.kappa,
+            p_inf: self.p_inf,
+            derivative: -self.p_inf * self.exponent * self.kappa,
+        })
+    }
+}
+
+/// Elements per group of the element kernels ([`SeventhPowerLaw::element_loads`],
+/// [`element_tangents`]): the kernels run the same arithmetic on `LANES` elements side by side,
+/// which vectorizes and hides the latency of each element's dependency chains.
+pub(crate) const LANES: usize = 4;
+
+/// Position of $p_a'$ of element `e` at Gauss point `g` in the grouped layout: groups of
+/// [`LANES`] elements, point-major inside a group (`[group][g][lane]`).
+#[inline]
+pub(crate) fn dp_index(e: usize, g: usize) -> usize {
+    (e / LANES * 7 + g) * LANES + e % LANES
+}
+
+impl SeventhPowerLaw {
+    /// Piston-theory loads $f_e = \sum_g w_g p_a(M_{n,g}) N_g$ of the [`LANES`] elements
+    /// `e0..e0 + LANES` (`e0` a multiple of `LANES`), and $p_a'(M_{n,g})$ into the group's
+    /// block of the [`dp_index`] layout; `u`, `v` are full-DOF vectors, padded so that every
+    /// element of the group has its four DOFs `2e..2e + 4`. `fe[k][l]` is load `k` of element
+    /// `e0 + l`. Each element's arithmetic is the scalar one of the general loop.
+    ///
+    /// Returns false unless the base $1 + \kappa M_n$ is positive and finite at every point;
+    /// the check is conservative (a sum of the bases that overflows also fails it), the caller
+    /// then reruns the exact test of [`PistonLaw::pressure`].
+    #[inline(always)]
+    pub(crate) fn element_loads(
+        &self,
+        t: &GaussTable,
+        u: &[f64],
+        v: &[f64],
+        e0: usize,
+        dp: &mut [f64; 7 * LANES],
+        fe: &mut [[f64; LANES]; 4],
+    ) -> bool {
+        let mut uk = [[0.0; LANES]; 4];
+        let mut vk = [[0.0; LANES]; 4];
+        for l in 0..LANES {
+            for k in 0..4 {
+                uk[k][l] = u[2 * (e0 + l) + k];
+                vk[k][l] = v[2 * (e0 + l) + k];
+            }
+        }
+        // Smallest base (NaN skipped) and sum of the bases (NaN and ∞ propagate).
+        let mut lowest = [f64::INFINITY; LANES];
+        let mut sum = [0.0; LANES];
+        *fe = [[0.0; LANES]; 4];
+        for g in 0..7 {
+            let (s, n, wg) = (&t.slopes[g], &t.values[g], t.weights[g]);
+            for l in 0..LANES {
+                let wx = s[0] * uk[0][l] + s[1] * uk[1][l] + s[2] * uk[2][l] + s[3] * uk[3][l];
+                let wt = n[0] * vk[0][l] + n[1] * vk[1][l] + n[2] * vk[2][l] + n[3] * vk[3][l];
+                let mn = self.mach * wx + self.inv_a_inf * wt;
+                let base = 1.0 + self.kappa * mn;
+                lowest[l] = if base < lowest[l] { base } else { lowest[l] };
+                sum[l] += base;
+                let b3 = base * base * base;
+                let pm1 = b3 * b3;
+                let p = -self.p_inf * (pm1 * base - 1.0);
+                dp[g * LANES + l] = self.derivative * pm1;
+                let pw = p * wg;
+                for k in 0..4 {
+                    fe[k][l] += pw * n[k];
+                }
+            }
+        }
+        (0..LANES).all(|l| lowest[l] > 0.0 && sum[l].is_finite())
+    }
+}
+
+/// Piston-theory element tangents of the [`LANES`] elements of one group from their
+/// $p_a'(M_{n,g})$ (`dp`, the group's block of the [`dp_index`] layout):
+///
+/// $$k_e = \sum_g N_g\, q_g^\top,\qquad q_g = s_g (c_k N_g' + c_c N_g),\quad
+///   s_g = -p_a'(M_{n,g})\, w_g,$$
+///
+/// with $c_k$ = (tangent stiffness coefficient)·M∞ and $c_c$ = (damping coefficient)/a∞.
+/// `ke[l]` is the column-major 4×4 tangent of element `l` of the group (entry `(i, j)` at
+/// `4 j + i`). Every entry is summed over the points in the same order, with the same
+/// operations, as one element at a time would.
+#[inline(always)]
+pub(crate) fn element_tangents(
+    t: &GaussTable,
+    dp: &[f64; 7 * LANES],
+    ck: f64,
+    cc: f64,
+    ke: &mut [[f64; 16]; LANES],
+) {
+    let mut s1 = [[0.0; LANES]; 7];
+    let mut s2 = [[0.0; LANES]; 7];
+    for g in 0..7 {
+        for l in 0..LANES {
+            let s = -dp[g * LANES + l] * t.weights[g];
+            s1[g][l] = s * ck;
+            s2[g][l] = s * cc;
+        }
+    }
+    for j in 0..4 {
+        let mut acc = [[0.0; LANES]; 4];
+        for g in 0..7 {
+            let (n, sl) = (&t.values[g], &t.slopes[g]);
+            let mut q = [0.0; LANES];
+            for l in 0..LANES {
+                q[l] = s1[g][l] * sl[j] + s2[g][l] * n[j];
+            }
+            for i in 0..4 {
+                for l in 0..LANES {
+                    acc[i][l] += n[i] * q[l];
+                }
+            }
+        }
+        for l in 0..LANES {
+            for i in 0..4 {
+                ke[l][4 * j + i] = acc[i][l];
+            }
+        }
     }
 }
 

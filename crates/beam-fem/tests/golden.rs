@@ -6,7 +6,9 @@
 //! floating-point operations (rounding of the tangent and of the piston quadrature) but must
 //! not change the converged solution: with the Newton tolerance kept at 1e-10 each step
 //! converges to a scaled residual of ~1e-13, so 1e-12 relative to the peak allows accumulated
-//! round-off and flags any change of the discrete solution or of the Newton path.
+//! round-off and flags any change of the discrete solution or of the Newton path. (The
+//! optimizations made so far keep every operation and its order, and reproduce the file bit
+//! for bit.)
 
 use beam_fem::{Model, ModelConfig, Simulator};
 use serde::Deserialize;
@@ -59,8 +61,7 @@ fn relative_error(a: &[f64], b: &[f64]) -> f64 {
 
 #[test]
 fn flutter_trajectory_matches_golden_data() {
-    let golden: Golden =
-        serde_json::from_str(include_str!("data/flutter_golden_20.json")).unwrap();
+    let golden: Golden = serde_json::from_str(include_str!("data/flutter_golden_20.json")).unwrap();
     let mut sim = flutter_simulator(golden.elements);
     let y: Vec<f64> = (0..golden.samples)
         .map(|_| sim.step(0.0, 0.0).unwrap())
