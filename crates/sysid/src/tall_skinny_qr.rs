@@ -220,21 +220,21 @@ fn absorb_block_impl(r: &mut [f64], m: usize, block: &mut [f64], ld: usize, nb: 
             // Nothing below R_kk: the reflector would be the identity.
             continue;
         }
-        // ‖a_k‖ by the plain sum of squares unless it may have overflowed or lost the small
-        // entries to underflow.
-        let x_norm = if ss.is_finite() && ss > 1e-280 {
-            ss.sqrt()
-        } else {
-            norm2(x.iter().copied())
-        };
         let row = &mut r[k * m..(k + 1) * m];
         let rkk = row[k];
-        let norm = rkk.hypot(x_norm);
+        // ‖(R_kk, a_k)‖ by the plain sum of squares unless it may have overflowed or lost the
+        // small entries to underflow (then the scaled norm and hypot).
+        let norm = if ss.is_finite() && ss > 1e-280 && rkk.abs() < 1e150 {
+            (rkk * rkk + ss).sqrt()
+        } else {
+            rkk.hypot(norm2(x.iter().copied()))
+        };
         // α = −sign(R_kk)‖(R_kk, a_k)‖, v = [R_kk − α; a_k] with |v₀| = |R_kk| + ‖·‖ (no
         // cancellation), vᵀv = 2 ‖·‖ (‖·‖ + |R_kk|); column j becomes c − (2 vᵀc / vᵀv) v.
         let alpha = if rkk >= 0.0 { -norm } else { norm };
         let v0 = rkk - alpha;
-        let denom = norm + rkk.abs();
+        // 2 / vᵀv as two factors: 1 / (‖·‖(‖·‖ + |R_kk|)) could overflow or underflow.
+        let (inv_norm, inv_denom) = (1.0 / norm, 1.0 / (norm + rkk.abs()));
         row[k] = alpha;
         let tail = &mut row[k + 1..];
         let mut groups = rest[..(m - k - 1) * ld].chunks_exact_mut(GROUP * ld);
@@ -247,7 +247,7 @@ fn absorb_block_impl(r: &mut [f64], m: usize, block: &mut [f64], ld: usize, nb: 
             let dots = dot4(x, [&*cols[0], &*cols[1], &*cols[2], &*cols[3]]);
             let mut s = [0.0; GROUP];
             for (c, si) in s.iter_mut().enumerate() {
-                *si = (v0 * tail[j + c] + dots[c]) / norm / denom;
+                *si = (v0 * tail[j + c] + dots[c]) * inv_norm * inv_denom;
                 tail[j + c] -= *si * v0;
             }
             axpy4(x, s, cols);
@@ -255,7 +255,7 @@ fn absorb_block_impl(r: &mut [f64], m: usize, block: &mut [f64], ld: usize, nb: 
         }
         for col in groups.into_remainder().chunks_exact_mut(ld) {
             let col = &mut col[..nb];
-            let s = (v0 * tail[j] + dot(x, col)) / norm / denom;
+            let s = (v0 * tail[j] + dot(x, col)) * inv_norm * inv_denom;
             tail[j] -= s * v0;
             for (cv, xv) in col.chunks_exact_mut(LANES).zip(x.chunks_exact(LANES)) {
                 for l in 0..LANES {
