@@ -415,12 +415,25 @@ def arx(
 # --------------------------------------------------------------------------- synthesis
 
 
-def design(sc: ScenarioLike = "harmonic") -> Controller:
+def design(
+    sc: ScenarioLike = "harmonic",
+    identification: Union[IdentificationResult, str, os.PathLike, None] = None,
+) -> Controller:
     """Identify, then design the discrete H∞ controller (§III.A–B): the controller's
     ``A, B, C, D, dt, gamma``; ``report`` holds ``aeroctl design --json``'s ``design`` and
-    ``report["model"]`` the identified plant model (a :class:`StateSpace`)."""
+    ``report["model"]`` the identified plant model (a :class:`StateSpace`).
+
+    ``identification`` skips the experiment: an :class:`IdentificationResult` of
+    :func:`identify`, or the path of an ``identification.json`` written by
+    ``aeroctl identify --out`` (``aeroctl design --identification FILE``); the scenario's
+    ``[synthesis]`` then applies to it."""
     s = _scenario(sc)
-    text, kmats, dt, gmats = _core.design(s.case, list(s.overrides))
+    saved = None
+    if isinstance(identification, IdentificationResult):
+        saved = json.dumps(identification.report)
+    elif identification is not None:
+        saved = Path(identification).read_text()
+    text, kmats, dt, gmats = _core.design(s.case, list(s.overrides), saved)
     report = json.loads(text)
     report["model"] = _ss(gmats, dt)
     return Controller(

@@ -135,16 +135,23 @@ fn identify<'py>(
     ))
 }
 
-/// `aeroctl design --json`: `(design report JSON, controller (A, B, C, D), dt, model (A, B, C, D))`.
+/// `aeroctl design --json`: `(design report JSON, controller (A, B, C, D), dt, model (A, B, C, D))`;
+/// with `identification` (the JSON of a saved identification) the experiment is not rerun.
 #[pyfunction]
+#[pyo3(signature = (case, overrides, identification = None))]
 fn design<'py>(
     py: Python<'py>,
     case: &str,
     overrides: Vec<String>,
+    identification: Option<String>,
 ) -> PyResult<(String, Matrices<'py>, f64, Matrices<'py>)> {
     let sc = load(case, &overrides)?;
     let (r, text) = detached(py, || {
-        let id = identification::identify(&sc).map_err(errors::identification)?;
+        let id = match &identification {
+            Some(text) => identification::parse_report(text, "identification", &sc),
+            None => identification::identify(&sc),
+        }
+        .map_err(errors::identification)?;
         let r = design_stage::design(&sc, &id).map_err(errors::design)?;
         let text = json(&r)?;
         Ok((r, text))

@@ -1,5 +1,6 @@
 """Shapes, dtypes and the small conveniences of the Python API."""
 
+import json
 import numpy as np
 import pytest
 
@@ -46,6 +47,24 @@ def test_design_controller_matrices():
     assert all(getattr(K, m).dtype == np.float64 for m in "ABCD")
     assert K.dt == sc.to_dict()["sampling"]["dt"] and K.gamma > 0
     assert isinstance(K.report["model"], aeroctl.StateSpace)
+
+
+def test_design_from_a_saved_identification(tmp_path):
+    # Reference: the one-shot design; the saved identification must give the same controller
+    # bit for bit (JSON floats round-trip exactly), from the result object and from a file.
+    sc = aeroctl.Scenario("harmonic").with_(identification__samples=600, identification__max_order=5)
+    direct = aeroctl.design(sc)
+    ident = aeroctl.identify(sc)
+    again = aeroctl.design(sc, identification=ident)
+    path = tmp_path / "identification.json"
+    path.write_text(json.dumps(ident.report))
+    from_file = aeroctl.design(sc, identification=path)
+    for K in (again, from_file):
+        for m in "ABCD":
+            np.testing.assert_array_equal(getattr(K, m), getattr(direct, m))
+        assert K.gamma == direct.gamma
+    with pytest.raises(aeroctl.IdentificationError, match="sampling.dt"):
+        aeroctl.design(sc.with_(sampling__dt=0.001), identification=ident)
 
 
 def test_to_control_when_installed():

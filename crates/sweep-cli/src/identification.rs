@@ -57,18 +57,30 @@ pub fn sweep_and_select(
     Ok((result, selection))
 }
 
-/// A saved identification (`identification.json` of `aeroctl identify --out`) for `scenario`:
-/// its sample time must be the scenario's `sampling.dt`, since the controller runs at it.
+/// A saved identification (`identification.json` of `aeroctl identify --out`) for `scenario`.
 pub fn read_report(
     path: &std::path::Path,
     scenario: &Scenario,
 ) -> Result<IdentificationReport, IdentificationError> {
-    let err = |message: String| IdentificationError::File {
+    let text = std::fs::read_to_string(path).map_err(|e| IdentificationError::File {
         path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    parse_report(&text, &path.display().to_string(), scenario)
+}
+
+/// An identification report from its JSON `text` (named `source` in errors); its sample time
+/// must be the scenario's `sampling.dt`, since the controller runs at it.
+pub fn parse_report(
+    text: &str,
+    source: &str,
+    scenario: &Scenario,
+) -> Result<IdentificationReport, IdentificationError> {
+    let err = |message: String| IdentificationError::File {
+        path: source.to_string(),
         message,
     };
-    let text = std::fs::read_to_string(path).map_err(|e| err(e.to_string()))?;
-    let mut de = serde_json::Deserializer::from_str(&text);
+    let mut de = serde_json::Deserializer::from_str(text);
     let report: IdentificationReport =
         serde_path_to_error::deserialize(&mut de).map_err(|e| err(e.to_string()))?;
     let dt = scenario.sampling.dt;
