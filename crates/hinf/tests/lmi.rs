@@ -1,11 +1,12 @@
-//! LMI synthesis (feature `sdp`): Riccati and LMI agree on γ_opt; mixed H2/H∞ respects its
-//! H∞ level and its H2 value falls toward the H2 optimum as γ∞ grows.
+//! LMI synthesis (feature `sdp`): Riccati and LMI agree on γ_opt (published examples and
+//! the paper's case-1 problem); mixed H2/H∞ respects its H∞ level and its H2 value falls
+//! toward the H2 optimum as γ∞ grows.
 #![cfg(feature = "sdp")]
 
 mod common;
-use common::{blocks_from, plant_from, vectors};
-use hinf::lmi::{h2hinf_lmi, hinfsyn_lmi, LmiOptions, MixedSpec};
-use hinf::{h2syn, hinfsyn, GeneralizedPlant, HinfsynOptions};
+use common::{blocks_from, case1_plant, plant_from, vectors};
+use hinf::lmi::{gamma_opt_lmi, h2hinf_lmi, hinfsyn_lmi, LmiOptions, MixedSpec};
+use hinf::{h2syn, hinfsyn, GeneralizedPlant, HinfError, HinfsynOptions};
 use lti::SampleTime;
 
 fn t1() -> GeneralizedPlant {
@@ -15,36 +16,113 @@ fn t1() -> GeneralizedPlant {
     GeneralizedPlant::new(sys, 2, 2).unwrap()
 }
 
-/// SB10DD example: the LMI optimum equals the Riccati γ_opt (111.2932) to 1e-3 relative
-/// (the issue's agreement criterion). KNOWN FAILURE: Clarabel stalls (NumericalError with
-/// residuals ~1e-9, accepted as Inaccurate) and the best verified LMI controller achieves
-/// 112.145 (7.7e-3 above γ_opt) even after output scaling; not yet understood.
-#[test]
-#[ignore = "LMI/Riccati gap 7.7e-3 > 1e-3 on SB10DD's example (Clarabel stalls); see the doc comment"]
-fn lmi_and_riccati_agree_on_sb10dd_example() {
-    let p = t1();
-    let r = hinfsyn(&p.sys, 2, 2, &HinfsynOptions::default()).unwrap();
-    let l = hinfsyn_lmi(&p, &HinfsynOptions::default(), &LmiOptions::default()).unwrap();
+/// Riccati γ_opt (hinfsyn, bisection to 1e-6) and the LMI's: the projected-LMI value
+/// (`gamma_bracket.1`) and the verified norm of the full-LMI controller must agree with
+/// it to 1e-3 relative (issue #5's criterion), and no LMI controller may beat the Riccati
+/// lower bracket (γ below it has no controller; 1e-6 = the bisection tolerance).
+fn assert_lmi_agrees(name: &str, p: &GeneralizedPlant) -> (f64, f64, f64) {
+    let r = hinfsyn(&p.sys, p.nmeas, p.ncon, &HinfsynOptions::default()).unwrap();
+    let l = hinfsyn_lmi(p, &HinfsynOptions::default(), &LmiOptions::default()).unwrap();
     println!(
-        "riccati {} lmi bound {:?} achieved {} notes {:?}",
-        r.gamma, l.gamma_bracket, l.gamma, l.preprocessing
+        "{name}: riccati {} {:?}; LMI (dual, primal) {:?}, verified {} ({:.2e} / {:.2e} rel); {:?}",
+        r.gamma,
+        r.gamma_bracket,
+        l.gamma_bracket,
+        l.closed_loop_norm,
+        l.gamma_bracket.1 / r.gamma - 1.0,
+        l.closed_loop_norm / r.gamma - 1.0,
+        l.preprocessing
     );
     assert!((l.gamma_bracket.1 - r.gamma).abs() <= 1e-3 * r.gamma);
     assert!(l.closed_loop.is_stable().unwrap());
     assert!((l.closed_loop_norm - r.gamma).abs() <= 1e-3 * r.gamma);
+    assert!(l.closed_loop_norm >= r.gamma_bracket.0 * (1.0 - 1e-6));
+    (r.gamma, l.gamma_bracket.1, l.closed_loop_norm)
 }
 
-/// Scherer–Gahinet–Chilali Ex. 7 (continuous, through Tustin): LMI γ vs 9.5080855 to 1e-3
-/// (the issue's Riccati/LMI agreement criterion). Measured 9.508132.
+/// SLICOT SB10DD example (discrete, γ_opt = 111.2932). This used to fail (LMI 112.3,
+/// 7.7e-3 above): Clarabel stalled on the badly scaled optimum; fixed by the rescaled
+/// passes of `hinfsyn_lmi`. Measured: projected LMI 2.5e-6–3.0e-6 above the Riccati value,
+/// verified full-LMI controller 3.2e-5 above.
+#[test]
+fn lmi_and_riccati_agree_on_sb10dd_example() {
+    assert_lmi_agrees("SB10DD", &t1());
+}
+
+/// SLICOT SB10FD example (continuous, solved through the Cayley map; γ_opt ≈ 10.1843).
+/// Measured: projected 2.0e-6, verified 4.0e-6 above the Riccati value.
+#[test]
+fn lmi_and_riccati_agree_on_sb10fd_example() {
+    let v = vectors();
+    let sys = plant_from(&v["vectors"]["T2"]["data"], SampleTime::Continuous);
+    assert_lmi_agrees("SB10FD", &GeneralizedPlant::new(sys, 2, 2).unwrap());
+}
+
+/// Scherer–Gahinet–Chilali Ex. 7 (continuous, through the Cayley map): both methods and the
+/// published 9.5080855 (python-control's hinfsyn) agree to 1e-3. Measured: projected LMI
+/// 9.5080856 (6.8e-7 below the Riccati upper bound 9.508092, inside its bracket), verified
+/// full-LMI controller 9.5080861.
 #[test]
 fn lmi_on_sgc97_example7() {
     let v = vectors();
     let d = &v["vectors"]["T6"]["data"][2];
     let b = blocks_from(d);
     let p = GeneralizedPlant::from_blocks(&b, SampleTime::Continuous).unwrap();
+    let (_, lmi, verified) = assert_lmi_agrees("SGC97 Ex. 7", &p);
+    assert!((lmi - 9.5080855).abs() <= 1e-3 * 9.5080855);
+    assert!((verified - 9.5080855).abs() <= 1e-3 * 9.5080855);
+}
+
+/// python-control's one-state example (T5): γ_opt = 0 exactly (see tests/published.rs), so
+/// a relative comparison is void; both methods must reach (numerically) zero, below 1e-6
+/// like the Riccati test. Measured: LMI 9.8e-8, verified 2.5e-7; Riccati 1.5e-8.
+#[test]
+fn lmi_on_one_state_example_reaches_zero() {
+    let v = vectors();
+    let sys = plant_from(&v["vectors"]["T5"]["data"], SampleTime::Continuous);
+    let p = GeneralizedPlant::new(sys, 1, 1).unwrap();
     let l = hinfsyn_lmi(&p, &HinfsynOptions::default(), &LmiOptions::default()).unwrap();
-    println!("SGC lmi {:?} achieved {}", l.gamma_bracket, l.gamma);
-    assert!((l.closed_loop_norm - 9.5080855).abs() <= 1e-3 * 9.5080855);
+    println!(
+        "T5: LMI {:?} verified {}",
+        l.gamma_bracket, l.closed_loop_norm
+    );
+    assert!(l.gamma_bracket.1 <= 1e-6 && l.closed_loop_norm <= 1e-6);
+    assert!(l.closed_loop.is_stable().unwrap());
+}
+
+/// The paper's case-1 design problem (golden plant, tests/data/README.md): 18 states,
+/// singular (D₁₂ = 0, D₂₁ = 0; Riccati through the exact one-sample shift, the LMIs as
+/// they are). Only the projected LMIs: one iteration of the full LMI (one 75×75 block)
+/// takes seconds here. Measured: LMI 1.2e-4–2.2e-4 above the Riccati γ_opt ≈ 1.12002
+/// (the singular problem's optimum is an infimum that the LMI approaches with `R, S`
+/// going singular, so the interior-point iterates stop short of it).
+#[test]
+fn lmi_and_riccati_agree_on_paper_case1() {
+    let p = case1_plant();
+    let r = hinfsyn(&p.sys, 1, 1, &HinfsynOptions::default()).unwrap();
+    let l = gamma_opt_lmi(&p, &HinfsynOptions::default(), &LmiOptions::default()).unwrap();
+    println!(
+        "case 1: riccati {} {:?}; LMI {l:?} ({:.2e} rel)",
+        r.gamma,
+        r.gamma_bracket,
+        l.gamma / r.gamma - 1.0
+    );
+    assert!((l.gamma - r.gamma).abs() <= 1e-3 * r.gamma);
+    assert!(l.gamma >= r.gamma_bracket.0 * (1.0 - 1e-6));
+}
+
+/// The H2 and mixed LMIs are discrete-only: the bilinear map that carries continuous H∞
+/// problems does not preserve H2 norms, so a continuous plant is refused (typed error),
+/// e.g. SGC97 Ex. 7's H2 problem (solved by the continuous `h2syn`, tests/h2_continuous.rs).
+#[test]
+fn h2_lmi_refuses_continuous_plants() {
+    let v = vectors();
+    let d = &v["vectors"]["T6"]["data"][2];
+    let p = GeneralizedPlant::from_blocks(&blocks_from(d), SampleTime::Continuous).unwrap();
+    assert!(matches!(
+        h2hinf_lmi(&p, None, &LmiOptions::default()),
+        Err(HinfError::WrongTimeDomain { .. })
+    ));
 }
 
 /// Discrete H2 by LMIs equals the Riccati H2 optimum (SB10ED example plant) to 1e-3, and

@@ -14,11 +14,23 @@
 //! SGC97 common-Lyapunov relaxation). Controller: `MNᵀ = I − YX` with `N = I`,
 //! `D_K = D̂`, `C_K = (Ĉ − D_K C₂Y)M⁻ᵀ`, `B_K = B̂ − XB₂D_K`,
 //! `A_K = (Â − B_KC₂Y − XB₂C_KMᵀ − X(A + B₂D_KC₂)Y)M⁻ᵀ`, then `D₂₂` by loop transformation.
+//!
+//! γ_opt alone comes from the projected LMIs in `X, Y` ([`gamma_opt_lmi`], module
+//! `projected`), which stay small for large plants. Every H∞ solve is repeated in rescaled
+//! coordinates (see [`hinfsyn_lmi`] for why and how).
+//!
+//! Time domains: H∞ on continuous plants goes through the Cayley map of
+//! [`crate::hinfsyn`] (it preserves H∞ norms and closed-loop stability). The H2 and mixed
+//! H2/H∞ LMIs ([`h2hinf_lmi`]) are discrete-only — the bilinear map does not preserve H2
+//! norms — and refuse continuous plants with [`HinfError::WrongTimeDomain`]; continuous H2
+//! is [`crate::h2syn()`]'s two CAREs.
 #![allow(non_snake_case)]
 
 mod affine;
+mod projected;
 mod solve;
 
+pub use projected::LmiGamma;
 pub use solve::{solve_lmis, LmiAccuracy, LmiOptions, LmiSolution};
 
 use crate::hinfsyn::{
@@ -203,11 +215,9 @@ fn prepared(
 }
 
 /// `z ← z / σ` (rows of `C₁`, `D₁₁`, `D₁₂`): every closed-loop norm scales by `1/σ` and the
-/// optimal controllers are unchanged. Clarabel stalls far from the optimum when the optimal
-/// level is large (measured on SB10DD's example, γ_opt = 111: LMI bound 94 at σ = 1,
-/// 111.56 at σ = 10, 111.88 at σ = 100), so the LMIs are solved twice: once as given, then
-/// with σ = the norm achieved by the first pass's (verified) controller, making the second
-/// problem's optimum ≈ 1.
+/// optimal controllers are unchanged. With σ ≈ the optimum the rescaled problem's optimum is
+/// ≈ 1 (on SB10DD's example, γ_opt = 111, Clarabel stopped at 94 unscaled); for the H2 and
+/// mixed designs this is the only rescaling between passes.
 fn scale_z(p: &GeneralizedPlant, sigma: f64) -> Result<GeneralizedPlant, HinfError> {
     let s = &p.sys;
     let nz = p.nz();
@@ -232,52 +242,79 @@ fn scale_z(p: &GeneralizedPlant, sigma: f64) -> Result<GeneralizedPlant, HinfErr
     )
 }
 
-/// H∞ synthesis by LMIs with the output scaling `z ← z/σ` (see the private `scale_z`), repeated (at most three
-/// passes) while the verified closed-loop norm improves; see [`hinfsyn_lmi_once`].
-pub fn hinfsyn_lmi(
+/// `x ← T x̃` on every state of the plant: `(T⁻¹AT, T⁻¹B, CT, D)`; transfer functions and
+/// hence the controllers of the problem are unchanged.
+fn transform_states(
     p: &GeneralizedPlant,
-    opts: &HinfsynOptions,
-    lmi: &LmiOptions,
-) -> Result<HinfsynResult, HinfError> {
-    let mut best = hinfsyn_lmi_once(p, opts, lmi)?;
-    for _pass in 1..3 {
-        let sigma = best.closed_loop_norm;
-        if !(sigma.is_finite() && sigma > 0.0) {
-            break;
-        }
-        let Ok(mut next) = hinfsyn_lmi_once(&scale_z(p, sigma)?, opts, lmi) else {
-            break;
-        };
-        // re-close on the original plant; the controller is the same object
-        next.closed_loop = p.close_loop(&next.controller)?;
-        next.closed_loop_norm = lti::hinf_norm(&next.closed_loop, 1e-9)?.value;
-        next.gamma = next.closed_loop_norm;
-        next.gamma_bracket = (next.gamma_bracket.0 * sigma, next.gamma_bracket.1 * sigma);
-        next.preprocessing
-            .push(format!("performance outputs scaled by 1/{sigma:.6e}"));
-        if next.closed_loop_norm < best.closed_loop_norm * (1.0 - 1e-9) {
-            best = next;
-        } else {
-            break;
-        }
-    }
-    Ok(best)
+    T: &Mat<f64>,
+    Tinv: &Mat<f64>,
+) -> Result<GeneralizedPlant, HinfError> {
+    let s = &p.sys;
+    GeneralizedPlant::new(
+        StateSpace::new(
+            Tinv * &s.a * T,
+            Tinv * &s.b,
+            &s.c * T,
+            s.d.clone(),
+            s.sample_time,
+        )?,
+        p.nmeas,
+        p.ncon,
+    )
 }
 
-/// H∞ synthesis by LMIs: minimize `t = γ²` directly. `gamma` in the result is the verified
-/// closed-loop norm of the rebuilt controller; `gamma_bracket = (√t, √t)` is the LMI value.
-pub fn hinfsyn_lmi_once(
-    p: &GeneralizedPlant,
-    opts: &HinfsynOptions,
-    lmi: &LmiOptions,
-) -> Result<HinfsynResult, HinfError> {
-    let (prep, d22) = prepared(p, opts)?;
-    let b = prep.plant.blocks();
+/// The balancing similarity of a pair `X, Y ≻ 0`: `T` with `TᵀXT = T⁻¹YT⁻ᵀ = Σ`,
+/// `Σ = diag(√λ(XY))`. With `X = RᵀR`, `R = diag(√s)Vᵀ` from `X = V diag(s) Vᵀ`, and
+/// `RYRᵀ = U Σ² Uᵀ`: `T = R⁻¹UΣ^{1/2}`, `T⁻¹ = Σ^{-1/2}UᵀR`. `None` when either matrix is
+/// not numerically positive definite.
+fn balancing(X: &Mat<f64>, Y: &Mat<f64>) -> Option<(Mat<f64>, Mat<f64>)> {
+    let n = X.nrows();
+    let ex = crate::linalg::sym(X)
+        .self_adjoint_eigen(faer::Side::Lower)
+        .ok()?;
+    let s = ex.S().column_vector();
+    let smax = (0..n).map(|i| s[i]).fold(0.0, f64::max);
+    if !(0..n).all(|i| s[i] > 1e-12 * smax) {
+        return None;
+    }
+    let V = ex.U();
+    let R = Mat::from_fn(n, n, |i, j| s[i].sqrt() * V[(j, i)]);
+    let Rinv = Mat::from_fn(n, n, |i, j| V[(i, j)] / s[j].sqrt());
+    let ey = crate::linalg::sym(&(&R * Y * tr(R.as_ref())))
+        .self_adjoint_eigen(faer::Side::Lower)
+        .ok()?;
+    let l = ey.S().column_vector();
+    let lmax = (0..n).map(|i| l[i]).fold(0.0, f64::max);
+    if !(0..n).all(|i| l[i] > 1e-12 * lmax) {
+        return None;
+    }
+    let U = ey.U();
+    // Σ^{1/2} = λ^{1/4}
+    let q: Vec<f64> = (0..n).map(|i| l[i].sqrt().sqrt()).collect();
+    let T = Mat::from_fn(n, n, |i, j| {
+        (0..n).map(|k| Rinv[(i, k)] * U[(k, j)]).sum::<f64>() * q[j]
+    });
+    let Tinv = Mat::from_fn(n, n, |i, j| {
+        (0..n).map(|k| U[(k, i)] * R[(k, j)]).sum::<f64>() / q[i]
+    });
+    (crate::linalg::all_finite(&T) && crate::linalg::all_finite(&Tinv)).then_some((T, Tinv))
+}
+
+/// One solve of the H∞ LMI (minimize `t`, `‖T_zw‖∞² < t`) on a discrete plant with `D₂₂ = 0`.
+struct HinfPass {
+    sol: LmiSolution,
+    v: CtrlVars,
+    b: PlantBlocks,
+    t: f64,
+}
+
+fn solve_hinf(q: &GeneralizedPlant, lmi: &LmiOptions) -> Result<HinfPass, HinfError> {
+    let b = q.blocks();
     let mut vars = Vars::default();
-    let v = alloc(&prep.plant, &mut vars);
+    let v = alloc(q, &mut vars);
     let (_, ti) = vars.scalar();
-    let zs: Vec<usize> = (0..prep.plant.nz()).collect();
-    let ws: Vec<usize> = (0..prep.plant.nw()).collect();
+    let zs: Vec<usize> = (0..q.nz()).collect();
+    let ws: Vec<usize> = (0..q.nw()).collect();
     let cl = closed_loop(&b, &v, &zs, &ws);
     // t·I on the diagonal of the last block
     let level = Aff {
@@ -288,20 +325,171 @@ pub fn hinfsyn_lmi_once(
     let mut c = vec![0.0; vars.count];
     c[ti] = 1.0;
     let sol = solve_lmis(vars.count, &c, &[F], lmi)?;
-    let t_opt = sol.x[ti].max(0.0);
-    finish_hinf(p, &prep, &b, &v, &sol, &d22, t_opt.sqrt())
+    let t = sol.x[ti].max(0.0);
+    Ok(HinfPass { sol, v, b, t })
+}
+
+/// The coordinates a solution suggests for the next solve: performance outputs scaled by
+/// `1/√t` (optimum ≈ 1) and states by the balancing similarity of its `X, Y` (both ≈ `Σ`).
+/// Returns the new plant and `√t`.
+fn rescale(
+    q: &GeneralizedPlant,
+    t: f64,
+    X: &Mat<f64>,
+    Y: &Mat<f64>,
+) -> Result<Option<(GeneralizedPlant, f64)>, HinfError> {
+    let s = t.sqrt();
+    if !(s.is_finite() && s > 0.0) {
+        return Ok(None);
+    }
+    let mut next = scale_z(q, s)?;
+    if let Some((T, Tinv)) = balancing(X, Y) {
+        next = transform_states(&next, &T, &Tinv)?;
+    }
+    Ok(Some((next, s)))
+}
+
+/// Projected passes on the prepared plant `q0`. Returns the last solved pass (its `t` in
+/// `q0`'s units via `σ`), the coordinates it suggests for a next solve with their `σ`,
+/// and the number of passes. Stops when `√t·σ` changes by less than 1e-7 relative.
+fn projected_passes(
+    q0: &GeneralizedPlant,
+    lmi: &LmiOptions,
+) -> Result<(projected::Projected, f64, GeneralizedPlant, f64, usize), HinfError> {
+    let mut q = q0.clone();
+    let mut sigma = 1.0;
+    let mut last: Option<(projected::Projected, f64)> = None;
+    let mut passes = 0;
+    for _ in 0..lmi.passes.max(1) {
+        let r = match projected::solve_projected(&q.blocks(), lmi) {
+            Ok(r) => r,
+            Err(e) if last.is_none() => return Err(e),
+            Err(_) => break,
+        };
+        passes += 1;
+        let g = r.t.sqrt() * sigma;
+        let converged = last
+            .as_ref()
+            .is_some_and(|(l, s)| (l.t.sqrt() * s - g).abs() <= 1e-7 * g);
+        let Some((next, s)) = rescale(&q, r.t, &r.S, &r.R)? else {
+            last = Some((r, sigma));
+            break;
+        };
+        last = Some((r, sigma));
+        q = next;
+        sigma *= s;
+        if converged {
+            break;
+        }
+    }
+    let (r, s_last) = last.expect("at least one pass solved");
+    Ok((r, s_last, q, sigma, passes))
+}
+
+/// γ_opt by the projected LMIs (module [`projected`]): `t = γ²` minimized over `R, S` only,
+/// in passes rescaled as in [`hinfsyn_lmi`]. No controller is built; this is the LMI value
+/// of γ_opt for plants too large for the full LMI.
+pub fn gamma_opt_lmi(
+    p: &GeneralizedPlant,
+    opts: &HinfsynOptions,
+    lmi: &LmiOptions,
+) -> Result<LmiGamma, HinfError> {
+    let (prep, _d22) = prepared(p, opts)?;
+    let (r, sigma, _, _, passes) = projected_passes(&prep.plant, lmi)?;
+    Ok(LmiGamma {
+        gamma: r.t.sqrt() * sigma,
+        gamma_dual: r.t_dual.max(0.0).sqrt() * sigma,
+        passes,
+        accuracy: r.sol.accuracy,
+        iterations: r.sol.iterations,
+    })
+}
+
+/// H∞ synthesis by LMIs (minimize `t = γ²`).
+///
+/// Why the passes: Clarabel's iterates stall far from the optimum when the optimal `X, Y`
+/// are badly scaled — on SB10DD's example (γ_opt = 111.29) their eigenvalues spread over
+/// [0.02, 1.7e3] and [31, 1.6e4], and the single solve stopped (NumericalError, residuals
+/// ~1e-9, accepted as stalled) at γ = 112.3, 9e-3 above γ_opt even with `z` scaled to make
+/// the optimum 1. Each pass therefore re-solves in the coordinates the previous solution
+/// suggests (`z ← z/√t`, states by the balancing similarity `TᵀXT = T⁻¹YT⁻ᵀ = Σ` of its
+/// `X, Y`); this is exact (the controllers of the problem are unchanged) and brings the
+/// optimum near `t = 1`, `X = Y = Σ`. The cheap projected LMIs ([`gamma_opt_lmi`]) find the
+/// coordinates; one full solve there (a second, rebalanced, if it is not within 1e-4 of the
+/// projected value) builds the controller, verified on the closed loop.
+///
+/// `gamma` and `closed_loop_norm` are the verified closed-loop norm of the rebuilt
+/// controller; `gamma_bracket` = the projected LMI's dual and primal values
+/// `(√t_dual, √t)`, the LMI's estimate of γ_opt.
+pub fn hinfsyn_lmi(
+    p: &GeneralizedPlant,
+    opts: &HinfsynOptions,
+    lmi: &LmiOptions,
+) -> Result<HinfsynResult, HinfError> {
+    let (prep, d22) = prepared(p, opts)?;
+    let (pr, psigma, mut q, mut sigma, passes) = projected_passes(&prep.plant, lmi)?;
+    let bracket = (pr.t_dual.max(0.0).sqrt() * psigma, pr.t.sqrt() * psigma);
+    let mut best: Option<HinfsynResult> = None;
+    let mut last_err = None;
+    for full in 0..2 {
+        let r = match solve_hinf(&q, lmi) {
+            Ok(r) => r,
+            Err(e) => {
+                last_err = Some(e);
+                break;
+            }
+        };
+        match finish_hinf(p, &prep, &r, &d22, sigma, passes + full) {
+            Ok(c) => {
+                if best
+                    .as_ref()
+                    .is_none_or(|b| c.closed_loop_norm < b.closed_loop_norm)
+                {
+                    best = Some(c);
+                }
+            }
+            Err(e) => last_err = Some(e),
+        }
+        if best
+            .as_ref()
+            .is_some_and(|b| b.closed_loop_norm <= bracket.1 * (1.0 + 1e-4))
+        {
+            break;
+        }
+        let (X, Y) = (r.v.X.value(&r.sol.x), r.v.Y.value(&r.sol.x));
+        match rescale(&q, r.t, &X, &Y)? {
+            Some((next, s)) => {
+                q = next;
+                sigma *= s;
+            }
+            None => break,
+        }
+    }
+    match best {
+        Some(mut b) => {
+            b.gamma_bracket = bracket;
+            Ok(b)
+        }
+        None => Err(last_err.unwrap_or(HinfError::Lmi {
+            status: "not solved".into(),
+            detail: "no pass produced a verified controller".into(),
+        })),
+    }
 }
 
 fn finish_hinf(
     p: &GeneralizedPlant,
     prep: &crate::hinfsyn::Prepared,
-    b: &PlantBlocks,
-    v: &CtrlVars,
-    sol: &LmiSolution,
+    r: &HinfPass,
     d22: &Mat<f64>,
-    gamma_lmi: f64,
+    sigma: f64,
+    pass: usize,
 ) -> Result<HinfsynResult, HinfError> {
-    let k = undo_d22(&reconstruct(b, v, &sol.x, prep.plant.sys.sample_time)?, d22)?;
+    let sol = &r.sol;
+    let k = undo_d22(
+        &reconstruct(&r.b, &r.v, &sol.x, prep.plant.sys.sample_time)?,
+        d22,
+    )?;
     let controller = controller_back(&k, prep, p)?;
     let closed_loop = p.close_loop(&controller)?;
     if !closed_loop.is_stable()? {
@@ -312,8 +500,14 @@ fn finish_hinf(
     }
     let closed_loop_norm = lti::hinf_norm(&closed_loop, 1e-9)?.value;
     let mut notes = prep.notes.clone();
+    if pass > 0 {
+        notes.push(format!(
+            "LMI solve {}: performance outputs scaled by 1/{sigma:.6e}, states balanced on the previous solve's X, Y",
+            pass + 1
+        ));
+    }
     notes.push(format!(
-        "LMI {:?}: {} iterations, primal residual {:.2e}, dual residual {:.2e}",
+        "full LMI {:?}: {} iterations, primal residual {:.2e}, dual residual {:.2e}",
         sol.accuracy, sol.iterations, sol.primal_residual, sol.dual_residual
     ));
     Ok(HinfsynResult {
@@ -321,7 +515,10 @@ fn finish_hinf(
         closed_loop,
         gamma: closed_loop_norm,
         closed_loop_norm,
-        gamma_bracket: (gamma_lmi, gamma_lmi),
+        gamma_bracket: (
+            sol.dual_objective.max(0.0).sqrt() * sigma,
+            r.t.sqrt() * sigma,
+        ),
         iterations: sol.iterations as usize,
         conditioning: Default::default(),
         method: Method::Lmi,

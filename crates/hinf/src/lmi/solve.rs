@@ -49,6 +49,12 @@ pub struct LmiOptions {
     /// LMIs Clarabel often stalls at the optimum's boundary with residuals ~1e-8; the
     /// controller is rebuilt and verified on the closed loop either way. 0 disables.
     pub accept_stalled_below: f64,
+    /// Most solves of the projected H∞ problem, each in the coordinates the previous one
+    /// suggests (see `hinfsyn_lmi`; stops earlier when γ changes by < 1e-7 relative; 0 is
+    /// taken as 1). Default 3: on SB10DD's example (Riccati γ_opt = 111.29320) pass 1 stalls
+    /// at 110.678 (an inaccurate point below γ_opt), passes 2, 3, 4 give 111.29383,
+    /// 111.29353, 111.29404: settled to ~5e-6 from the second pass on.
+    pub passes: usize,
     pub verbose: bool,
 }
 
@@ -60,6 +66,7 @@ impl Default for LmiOptions {
             margin: 1e-8,
             accept_almost_solved: true,
             accept_stalled_below: 1e-6,
+            passes: 3,
             verbose: false,
         }
     }
@@ -79,6 +86,8 @@ pub enum LmiAccuracy {
 pub struct LmiSolution {
     pub x: Vec<f64>,
     pub objective: f64,
+    /// Clarabel's dual objective: a lower bound on the optimum up to the residuals.
+    pub dual_objective: f64,
     pub accuracy: LmiAccuracy,
     pub primal_residual: f64,
     pub dual_residual: f64,
@@ -165,6 +174,7 @@ pub fn solve_lmis(
         Ok(LmiSolution {
             x: sol.x.clone(),
             objective: sol.obj_val,
+            dual_objective: sol.obj_val_dual,
             accuracy,
             primal_residual: sol.r_prim,
             dual_residual: sol.r_dual,

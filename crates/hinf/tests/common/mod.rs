@@ -15,6 +15,21 @@ pub fn vectors() -> Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
+/// The paper's case-1 generalized plant (`tests/data/case1-harmonic-plant.json`, produced by
+/// the ignored generator test in tests/case1.rs; see tests/data/README.md), nmeas = ncon = 1.
+pub fn case1_plant() -> hinf::GeneralizedPlant {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/case1-harmonic-plant.json"
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    let sys = hinf::PlantFile::from_json(&text)
+        .unwrap()
+        .to_state_space()
+        .unwrap();
+    hinf::GeneralizedPlant::new(sys, 1, 1).unwrap()
+}
+
 /// Row-major JSON matrix → faer.
 pub fn mat(v: &Value) -> Mat<f64> {
     let rows: Vec<Vec<f64>> = serde_json::from_value(v.clone()).unwrap();
