@@ -1,32 +1,28 @@
 //! `aeroctl reproduce` output contract (issue 6): `results.json` holds `claims` with the stable
 //! ids and the fields `{id, description, paper_value, measured_value, unit, verdict}`, and the
-//! report and figure CSVs are written.
+//! report and figure CSVs are written, for both cases.
 
 use sweep_cli::reproduce::{self, Case};
 
-#[test]
-fn harmonic_reproduction_has_every_claim_id_and_writes_its_files() {
-    let r = reproduce::reproduce(Case::Harmonic, &[]).unwrap();
+/// Reproduce `case` into a temporary folder; checks that every claim in `ids` is present with
+/// the contract's fields and did not fail, and that every figure CSV in `figures` has data.
+/// Returns the folder, `results.json` and `report.md`.
+fn reproduce_checked(
+    case: Case,
+    ids: &[&str],
+    figures: &[&str],
+) -> (tempfile::TempDir, serde_json::Value, String) {
+    let r = reproduce::reproduce(case, &[]).unwrap();
     let dir = tempfile::tempdir().unwrap();
     reproduce::write(&r, dir.path()).unwrap();
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("results.json")).unwrap())
             .unwrap();
     let claims = json["claims"].as_array().unwrap();
-    for id in [
-        "harmonic.natural_frequencies",
-        "harmonic.open_loop_amplitude",
-        "harmonic.selected_order",
-        "harmonic.closed_loop_amplitude",
-        "harmonic.attenuation",
-        "harmonic.actuator_0.9",
-        "harmonic.actuator_0.7",
-        "harmonic.actuator_0.5",
-        "harmonic.disturbance_location",
-    ] {
+    for id in ids {
         let c = claims
             .iter()
-            .find(|c| c["id"] == id)
+            .find(|c| c["id"] == *id)
             .unwrap_or_else(|| panic!("claim {id} missing"));
         for key in [
             "description",
@@ -39,16 +35,90 @@ fn harmonic_reproduction_has_every_claim_id_and_writes_its_files() {
         }
         assert_ne!(c["verdict"], "failed", "{id}: {c}");
     }
-    let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
-    assert!(report.contains("harmonic.attenuation"));
-    for f in [
-        "harmonic_rmse_vs_order.csv",
-        "harmonic_ol_cl.csv",
-        "harmonic_weights_bode.csv",
-        "harmonic_actuator_locations.csv",
-        "harmonic_disturbance_locations.csv",
-    ] {
+    for f in figures {
         let text = std::fs::read_to_string(dir.path().join(f)).unwrap();
         assert!(text.lines().count() > 2, "{f} is empty");
+    }
+    let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    (dir, json, report)
+}
+
+#[test]
+fn harmonic_reproduction_has_every_claim_id_and_writes_its_files() {
+    let (_dir, _json, report) = reproduce_checked(
+        Case::Harmonic,
+        &[
+            "harmonic.natural_frequencies",
+            "harmonic.open_loop_amplitude",
+            "harmonic.selected_order",
+            "harmonic.closed_loop_amplitude",
+            "harmonic.attenuation",
+            "harmonic.actuator_0.9",
+            "harmonic.actuator_0.7",
+            "harmonic.actuator_0.5",
+            "harmonic.disturbance_location",
+        ],
+        &[
+            "harmonic_rmse_vs_order.csv",
+            "harmonic_ol_cl.csv",
+            "harmonic_weights_bode.csv",
+            "harmonic_actuator_locations.csv",
+            "harmonic_disturbance_locations.csv",
+        ],
+    );
+    assert!(report.contains("harmonic.attenuation"));
+}
+
+/// The flutter case: the open loop is a limit cycle whose dominant frequency is reported, and
+/// the report says, for the paper's filters and for each documented alternative reading (λ
+/// convention, linear-regime identification, W_y for y in mm), whether the controller
+/// suppresses it. Reference for "limit cycle": a bounded, sustained oscillation — the rms of
+/// the last quarter within 10 % of the third quarter's, far above the impulse response's size.
+#[test]
+fn flutter_reproduction_reports_the_limit_cycle_and_every_reading() {
+    let (_dir, json, report) = reproduce_checked(
+        Case::Flutter,
+        &[
+            "flutter.dominant_frequency",
+            "flutter.selected_order",
+            "flutter.suppression",
+            "flutter.actuator_0.9",
+            "flutter.actuator_0.7",
+            "flutter.actuator_0.5",
+        ],
+        &[
+            "flutter_fft.csv",
+            "flutter_ol_cl.csv",
+            "flutter_weights_bode.csv",
+        ],
+    );
+    let case = &json["cases"][0];
+    let ol = case["stages"]["simulations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["label"] == "open loop")
+        .unwrap();
+    let growth = ol["growth"].as_f64().unwrap();
+    assert!(
+        (growth - 1.0).abs() < 0.1,
+        "open loop not a limit cycle: {ol}"
+    );
+    assert!(ol["amplitude"].as_f64().unwrap() > 1e-4, "{ol}");
+    let f = case["stages"]["identification"]["dominant_frequency_hz"].as_f64();
+    assert!(
+        f.is_some_and(|f| f > 1.0),
+        "dominant frequency not reported"
+    );
+
+    let alternatives = case["stages"]["alternative_readings"].as_array().unwrap();
+    assert_eq!(alternatives.len(), 4);
+    for a in alternatives {
+        let label = a["label"].as_str().unwrap();
+        let row = report
+            .lines()
+            .find(|l| l.contains(label))
+            .unwrap_or_else(|| panic!("reading {label} not in the report"));
+        assert!(row.contains("suppressed"), "{row}");
     }
 }
