@@ -403,7 +403,14 @@ impl BandedLu {
         // In column-major band storage A(j + i, j) = ab[cj + i] and A(j, j + k) =
         // ab[cj + (ld − 1) k], with cj = j·ld + kv the diagonal.
         let step = ld - 1;
-        for j in 0..n {
+        let mut first = 0;
+        if kl == 3 && ku == 3 && n >= 4 {
+            if !self.factor_hermite_interior() {
+                return false;
+            }
+            first = n - 3;
+        }
+        for j in first..n {
             let cj = j * ld + kv;
             // A pivot that lost most of its original diagonal entry signals cancellation (the
             // comparison also rejects NaN).
@@ -414,22 +421,6 @@ impl BandedLu {
             }
             let inv = 1.0 / piv;
             self.inv_diag[j] = inv;
-            if kl == 3 && ku == 3 && j + 3 < n {
-                // The Hermite band, interior column: a fixed 4×4 window the compiler unrolls.
-                let w: &mut [f64; 31] = (&mut self.ab[cj..cj + 31]).try_into().expect("window");
-                let l = [w[1] * inv, w[2] * inv, w[3] * inv];
-                w[1] = l[0];
-                w[2] = l[1];
-                w[3] = l[2];
-                for k in 1..=3 {
-                    let cc = 9 * k;
-                    let t = w[cc];
-                    w[cc + 1] -= l[0] * t;
-                    w[cc + 2] -= l[1] * t;
-                    w[cc + 3] -= l[2] * t;
-                }
-                continue;
-            }
             let km = kl.min(n - 1 - j);
             for x in &mut self.ab[cj + 1..cj + 1 + km] {
                 *x *= inv;
@@ -442,6 +433,69 @@ impl BandedLu {
                     let lv = &lcol[cj + 1..cj + 1 + km];
                     for (x, li) in ccol[..km].iter_mut().zip(lv) {
                         *x -= li * t;
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    /// Columns `0..n − 3` of [`BandedLu::factor_without_pivoting`] for the Hermite band.
+    ///
+    /// Column `j` touches only the 4×4 window `A(j..j + 4, j..j + 4)`, which is carried in
+    /// registers from one column to the next (one new row and column are read per column),
+    /// so the dependency from one pivot to the next does not go through memory. Each entry
+    /// is stored once, when final (row `j` of `U`, column `j` of `L`); the trailing 3×3
+    /// block is written back for the general loop. Every entry receives the same updates,
+    /// in the same order, as in the column loop, so the factors are identical. False on an
+    /// unacceptable pivot (see [`MAX_GROWTH`]).
+    #[allow(clippy::needless_range_loop)] // i, k index the window: indices read best
+    fn factor_hermite_interior(&mut self) -> bool {
+        let (n, ld) = (self.n, self.ld);
+        let kv = self.kl + self.ku;
+        let step = ld - 1;
+        // b[i][k] = A(j + i, j + k) at ab[cj + step·k + i].
+        let mut b = [[0.0; 4]; 4];
+        for (i, row) in b.iter_mut().enumerate() {
+            for (k, x) in row.iter_mut().enumerate() {
+                *x = self.ab[kv + step * k + i];
+            }
+        }
+        for j in 0..n - 3 {
+            let cj = j * ld + kv;
+            let piv = b[0][0];
+            let acceptable = piv.abs() * MAX_GROWTH > self.backup[cj].abs();
+            if !acceptable {
+                return false;
+            }
+            let inv = 1.0 / piv;
+            self.inv_diag[j] = inv;
+            let l = [b[1][0] * inv, b[2][0] * inv, b[3][0] * inv];
+            self.ab[cj] = piv;
+            self.ab[cj + 1..cj + 4].copy_from_slice(&l);
+            for k in 1..4 {
+                self.ab[cj + step * k] = b[0][k];
+            }
+            for i in 1..4 {
+                for k in 1..4 {
+                    b[i][k] -= l[i - 1] * b[0][k];
+                }
+            }
+            let cn = cj + ld;
+            if j + 4 < n {
+                let mut next = [[0.0; 4]; 4];
+                for i in 0..3 {
+                    next[i][..3].copy_from_slice(&b[i + 1][1..]);
+                    next[i][3] = self.ab[cn + step * 3 + i];
+                }
+                for k in 0..4 {
+                    next[3][k] = self.ab[cn + step * k + 3];
+                }
+                b = next;
+            } else {
+                for i in 0..3 {
+                    for k in 0..3 {
+                        self.ab[cn + step * k + i] = b[i + 1][k + 1];
                     }
                 }
             }

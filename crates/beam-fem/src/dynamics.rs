@@ -16,7 +16,7 @@ use crate::assembly::{Model, BAND};
 use crate::banded::{Banded, BandedLu};
 use crate::config::PistonTheory;
 use crate::integrator::{ResidualScale, SecondOrderSystem, TangentCoefficients};
-use crate::piston::{dp_index, element_tangents, LANES};
+use crate::piston::{dp_index, element_tangents_on, has_avx, LANES};
 use crate::FemError;
 use faer::Mat;
 
@@ -50,6 +50,8 @@ pub(crate) struct Workspace {
     sm_alpha: f64,
     sm_denominator: f64,
     linear: bool,
+    /// The element kernels may use AVX (runtime detection; same results either way).
+    avx: bool,
 }
 
 impl Workspace {
@@ -93,6 +95,7 @@ impl Workspace {
             sm_alpha: 0.0,
             sm_denominator: 1.0,
             linear: model.stretching == 0.0 && !nonlinear_aero,
+            avx: has_avx(),
         })
     }
 
@@ -157,7 +160,7 @@ impl FemDynamics<'_> {
                 let e0 = group * LANES;
                 let mut fe = [[0.0; LANES]; 4];
                 let dp: &mut [f64; 7 * LANES] = dp.try_into().expect("group");
-                ok &= fast.element_loads(t, uf, vf, e0, dp, &mut fe);
+                ok &= fast.element_loads_on(w.avx, t, uf, vf, e0, dp, &mut fe);
                 for l in 0..LANES.min(ne - e0) {
                     for (k, f) in fe.iter().enumerate() {
                         fa[2 * (e0 + l) + k] += f[l];
@@ -230,7 +233,7 @@ impl FemDynamics<'_> {
             let ne = model.elements;
             for (group, dp) in w.dp.chunks_exact(7 * LANES).enumerate() {
                 let mut ke = [[0.0; 16]; LANES];
-                element_tangents(t, dp.try_into().expect("group"), ck, cc, &mut ke);
+                element_tangents_on(w.avx, t, dp.try_into().expect("group"), ck, cc, &mut ke);
                 // Element by element, in order: the entries two elements share are summed as
                 // in a plain element loop.
                 for (l, ke) in ke.iter().enumerate().take(ne - group * LANES) {

@@ -313,6 +313,88 @@ pub(crate) fn element_tangents(
     }
 }
 
+/// True when the CPU runs 256-bit AVX instructions (detected once, then cached by std).
+pub(crate) fn has_avx() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn element_tangents_avx(
+    t: &GaussTable,
+    dp: &[f64; 7 * LANES],
+    ck: f64,
+    cc: f64,
+    ke: &mut [[f64; 16]; LANES],
+) {
+    element_tangents(t, dp, ck, cc, ke)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn element_loads_avx(
+    law: &SeventhPowerLaw,
+    t: &GaussTable,
+    u: &[f64],
+    v: &[f64],
+    e0: usize,
+    dp: &mut [f64; 7 * LANES],
+    fe: &mut [[f64; LANES]; 4],
+) -> bool {
+    law.element_loads(t, u, v, e0, dp, fe)
+}
+
+/// [`element_tangents`], compiled for AVX when `avx` (from [`has_avx`]) says the CPU has it.
+#[inline]
+pub(crate) fn element_tangents_on(
+    avx: bool,
+    t: &GaussTable,
+    dp: &[f64; 7 * LANES],
+    ck: f64,
+    cc: f64,
+    ke: &mut [[f64; 16]; LANES],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if avx {
+        // SAFETY: `avx` comes from runtime detection of the feature.
+        return unsafe { element_tangents_avx(t, dp, ck, cc, ke) };
+    }
+    let _ = avx;
+    element_tangents(t, dp, ck, cc, ke)
+}
+
+impl SeventhPowerLaw {
+    /// [`SeventhPowerLaw::element_loads`], compiled for AVX when `avx` (from [`has_avx`])
+    /// says the CPU has it.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn element_loads_on(
+        &self,
+        avx: bool,
+        t: &GaussTable,
+        u: &[f64],
+        v: &[f64],
+        e0: usize,
+        dp: &mut [f64; 7 * LANES],
+        fe: &mut [[f64; LANES]; 4],
+    ) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if avx {
+            // SAFETY: `avx` comes from runtime detection of the feature.
+            return unsafe { element_loads_avx(self, t, u, v, e0, dp, fe) };
+        }
+        let _ = avx;
+        self.element_loads(t, u, v, e0, dp, fe)
+    }
+}
+
 /// `x^k` by binary powering, inlined (`powi` is an out-of-line libcall in the hot loop).
 #[inline]
 fn int_power(x: f64, k: i32) -> f64 {
