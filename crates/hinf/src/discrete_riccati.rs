@@ -42,6 +42,8 @@ pub struct Conditioning {
     /// Backward errors of the two Riccati solutions (`lti::dare`'s measure).
     pub x_residual: f64,
     pub y_residual: f64,
+    /// Coupling margin `1 − ρ(XY)/γ²` (positive when the coupling condition holds).
+    pub coupling_margin: f64,
 }
 
 /// Result of the fixed-γ solve.
@@ -49,6 +51,8 @@ pub struct Conditioning {
 pub struct CentralController {
     pub controller: StateSpace,
     pub x: Mat<f64>,
+    /// Stabilizing solution of the filtering Riccati equation (the dual plant's X).
+    pub y: Mat<f64>,
     pub z: Mat<f64>,
     pub conditioning: Conditioning,
 }
@@ -88,6 +92,68 @@ impl From<lti::RiccatiSolution> for Riccati {
 /// ill-conditioned equations near γ_opt.
 const DOUBLING_ACCEPT: f64 = 1e-10;
 
+/// Newton (Hewer) iteration for the DARE from a nearby stabilizing solution `X₀` (the same
+/// equation at a neighbouring γ of the search): with `K = (R + BᵀXB)⁻¹(BᵀXA + Lᵀ)`,
+/// `A_K = A − BK`, solve the Stein equation `A_Kᵀ E A_K − E + Res(X) = 0` and set
+/// `X ← X + E`. The Stein equation is solved by Smith's squared series
+/// `E = Σ_j (A_Kᵀ)^{2^j…}` (`E ← E + MᵀEM`, `M ← M²`), which converges exactly when
+/// `ρ(A_K) < 1`, so a converged result is the (unique) stabilizing solution once its
+/// residual is at `DOUBLING_ACCEPT` and its closed loop is checked Schur stable.
+/// `None` when any of this fails; the caller then solves from scratch.
+fn newton_from(
+    A: &Mat<f64>,
+    B: &Mat<f64>,
+    Q: &Mat<f64>,
+    R: &Mat<f64>,
+    L: &Mat<f64>,
+    X0: &Mat<f64>,
+) -> Option<Riccati> {
+    let mut X = X0.clone();
+    for _ in 0..8 {
+        let XB = &X * B;
+        let Rx = sym(&(R + tr(B.as_ref()) * &XB));
+        let H = tr(XB.as_ref()) * A + tr(L.as_ref()); // BᵀXA + Lᵀ
+        let K = solve(&Rx, &H)?;
+        let AtXA = tr(A.as_ref()) * &X * A;
+        let cross = tr(H.as_ref()) * &K;
+        let res = sym(&(&AtXA - &X - &cross + Q));
+        let scale = AtXA.norm_l2() + X.norm_l2() + cross.norm_l2() + Q.norm_l2();
+        let rel = res.norm_l2() / scale.max(f64::MIN_POSITIVE);
+        let AK = A - B * &K;
+        if rel <= 1e-13 {
+            let rho = crate::linalg::spectral_radius(&AK)?;
+            return (rho < 1.0 && rel <= DOUBLING_ACCEPT).then_some(Riccati {
+                x: X,
+                spectral_radius: rho,
+                residual: rel,
+            });
+        }
+        // Smith: E = Σ (A_Kᵀ)^j Res A_K^j
+        let mut E = res;
+        let mut M = AK;
+        let mut converged = false;
+        for _ in 0..60 {
+            let dE = tr(M.as_ref()) * &E * &M;
+            let (d, e) = (dE.squared_norm_l2(), E.squared_norm_l2());
+            E += &dE;
+            if !(d.is_finite() && e.is_finite()) {
+                return None;
+            }
+            if d <= 1e-32 * e {
+                converged = true;
+                break;
+            }
+            M = &M * &M;
+        }
+        if !converged {
+            return None;
+        }
+        X = sym(&(&X + &E));
+    }
+    None
+}
+
+#[allow(clippy::too_many_arguments)]
 fn solve_dare(
     which: &str,
     gamma: f64,
@@ -96,6 +162,7 @@ fn solve_dare(
     Q: &Mat<f64>,
     R: &Mat<f64>,
     L: &Mat<f64>,
+    warm: Option<&Mat<f64>>,
 ) -> Result<Riccati, HinfError> {
     // Structure-preserving doubling first: unrefined, on these small dense problems it is
     // ~3× faster than the QZ route (0.53 vs 1.8 ms at 17 states, lti's BENCHMARKS.md) and
@@ -107,6 +174,9 @@ fn solve_dare(
     // doubling breaks down or its residual exceeds DOUBLING_ACCEPT; if QZ refuses too, a
     // stabilizing doubling solution is used whatever its residual.
     let (Q, R) = (sym(Q), sym(R));
+    if let Some(s) = warm.and_then(|X0| newton_from(A, B, &Q, &R, L, X0)) {
+        return Ok(s);
+    }
     let dare = |options: &lti::RiccatiOptions| {
         lti::dare_with(
             A.as_ref(),
@@ -129,6 +199,17 @@ fn solve_dare(
     });
     match doubling {
         Ok(s) if s.residual <= DOUBLING_ACCEPT => Ok(s.into()),
+        // Doubling converges quadratically, like ρ^(2^k) with ρ the closed-loop spectral
+        // radius, whenever the symplectic pencil has no eigenvalue on the unit circle; not
+        // converging within lti's step limit means an eigenvalue within ~1e-14 of the circle
+        // (γ below the level where this equation has a stabilizing solution, or at it to
+        // working precision). QZ would only confirm this (it did on every rejected γ of the
+        // 17-state benchmark, at 2 ms each), so the γ is rejected at once. Breakdowns
+        // (`I + G_k H_k` singular) say nothing about the solution and go to QZ.
+        Err(lti::LtiError::NoConvergence { detail, .. }) => Err(not_admissible(
+            gamma,
+            format!("{which}-Riccati equation: no stabilizing solution (doubling: {detail})"),
+        )),
         doubling => match dare(&lti::RiccatiOptions::default()) {
             Ok(s) => Ok(s.into()),
             Err(qz) => match doubling {
@@ -189,14 +270,24 @@ fn chol(M: &Mat<f64>) -> Option<Mat<f64>> {
     sym(M).llt(Side::Lower).ok().map(|f| f.L().to_owned())
 }
 
-fn min_eig_ok(which: &str, M: &Mat<f64>, gamma: f64) -> Result<(), HinfError> {
-    let ev = sym_eigenvalues(M).ok_or(HinfError::EigenFailure)?;
-    let lo = ev.first().copied().unwrap_or(0.0);
-    let hi = ev.last().copied().unwrap_or(0.0).abs().max(1.0);
-    if lo < -1e-9 * hi {
+/// `M ⪰ 0` up to rounding: `M + τI` must have a Cholesky factor, `τ = 1e-9 · max(‖M‖_F, 1)`,
+/// i.e. `λ_min(M) > −τ` (the former eigenvalue test used `1e-9 · max(λ_max, 1)`; the
+/// Frobenius norm bounds `λ_max` within `√n`). One Cholesky instead of a symmetric
+/// eigendecomposition, at each γ of the search.
+fn psd_ok(which: &str, M: &Mat<f64>, gamma: f64) -> Result<(), HinfError> {
+    let tau = 1e-9 * M.norm_l2().max(1.0);
+    let mut shifted = sym(M);
+    for i in 0..shifted.nrows() {
+        shifted[(i, i)] += tau;
+    }
+    if !is_pos_def(&shifted) {
+        let ev = sym_eigenvalues(M).unwrap_or_default();
         return Err(not_admissible(
             gamma,
-            format!("{which} is not positive semidefinite (smallest eigenvalue {lo:.3e}, largest {hi:.3e})"),
+            format!(
+                "{which} is not positive semidefinite (smallest eigenvalue {:.3e}, tolerance {tau:.3e})",
+                ev.first().copied().unwrap_or(f64::NAN)
+            ),
         ));
     }
     Ok(())
@@ -209,7 +300,12 @@ struct XEquation {
     neg_nabla: Mat<f64>,
 }
 
-fn x_equation(p: &GeneralizedPlant, gamma: f64, which: &str) -> Result<XEquation, HinfError> {
+fn x_equation(
+    p: &GeneralizedPlant,
+    gamma: f64,
+    which: &str,
+    warm: Option<&Mat<f64>>,
+) -> Result<XEquation, HinfError> {
     let b = p.blocks();
     let (m1, m2) = (p.nw(), p.ncon);
     let D1 = hcat(&b.d11, &b.d12);
@@ -220,8 +316,8 @@ fn x_equation(p: &GeneralizedPlant, gamma: f64, which: &str) -> Result<XEquation
     }
     let Q = tr(b.c1.as_ref()) * &b.c1;
     let Lx = tr(b.c1.as_ref()) * &D1;
-    let xs = solve_dare(which, gamma, &b.a, &B, &Q, &R0, &Lx)?;
-    min_eig_ok(which, &xs.x, gamma)?;
+    let xs = solve_dare(which, gamma, &b.a, &B, &Q, &R0, &Lx, warm)?;
+    psd_ok(which, &xs.x, gamma)?;
     let R = sym(&(&R0 + tr(B.as_ref()) * &xs.x * &B));
     let R1 = R.as_ref().submatrix(0, 0, m1, m1).to_owned();
     let R2 = R.as_ref().submatrix(m1, 0, m2, m1).to_owned();
@@ -275,8 +371,22 @@ pub fn central_controller(
     p: &GeneralizedPlant,
     gamma: f64,
 ) -> Result<CentralController, HinfError> {
-    let xe = x_equation(p, gamma, "X")?;
-    let ye = x_equation(&dual(p)?, gamma, "Y")?;
+    central_controller_from(p, gamma, None)
+}
+
+/// [`central_controller`] with the filtering Riccati solution `Y` of a neighbouring γ as
+/// the Newton start for this γ's `Y` (the γ search passes the last accepted one). On the
+/// 17-state benchmark the doubling iteration breaks down on the Y-equation and QZ costs
+/// ~1.5 ms, against two or three Smith-solved Newton steps from the neighbour. The
+/// X-equation is always solved from scratch: near γ_opt its closed loop approaches the unit
+/// circle, where Newton slows down and doubling (~15 steps) is as fast.
+pub fn central_controller_from(
+    p: &GeneralizedPlant,
+    gamma: f64,
+    y_start: Option<&Mat<f64>>,
+) -> Result<CentralController, HinfError> {
+    let xe = x_equation(p, gamma, "X", None)?;
+    let ye = x_equation(&dual(p)?, gamma, "Y", y_start)?;
     let n = p.nstates();
     let X = xe.x.x.clone();
     let Y = ye.x.x.clone();
@@ -294,8 +404,11 @@ pub fn central_controller(
     let M = eye(n) - scale(&XY, 1.0 / (gamma * gamma));
     let Z = sym(&crate::linalg::rsolve(&Y, &M)
         .ok_or_else(|| not_admissible(gamma, "I - XY/gamma^2 is singular"))?);
-    min_eig_ok("Z", &Z, gamma)?;
-    controller_from(p, gamma, &xe, &X, &Z, ye.x.spectral_radius, ye.x.residual)
+    psd_ok("Z", &Z, gamma)?;
+    let mut c = controller_from(p, gamma, &xe, &X, &Z, ye.x.spectral_radius, ye.x.residual)?;
+    c.conditioning.coupling_margin = 1.0 - rho / (gamma * gamma);
+    c.y = Y;
+    Ok(c)
 }
 
 fn controller_from(
@@ -404,10 +517,12 @@ fn controller_from(
         y_closed_loop_margin: 1.0 - y_rho,
         x_residual: xe.x.residual,
         y_residual: y_res,
+        coupling_margin: f64::NAN, // set by the caller, who knows ρ(XY)
     };
     Ok(CentralController {
         controller,
         x: X.clone(),
+        y: Mat::zeros(0, 0), // set by the caller
         z: Z.clone(),
         conditioning,
     })

@@ -3,18 +3,22 @@
 //! Discrete plants are solved natively ([`crate::discrete_riccati`]). Continuous plants are
 //! mapped to discrete time by the Cayley transform `z = (1 + s/ω₀)/(1 − s/ω₀)`, which maps
 //! the imaginary axis onto the unit circle and preserves stability and the H∞ norm of every
-//! closed loop; the controller is mapped back. γ is bisected on `[lo, hi]` to
-//! `hi − lo ≤ rel_tol · hi`, and a γ counts as achievable only if the central controller
-//! exists **and** the closed loop is stable **and** `‖T_zw‖∞ < γ (1 + rel_tol)` by the
-//! Hamiltonian level test — solvers are known to report success with destabilizing
-//! controllers near γ_opt.
+//! closed loop; the controller is mapped back. γ is searched on `[lo, hi]` to
+//! `hi − lo ≤ rel_tol · hi` (bisection, and a safeguarded secant on the distance of the
+//! Riccati conditions to failure near γ_opt). A step accepts γ when the central controller
+//! exists and stabilizes the closed loop (which by the theorem gives `‖T_zw‖∞ < γ`); the γ
+//! returned is accepted only if, in addition, `‖T_zw‖∞ ≤ γ (1 + rel_tol)` by lti's
+//! level-set algorithm on the plant as given — solvers are known to report success with
+//! destabilizing controllers near γ_opt. If that final check fails, the search is redone
+//! with the exact check at every step.
 #![allow(non_snake_case)]
 
 use crate::balance::balance_states;
-use crate::discrete_riccati::{central_controller, Conditioning};
+use crate::discrete_riccati::{central_controller_from, Conditioning};
 use crate::plant::GeneralizedPlant;
 use crate::regularize::{epsilon_regularize, is_regular, shift_regularize};
 use crate::HinfError;
+use faer::Mat;
 use lti::StateSpace;
 use lti::{c2d, d2c, hinf_norm, Discretization};
 use serde::{Deserialize, Serialize};
@@ -256,17 +260,52 @@ pub(crate) fn controller_back(
 
 /// Outcome of testing one γ.
 enum Trial {
-    Verified(Box<(StateSpace, Conditioning)>),
+    /// Controller, conditioning, and the Y solution (Newton start of the next γ).
+    Verified(Box<(StateSpace, Conditioning, Mat<f64>)>),
     Rejected(String),
 }
 
+/// Exact check of a controller of the prepared problem on the plant as given: the closed
+/// loop `F_l(P, K)` must be Schur stable and its H∞ norm by lti's level-set algorithm
+/// (`lti::hinf_norm`, relative accuracy 1e-9) at most `γ (1 + rel_tol)`. Returns the
+/// controller in the plant's time domain, the closed loop and its norm, or the reason.
+fn verify(
+    plant: &GeneralizedPlant,
+    prep: &Prepared,
+    k: &StateSpace,
+    gamma: f64,
+    rel_tol: f64,
+) -> Result<Result<(StateSpace, StateSpace, f64), String>, HinfError> {
+    let controller = controller_back(k, prep, plant)?;
+    let closed_loop = plant.close_loop(&controller)?;
+    if !closed_loop.is_stable()? {
+        return Ok(Err(
+            "the closed loop on the original plant is unstable".into()
+        ));
+    }
+    let norm = hinf_norm(&closed_loop, 1e-9)?.value;
+    if norm > gamma * (1.0 + rel_tol) {
+        return Ok(Err(format!(
+            "closed-loop norm {norm} exceeds gamma (1 + {rel_tol:e}) = {}",
+            gamma * (1.0 + rel_tol)
+        )));
+    }
+    Ok(Ok((controller, closed_loop, norm)))
+}
+
+/// One γ of the search: the central controller must exist (both Riccati equations, their
+/// sign conditions and the coupling) and stabilize the prepared plant. With `full_check`
+/// the controller is also [`verify`]-ed at this γ; without it only the γ finally returned
+/// is (see [`riccati_search`]).
 fn try_gamma(
+    plant: &GeneralizedPlant,
     prep: &Prepared,
     gamma: f64,
     rel_tol: f64,
     full_check: bool,
+    y_start: Option<&Mat<f64>>,
 ) -> Result<Trial, HinfError> {
-    let c = match central_controller(&prep.plant, gamma) {
+    let c = match central_controller_from(&prep.plant, gamma, y_start) {
         Ok(c) => c,
         Err(HinfError::NotAdmissible { reason, .. }) => return Ok(Trial::Rejected(reason)),
         Err(e) => return Err(e),
@@ -278,23 +317,16 @@ fn try_gamma(
             cl.stability_measure()?
         )));
     }
-    let level = gamma * (1.0 + rel_tol);
-    if !full_check {
-        // bounded-real certificate at γ(1 + tol): one doubling DARE on the closed loop
-        if crate::discrete_riccati::bounded_real_certificate(&cl, level) {
-            return Ok(Trial::Verified(Box::new((c.controller, c.conditioning))));
+    if full_check {
+        if let Err(reason) = verify(plant, prep, &c.controller, gamma, rel_tol)? {
+            return Ok(Trial::Rejected(reason));
         }
     }
-    // lti's level-set value is a lower bound within (1 + 2 tol/10): accepting value ≤ γ(1 + tol)
-    // bounds the true norm by γ (1 + tol)(1 + tol/5).
-    let nrm = hinf_norm(&cl, (rel_tol / 10.0).max(1e-14))?;
-    if nrm.value > level {
-        return Ok(Trial::Rejected(format!(
-            "closed-loop H-infinity norm {} exceeds gamma (1 + {rel_tol:e}) although the Riccati tests passed",
-            nrm.value
-        )));
-    }
-    Ok(Trial::Verified(Box::new((c.controller, c.conditioning))))
+    Ok(Trial::Verified(Box::new((
+        c.controller,
+        c.conditioning,
+        c.y,
+    ))))
 }
 
 /// H∞ synthesis: the controller minimizing ‖F_l(P, K)‖∞ to relative tolerance
@@ -329,9 +361,11 @@ fn lmi_dispatch(_: &GeneralizedPlant, _: &HinfsynOptions) -> Result<HinfsynResul
     })
 }
 
-/// Bisection with the fast bounded-real certificate; if the final lti::hinf_norm
-/// verification disagrees (never observed), the whole search is repeated with lti's
-/// level-set norm deciding every step.
+/// γ search deciding each step by the Riccati conditions and closed-loop stability (which
+/// by the theorem imply `‖T_zw‖∞ < γ`), then the exact [`verify`] of the γ returned. If that
+/// verification fails (never observed: it guards against solvers that report success near
+/// γ_opt with a controller that misses the bound), the whole search is repeated with
+/// [`verify`] deciding every step.
 fn riccati_search(
     plant: &GeneralizedPlant,
     opts: &HinfsynOptions,
@@ -347,6 +381,34 @@ fn riccati_search(
     }
 }
 
+/// Scalar that vanishes where the Riccati conditions are lost as γ decreases, and is
+/// close to linear in `γ − γ_opt` just above: when a stabilizing X (or Y) is lost, a
+/// reciprocal pair of symplectic eigenvalues meets on the unit circle, so the closed-loop
+/// margin `1 − ρ` behaves like `√(γ − γ_opt)` and its square is linear; the coupling margin
+/// `1 − ρ(XY)/γ²` crosses zero linearly. (On the 17-state benchmark
+/// `(1 − ρ_X)² / (γ − γ_opt)` = 7.2e-4, 7.5e-4, 7.6e-4, 7.7e-4 at `γ − γ_opt` = 6e-4 … 1.6e-5.)
+fn indicator(c: &Conditioning) -> f64 {
+    let x = c.x_closed_loop_margin.max(0.0);
+    let y = c.y_closed_loop_margin.max(0.0);
+    (x * x).min(y * y).min(c.coupling_margin.max(0.0))
+}
+
+/// Root of the line through the two smallest accepted `(γ, indicator)` points, if it is
+/// a proper extrapolation (indicator decreasing with γ).
+fn secant_estimate(accepted: &[(f64, f64)]) -> Option<f64> {
+    let &[.., (g1, f1), (g2, f2)] = accepted else {
+        return None;
+    };
+    // accepted γ decrease along the search: g2 < g1. Only points within 1% of each other:
+    // farther out the indicator is not linear (on the benchmark another eigenvalue sets
+    // ρ_X, and the extrapolation falls far below γ_opt).
+    if !(g2 < g1 && g1 - g2 <= 0.01 * g2 && f2 < f1 && f2 >= 0.0) {
+        return None;
+    }
+    let r = g2 - f2 * (g1 - g2) / (f1 - f2);
+    r.is_finite().then_some(r)
+}
+
 fn search(
     plant: &GeneralizedPlant,
     prep: &Prepared,
@@ -357,6 +419,8 @@ fn search(
     let mut iterations = 0;
     let mut lo = opts.gamma_min.unwrap_or(0.0);
     let mut best: Option<(f64, StateSpace, Conditioning)> = None;
+    // Y of the last accepted γ: Newton start of the next Y-equation
+    let mut y_start: Option<Mat<f64>> = None;
     // upper end
     let mut hi = match opts.gamma_max {
         Some(h) => h,
@@ -365,8 +429,9 @@ fn search(
     let mut last_reason = String::new();
     for _ in 0..(if opts.gamma_max.is_some() { 1 } else { 16 }) {
         iterations += 1;
-        match try_gamma(prep, hi, tol, full)? {
+        match try_gamma(plant, prep, hi, tol, full, None)? {
             Trial::Verified(b) => {
+                y_start = Some(b.2);
                 best = Some((hi, b.0, b.1));
                 break;
             }
@@ -392,57 +457,84 @@ fn search(
     if lo >= hi_ok {
         lo = 0.0;
     }
+    // accepted (γ, indicator) in the order found (γ decreasing)
+    let mut accepted = vec![(hi_ok, indicator(&cond))];
     // lo itself may be achievable when given by the user
     if let Some(l) = opts.gamma_min.filter(|l| *l > 0.0) {
         iterations += 1;
-        if let Trial::Verified(b) = try_gamma(prep, l, tol, full)? {
+        if let Trial::Verified(b) = try_gamma(plant, prep, l, tol, full, y_start.as_ref())? {
+            y_start = Some(b.2);
             hi_ok = l;
             k = b.0;
             cond = b.1;
+            accepted.push((l, indicator(&cond)));
         }
     }
+    // Safeguarded secant on the indicator: after an accepted step, test just below the
+    // extrapolated root (expecting a rejection), after a rejection just above it
+    // (expecting acceptance), so that two good estimates close the bracket to 0.6 rel_tol.
+    // The candidate must lie inside the bracket; after a secant step that was rejected
+    // although aimed above the root, or whenever no estimate is usable, bisect.
+    let mut last: Option<(bool, bool)> = None; // (secant step, accepted)
     while hi_ok - lo > tol * hi_ok && iterations < opts.max_iterations {
         iterations += 1;
-        let mid = if lo > 0.0 && hi_ok / lo > 4.0 {
+        let bisect = if lo > 0.0 && hi_ok / lo > 4.0 {
             (lo * hi_ok).sqrt()
         } else {
             0.5 * (lo + hi_ok)
         };
-        match try_gamma(prep, mid, tol, full)? {
+        let secant = match (secant_estimate(&accepted), last) {
+            (Some(r), Some((was_secant, was_accepted))) if lo > 0.0 => {
+                let c = if was_accepted {
+                    r * (1.0 - 0.3 * tol)
+                } else if was_secant {
+                    // rejected just below the estimate: the root should be just above
+                    r * (1.0 + 0.3 * tol)
+                } else {
+                    f64::NAN
+                };
+                // a rejected step aimed above the root: the estimate is off, bisect
+                let missed = was_secant && !was_accepted && lo >= r;
+                (c > lo && c < hi_ok && !missed).then_some(c)
+            }
+            _ => None,
+        };
+        let mid = secant.unwrap_or(bisect);
+        match try_gamma(plant, prep, mid, tol, full, y_start.as_ref())? {
             Trial::Verified(b) => {
+                y_start = Some(b.2);
                 hi_ok = mid;
                 k = b.0;
                 cond = b.1;
+                accepted.push((mid, indicator(&cond)));
+                last = Some((secant.is_some(), true));
             }
-            Trial::Rejected(_) => lo = mid,
+            Trial::Rejected(_) => {
+                lo = mid;
+                last = Some((secant.is_some(), false));
+            }
         }
     }
     let mut gamma = hi_ok;
     if opts.design_margin > 0.0 {
         let g = hi_ok * (1.0 + opts.design_margin);
         iterations += 1;
-        if let Trial::Verified(b) = try_gamma(prep, g, tol, full)? {
+        if let Trial::Verified(b) = try_gamma(plant, prep, g, tol, full, y_start.as_ref())? {
             gamma = g;
             k = b.0;
             cond = b.1;
         }
     }
-    let controller = controller_back(&k, prep, plant)?;
-    let closed_loop = plant.close_loop(&controller)?;
-    // final verification with lti's level-set norm: the result is returned only if it holds
-    if !closed_loop.is_stable()? {
-        return Err(HinfError::NotAdmissible {
-            gamma,
-            reason: "final verification: the closed loop on the original plant is unstable".into(),
-        });
-    }
-    let closed_loop_norm = hinf_norm(&closed_loop, 1e-9)?.value;
-    if closed_loop_norm > gamma * (1.0 + 2.0 * tol) {
-        return Err(HinfError::NotAdmissible {
-            gamma,
-            reason: format!("final verification: closed-loop norm {closed_loop_norm} exceeds gamma (1 + 2 rel_tol)"),
-        });
-    }
+    // the γ returned is verified exactly (stability and lti's level-set H∞ norm)
+    let (controller, closed_loop, closed_loop_norm) = match verify(plant, prep, &k, gamma, tol)? {
+        Ok(v) => v,
+        Err(reason) => {
+            return Err(HinfError::NotAdmissible {
+                gamma,
+                reason: format!("final verification: {reason}"),
+            })
+        }
+    };
     Ok(HinfsynResult {
         controller,
         closed_loop,

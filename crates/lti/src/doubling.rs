@@ -21,10 +21,12 @@ use crate::dense::{solve, symmetrize};
 use crate::LtiError;
 use faer::{Mat, MatRef, Side};
 
-/// Doubling steps before giving up. Convergence is quadratic with rate `ρ(A − BK)²ᵏ`, so 100
-/// steps only fail when the closed-loop spectral radius is within ~1e-28 of 1, i.e. for
-/// eigenvalues numerically on the unit circle.
-const MAX_ITERATIONS: usize = 100;
+/// Doubling steps before giving up. Convergence is quadratic with rate `ρ(A − BK)²ᵏ`: with
+/// `ρ = 1 − δ`, `ρ^(2^k) < ε` once `2^k δ > ln(1/ε) ≈ 36`, so 50 steps only fail when the
+/// closed-loop spectral radius is within `36 · 2⁻⁵⁰ ≈ 3e-14` of 1, i.e. for eigenvalues on
+/// the unit circle to working precision. (100 steps, the former limit, cost an H∞ γ search
+/// twice as much at every infeasible γ for no case that converges between 50 and 100.)
+const MAX_ITERATIONS: usize = 50;
 
 /// Stop when `‖H_{k+1} − H_k‖_F ≤ TOL · ‖H_{k+1}‖_F`: the update then is below the rounding
 /// of `H_k` itself (Newton refinement takes the remaining few ulps). The test is relative
@@ -90,11 +92,16 @@ pub(crate) fn sda(
         if !(h_next.is_all_finite() && g_next.is_all_finite() && a_next.is_all_finite()) {
             return Err(breakdown("an iterate is not finite".into()));
         }
-        change = (&h_next - &hk).norm_l2() / h_next.norm_l2().max(f64::MIN_POSITIVE);
+        // Squared Frobenius norms: faer's overflow-safe `norm_l2` (scaled pairwise sums)
+        // was ~15% of an H∞ γ search, called three times per step. Overflow of the
+        // squares (entries ~1e154) only turns `change` into NaN or ∞, i.e. no convergence.
+        change = ((&h_next - &hk).squared_norm_l2()
+            / h_next.squared_norm_l2().max(f64::MIN_POSITIVE))
+        .sqrt();
         hk = h_next;
         gk = g_next;
         ak = a_next;
-        if change <= TOL || ak.norm_l2() <= f64::MIN_POSITIVE {
+        if change <= TOL || ak.norm_max() <= f64::MIN_POSITIVE {
             return Ok(hk);
         }
     }

@@ -33,12 +33,12 @@
 //! every frequency-response solve is equilibrated: without that, a badly scaled model (a
 //! companion form of a lightly damped mode) gave a norm wrong in the fifth digit.
 
-use crate::dense::{check_finite, eigenvalues, sigma_max_c, singular_values, solve, to_complex};
+use crate::dense::{check_finite, eigenvalues, sigma_max_c, singular_values, solve};
 use crate::lyapunov::{dlyap, lyap};
 use crate::riccati::{compress, scale_problem, symplectic_pencil};
-use crate::schur::qz;
 use crate::{LtiError, SampleTime, StateSpace};
 use faer::Mat;
+use num_complex::Complex64 as C64;
 
 /// H2 norm of a stable system (see the module equations).
 ///
@@ -302,14 +302,10 @@ fn unit_circle_eigenvalues(sys: &StateSpace, gamma: f64, dt: f64) -> Result<Vec<
         sc.s.as_ref(),
     );
     let (mc, lc) = compress(mm, ll, sys.nstates(), m, "H∞ level set (symplectic pencil)")?;
-    let f = qz(
-        to_complex(mc.as_ref()).as_ref(),
-        to_complex(lc.as_ref()).as_ref(),
-    )?;
+    let pairs = pencil_eigenvalues(mc, lc)?;
     // Candidate crossings: ||λ| − 1| ≤ 1e-5 (generous, for the reasons given in
     // `imaginary_eigenvalues`).
-    let mut w: Vec<f64> = f
-        .pairs()
+    let mut w: Vec<f64> = pairs
         .iter()
         .filter(|(al, be)| {
             let (x, y) = (al.norm(), be.norm());
@@ -320,6 +316,64 @@ fn unit_circle_eigenvalues(sys: &StateSpace, gamma: f64, dt: f64) -> Result<Vec<
     w.sort_by(|x, y| x.partial_cmp(y).unwrap_or(std::cmp::Ordering::Equal));
     w.dedup_by(|x, y| (*x - *y).abs() <= 1e-14 * y.abs().max(1.0 / dt));
     Ok(w)
+}
+
+/// Generalized eigenvalue pairs `(α, β)` (`λ = α/β`) of the real pencil `(a, b)` by faer's
+/// real QZ without Schur vectors: only the eigenvalues are needed here, and the real
+/// double-shift QZ without accumulating `Q`, `Z` took ~2 ms instead of ~8 ms for the
+/// complex QZ with vectors on a 69 × 69 pencil (a 34-state closed loop). Both are backward
+/// stable, so the computed eigenvalues are those of a pencil within rounding of `(a, b)`.
+fn pencil_eigenvalues(mut a: Mat<f64>, mut b: Mat<f64>) -> Result<Vec<(C64, C64)>, LtiError> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::gevd::{gevd_real, gevd_scratch, ComputeEigenvectors, GevdParams};
+    let n = a.nrows();
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    let fail = |detail: String| LtiError::Decomposition {
+        what: "real QZ of the H∞ level-set pencil",
+        detail,
+    };
+    check_finite("H∞ level-set pencil", a.as_ref())?;
+    check_finite("H∞ level-set pencil", b.as_ref())?;
+    let mut params: GevdParams = faer::Auto::<f64>::auto();
+    // the unblocked double-shift sweep is much faster than faer's blocked (multishift)
+    // QZ at these sizes (see `crate::schur::qz`)
+    params.schur.blocking_threshold = params.schur.blocking_threshold.max(400);
+    let mut buf = MemBuffer::new(gevd_scratch::<f64>(
+        n,
+        ComputeEigenvectors::No,
+        ComputeEigenvectors::No,
+        faer::Par::Seq,
+        params.into(),
+    ));
+    let mut re = faer::diag::Diag::<f64>::zeros(n);
+    let mut im = faer::diag::Diag::<f64>::zeros(n);
+    let mut beta = faer::diag::Diag::<f64>::zeros(n);
+    gevd_real(
+        a.as_mut(),
+        b.as_mut(),
+        re.as_mut(),
+        im.as_mut(),
+        beta.as_mut(),
+        None,
+        None,
+        faer::Par::Seq,
+        MemStack::new(&mut buf),
+        params.into(),
+    )
+    .map_err(|e| fail(format!("{e:?}")))?;
+    let (re, im, beta) = (re.column_vector(), im.column_vector(), beta.column_vector());
+    let pairs: Vec<(C64, C64)> = (0..n)
+        .map(|i| (C64::new(re[i], im[i]), C64::new(beta[i], 0.0)))
+        .collect();
+    if pairs
+        .iter()
+        .any(|(al, be)| !(al.re.is_finite() && al.im.is_finite() && be.re.is_finite()))
+    {
+        return Err(fail("the QZ iteration produced non-finite values".into()));
+    }
+    Ok(pairs)
 }
 
 /// Bilinear map of a discrete system, `z = (1 + s)/(1 − s)`: `G_c(s) = G_d((1+s)/(1−s))`.
