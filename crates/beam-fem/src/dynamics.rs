@@ -495,3 +495,61 @@ impl Model {
         Ok((du, dv))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{ClampMethod, ModelConfig};
+
+    // Reference: the plain element-by-element loop of piston theory (each element's seven
+    // points in order through `PistonLaw::pressure`, loads added element by element), which the
+    // grouped kernels promise to reproduce bit for bit, for a mesh whose last group is partial
+    // (22 = 5·4 + 2 elements) and both clamp treatments.
+    #[test]
+    fn grouped_piston_kernel_equals_element_loop() {
+        for clamp in [ClampMethod::Penalty, ClampMethod::Eliminate] {
+            let mut cfg = ModelConfig::default();
+            cfg.beam.elements = 22;
+            cfg.beam.clamp = clamp;
+            cfg.aero.enabled = true;
+            cfg.aero.lambda = Some(600.0);
+            cfg.aero.mu = Some(0.1);
+            let model = Model::new(&cfg).unwrap();
+            let n = model.ndof;
+            // A state with slopes of a few percent, as on the limit cycle.
+            let u: Vec<f64> = (0..n).map(|i| 2e-3 * (0.9 * i as f64).sin()).collect();
+            let v: Vec<f64> = (0..n).map(|i| 0.5 * (1.7 * i as f64).cos()).collect();
+            let mut work = Workspace::new(&model).unwrap();
+            let mut system = FemDynamics {
+                model: &model,
+                work: &mut work,
+            };
+            system.piston_force(&u, &v).unwrap();
+            let full_u = model.expand(&u);
+            let full_v = model.expand(&v);
+            let law = model.piston.as_ref().unwrap();
+            let t = &model.table;
+            let mut fa = vec![0.0; full_u.len()];
+            for e in 0..model.elements {
+                let mut fe = [0.0; 4];
+                for g in 0..7 {
+                    let (s, nv) = (&t.slopes[g], &t.values[g]);
+                    let ue = &full_u[2 * e..2 * e + 4];
+                    let ve = &full_v[2 * e..2 * e + 4];
+                    let wx = s[0] * ue[0] + s[1] * ue[1] + s[2] * ue[2] + s[3] * ue[3];
+                    let wt = nv[0] * ve[0] + nv[1] * ve[1] + nv[2] * ve[2] + nv[3] * ve[3];
+                    let (p, dp) = law.pressure(law.normal_mach(wx, wt)).unwrap();
+                    assert_eq!(system.work.dp[dp_index(e, g)], dp, "p_a' at ({e}, {g})");
+                    let pw = p * t.weights[g];
+                    for k in 0..4 {
+                        fe[k] += pw * nv[k];
+                    }
+                }
+                for k in 0..4 {
+                    fa[2 * e + k] += fe[k];
+                }
+            }
+            assert_eq!(system.work.fa_full, fa, "{clamp:?}");
+        }
+    }
+}
