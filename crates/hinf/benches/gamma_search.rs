@@ -21,6 +21,9 @@ fn bench(c: &mut Criterion) {
     )
     .unwrap();
     assert_eq!(p.nstates(), 17);
+    if let Ok(path) = std::env::var("HINF_EXPORT_PLANT") {
+        export(&p.sys, &path);
+    }
     let opts = HinfsynOptions::default();
     let r = hinfsyn(&p.sys, 1, 1, &opts).unwrap();
     eprintln!(
@@ -30,6 +33,27 @@ fn bench(c: &mut Criterion) {
     c.bench_function("hinfsyn_17_states_rel_tol_1e-6", |b| {
         b.iter(|| hinfsyn(std::hint::black_box(&p.sys), 1, 1, &opts).unwrap())
     });
+}
+
+/// Write the plant and its exact one-sample shift (the regular problem SB10DD is given by
+/// `slycot_bisection.py`) as JSON, so that the Python reference solves exactly this plant.
+fn export(sys: &lti::StateSpace, path: &str) {
+    let gp = hinf::GeneralizedPlant::new(sys.clone(), 1, 1).unwrap();
+    let (shifted, rows, cols) = hinf::regularize::shift_regularize(&gp).unwrap();
+    let mat = |m: &faer::Mat<f64>| -> Vec<Vec<f64>> {
+        (0..m.nrows())
+            .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+            .collect()
+    };
+    let ss = |s: &lti::StateSpace| serde_json::json!({"a": mat(&s.a), "b": mat(&s.b), "c": mat(&s.c), "d": mat(&s.d)});
+    let doc = serde_json::json!({
+        "description": "benches/gamma_search.rs plant: 7 modes (zeta = 0.02, dt = 0.005) with the paper's W_y, W_u, weighted interconnection; 'shifted' is hinf::regularize::shift_regularize of 'plant'",
+        "dt": 0.005, "nmeas": 1, "ncon": 1,
+        "output_shifts": rows, "input_shifts": cols,
+        "plant": ss(sys), "shifted": ss(&shifted.sys),
+    });
+    std::fs::write(path, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
+    eprintln!("plant written to {path}");
 }
 
 criterion_group!(benches, bench);

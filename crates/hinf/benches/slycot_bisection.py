@@ -1,77 +1,111 @@
 """Reference timing for BENCHMARKS.md: a gamma bisection to relative 1e-6 with slycot's
-SB10DD on the same 17-state plant as benches/gamma_search.rs (7 lightly damped modes,
-zeta = 0.02, dt = 0.005, the paper's W_y, W_u, weighted interconnection, exact shift).
+SB10DD on exactly the 17-state plant of benches/gamma_search.rs.
 
-Usage: python benches/slycot_bisection.py   (needs numpy, scipy, slycot)
-The SB10DD success flag alone decides each step (no closed-loop verification), as a
-typical Python user would do; 'about 0.17 s (5.7 ms per call)' is the issue's figure.
+The plant is read from benches/plant_17_states.json, written by the Rust bench
+(`HINF_EXPORT_PLANT=$PWD/crates/hinf/benches/plant_17_states.json cargo bench -p hinf
+--bench gamma_search`): 7 lightly damped modes (zeta = 0.02, dt = 0.005), the paper's
+W_y, W_u, weighted interconnection. SB10DD needs D12 full column rank and D21 full row
+rank, so it is given the 'shifted' plant: hinf's exact one-sample shift of the same
+plant, which leaves the H-infinity norm of every closed loop unchanged.
+
+Usage: python benches/slycot_bisection.py   (numpy, slycot 0.7.1)
+The bisection starts from [0, 1] (hinf's search also starts with gamma = 1 accepted) and
+the SB10DD success flag alone decides each step, as a typical Python user would do. The
+final controller is then checked outside the timing: closed-loop poles and the peak of
+sigma_max on a frequency grid refined by golden section.
 """
+import json
+import pathlib
+import statistics
 import time
+
 import numpy as np
 import slycot
 
-
-def modal_plant(modes, dt):
-    n = 2 * modes
-    a = np.zeros((n, n)); b = np.zeros((n, 1)); c = np.zeros((1, n))
-    for k in range(modes):
-        w = 2 * np.pi * (3.0 + 16.0 * k ** 1.3)
-        z = 0.02
-        r = np.exp(-z * w * dt); th = w * np.sqrt(1 - z * z) * dt
-        i = 2 * k
-        a[i:i + 2, i:i + 2] = r * np.array([[np.cos(th), np.sin(th)], [-np.sin(th), np.cos(th)]])
-        b[i + 1, 0] = dt / (1.0 + k)
-        c[0, i] = 1.0
-    return a, b, c
+here = pathlib.Path(__file__).resolve().parent
+doc = json.loads((here / "plant_17_states.json").read_text())
+sh = doc["shifted"]
+A, B, C, D = (np.array(sh[k], dtype=float) for k in "abcd")
+n, m, p = A.shape[0], B.shape[1], C.shape[0]
+ncon, nmeas = doc["ncon"], doc["nmeas"]
+assert n == 17
 
 
-def tf2ss(num, den):
-    den = np.asarray(den, float) / den[0]
-    n = len(den) - 1
-    num = np.concatenate([np.zeros(n + 1 - len(num)), num]) / 1.0
-    d0 = num[0]
-    A = np.zeros((n, n)); A[0, :] = -den[1:]; A[1:, :-1] = np.eye(n - 1)
-    B = np.zeros((n, 1)); B[0, 0] = 1
-    C = (num[1:] - d0 * den[1:]).reshape(1, n)
-    return A, B, C, np.array([[d0]])
+def bisection():
+    lo, hi, calls, ctrl = 0.0, 1.0, 0, None
+    while hi - lo > 1e-6 * hi:
+        mid = 0.5 * (lo + hi)
+        calls += 1
+        try:
+            r = slycot.sb10dd(n, m, p, ncon, nmeas, mid, A, B, C, D)
+            hi, ctrl = mid, r
+        except Exception:
+            lo = mid
+    return lo, hi, calls, ctrl
 
 
-def weighted(g, wy, wu):
-    (Ag, Bg, Cg), (Ay, By, Cy, Dy), (Au, Bu, Cu, Du) = g, wy, wu
-    ng, ny, nu = len(Ag), len(Ay), len(Au)
-    A = np.block([[Ag, np.zeros((ng, ny)), np.zeros((ng, nu))],
-                  [By @ Cg, Ay, np.zeros((ny, nu))],
-                  [np.zeros((nu, ng)), np.zeros((nu, ny)), Au]])
-    B = np.block([[Bg, Bg], [np.zeros((ny, 1)), np.zeros((ny, 1))], [np.zeros((nu, 1)), Bu]])
-    C = np.block([[Dy @ Cg, Cy, np.zeros((1, nu))], [np.zeros((1, ng + ny)), Cu], [Cg, np.zeros((1, ny + nu))]])
-    D = np.array([[0.0, 0.0], [0.0, Du[0, 0]], [0.0, 0.0]])
-    return A, B, C, D
+runs = []
+for _ in range(7):
+    t0 = time.perf_counter()
+    lo, hi, calls, ctrl = bisection()
+    runs.append(time.perf_counter() - t0)
+t = min(runs)
+print(f"gamma {hi:.9f} (bracket {lo:.9f}, {hi:.9f}) calls {calls}")
+print(f"time min {t:.4f} s, median {statistics.median(runs):.4f} s over {len(runs)} runs "
+      f"({1e3 * t / calls:.2f} ms per call)")
+
+m1, p1 = m - ncon, p - nmeas
+B1, B2 = B[:, :m1], B[:, m1:]
+C1, C2 = C[:p1], C[p1:]
+D11, D12, D21, D22 = D[:p1, :m1], D[:p1, m1:], D[p1:, :m1], D[p1:, m1:]
+assert not D22.any()  # so the closed loop below needs no loop transformation
 
 
-def shift(A, B, C, D):
-    # rows of z with zero D rows, then w columns with zero D columns (one sample each)
-    C, D, B = C.copy(), D.copy(), B.copy()
-    for i in range(2):
-        if not D[i].any():
-            C[i], D[i] = C[i] @ A, C[i] @ B
-    for _ in range(len(A)):
-        if abs(D[2, 0]) > 1e-12:
-            break
-        B[:, 0], D[:, 0] = A @ B[:, 0], C @ B[:, 0]
-    return A, B, C, D
+def closed_loop_check(ctrl):
+    """Spectral radius and H-infinity norm (grid of 2001 points on [0, pi], then golden
+    section around the largest grid value: a lower bound, accurate for one dominant peak)
+    of the closed loop with an SB10DD controller u = K y."""
+    Ak, Bk, Ck, Dk = ctrl[1:5]
+    Acl = np.block([[A + B2 @ Dk @ C2, B2 @ Ck], [Bk @ C2, Ak]])
+    Bcl = np.vstack([B1 + B2 @ Dk @ D21, Bk @ D21])
+    Ccl = np.hstack([C1 + D12 @ Dk @ C2, D12 @ Ck])
+    Dcl = D11 + D12 @ Dk @ D21
+    rho = max(abs(np.linalg.eigvals(Acl)))
+    eye = np.eye(Acl.shape[0])
+
+    def sigma(th):
+        g = Ccl @ np.linalg.solve(np.exp(1j * th) * eye - Acl, Bcl) + Dcl
+        return np.linalg.svd(g, compute_uv=False)[0]
+
+    grid = np.linspace(0.0, np.pi, 2001)
+    vals = [sigma(th) for th in grid]
+    k = int(np.argmax(vals))
+    a, b = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
+    r = 0.5 * (np.sqrt(5) - 1)
+    for _ in range(60):
+        x1, x2 = b - r * (b - a), a + r * (b - a)
+        if sigma(x1) > sigma(x2):
+            b = x2
+        else:
+            a = x1
+    return rho, max(sigma(0.5 * (a + b)), max(vals))
 
 
-dt = 0.005
-A, B, C, D = shift(*weighted(modal_plant(7, dt), tf2ss([7.75, -7.75], [1, -0.99, 0.98]), tf2ss([1.0], [1, 0.01])))
-lo, hi, calls = 0.0, 1.0, 0
-t0 = time.perf_counter()
+rho, peak = closed_loop_check(ctrl)
+print(f"final SB10DD controller: closed-loop spectral radius {rho:.9f}, "
+      f"H-infinity norm {peak:.9f} at gamma {hi:.9f}"
+      + ("  <-- exceeds gamma: SB10DD reported success below gamma_opt" if peak > hi * (1 + 1e-6) else ""))
+
+# Cross-check of gamma_opt (not timed): the same bisection, a step accepted only if the
+# SB10DD controller is stabilizing and its closed-loop norm is <= gamma.
+lo, hi = 0.0, 1.0
 while hi - lo > 1e-6 * hi:
     mid = 0.5 * (lo + hi)
-    calls += 1
     try:
-        slycot.sb10dd(len(A), 2, 3, 1, 1, mid, A, B, C, D)
-        hi = mid
+        r = slycot.sb10dd(n, m, p, ncon, nmeas, mid, A, B, C, D)
+        rho, peak = closed_loop_check(r)
+        ok = rho < 1 and peak <= mid
     except Exception:
-        lo = mid
-t = time.perf_counter() - t0
-print(f"gamma {hi:.9f} calls {calls} total {t:.4f} s ({1e3 * t / calls:.2f} ms per call)")
+        ok = False
+    lo, hi = (lo, mid) if ok else (mid, hi)
+print(f"verified SB10DD bisection: gamma_opt in ({lo:.9f}, {hi:.9f}]")

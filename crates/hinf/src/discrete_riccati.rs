@@ -527,3 +527,41 @@ fn controller_from(
         conditioning,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // Reference (analytic, as lti's `indefinite_r_scalar_case`): A = 1, B = [1 1], Q = 1,
+    // R = diag(1, −4), L = 0 has the DARE roots P = 1/2 ± √(19/12); the + root is the
+    // stabilizing one with A − BK = 4/(3P + 4). Newton from 10% off must land on it.
+    // Tolerance from the stop rule: relative residual ≤ 1e-13 of a scale ≈ 4P ≈ 7, over
+    // |∂Res/∂P| = 1 − (A − BK)² ≈ 0.81, bounds |X − P| by ≈ 9e-13 < 1e-12 P.
+    #[test]
+    fn newton_from_a_nearby_start_finds_the_stabilizing_root() {
+        let (a, b, q, r, l) = (
+            faer::mat![[1.0]],
+            faer::mat![[1.0, 1.0]],
+            faer::mat![[1.0]],
+            faer::mat![[1.0, 0.0], [0.0, -4.0]],
+            faer::mat![[0.0, 0.0]],
+        );
+        let p = 0.5 + (19.0f64 / 12.0).sqrt();
+        let s = newton_from(&a, &b, &q, &r, &l, &faer::mat![[1.1 * p]]).unwrap();
+        assert!((s.x[(0, 0)] - p).abs() < 1e-12 * p, "{:?}", s.x);
+        assert!((s.spectral_radius - 4.0 / (3.0 * p + 4.0)).abs() < 1e-12);
+        // the anti-stabilizing root P₋ = 1/2 − √(19/12) solves the equation exactly but
+        // gives A − BK = 4/(3P₋ + 4) ≈ 2.3: refused
+        let pm = 0.5 - (19.0f64 / 12.0).sqrt();
+        assert!(newton_from(&a, &b, &q, &r, &l, &faer::mat![[pm]]).is_none());
+    }
+
+    // Reference (definition): `psd_ok` accepts λ_min ≥ −1e-9 max(‖M‖_F, 1) and refuses
+    // below. M = diag(1, −1e-12) is PSD to rounding, diag(1, −1e-6) is not.
+    #[test]
+    fn psd_test_tolerance() {
+        assert!(psd_ok("M", &faer::mat![[1.0, 0.0], [0.0, -1e-12]], 1.0).is_ok());
+        assert!(psd_ok("M", &faer::mat![[1.0, 0.0], [0.0, -1e-6]], 1.0).is_err());
+        assert!(psd_ok("M", &zeros(0, 0), 1.0).is_ok());
+    }
+}

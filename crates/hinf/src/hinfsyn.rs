@@ -547,3 +547,25 @@ fn search(
         preprocessing: prep.notes.clone(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // Reference (arithmetic): the line through (1.0, 0.2) and (0.995, 0.1) vanishes at
+    // 0.99; rounding of the three operations bounds the error by a few ulps.
+    #[test]
+    fn secant_estimate_extrapolates_linear_data() {
+        let r = secant_estimate(&[(2.0, 5.0), (1.0, 0.2), (0.995, 0.1)]).unwrap();
+        assert!((r - 0.99).abs() < 4.0 * f64::EPSILON, "{r}");
+    }
+
+    // Reference (the safeguards of `secant_estimate`): points more than 1% apart, or an
+    // indicator that does not decrease with γ, give no estimate.
+    #[test]
+    fn secant_estimate_refuses_unreliable_data() {
+        assert!(secant_estimate(&[(1.0, 0.2)]).is_none());
+        assert!(secant_estimate(&[(1.0, 0.2), (0.9, 0.1)]).is_none());
+        assert!(secant_estimate(&[(1.0, 0.1), (0.995, 0.2)]).is_none());
+    }
+}
