@@ -164,7 +164,12 @@ impl PistonLaw {
             Some(k) => int_power(base, k - 1),
             None => base.powf(self.exponent - 1.0),
         };
-        let p = -self.p_inf * (pm1 * base - 1.0);
+        let x = self.kappa * mn;
+        let excess = match self.integer_exponent {
+            Some(7) => seventh_power_excess(x),
+            _ => (self.exponent * x.ln_1p()).exp_m1(),
+        };
+        let p = -self.p_inf * excess;
         let dp = -self.p_inf * self.exponent * self.kappa * pm1;
         Some((p, dp))
     }
@@ -252,7 +257,7 @@ impl SeventhPowerLaw {
                 sum[l] += base;
                 let b3 = base * base * base;
                 let pm1 = b3 * b3;
-                let p = -self.p_inf * (pm1 * base - 1.0);
+                let p = -self.p_inf * seventh_power_excess(self.kappa * mn);
                 dp[g * LANES + l] = self.derivative * pm1;
                 let pw = p * wg;
                 for k in 0..4 {
@@ -395,6 +400,18 @@ impl SeventhPowerLaw {
     }
 }
 
+/// $(1 + x)^7 - 1 = x\,(7 + 21x + 35x^2 + 35x^3 + 21x^4 + 7x^5 + x^6)$ (binomial theorem),
+/// evaluated by Horner's rule. The pressure of piston theory is this excess times $-p_\infty$;
+/// computed as `b.powi(7) - 1` it would lose all digits of a small $x$ to cancellation (an
+/// absolute error $\varepsilon p_\infty$ however small the deflection), so the residual of a
+/// nearly undeformed beam could never converge below the Newton tolerance. Here the error is
+/// relative: a few ε for small $|x|$, at most ≈ 100 ε as $x \to -1$ (the sum of the terms'
+/// magnitudes over the value), and all terms are positive for $x > 0$.
+#[inline(always)]
+pub(crate) fn seventh_power_excess(x: f64) -> f64 {
+    x * (7.0 + x * (21.0 + x * (35.0 + x * (35.0 + x * (21.0 + x * (7.0 + x))))))
+}
+
 /// `x^k` by binary powering, inlined (`powi` is an out-of-line libcall in the hot loop).
 #[inline]
 fn int_power(x: f64, k: i32) -> f64 {
@@ -469,6 +486,28 @@ mod tests {
             let (b, db) = slow.pressure(mn).unwrap();
             assert!((a - b).abs() <= 1e-13 * a.abs().max(1.0));
             assert!((da - db).abs() <= 1e-13 * da.abs());
+        }
+    }
+
+    // Reference: the Taylor series p = −γ p∞ M_n (1 + 3κ M_n + O(M_n²)) with κ = (γ−1)/2,
+    // whose truncation error at |M_n| ≤ 1e-9 is below 1e-17 relative: the pressure of a nearly
+    // undeformed beam must be accurate relative to itself (to a few ε), not only to p∞, or the
+    // Newton residual of a decaying response stalls above its tolerance. Both the γ = 1.4
+    // polynomial and the general expm1/ln1p form are checked.
+    #[test]
+    fn tiny_deflection_pressure_is_relatively_accurate() {
+        let fast = law(PistonTheory::Full);
+        let mut general = fast;
+        general.integer_exponent = None;
+        for l in [fast, general] {
+            for &mn in &[1e-9, -3e-12, 2e-15, -1e-18] {
+                let (p, _) = l.pressure(mn).unwrap();
+                let taylor = -1.4 * l.p_inf * mn * (1.0 + 3.0 * 0.2 * mn);
+                assert!(
+                    (p - taylor).abs() <= 1e-14 * taylor.abs(),
+                    "M_n = {mn}: {p} vs {taylor}"
+                );
+            }
         }
     }
 

@@ -1,8 +1,11 @@
 //! Regression test of the flutter-scenario trajectory against golden data.
 //!
 //! Reference: `tests/data/flutter_golden_20.json`, written by `examples/flutter_golden.rs`
-//! (`20 600`) with the beam-fem sources of commit 0472d2eb (unchanged up to workspace commit
-//! 88d9754), before the step-loop optimizations of issue #2. Optimizations may reorder
+//! (`20 600`). First written with the beam-fem sources of commit 0472d2eb (before the step-loop
+//! optimizations of issue #2, which reproduced it bit for bit); rewritten when the piston
+//! pressure became cancellation-free (`seventh_power_excess`: the old `b⁷ − 1` had an absolute
+//! error ε·p∞ at every Gauss point), which moved the trajectory by 2.0e-13 (y), 1.6e-13 (u) and
+//! 1.45e-12 (v) relative to the peak — the old file's own round-off, not a change of model. Optimizations may reorder
 //! floating-point operations (rounding of the tangent and of the piston quadrature) but must
 //! not change the converged solution: with the Newton tolerance kept at 1e-10 each step
 //! converges to a scaled residual of ~1e-13, so 1e-12 relative to the peak allows accumulated
