@@ -765,8 +765,11 @@ mod tests {
     // with partial pivoting). With a zero-mean diagonal the pivoting is exercised.
     #[test]
     fn lu_solves_random_band_systems() {
-        for (seed, diag) in [(1, 0.0), (2, 0.1), (3, 5.0), (4, 8.0)] {
-            let (n, kl, ku) = (37, 3, 3);
+        let cases = [(1, 0.0, 37), (2, 0.1, 37), (3, 5.0, 37), (4, 8.0, 37)];
+        // The Hermite kernels' smallest sizes (register loops over one to three columns).
+        let small = [(5, 8.0, 4), (6, 8.0, 5), (7, 8.0, 6), (8, 0.0, 5)];
+        for (seed, diag, n) in cases.into_iter().chain(small) {
+            let (kl, ku) = (3, 3);
             let a = random_banded(n, kl, ku, seed, diag);
             let mut lu = BandedLu::new(n, kl, ku);
             lu.load(&[(1.0, &a)]);
