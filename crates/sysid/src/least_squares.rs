@@ -1,7 +1,8 @@
 //! Linear least squares `min_θ ‖Φ θ − Y‖₂` through the triangular factor of `[Φ | Y]`.
 //!
 //! Householder QR of the augmented matrix, `Qᵀ [Φ | Y] = [R  r; 0  ρ]` (upper triangular,
-//! `p + 1` columns), is backward stable; the normal equations `ΦᵀΦ θ = ΦᵀY` (paper eq. (theta))
+//! `p + 1` columns; computed by row blocks without storing `[Φ | Y]` or `Q`, see
+//! [`crate::tall_skinny_qr`]), is backward stable; the normal equations `ΦᵀΦ θ = ΦᵀY` (paper eq. (theta))
 //! square the condition number and are never formed. From the triangle:
 //! - `θ = R⁻¹ r` by back substitution,
 //! - the residual sum of squares `‖Φθ − Y‖² = ρ²`.
@@ -66,15 +67,12 @@ impl Triangle {
         Self { t, rows }
     }
 
-    /// Reference path for the tests: faer's Householder QR of the stored `[Φ | Y]` (from `build`, which is called once, or twice on the rare
-    /// rank-deficient path).
-    ///
-    /// The fast path is faer's blocked Householder QR (sequential: the caller parallelizes
-    /// across cases). faer skips a column whose remaining norm is below its own rounding
-    /// threshold, leaving a staircase instead of a triangle; when it reports such a rank
-    /// drop the matrix is refactored by [`householder_unskipped`], so `R` always has its
-    /// textbook meaning (`|R_jj|` is the distance of column `j` from the span of the previous
-    /// ones) and the rank test sees the deficiency. Requires `rows ≥ columns`.
+    /// Reference path for the tests (the production path before the TSQR): faer's blocked
+    /// Householder QR of the stored `[Φ | Y]` from `build`, which is called once, or twice on
+    /// the rare rank-deficient path. faer skips a column whose remaining norm is below its own
+    /// rounding threshold, leaving a staircase instead of a triangle; when it reports such a
+    /// rank drop the matrix is refactored by [`householder_unskipped`], so `R` keeps its textbook
+    /// meaning here too. Requires `rows ≥ columns`.
     #[cfg(test)]
     pub fn factor(build: impl Fn() -> Mat<f64>) -> Self {
         let mut a = build();
