@@ -12,7 +12,7 @@
 //!   SB10DD route, [`discrete_riccati`]), every accepted γ verified on the closed loop;
 //!   continuous plants through the bilinear map; singular problems by the exact one-sample
 //!   shift ([`regularize`]); `method = lmi` with the `sdp` feature.
-//! * [`h2syn()`] — discrete H2 (SB10ED route).
+//! * [`h2syn()`] — H2: discrete (SB10ED route) and continuous (two CAREs, DGKF).
 //! * `lmi` (feature `sdp`) — H∞, H2 and mixed H2/H∞ LMIs with Clarabel.
 //! * [`weighted`], [`paper_literal`], [`augw`] — generalized plants from `G` and weights
 //!   ([`Weight`]: discrete in `q` as the paper writes them, or continuous + c2d).

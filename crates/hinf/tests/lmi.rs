@@ -111,6 +111,33 @@ fn lmi_and_riccati_agree_on_paper_case1() {
     assert!(l.gamma >= r.gamma_bracket.0 * (1.0 - 1e-6));
 }
 
+/// Skogestad & Postlethwaite Ex. 2.11 and MIT 16.323 (T6; published γ_opt 1.3659253 and
+/// 0.92339934, reproduced by the Riccati search in tests/mixsyn.rs). KNOWN FAILURE of the
+/// LMI route: `W₁ = (s/1.5 + 10)/(s + 1e-3)` has a pole next to the imaginary axis that no
+/// controller moves, the LMI's feasible set is unbounded and its `X, Y` run to 1e5–1e6
+/// (eigenvalue spread 1e12 on the first pass); Clarabel's tolerances are relative to that
+/// size, so it reports Solved 2.0e-2 (S&P: 1.3928) and 1.0e-1 (MIT: 1.0157) above γ_opt, and
+/// the full LMI fails at its first iteration in the rescaled coordinates. A trial with
+/// `δ·tr(X + Y)` (δ = 1e-5) added to the objective of the coordinate-finding passes gave
+/// 2.9e-4 and 8.7e-4 but degraded SB10DD (3e-6 → 8.6e-6) and T5; not adopted.
+#[test]
+#[ignore = "LMI 2e-2 / 1e-1 above gamma_opt on S&P 2.11 / MIT (W1 pole at s = -1e-3); see the doc comment"]
+fn lmi_on_mixsyn_examples_with_near_integrator_weight() {
+    let t = SampleTime::Continuous;
+    let tf = |num: &[f64], den: &[f64]| {
+        lti::TransferFunction::siso(num.to_vec(), den.to_vec(), t)
+            .unwrap()
+            .to_ss()
+            .unwrap()
+    };
+    let g = tf(&[200.0], &[0.025, 1.0025, 10.1, 1.0]);
+    let w1 = tf(&[1.0 / 1.5, 10.0], &[1.0, 1e-3]);
+    for (name, wu) in [("S&P Ex. 2.11", 1.0), ("MIT 16.323", 0.1)] {
+        let p = hinf::augw(&g, Some(&w1), Some(&tf(&[wu], &[1.0])), None).unwrap();
+        assert_lmi_agrees(name, &p);
+    }
+}
+
 /// The H2 and mixed LMIs are discrete-only: the bilinear map that carries continuous H∞
 /// problems does not preserve H2 norms, so a continuous plant is refused (typed error),
 /// e.g. SGC97 Ex. 7's H2 problem (solved by the continuous `h2syn`, tests/h2_continuous.rs).
