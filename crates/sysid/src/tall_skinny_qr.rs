@@ -25,8 +25,10 @@
 //! segment is factored on its own (in parallel if the caller's [`Par`] allows) and the segment
 //! triangles are merged along a fixed binary tree, each merge being one more structured step with
 //! the right triangle as the block. The dot products use a fixed number of partial sums
-//! ([`LANES`]) combined in a fixed order, and no fused multiply-add, so the result is the same bit
-//! for bit whatever the thread count and whichever SIMD instruction set the CPU offers.
+//! ([`LANES`]) combined in a fixed order, and every multiply-add of the dot products and updates
+//! is fused (`f64::mul_add`, one rounding): the result is the same bit for bit whatever the
+//! thread count and whichever SIMD instruction set the CPU offers (without hardware FMA the
+//! baseline build calls the correctly rounded library `fma`: slow, but the same bits).
 
 use crate::least_squares::norm2;
 use faer::Par;
@@ -38,7 +40,9 @@ pub(crate) const BLOCK_ROWS: usize = 128;
 /// Partial sums per dot product (two 8-wide AVX-512 registers).
 const LANES: usize = 16;
 
-/// Columns updated together by one pass over the reflector (so it is loaded once per group).
+/// Columns whose dot products with the reflector are formed in one pass over it (loaded once per
+/// group; 4 × 2 accumulator registers hide the FMA latency). The updates `c −= s x` go one
+/// column at a time: the stores bound them, not the loads of `x`.
 const GROUP: usize = 4;
 
 /// Fewest rows worth a segment of their own (below, segment merges cost more than they save).
@@ -71,10 +75,13 @@ impl Upper {
 /// Instruction set the kernel is compiled for (same arithmetic in each, see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Isa {
-    /// Whatever the compilation target guarantees (SSE2 on x86-64).
+    /// Whatever the compilation target guarantees (SSE2 on x86-64; `mul_add` is then a library
+    /// call).
     Baseline,
+    /// AVX2 with hardware FMA.
     #[cfg(target_arch = "x86_64")]
     Avx2,
+    /// AVX-512F with hardware FMA.
     #[cfg(target_arch = "x86_64")]
     Avx512,
 }
@@ -84,10 +91,11 @@ impl Isa {
     pub fn detect() -> Self {
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx512f") {
+            let fma = std::arch::is_x86_feature_detected!("fma");
+            if fma && std::arch::is_x86_feature_detected!("avx512f") {
                 return Isa::Avx512;
             }
-            if std::arch::is_x86_feature_detected!("avx2") {
+            if fma && std::arch::is_x86_feature_detected!("avx2") {
                 return Isa::Avx2;
             }
         }
@@ -188,11 +196,11 @@ impl Segments<'_> {
 fn absorb_block(isa: Isa, r: &mut [f64], m: usize, block: &mut [f64], ld: usize, nb: usize) {
     #[cfg(target_arch = "x86_64")]
     {
-        #[target_feature(enable = "avx512f")]
+        #[target_feature(enable = "avx512f,fma")]
         unsafe fn avx512(r: &mut [f64], m: usize, block: &mut [f64], ld: usize, nb: usize) {
             absorb_block_impl(r, m, block, ld, nb)
         }
-        #[target_feature(enable = "avx2")]
+        #[target_feature(enable = "avx2,fma")]
         unsafe fn avx2(r: &mut [f64], m: usize, block: &mut [f64], ld: usize, nb: usize) {
             absorb_block_impl(r, m, block, ld, nb)
         }
@@ -250,18 +258,16 @@ fn absorb_block_impl(r: &mut [f64], m: usize, block: &mut [f64], ld: usize, nb: 
                 *si = (v0 * tail[j + c] + dots[c]) * inv_norm * inv_denom;
                 tail[j + c] -= *si * v0;
             }
-            axpy4(x, s, cols);
+            for (col, sg) in cols.into_iter().zip(s) {
+                axpy(x, sg, col);
+            }
             j += GROUP;
         }
         for col in groups.into_remainder().chunks_exact_mut(ld) {
             let col = &mut col[..nb];
             let s = (v0 * tail[j] + dot(x, col)) * inv_norm * inv_denom;
             tail[j] -= s * v0;
-            for (cv, xv) in col.chunks_exact_mut(LANES).zip(x.chunks_exact(LANES)) {
-                for l in 0..LANES {
-                    cv[l] -= s * xv[l];
-                }
-            }
+            axpy(x, s, col);
             j += 1;
         }
     }
@@ -289,51 +295,38 @@ fn sum_squares(x: &[f64]) -> f64 {
 fn dot(x: &[f64], c: &[f64]) -> f64 {
     let mut acc = [0.0; LANES];
     for (xv, cv) in x.chunks_exact(LANES).zip(c.chunks_exact(LANES)) {
+        let xv: &[f64; LANES] = xv.try_into().unwrap();
+        let cv: &[f64; LANES] = cv.try_into().unwrap();
         for l in 0..LANES {
-            acc[l] += xv[l] * cv[l];
+            acc[l] = xv[l].mul_add(cv[l], acc[l]);
         }
     }
     reduce(acc)
 }
 
-/// `xᵀc_g` for four columns in one pass over `x` (each sum exactly as [`dot`] forms it).
+/// `xᵀc` for four columns in one pass over `x` (each sum exactly as [`dot`] forms it).
 #[inline(always)]
-fn dot4(x: &[f64], c: [&[f64]; GROUP]) -> [f64; GROUP] {
-    let (mut a0, mut a1, mut a2, mut a3) = ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
-    let chunks = x
-        .chunks_exact(LANES)
-        .zip(c[0].chunks_exact(LANES))
-        .zip(c[1].chunks_exact(LANES))
-        .zip(c[2].chunks_exact(LANES))
-        .zip(c[3].chunks_exact(LANES));
-    for ((((xv, v0), v1), v2), v3) in chunks {
-        for l in 0..LANES {
-            a0[l] += xv[l] * v0[l];
-            a1[l] += xv[l] * v1[l];
-            a2[l] += xv[l] * v2[l];
-            a3[l] += xv[l] * v3[l];
+fn dot4(x: &[f64], cols: [&[f64]; GROUP]) -> [f64; GROUP] {
+    let n = x.len() / LANES;
+    let cols = cols.map(|c| &c[..n * LANES]);
+    let mut acc = [[0.0; LANES]; GROUP];
+    for i in 0..n {
+        let xv: &[f64; LANES] = x[i * LANES..(i + 1) * LANES].try_into().unwrap();
+        for g in 0..GROUP {
+            let cv: &[f64; LANES] = cols[g][i * LANES..(i + 1) * LANES].try_into().unwrap();
+            for l in 0..LANES {
+                acc[g][l] = xv[l].mul_add(cv[l], acc[g][l]);
+            }
         }
     }
-    [reduce(a0), reduce(a1), reduce(a2), reduce(a3)]
+    acc.map(reduce)
 }
 
-/// `c_g −= s_g x` for four columns in one pass over `x`.
+/// `c −= s x` (elementwise, so the vector width cannot change a bit).
 #[inline(always)]
-fn axpy4(x: &[f64], s: [f64; GROUP], c: [&mut [f64]; GROUP]) {
-    let [c0, c1, c2, c3] = c;
-    let chunks = x
-        .chunks_exact(LANES)
-        .zip(c0.chunks_exact_mut(LANES))
-        .zip(c1.chunks_exact_mut(LANES))
-        .zip(c2.chunks_exact_mut(LANES))
-        .zip(c3.chunks_exact_mut(LANES));
-    for ((((xv, v0), v1), v2), v3) in chunks {
-        for l in 0..LANES {
-            v0[l] -= s[0] * xv[l];
-            v1[l] -= s[1] * xv[l];
-            v2[l] -= s[2] * xv[l];
-            v3[l] -= s[3] * xv[l];
-        }
+fn axpy(x: &[f64], s: f64, c: &mut [f64]) {
+    for (cv, xv) in c.iter_mut().zip(x) {
+        *cv = (-s).mul_add(*xv, *cv);
     }
 }
 
@@ -433,8 +426,8 @@ mod tests {
 
     #[test]
     fn identical_bits_for_every_instruction_set() {
-        // Reference: the baseline (SSE2) build of the kernel. Same partial sums, same order, no
-        // fused multiply-add: the wider vectors must not change a bit.
+        // Reference: the baseline (SSE2, library fma) build of the kernel. Same partial sums, same
+        // order, every multiply-add fused: the wider vectors must not change a bit.
         let columns = gaussian_columns(3001, 41, 6);
         let cols = borrow(&columns);
         let baseline = triangular_factor_isa(&cols, Par::Seq, Isa::Baseline);
