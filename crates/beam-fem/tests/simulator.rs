@@ -178,3 +178,30 @@ fn newton_failure_is_an_error() {
         other => panic!("{other:?}"),
     }
 }
+
+/// A nearly undeformed beam in the flow converges like any other: in the small-amplitude
+/// regime the response is linear in the impulse, so 30 samples after impulses of 1e-12 and
+/// 1e-18 N·s (the peak stays below 1e-6 m although λ = 600 flutters fast) differ by the factor
+/// 1e6. Reference: linearity (the piston and stiffening nonlinearities are relatively
+/// ~κM∞|w_x| ≲ 1e-5 and ~(w/h)² ≲ 1e-6 at that peak, hence the 1e-4 bound); before the
+/// piston pressure was made cancellation-free, its ε·p∞ round-off stalled Newton above the
+/// tolerance on the smaller run (`NewtonDiverged`).
+#[test]
+fn tiny_responses_converge_and_scale_linearly() {
+    let cfg = flutter_config();
+    let run = |impulse: f64| -> Vec<f64> {
+        let mut sim = Simulator::new(&cfg).unwrap();
+        sim.set_initial_velocity_impulse(impulse).unwrap();
+        (0..30).map(|_| sim.step(0.0, 0.0).unwrap()).collect()
+    };
+    let big = run(1e-12);
+    let small = run(1e-18);
+    let peak = big.iter().fold(0.0_f64, |m, y| m.max(y.abs()));
+    assert!(peak < 1e-6, "not small: peak {peak:e}");
+    for (k, (b, s)) in big.iter().zip(&small).enumerate() {
+        assert!(
+            (s * 1e6 - b).abs() <= 1e-4 * peak,
+            "sample {k}: {s:e} x 1e6 vs {b:e} (peak {peak:e})"
+        );
+    }
+}
