@@ -420,7 +420,8 @@ pub fn gamma_opt_lmi(
 ///
 /// `gamma` and `closed_loop_norm` are the verified closed-loop norm of the rebuilt
 /// controller; `gamma_bracket` = the projected LMI's dual and primal values
-/// `(√t_dual, √t)`, the LMI's estimate of γ_opt.
+/// `(√t_dual, √t)` (ordered; they agree to the solver's tolerance), the LMI's estimate of
+/// γ_opt.
 pub fn hinfsyn_lmi(
     p: &GeneralizedPlant,
     opts: &HinfsynOptions,
@@ -428,7 +429,9 @@ pub fn hinfsyn_lmi(
 ) -> Result<HinfsynResult, HinfError> {
     let (prep, d22) = prepared(p, opts)?;
     let (pr, psigma, mut q, mut sigma, passes) = projected_passes(&prep.plant, lmi)?;
-    let bracket = (pr.t_dual.max(0.0).sqrt() * psigma, pr.t.sqrt() * psigma);
+    // dual ≤ primal up to the solver's tolerance; ordered so that the pair reads (lo, hi)
+    let (gd, gp) = (pr.t_dual.max(0.0).sqrt() * psigma, pr.t.sqrt() * psigma);
+    let bracket = (gd.min(gp), gd.max(gp));
     let mut best: Option<HinfsynResult> = None;
     let mut last_err = None;
     for full in 0..2 {
