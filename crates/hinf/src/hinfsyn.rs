@@ -552,6 +552,45 @@ fn search(
 mod tests {
     use super::*;
 
+    /// One-state regular discrete plant: `x⁺ = 0.5x + w₁ + u`, `z = [x; u]`, `y = x + w₂`
+    /// (`D₁₂ = [0; 1]`, `D₂₁ = [0 1]` of full rank).
+    fn scalar_plant() -> GeneralizedPlant {
+        let sys = StateSpace::new(
+            faer::mat![[0.5]],
+            faer::mat![[1.0, 0.0, 1.0]],
+            faer::mat![[1.0], [0.0], [1.0]],
+            faer::mat![[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]],
+            lti::SampleTime::Discrete(0.1),
+        )
+        .unwrap();
+        GeneralizedPlant::new(sys, 1, 1).unwrap()
+    }
+
+    // Reference (independent decision rule): the search with the exact check (stability and
+    // lti::hinf_norm ≤ γ(1 + tol)) at every step. The fast search (Riccati conditions and
+    // stability per step, exact check of the γ returned) must return a γ within the same
+    // tolerance: both brackets contain γ_opt, so their upper ends differ by at most
+    // rel_tol · γ (up to the roundings of the two searches, 1e-12).
+    #[test]
+    fn fast_search_agrees_with_exact_check_at_every_step() {
+        let p = scalar_plant();
+        let opts = HinfsynOptions::default();
+        let prep = prepare(&p, &opts).unwrap();
+        let fast = search(&p, &prep, &opts, false).unwrap();
+        let full = search(&p, &prep, &opts, true).unwrap();
+        let tol = opts.rel_tol;
+        assert!(
+            (fast.gamma - full.gamma).abs() <= (tol + 1e-12) * full.gamma,
+            "fast {} full {}",
+            fast.gamma,
+            full.gamma
+        );
+        for r in [&fast, &full] {
+            assert!(r.closed_loop_norm <= r.gamma * (1.0 + tol));
+            assert!(r.gamma_bracket.1 - r.gamma_bracket.0 <= tol * r.gamma_bracket.1);
+        }
+    }
+
     // Reference (arithmetic): the line through (1.0, 0.2) and (0.995, 0.1) vanishes at
     // 0.99; rounding of the three operations bounds the error by a few ulps.
     #[test]
