@@ -2,8 +2,8 @@
 //!
 //! Householder QR of the augmented matrix, `Qᵀ [Φ | Y] = [R  r; 0  ρ]` (upper triangular,
 //! `p + 1` columns; computed by row blocks without storing `[Φ | Y]` or `Q`, see
-//! [`crate::tall_skinny_qr`]), is backward stable; the normal equations `ΦᵀΦ θ = ΦᵀY` (paper eq. (theta))
-//! square the condition number and are never formed. From the triangle:
+//! [`crate::tall_skinny_qr`]), is backward stable; the normal equations `ΦᵀΦ θ = ΦᵀY`
+//! (paper eq. (theta)) square the condition number and are never formed. From the triangle:
 //! - `θ = R⁻¹ r` by back substitution,
 //! - the residual sum of squares `‖Φθ − Y‖² = ρ²`.
 //!
