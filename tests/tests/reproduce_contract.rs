@@ -117,7 +117,7 @@ fn flutter_reproduction_reports_the_limit_cycle_and_every_reading() {
         let label = a["label"].as_str().unwrap();
         let row = report
             .lines()
-            .find(|l| l.contains(label))
+            .find(|l| l.starts_with(&format!("| flutter | {label} [")))
             .unwrap_or_else(|| panic!("reading {label} not in the report"));
         assert!(row.contains("suppressed"), "{row}");
     }

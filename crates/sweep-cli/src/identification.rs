@@ -84,7 +84,9 @@ pub fn parse_report(
     let report: IdentificationReport =
         serde_path_to_error::deserialize(&mut de).map_err(|e| err(e.to_string()))?;
     let dt = scenario.sampling.dt;
-    if !((report.sweep.dt - dt).abs() <= 1e-12 * dt) {
+    // Written so that a NaN sample time fails too.
+    let same_dt = (report.sweep.dt - dt).abs() <= 1e-12 * dt;
+    if !same_dt {
         return Err(err(format!(
             "sample time {} s differs from the scenario's sampling.dt = {dt} s",
             report.sweep.dt

@@ -56,7 +56,23 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         serde_json::to_value(derived).unwrap_or_default(),
     );
 
-    let id = timed(&mut times, "identification", || identify(&scenario));
+    // The default reading's identification and the other readings of §IV.B (each end to
+    // end: identification, synthesis, open and closed loop) run concurrently.
+    let (id, alternatives) = timed(
+        &mut times,
+        "identification, concurrently with the alternative readings end to end",
+        || {
+            rayon::join(
+                || identify(&scenario),
+                || alternative_readings(&scenario, overrides),
+            )
+        },
+    );
+    let alternatives = alternatives?;
+    stages.insert(
+        "alternative_readings".into(),
+        serde_json::to_value(&alternatives).unwrap_or_default(),
+    );
     let id = match id {
         Ok(id) => id,
         Err(e) => {
@@ -86,8 +102,14 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         fmt_opt(id.dominant_frequency_hz, 2),
         "Hz",
         Verdict::from_bool(id.dominant_frequency_hz.is_some_and(|f| approx(f, 70.0))),
-        "the λ = 600 reading of Table 2 is far past the linear boundary, whose flutter \
-         frequency at onset is in the flutter eigenvalue trace",
+        format!(
+            "the λ = 600 reading of Table 2 is far past the linear boundary, whose flutter \
+             frequency at onset is in the flutter eigenvalue trace; other readings: {}",
+            per_reading(&alternatives, |a| format!(
+                "{} Hz",
+                fmt_opt(a.dominant_frequency_hz, 2)
+            ))
+        ),
     ));
     claims.push(Claim::new(
         "flutter.selected_order",
@@ -96,7 +118,13 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         id.selection.order.to_string(),
         "",
         Verdict::from_bool(id.selection.order == 12),
-        id.selection.reason.clone(),
+        format!(
+            "{}; other readings: {}",
+            id.selection.reason,
+            per_reading(&alternatives, |a| a
+                .selected_order
+                .map_or("—".to_string(), |n| format!("n = {n}")))
+        ),
     ));
     stages.insert(
         "identification".into(),
@@ -181,11 +209,6 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         &["y_open_loop_m", "y_closed_loop_m"],
     ));
 
-    // The other readings of §IV.B, each end to end (identification, synthesis, open and
-    // closed loop at the tip), in parallel.
-    let alternatives = timed(&mut times, "alternative readings (end to end)", || {
-        alternative_readings(&scenario, overrides)
-    })?;
     for a in &alternatives {
         readings.push(a.reading());
     }
@@ -194,10 +217,6 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         .filter(|a| a.suppressed())
         .map(|a| a.label.as_str())
         .collect();
-    stages.insert(
-        "alternative_readings".into(),
-        serde_json::to_value(&alternatives).unwrap_or_default(),
-    );
 
     match cl {
         Some(cl) => {
@@ -240,20 +259,24 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         let id = format!("flutter.actuator_{x}");
         let desc = format!("controller designed for the tip, actuator moved to x_c = {x} m");
         let expect_attenuation = x >= 0.7;
+        let elsewhere = per_reading(&alternatives, |a| {
+            match a.actuator_fractions.iter().find(|(at, _)| *at == x) {
+                Some((_, f)) => format!(
+                    "CL/OL {} ({})",
+                    fmt_opt(*f, 3),
+                    if actuator_claim_holds(x, *f, a.tip_fraction()) {
+                        "holds"
+                    } else {
+                        "does not hold"
+                    }
+                ),
+                None => "not run".into(),
+            }
+        });
         match find(&format!("actuator {x}")) {
             Some(o) => {
                 let f = fraction(ol, o);
-                let attenuates = f.is_some_and(|f| f <= ATTENUATES_FRACTION);
-                let verdict = if expect_attenuation {
-                    attenuates
-                } else {
-                    // "after which its performance begins to degrade": worse than at the tip.
-                    match (f, tip) {
-                        (Some(f), Some(t)) => f > t,
-                        (None, _) => true,
-                        _ => false,
-                    }
-                };
+                let verdict = actuator_claim_holds(x, f, tip);
                 claims.push(Claim::new(
                     &id,
                     &desc,
@@ -265,7 +288,7 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
                     "",
                     Verdict::from_bool(verdict),
                     format!(
-                        "rule: attenuates = stable with CL/OL <= {ATTENUATES_FRACTION}; degraded = CL/OL above the tip actuator's ({})",
+                        "rule: attenuates = stable with CL/OL <= {ATTENUATES_FRACTION}; degraded = CL/OL above the tip actuator's ({}); other readings: {elsewhere}",
                         fmt_opt(tip, 3)
                     ),
                 ));
@@ -285,6 +308,36 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         serde_json::to_value(&out).unwrap_or_default(),
     );
     Ok(CaseResults::new("flutter", scenario, claims, readings, figures, stages).with_times(times))
+}
+
+/// §IV.B.4 at actuator location `x` given CL/OL there (`None`: unstable or failed) and at the
+/// tip: up to 0.7 m the controller "continues to provide attenuation" (stable, CL/OL ≤
+/// [`ATTENUATES_FRACTION`]); below, "its performance begins to degrade" (worse than at the tip).
+fn actuator_claim_holds(x: f64, f: Option<f64>, tip: Option<f64>) -> bool {
+    if x >= 0.7 {
+        f.is_some_and(|f| f <= ATTENUATES_FRACTION)
+    } else {
+        match (f, tip) {
+            (Some(f), Some(t)) => f > t,
+            (None, _) => true,
+            _ => false,
+        }
+    }
+}
+
+/// `label: value` for every alternative reading, joined for a claim's note.
+fn per_reading(
+    alternatives: &[AlternativeReading],
+    value: impl Fn(&AlternativeReading) -> String,
+) -> String {
+    if alternatives.is_empty() {
+        return "none".into();
+    }
+    alternatives
+        .iter()
+        .map(|a| format!("{}: {}", a.label, value(a)))
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 /// Table 2's λ = 600 read as `q L³ / D`, without Dowell's `2/β`: Dowell's λ is then `2 λ / β`
@@ -329,13 +382,21 @@ pub struct AlternativeReading {
     pub error: Option<String>,
     pub open_loop: Outcome,
     pub closed_loop: Option<Outcome>,
+    /// CL/OL with the tip-designed controller and the actuator moved to each of
+    /// [`ACTUATOR_LOCATIONS`] (`None`: unstable or failed); empty unless the reading runs the
+    /// §IV.B.4 study.
+    pub actuator_fractions: Vec<(f64, Option<f64>)>,
 }
 
 impl AlternativeReading {
-    fn suppressed(&self) -> bool {
+    fn tip_fraction(&self) -> Option<f64> {
         self.closed_loop
             .as_ref()
             .and_then(|c| fraction(&self.open_loop, c))
+    }
+
+    fn suppressed(&self) -> bool {
+        self.tip_fraction()
             .is_some_and(|f| f <= SUPPRESSED_FRACTION)
     }
 
@@ -359,6 +420,9 @@ impl AlternativeReading {
                 "not suppressed"
             }
         );
+        for (x, f) in &self.actuator_fractions {
+            note.push_str(&format!("; actuator at {x} m: CL/OL {}", fmt_opt(*f, 3)));
+        }
         if let Some(e) = &self.error {
             note.push_str(&format!("; {e}"));
         }
@@ -383,33 +447,61 @@ fn alternative_readings(
     };
     let l = format!("aero.lambda={lambda}");
     let linear: Vec<String> = LINEAR_REGIME_IDENTIFICATION.map(String::from).to_vec();
-    let specs: Vec<(&str, Vec<String>)> = vec![
-        ("λ = q L³/D", vec![l.clone()]),
+    // (label, overrides, run the actuator-location study): the study runs where the paper's
+    // filters can suppress the limit cycle at all.
+    let specs: Vec<(&str, Vec<String>, bool)> = vec![
+        ("λ = q L³/D", vec![l.clone()], false),
         (
             "λ = q L³/D, linear-regime identification",
             [vec![l.clone()], linear.clone()].concat(),
+            true,
         ),
         (
             "λ = q L³/D, linear-regime identification, W_y for y in mm",
             [vec![l.clone()], linear.clone(), vec![WY_MILLIMETRES.into()]].concat(),
+            false,
         ),
         (
             "λ = 600 (Dowell), linear-regime identification",
             linear.clone(),
+            false,
         ),
     ];
     let scenarios = specs
         .iter()
-        .map(|(_, extra)| Scenario::load("flutter", &with(overrides, extra)))
+        .map(|(_, extra, _)| Scenario::load("flutter", &with(overrides, extra)))
         .collect::<Result<Vec<_>, _>>()?;
+    let moved = specs
+        .iter()
+        .map(|(_, extra, study)| {
+            if !study {
+                return Ok(Vec::new());
+            }
+            ACTUATOR_LOCATIONS
+                .iter()
+                .map(|x| {
+                    let more = [extra.clone(), vec![format!("actuator.location={x}")]].concat();
+                    Scenario::load("flutter", &with(overrides, &more)).map(|s| (*x, s))
+                })
+                .collect::<Result<Vec<_>, _>>()
+        })
+        .collect::<Result<Vec<_>, crate::ScenarioError>>()?;
     Ok(specs
         .par_iter()
         .zip(&scenarios)
-        .map(|((label, extra), s)| end_to_end(label, extra, s))
+        .zip(&moved)
+        .map(|(((label, extra, _), s), moved)| end_to_end(label, extra, s, moved))
         .collect())
 }
 
-fn end_to_end(label: &str, extra: &[String], s: &Scenario) -> AlternativeReading {
+/// One reading end to end; `moved` are the scenarios of the actuator-location study (may be
+/// empty).
+fn end_to_end(
+    label: &str,
+    extra: &[String],
+    s: &Scenario,
+    moved: &[(f64, Scenario)],
+) -> AlternativeReading {
     let (id, d): (Option<IdentificationReport>, Result<DesignReport, String>) = match identify(s) {
         Ok(id) => {
             let d = design(s, &id).map_err(|e| e.to_string());
@@ -420,10 +512,22 @@ fn end_to_end(label: &str, extra: &[String], s: &Scenario) -> AlternativeReading
     let mut jobs: Vec<Job> = vec![("open loop".into(), s.clone(), None)];
     if let Ok(d) = &d {
         jobs.push(("closed loop".into(), s.clone(), Some(d.controller.clone())));
+        for (x, m) in moved {
+            jobs.push((
+                format!("actuator {x}"),
+                m.clone(),
+                Some(d.controller.clone()),
+            ));
+        }
     }
     let mut out = run_all(&jobs).into_iter();
     let open_loop = out.next().expect("open-loop job");
     let closed_loop = out.next();
+    let actuator_fractions = moved
+        .iter()
+        .zip(out)
+        .map(|((x, _), o)| (*x, fraction(&open_loop, &o)))
+        .collect();
     let peak = id
         .as_ref()
         .map(|id| id.estimation.y.iter().fold(0.0_f64, |m, y| m.max(y.abs())));
@@ -440,5 +544,6 @@ fn end_to_end(label: &str, extra: &[String], s: &Scenario) -> AlternativeReading
         error: d.as_ref().err().cloned(),
         open_loop,
         closed_loop,
+        actuator_fractions,
     }
 }
