@@ -109,16 +109,28 @@ pub(crate) fn singular_threshold(n: usize) -> f64 {
 /// `diag(r) A diag(c)` have largest entry in [1, 2) (LAPACK `xGEEQU` style). `|aᵢⱼ|` comes
 /// from `abs`; zero rows or columns keep factor 1.
 fn equilibration(n: usize, abs: impl Fn(usize, usize) -> f64) -> (Vec<f64>, Vec<f64>) {
+    // 2^(−⌊log₂ x⌋) from the exponent bits for normal x (exact, and ~10× cheaper than
+    // log2/floor/powi, which were half the cost of the small solves in the doubling
+    // iteration); subnormal or extreme exponents take the general formula.
     let pow2 = |x: f64| {
-        if x > 0.0 && x.is_finite() {
-            2f64.powi(-(x.log2().floor() as i32))
+        if !(x > 0.0 && x.is_finite()) {
+            return 1.0;
+        }
+        let e = ((x.to_bits() >> 52) & 0x7ff) as i32 - 1023;
+        if (-1022..=1022).contains(&e) {
+            f64::from_bits(((1023 - e) as u64) << 52)
         } else {
-            1.0
+            2f64.powi(-(x.log2().floor() as i32))
         }
     };
-    let r: Vec<f64> = (0..n)
-        .map(|i| pow2((0..n).map(|j| abs(i, j)).fold(0.0, f64::max)))
-        .collect();
+    // column-major traversal (faer's storage order); maxima are order-independent
+    let mut rmax = vec![0.0f64; n];
+    for j in 0..n {
+        for (i, m) in rmax.iter_mut().enumerate() {
+            *m = m.max(abs(i, j));
+        }
+    }
+    let r: Vec<f64> = rmax.into_iter().map(pow2).collect();
     let c: Vec<f64> = (0..n)
         .map(|j| pow2((0..n).map(|i| r[i] * abs(i, j)).fold(0.0, f64::max)))
         .collect();
