@@ -112,16 +112,13 @@ fn lmi_and_riccati_agree_on_paper_case1() {
 }
 
 /// Skogestad & Postlethwaite Ex. 2.11 and MIT 16.323 (T6; published γ_opt 1.3659253 and
-/// 0.92339934, reproduced by the Riccati search in tests/mixsyn.rs). KNOWN FAILURE of the
-/// LMI route: `W₁ = (s/1.5 + 10)/(s + 1e-3)` has a pole next to the imaginary axis that no
-/// controller moves, the LMI's feasible set is unbounded and its `X, Y` run to 1e5–1e6
-/// (eigenvalue spread 1e12 on the first pass); Clarabel's tolerances are relative to that
-/// size, so it reports Solved 2.0e-2 (S&P: 1.3928) and 1.0e-1 (MIT: 1.0157) above γ_opt, and
-/// the full LMI fails at its first iteration in the rescaled coordinates. A trial with
-/// `δ·tr(X + Y)` (δ = 1e-5) added to the objective of the coordinate-finding passes gave
-/// 2.9e-4 and 8.7e-4 but degraded SB10DD (3e-6 → 8.6e-6) and T5; not adopted.
+/// 0.92339934, reproduced by the Riccati search in tests/mixsyn.rs). Hard case for the LMI
+/// route: `W₁ = (s/1.5 + 10)/(s + 1e-3)` has a pole next to the imaginary axis that no
+/// controller moves, the LMI's `X, Y` run to 1e5–1e6 and the plain passes drift upward
+/// (S&P: 1.3687, 1.3802, 1.3928); the trace-regularized passes of `hinfsyn_lmi` find
+/// better coordinates. Measured (projected / verified, relative to Riccati): S&P 5.0e-5 /
+/// 3.0e-5, MIT 6.1e-5 / 2.9e-4.
 #[test]
-#[ignore = "LMI 2e-2 / 1e-1 above gamma_opt on S&P 2.11 / MIT (W1 pole at s = -1e-3); see the doc comment"]
 fn lmi_on_mixsyn_examples_with_near_integrator_weight() {
     let t = SampleTime::Continuous;
     let tf = |num: &[f64], den: &[f64]| {

@@ -53,8 +53,15 @@ pub(super) struct Projected {
     pub sol: LmiSolution,
 }
 
-/// Minimize `t` subject to the three projected LMIs on a discrete plant.
-pub(super) fn solve_projected(b: &PlantBlocks, lmi: &LmiOptions) -> Result<Projected, HinfError> {
+/// Minimize `t + reg·tr(R + S)` subject to the three projected LMIs on a discrete plant
+/// (`reg = 0` for γ_opt itself; `reg > 0` only to find coordinates, see
+/// `coordinate_passes` in [`super`]). Any solution is a feasible point of the same LMIs, so
+/// its `t` bounds γ_opt² from above whatever `reg`.
+pub(super) fn solve_projected(
+    b: &PlantBlocks,
+    lmi: &LmiOptions,
+    reg: f64,
+) -> Result<Projected, HinfError> {
     let n = b.a.nrows();
     let (p1, m1) = (b.c1.nrows(), b.b1.ncols());
     let NR = null_basis(&hcat(&tr(b.b2.as_ref()), &tr(b.d12.as_ref())))?;
@@ -102,6 +109,15 @@ pub(super) fn solve_projected(b: &PlantBlocks, lmi: &LmiOptions) -> Result<Proje
     ]));
     let mut c = vec![0.0; vars.count];
     c[ti] = 1.0;
+    if reg > 0.0 {
+        for M in [&R, &S] {
+            for &(var, r, cc, a) in &M.terms {
+                if r == cc {
+                    c[var] += reg * a;
+                }
+            }
+        }
+    }
     let sol = solve_lmis(vars.count, &c, &lmis, lmi)?;
     Ok(Projected {
         t: sol.x[ti].max(0.0),
