@@ -6,8 +6,8 @@
 //! an ARX model identified from a short, small random-input record of the nonlinear FEM (before
 //! the limit cycle builds up) must reproduce that pair. The data are noise-free and the record's
 //! peak is 1.4 % of the limit cycle, where the stiffening and piston nonlinearities (quadratic
-//! in the response) are negligible; measured agreement: |z| 1.020914 vs 1.020920, so the
-//! tolerances below (|z| to 1e-4, frequency to 0.1 %) hold with a margin of ~10.
+//! in the response) are negligible; measured agreement: |z| 1.020892 vs 1.020898, so the
+//! tolerances below (|z| to 1e-4, frequency to 0.1 %) hold with a wide margin.
 
 use sweep_cli::{identification, Scenario};
 
