@@ -75,7 +75,9 @@ fn lmi_on_sgc97_example7() {
 
 /// python-control's one-state example (T5): γ_opt = 0 exactly (see tests/published.rs), so
 /// a relative comparison is void; both methods must reach (numerically) zero, below 1e-6
-/// like the Riccati test. Measured: LMI 9.8e-8, verified 2.5e-7; Riccati 1.5e-8.
+/// like the Riccati test. Measured: LMI 9.8e-8, verified 8.1e-9 (2.5e-7 before the
+/// regularized passes, which run here because the values, tending to 0, do not settle
+/// relatively); Riccati 1.5e-8.
 #[test]
 fn lmi_on_one_state_example_reaches_zero() {
     let v = vectors();

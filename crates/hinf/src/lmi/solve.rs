@@ -53,7 +53,9 @@ pub struct LmiOptions {
     /// suggests (see `hinfsyn_lmi`; stops earlier when γ changes by < 1e-7 relative; 0 is
     /// taken as 1). Default 3: on SB10DD's example (Riccati γ_opt = 111.29320) pass 1 stalls
     /// at 110.678 (an inaccurate point below γ_opt), passes 2, 3, 4 give 111.29383,
-    /// 111.29353, 111.29404: settled to ~5e-6 from the second pass on.
+    /// 111.29353, 111.29404: settled to ~5e-6 from the second pass on. When the last two
+    /// differ by more than 1e-4 relative, `passes + 1` trace-regularized passes and one
+    /// plain pass follow (see `hinfsyn_lmi`).
     pub passes: usize,
     pub verbose: bool,
 }
