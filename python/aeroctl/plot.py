@@ -6,13 +6,15 @@ label names its unit. ``python -m aeroctl.plot results/`` renders all figures to
 
 Figures (paper §IV): RMSE vs ARX order, the weights' Bode magnitude, open- vs closed-loop tip
 response, actuator-location and disturbance-location comparisons (harmonic case), the FFT of
-the tip response, open- vs closed-loop response and actuator locations (flutter case), and the
-linear-flutter eigenvalue trace.
+the tip response, open- vs closed-loop response and actuator locations (flutter case), the
+open and closed loop under each alternative reading of the flutter case, and the linear-flutter
+eigenvalue trace.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
 import sys
@@ -30,6 +32,7 @@ __all__ = [
     "actuator_locations",
     "disturbance_locations",
     "flutter_fft",
+    "flutter_readings",
     "flutter_eigenvalue_trace",
     "FIGURES",
     "render_all",
@@ -195,6 +198,41 @@ def flutter_fft(results: PathLike, case: str = "flutter") -> Figure:
     return fig
 
 
+def _reading_labels(results: PathLike, case: str) -> Dict[str, str]:
+    """``id -> label`` of the alternative readings in ``results.json`` (empty if absent)."""
+    try:
+        data = json.loads((Path(results) / "results.json").read_text())
+    except (OSError, ValueError):
+        return {}
+    for c in data.get("cases", []):
+        if c.get("case") == case:
+            return {a["id"]: a["label"] for a in c["stages"].get("alternative_readings", [])}
+    return {}
+
+
+def flutter_readings(results: PathLike, case: str = "flutter") -> Figure:
+    """Open vs closed loop under each alternative reading of §IV.B (λ convention,
+    linear-regime identification, W_y scaling): the paper's OL/CL flutter figure (Fig. 14) for
+    every reading, one panel each, titled with the reading (from ``results.json``)."""
+    d = _csv(results, f"{case}_readings_ol_cl.csv")
+    ids = [k[2:-len("_open_loop_m")] for k in d if k.startswith("y_") and k.endswith("_open_loop_m")]
+    labels = _reading_labels(results, case)
+    cols = 2
+    rows = max(1, -(-len(ids) // cols))
+    fig, axes = _figure(rows, cols, size=(10.0, 3.2 * rows))
+    t = d["t_s"]
+    for ax, rid in zip(axes.flat, ids):
+        ax.plot(t, MM * d[f"y_{rid}_open_loop_m"], label="open loop", **OPEN_LOOP)
+        cl = d[f"y_{rid}_closed_loop_m"]
+        if np.isfinite(cl).any():
+            ax.plot(t, MM * cl, label="closed loop (H∞)", **CLOSED_LOOP)
+        _time_axis(ax, labels.get(rid, rid))
+        ax.title.set_fontsize("small")
+    for ax in list(axes.flat)[len(ids):]:
+        ax.remove()
+    return fig
+
+
 def flutter_eigenvalue_trace(results: PathLike, case: str = "flutter") -> Figure:
     """Linear flutter analysis: frequency and real part of the aeroelastic eigenvalues vs the
     dynamic pressure λ; flutter where a real part crosses zero (modes 1 and 2 coalesce).
@@ -237,6 +275,7 @@ FIGURES: Sequence[Tuple[str, Callable[..., Figure], str]] = (
     ("flutter_weights_bode", weights_bode, "flutter"),
     ("flutter_ol_cl", ol_vs_cl, "flutter"),
     ("flutter_actuator_locations", actuator_locations, "flutter"),
+    ("flutter_readings_ol_cl", flutter_readings, "flutter"),
     ("flutter_eigenvalue_trace", flutter_eigenvalue_trace, "flutter"),
 )
 

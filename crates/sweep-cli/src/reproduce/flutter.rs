@@ -212,6 +212,7 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
     for a in &alternatives {
         readings.push(a.reading());
     }
+    figures.push(readings_figure(&alternatives));
     let suppressing: Vec<&str> = alternatives
         .iter()
         .filter(|a| a.suppressed())
@@ -325,6 +326,27 @@ fn actuator_claim_holds(x: f64, f: Option<f64>, tip: Option<f64>) -> bool {
     }
 }
 
+/// `flutter_readings_ol_cl.csv`: open and closed loop of every alternative reading
+/// (`y_<id>_open_loop_m`, `y_<id>_closed_loop_m`), the data of the paper's OL/CL flutter
+/// figure under each reading.
+fn readings_figure(alternatives: &[AlternativeReading]) -> Figure {
+    let runs: Vec<Option<&Outcome>> = alternatives
+        .iter()
+        .flat_map(|a| [Some(&a.open_loop), a.closed_loop.as_ref()])
+        .collect();
+    let names: Vec<String> = alternatives
+        .iter()
+        .flat_map(|a| {
+            [
+                format!("y_{}_open_loop_m", a.id),
+                format!("y_{}_closed_loop_m", a.id),
+            ]
+        })
+        .collect();
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    Figure::series("flutter_readings_ol_cl.csv", &runs, &names)
+}
+
 /// `label: value` for every alternative reading, joined for a claim's note.
 fn per_reading(
     alternatives: &[AlternativeReading],
@@ -371,6 +393,8 @@ const WY_MILLIMETRES: &str = "synthesis.w_y.num=[4.2, -4.2]";
 /// One alternative reading of §IV.B run end to end.
 #[derive(Debug, Clone, Serialize)]
 pub struct AlternativeReading {
+    /// Short name, used in the columns of `flutter_readings_ol_cl.csv`.
+    pub id: String,
     pub label: String,
     /// The overrides on top of the flutter scenario (and the user's).
     pub overrides: Vec<String>,
@@ -449,19 +473,22 @@ fn alternative_readings(
     let linear: Vec<String> = LINEAR_REGIME_IDENTIFICATION.map(String::from).to_vec();
     // (label, overrides, run the actuator-location study): the study runs where the paper's
     // filters can suppress the limit cycle at all.
-    let specs: Vec<(&str, Vec<String>, bool)> = vec![
-        ("λ = q L³/D", vec![l.clone()], false),
+    let specs: Vec<(&str, &str, Vec<String>, bool)> = vec![
+        ("q_lambda", "λ = q L³/D", vec![l.clone()], false),
         (
+            "q_lambda_linear_id",
             "λ = q L³/D, linear-regime identification",
             [vec![l.clone()], linear.clone()].concat(),
             true,
         ),
         (
+            "q_lambda_linear_id_wy_mm",
             "λ = q L³/D, linear-regime identification, W_y for y in mm",
             [vec![l.clone()], linear.clone(), vec![WY_MILLIMETRES.into()]].concat(),
             false,
         ),
         (
+            "dowell_linear_id",
             "λ = 600 (Dowell), linear-regime identification",
             linear.clone(),
             false,
@@ -469,11 +496,11 @@ fn alternative_readings(
     ];
     let scenarios = specs
         .iter()
-        .map(|(_, extra, _)| Scenario::load("flutter", &with(overrides, extra)))
+        .map(|(_, _, extra, _)| Scenario::load("flutter", &with(overrides, extra)))
         .collect::<Result<Vec<_>, _>>()?;
     let moved = specs
         .iter()
-        .map(|(_, extra, study)| {
+        .map(|(_, _, extra, study)| {
             if !study {
                 return Ok(Vec::new());
             }
@@ -490,22 +517,24 @@ fn alternative_readings(
         .par_iter()
         .zip(&scenarios)
         .zip(&moved)
-        .map(|(((label, extra, _), s), moved)| end_to_end(label, extra, s, moved))
+        .map(|(((id, label, extra, _), s), moved)| end_to_end(id, label, extra, s, moved))
         .collect())
 }
 
 /// One reading end to end; `moved` are the scenarios of the actuator-location study (may be
 /// empty).
 fn end_to_end(
+    id: &str,
     label: &str,
     extra: &[String],
     s: &Scenario,
     moved: &[(f64, Scenario)],
 ) -> AlternativeReading {
-    let (id, d): (Option<IdentificationReport>, Result<DesignReport, String>) = match identify(s) {
-        Ok(id) => {
-            let d = design(s, &id).map_err(|e| e.to_string());
-            (Some(id), d)
+    let (ident, d): (Option<IdentificationReport>, Result<DesignReport, String>) = match identify(s)
+    {
+        Ok(ident) => {
+            let d = design(s, &ident).map_err(|e| e.to_string());
+            (Some(ident), d)
         }
         Err(e) => (None, Err(e.to_string())),
     };
@@ -528,13 +557,14 @@ fn end_to_end(
         .zip(out)
         .map(|((x, _), o)| (*x, fraction(&open_loop, &o)))
         .collect();
-    let peak = id
+    let peak = ident
         .as_ref()
-        .map(|id| id.estimation.y.iter().fold(0.0_f64, |m, y| m.max(y.abs())));
+        .map(|r| r.estimation.y.iter().fold(0.0_f64, |m, y| m.max(y.abs())));
     AlternativeReading {
+        id: id.into(),
         label: label.into(),
         overrides: extra.to_vec(),
-        dominant_frequency_hz: id.as_ref().and_then(|id| id.dominant_frequency_hz),
+        dominant_frequency_hz: ident.as_ref().and_then(|r| r.dominant_frequency_hz),
         selected_order: d.as_ref().ok().map(|d| d.model_order),
         identification_peak_ratio: match (peak, open_loop.amplitude) {
             (Some(p), Some(a)) if a > 0.0 => Some(p / a),
