@@ -39,7 +39,10 @@ fn linear_regime_arx_model_has_the_fem_flutter_pole() {
         .discretize_zoh()
         .unwrap();
     let z_fem = largest(exact.poles().unwrap());
-    assert!(z_fem.norm() > 1.01, "FEM linearization is not fluttering: {z_fem}");
+    assert!(
+        z_fem.norm() > 1.01,
+        "FEM linearization is not fluttering: {z_fem}"
+    );
 
     let id = identification::identify(&s).unwrap();
     let fit = id.sweep.fit(id.selection.order).unwrap();
