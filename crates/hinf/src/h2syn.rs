@@ -53,35 +53,6 @@ pub struct H2synResult {
     pub y: Mat<f64>,
 }
 
-fn care_solution(
-    which: &str,
-    A: &Mat<f64>,
-    B: &Mat<f64>,
-    Q: &Mat<f64>,
-    R: &Mat<f64>,
-    S: &Mat<f64>,
-) -> Result<Mat<f64>, HinfError> {
-    lti::care(
-        A.as_ref(),
-        B.as_ref(),
-        sym(Q).as_ref(),
-        sym(R).as_ref(),
-        Some(S.as_ref()),
-    )
-    .map(|s| s.x)
-    .map_err(|e| HinfError::AssumptionFailed {
-        assumption: format!(
-            "the continuous H2 {which}-Riccati equation has a stabilizing solution ({})",
-            if which == "X" {
-                "(A, B2) stabilizable and [A - jwI, B2; C1, D12] of full column rank for all w"
-            } else {
-                "(C2, A) detectable and [A - jwI, B1; C2, D21] of full row rank for all w"
-            }
-        ),
-        detail: e.to_string(),
-    })
-}
-
 /// Loop transformation for `D₂₂`: the controller `K̂ = (Â, B̂, Ĉ, D̂)` designed for the plant
 /// with `D₂₂` removed becomes `K = K̂ (I + D₂₂ K̂)⁻¹`, i.e. `u = (I + D̂ D₂₂)⁻¹(Ĉ x + D̂ y)`.
 fn undo_d22(
@@ -101,7 +72,10 @@ fn undo_d22(
     Ok(StateSpace::new(AK, BK, CK, DK, t)?)
 }
 
+/// The stabilizing solution of the H2 `which`-Riccati equation (X: control, Y: filter), by
+/// `lti::care` (continuous) or `lti::dare` (discrete); a failure names the assumption behind it.
 fn riccati(
+    continuous: bool,
     which: &str,
     A: &Mat<f64>,
     B: &Mat<f64>,
@@ -109,7 +83,8 @@ fn riccati(
     R: &Mat<f64>,
     S: &Mat<f64>,
 ) -> Result<Mat<f64>, HinfError> {
-    lti::dare(
+    let solve = if continuous { lti::care } else { lti::dare };
+    solve(
         A.as_ref(),
         B.as_ref(),
         sym(Q).as_ref(),
@@ -118,7 +93,15 @@ fn riccati(
     )
     .map(|s| s.x)
     .map_err(|e| HinfError::AssumptionFailed {
-        assumption: format!("the H2 {which}-Riccati equation has a stabilizing solution"),
+        assumption: format!(
+            "the {} H2 {which}-Riccati equation has a stabilizing solution ({})",
+            if continuous { "continuous" } else { "discrete" },
+            if which == "X" {
+                "(A, B2) stabilizable and [A - λI, B2; C1, D12] of full column rank on the stability boundary"
+            } else {
+                "(C2, A) detectable and [A - λI, B1; C2, D21] of full row rank on the stability boundary"
+            }
+        ),
         detail: e.to_string(),
     })
 }
@@ -165,7 +148,8 @@ fn h2syn_continuous(p: &GeneralizedPlant) -> Result<H2synResult, HinfError> {
     let D21t = tr(b.d21.as_ref());
     let R1 = &D12t * &b.d12;
     let R2 = &b.d21 * &D21t;
-    let X = care_solution(
+    let X = riccati(
+        true,
         "X",
         &b.a,
         &b.b2,
@@ -173,7 +157,8 @@ fn h2syn_continuous(p: &GeneralizedPlant) -> Result<H2synResult, HinfError> {
         &R1,
         &(tr(b.c1.as_ref()) * &b.d12),
     )?;
-    let Y = care_solution(
+    let Y = riccati(
+        true,
         "Y",
         &tr(b.a.as_ref()),
         &tr(b.c2.as_ref()),
@@ -217,6 +202,7 @@ fn h2syn_discrete(p: &GeneralizedPlant) -> Result<H2synResult, HinfError> {
         detail: what.into(),
     };
     let X = riccati(
+        false,
         "X",
         &b.a,
         &b.b2,
@@ -225,6 +211,7 @@ fn h2syn_discrete(p: &GeneralizedPlant) -> Result<H2synResult, HinfError> {
         &(tr(b.c1.as_ref()) * &b.d12),
     )?;
     let Y = riccati(
+        false,
         "Y",
         &tr(b.a.as_ref()),
         &tr(b.c2.as_ref()),
