@@ -103,7 +103,7 @@ enum Command {
         #[command(flatten)]
         common: Common,
         /// Design from a saved identification (`identification.json` of `aeroctl identify
-        /// --out`) instead of running the experiment; the scenario's [synthesis] applies.
+        /// --out`) instead of running the experiment; the scenario's `[synthesis]` applies.
         #[arg(long, value_name = "FILE")]
         identification: Option<PathBuf>,
     },
