@@ -6,6 +6,7 @@ use super::{fmt_opt, timed, with, CaseResults, Figure, Reading};
 use crate::design::{design, DesignReport};
 use crate::identification::{identify, IdentificationReport};
 use crate::Scenario;
+use hinf::weights::Weight;
 use serde::Serialize;
 
 /// Actuator locations of the robustness study (§IV.B.4).
@@ -386,9 +387,18 @@ const LINEAR_REGIME_IDENTIFICATION: [&str; 4] = [
     "identification.selection=min-one-step",
 ];
 
-/// The paper's flutter W_y with the output in millimetres (× 10³): the paper does not state the
-/// unit of y its filters were scaled for.
-const WY_MILLIMETRES: &str = "synthesis.w_y.num=[4.2, -4.2]";
+/// The scenario's W_y (the paper's flutter filter by default) for the output in millimetres:
+/// × 10³, since the paper does not state the unit of y its filters were scaled for.
+fn wy_in_millimetres(scenario: &Scenario) -> String {
+    let scaled = |num: &[f64]| {
+        let terms: Vec<String> = num.iter().map(|c| format!("{:e}", 1e3 * c)).collect();
+        format!("synthesis.w_y.num=[{}]", terms.join(", "))
+    };
+    match &scenario.synthesis.w_y {
+        Weight::Discrete { num, .. } | Weight::Continuous { num, .. } => scaled(num),
+        Weight::Gain { value } => format!("synthesis.w_y.value={:e}", 1e3 * value),
+    }
+}
 
 /// One alternative reading of §IV.B run end to end.
 #[derive(Debug, Clone, Serialize)]
@@ -484,7 +494,12 @@ fn alternative_readings(
         (
             "q_lambda_linear_id_wy_mm",
             "λ = q L³/D, linear-regime identification, W_y for y in mm",
-            [vec![l.clone()], linear.clone(), vec![WY_MILLIMETRES.into()]].concat(),
+            [
+                vec![l.clone()],
+                linear.clone(),
+                vec![wy_in_millimetres(scenario)],
+            ]
+            .concat(),
             false,
         ),
         (
