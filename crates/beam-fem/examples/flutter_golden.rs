@@ -8,19 +8,9 @@
 //! after every sample and the final state (u, u̇). The committed file
 //! `tests/data/flutter_golden_20.json` was produced with `20 600` at the commit named in it.
 
-use beam_fem::{Model, ModelConfig, Simulator};
-
-/// The benchmark's flutter configuration on `elements` elements.
-fn flutter_config(elements: usize) -> ModelConfig {
-    let mut cfg = ModelConfig::default();
-    cfg.beam.elements = elements;
-    cfg.aero.enabled = true;
-    cfg.aero.lambda = Some(600.0);
-    cfg.aero.mu = Some(0.1);
-    cfg.sampling.dt = 1e-3;
-    cfg.sampling.substeps = 10;
-    cfg
-}
+#[path = "../tests/common/flutter_workload.rs"]
+mod flutter_workload;
+use flutter_workload::{flutter_config, started};
 
 fn main() -> Result<(), beam_fem::FemError> {
     let arg = |k: usize, default: usize| {
@@ -30,15 +20,7 @@ fn main() -> Result<(), beam_fem::FemError> {
             .unwrap_or(default)
     };
     let (elements, samples) = (arg(1, 20), arg(2, 600));
-    let cfg = flutter_config(elements);
-    let mut sim = Simulator::new(&cfg)?;
-    let mut structural = cfg.clone();
-    structural.aero.enabled = false;
-    let shape = Model::new(&structural)?.modes(1)?.shapes.remove(0);
-    let tip = shape[shape.len() - 2];
-    let off = shape.len() - sim.model().ndof();
-    let v: Vec<f64> = shape[off..].iter().map(|x| 0.1 * x / tip).collect();
-    sim.restart(&vec![0.0; v.len()], &v)?;
+    let mut sim = started(&flutter_config(elements))?;
     let mut y = Vec::with_capacity(samples);
     for _ in 0..samples {
         y.push(sim.step(0.0, 0.0)?);

@@ -154,6 +154,46 @@ impl Simulator {
         self.restart(&z, &v)
     }
 
+    /// Restart at t = 0, undeformed, moving in in-vacuo mode `mode` (1-based) with tip
+    /// velocity `tip_velocity` (m/s): $\dot u_0 = c\,\phi_{mode}$, $c$ from the tip DOF of the
+    /// shape. Unlike [`Simulator::set_initial_velocity_impulse`] (a point impulse, $\dot u_0 =
+    /// M^{-1} f_c I$, whose velocity field concentrates at $x_c$ as the mesh is refined), this
+    /// initial condition is the same physical state on every mesh.
+    pub fn set_initial_modal_velocity(
+        &mut self,
+        mode: usize,
+        tip_velocity: f64,
+    ) -> Result<(), FemError> {
+        crate::config::in_range(
+            "initial tip velocity",
+            tip_velocity,
+            f64::MIN,
+            f64::MAX,
+            "m/s",
+        )?;
+        if mode == 0 {
+            return Err(FemError::InvalidParameter {
+                name: "mode".into(),
+                value: "0".into(),
+                allowed: "1, 2, … (1-based mode number)".into(),
+            });
+        }
+        let mut structural = self.model.config.clone();
+        structural.aero.enabled = false;
+        let shape = Model::new(&structural)?
+            .modes(mode)?
+            .shapes
+            .swap_remove(mode - 1);
+        // Full DOF vector [w₀, w₀', …, w_N, w_N']: the tip displacement is second to last.
+        let tip = shape[shape.len() - 2];
+        let off = shape.len() - self.model.ndof;
+        let v: Vec<f64> = shape[off..]
+            .iter()
+            .map(|x| tip_velocity * x / tip)
+            .collect();
+        self.restart(&vec![0.0; v.len()], &v)
+    }
+
     /// Restart at t = 0 from any state `(u, u̇)` (model DOFs).
     pub fn restart(&mut self, u: &[f64], v: &[f64]) -> Result<(), FemError> {
         let n = self.model.ndof;

@@ -13,7 +13,12 @@
 //! optimizations made so far keep every operation and its order, and reproduce the file bit
 //! for bit.)
 
-use beam_fem::{Model, ModelConfig, Simulator};
+use beam_fem::Simulator;
+
+mod common {
+    pub mod flutter_workload;
+}
+use common::flutter_workload::{flutter_config, started};
 use serde::Deserialize;
 
 #[derive(Deserialize)]
@@ -25,33 +30,12 @@ struct Golden {
     v: Vec<f64>,
 }
 
-/// The benchmark's flutter configuration (full piston theory λ = 600, μ = 0.1, M∞ = 8,
-/// stretching on, T_s = 1 ms, 10 substeps), as in `examples/flutter_golden.rs`.
+/// The benchmark's flutter workload (`common/flutter_workload.rs`).
 fn flutter_simulator(elements: usize) -> Simulator {
-    let mut cfg = ModelConfig::default();
-    cfg.beam.elements = elements;
-    cfg.aero.enabled = true;
-    cfg.aero.lambda = Some(600.0);
-    cfg.aero.mu = Some(0.1);
-    cfg.sampling.dt = 1e-3;
-    cfg.sampling.substeps = 10;
-    let mut sim = Simulator::new(&cfg).unwrap();
-    let mut structural = cfg.clone();
-    structural.aero.enabled = false;
-    let shape = Model::new(&structural)
-        .unwrap()
-        .modes(1)
-        .unwrap()
-        .shapes
-        .remove(0);
-    let tip = shape[shape.len() - 2];
-    let off = shape.len() - sim.model().ndof();
-    let v: Vec<f64> = shape[off..].iter().map(|x| 0.1 * x / tip).collect();
-    sim.restart(&vec![0.0; v.len()], &v).unwrap();
-    sim
+    started(&flutter_config(elements)).unwrap()
 }
 
-/// `max |a − b| / max |b|`.
+/// Largest absolute deviation over the largest magnitude of the reference.
 fn relative_error(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len());
     let scale = b.iter().fold(0.0_f64, |m, x| m.max(x.abs()));

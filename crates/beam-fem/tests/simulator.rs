@@ -2,15 +2,13 @@
 
 use beam_fem::{ClampMethod, Model, ModelConfig, Simulator, Stretching, StretchingKind};
 
-/// The paper's flutter case (§IV.B, Table 2 read nondimensionally), T_s = 1 ms.
+mod common {
+    pub mod flutter_workload;
+}
+
+/// The paper's flutter case (§IV.B, Table 2 read nondimensionally), T_s = 1 ms, 20 elements.
 fn flutter_config() -> ModelConfig {
-    let mut cfg = ModelConfig::default();
-    cfg.aero.enabled = true;
-    cfg.aero.lambda = Some(600.0);
-    cfg.aero.mu = Some(0.1);
-    cfg.sampling.dt = 1e-3;
-    cfg.sampling.substeps = 10;
-    cfg
+    common::flutter_workload::flutter_config(20)
 }
 
 /// Max error of the simulator against the exact ZOH discretization of the linear model, over
@@ -204,4 +202,26 @@ fn tiny_responses_converge_and_scale_linearly() {
             "sample {k}: {s:e} x 1e6 vs {b:e} (peak {peak:e})"
         );
     }
+}
+
+/// The modal start is the same physical state on every mesh (unlike a point impulse): the tip
+/// moves at the requested velocity, and the tip responses on 20 and 40 elements agree to the
+/// discretization error of the first two modes (≤ 2e-6 relative in frequency at 20 elements,
+/// see tests/modes.rs), well inside 1e-3 over 20 samples. Mode 0 is refused.
+#[test]
+fn modal_start_is_mesh_independent() {
+    let run = |elements: usize| -> Vec<f64> {
+        let mut sim = Simulator::new(&common::flutter_workload::flutter_config(elements)).unwrap();
+        sim.set_initial_modal_velocity(1, 0.1).unwrap();
+        let n = sim.model().ndof();
+        assert!((sim.velocity()[n - 2] - 0.1).abs() <= 1e-15);
+        (0..20).map(|_| sim.step(0.0, 0.0).unwrap()).collect()
+    };
+    let (coarse, fine) = (run(20), run(40));
+    let peak = fine.iter().fold(0.0_f64, |m, y| m.max(y.abs()));
+    for (k, (c, f)) in coarse.iter().zip(&fine).enumerate() {
+        assert!((c - f).abs() <= 1e-3 * peak, "sample {k}: {c:e} vs {f:e}");
+    }
+    let mut sim = Simulator::new(&flutter_config()).unwrap();
+    assert!(sim.set_initial_modal_velocity(0, 0.1).is_err());
 }
