@@ -53,6 +53,34 @@ pub struct H2synResult {
     pub y: Mat<f64>,
 }
 
+/// The control and filter Riccati solutions of H2 synthesis, the same weights in both time
+/// domains: $X$ for $(A, B_2; C_1^\top C_1, D_{12}^\top D_{12}, C_1^\top D_{12})$ and $Y$ for
+/// the dual $(A^\top, C_2^\top; B_1 B_1^\top, D_{21} D_{21}^\top, B_1 D_{21}^\top)$.
+fn riccati_pair(
+    continuous: bool,
+    b: &crate::plant::PlantBlocks,
+) -> Result<(Mat<f64>, Mat<f64>), HinfError> {
+    let X = riccati(
+        continuous,
+        "X",
+        &b.a,
+        &b.b2,
+        &(tr(b.c1.as_ref()) * &b.c1),
+        &(tr(b.d12.as_ref()) * &b.d12),
+        &(tr(b.c1.as_ref()) * &b.d12),
+    )?;
+    let Y = riccati(
+        continuous,
+        "Y",
+        &tr(b.a.as_ref()),
+        &tr(b.c2.as_ref()),
+        &(&b.b1 * tr(b.b1.as_ref())),
+        &(&b.d21 * tr(b.d21.as_ref())),
+        &(&b.b1 * tr(b.d21.as_ref())),
+    )?;
+    Ok((X, Y))
+}
+
 /// Loop transformation for `D₂₂`: the controller `K̂ = (Â, B̂, Ĉ, D̂)` designed for the plant
 /// with `D₂₂` removed becomes `K = K̂ (I + D₂₂ K̂)⁻¹`, i.e. `u = (I + D̂ D₂₂)⁻¹(Ĉ x + D̂ y)`.
 fn undo_d22(
@@ -148,24 +176,7 @@ fn h2syn_continuous(p: &GeneralizedPlant) -> Result<H2synResult, HinfError> {
     let D21t = tr(b.d21.as_ref());
     let R1 = &D12t * &b.d12;
     let R2 = &b.d21 * &D21t;
-    let X = riccati(
-        true,
-        "X",
-        &b.a,
-        &b.b2,
-        &(tr(b.c1.as_ref()) * &b.c1),
-        &R1,
-        &(tr(b.c1.as_ref()) * &b.d12),
-    )?;
-    let Y = riccati(
-        true,
-        "Y",
-        &tr(b.a.as_ref()),
-        &tr(b.c2.as_ref()),
-        &(&b.b1 * tr(b.b1.as_ref())),
-        &R2,
-        &(&b.b1 * &D21t),
-    )?;
+    let (X, Y) = riccati_pair(true, &b)?;
     let singular = |what: &str| HinfError::AssumptionFailed {
         assumption: "D12'D12 and D21 D21' invertible".into(),
         detail: format!("{what} is numerically singular"),
@@ -201,24 +212,7 @@ fn h2syn_discrete(p: &GeneralizedPlant) -> Result<H2synResult, HinfError> {
         assumption: "D12'D12 + B2'XB2 and D21D21' + C2YC2' invertible".into(),
         detail: what.into(),
     };
-    let X = riccati(
-        false,
-        "X",
-        &b.a,
-        &b.b2,
-        &(tr(b.c1.as_ref()) * &b.c1),
-        &(tr(b.d12.as_ref()) * &b.d12),
-        &(tr(b.c1.as_ref()) * &b.d12),
-    )?;
-    let Y = riccati(
-        false,
-        "Y",
-        &tr(b.a.as_ref()),
-        &tr(b.c2.as_ref()),
-        &(&b.b1 * tr(b.b1.as_ref())),
-        &(&b.d21 * tr(b.d21.as_ref())),
-        &(&b.b1 * tr(b.d21.as_ref())),
-    )?;
+    let (X, Y) = riccati_pair(false, &b)?;
     let Rx = tr(b.d12.as_ref()) * &b.d12 + tr(b.b2.as_ref()) * &X * &b.b2;
     let F = -solve(
         &Rx,
