@@ -81,6 +81,24 @@ fn riccati_pair(
     Ok((X, Y))
 }
 
+/// The result for `controller`: its closed loop and ‖T_zw‖₂ (lti::h2_norm, `D₁₁` as given).
+fn finish(
+    p: &GeneralizedPlant,
+    controller: StateSpace,
+    x: Mat<f64>,
+    y: Mat<f64>,
+) -> Result<H2synResult, HinfError> {
+    let closed_loop = p.close_loop(&controller)?;
+    let h2_norm = lti::h2_norm(&closed_loop)?;
+    Ok(H2synResult {
+        controller,
+        closed_loop,
+        h2_norm,
+        x,
+        y,
+    })
+}
+
 /// Loop transformation for `D₂₂`: the controller `K̂ = (Â, B̂, Ĉ, D̂)` designed for the plant
 /// with `D₂₂` removed becomes `K = K̂ (I + D₂₂ K̂)⁻¹`, i.e. `u = (I + D̂ D₂₂)⁻¹(Ĉ x + D̂ y)`.
 fn undo_d22(
@@ -194,15 +212,7 @@ fn h2syn_continuous(p: &GeneralizedPlant) -> Result<H2synResult, HinfError> {
         &b.d22,
         p.sys.sample_time,
     )?;
-    let closed_loop = p.close_loop(&controller)?;
-    let h2_norm = lti::h2_norm(&closed_loop)?;
-    Ok(H2synResult {
-        controller,
-        closed_loop,
-        h2_norm,
-        x: X,
-        y: Y,
-    })
+    finish(p, controller, X, Y)
 }
 
 fn h2syn_discrete(p: &GeneralizedPlant) -> Result<H2synResult, HinfError> {
@@ -240,13 +250,5 @@ fn h2syn_discrete(p: &GeneralizedPlant) -> Result<H2synResult, HinfError> {
     let CKh = &F - &L0 * &b.c2;
     let DKh = L0;
     let controller = undo_d22(AKh, BKh, CKh, DKh, &b.d22, plant.sample_time)?;
-    let closed_loop = p.close_loop(&controller)?;
-    let h2_norm = lti::h2_norm(&closed_loop)?;
-    Ok(H2synResult {
-        controller,
-        closed_loop,
-        h2_norm,
-        x: X,
-        y: Y,
-    })
+    finish(p, controller, X, Y)
 }
