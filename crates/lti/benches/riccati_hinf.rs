@@ -1,5 +1,6 @@
 //! DARE and H∞-norm timings at 8, 17 and 40 states (the sizes of the paper's weighted plants
-//! and of larger FEM-based models). Run:
+//! and of larger FEM-based models), and the H∞ norm of a 34-state discrete closed loop (the
+//! final verification of crate hinf's γ search). Run:
 //! `cargo bench -p lti --bench riccati_hinf -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
@@ -43,6 +44,29 @@ fn modal_plant(n: usize) -> StateSpace {
     let d = Mat::<f64>::zeros(2, 2);
     let sys = StateSpace::new(a, b, c, d, SampleTime::Continuous).unwrap();
     c2d(&sys, 1e-3, Discretization::Zoh).unwrap()
+}
+
+/// The closed loop `T_zw` of hinf's `gamma_search` bench (34 states, dt = 5 ms), stored in
+/// `benches/data/closed_loop_34.json` (see its `description` field).
+fn closed_loop_34() -> StateSpace {
+    let text = include_str!("data/closed_loop_34.json");
+    let v: serde_json::Value = serde_json::from_str(text).expect("closed_loop_34.json");
+    let mat = |key: &str| {
+        let rows = v[key].as_array().expect("matrix rows");
+        let ncols = rows.first().map_or(0, |r| r.as_array().expect("row").len());
+        Mat::from_fn(rows.len(), ncols, |i, j| {
+            rows[i][j].as_f64().expect("matrix entry")
+        })
+    };
+    let dt = v["dt"].as_f64().expect("dt");
+    StateSpace::new(
+        mat("a"),
+        mat("b"),
+        mat("c"),
+        mat("d"),
+        SampleTime::Discrete(dt),
+    )
+    .expect("closed loop")
 }
 
 fn bench(c: &mut Criterion) {
@@ -124,6 +148,11 @@ fn bench(c: &mut Criterion) {
             bch.iter(|| hinf_norm(black_box(&p), 1e-8).unwrap())
         });
     }
+    // hinf's final check of its γ search, at the tolerance it uses.
+    let cl = closed_loop_34();
+    g.bench_function("closed_loop_34", |bch| {
+        bch.iter(|| hinf_norm(black_box(&cl), 1e-9).unwrap())
+    });
     g.finish();
 }
 

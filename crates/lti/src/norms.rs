@@ -12,25 +12,36 @@
 //! $$H(\gamma) = \begin{bmatrix} A + B R^{-1} D^\top C & B R^{-1} B^\top\\
 //!   -C^\top (I + D R^{-1} D^\top) C & -(A + B R^{-1} D^\top C)^\top\end{bmatrix},\quad
 //!   R = \gamma^2 I - D^\top D.$$
-//! Starting from a lower bound (σ at ω = 0, ∞ and at the pole magnitudes), each step sets
-//! `γ = (1 + 2 tol) γ_lb`, finds the imaginary-axis eigenvalues `jω₁ < … < jω_k` of `H(γ)`,
-//! and raises `γ_lb` to the largest `σ_max G` at the interval midpoints; when `H(γ)` has no
-//! imaginary eigenvalue, or none of the midpoints exceeds γ (so no level-set interval above γ
-//! exists), `γ_lb ≤ ‖G‖∞ ≤ (1 + 2 tol) γ_lb`. The peak is finally polished by a
-//! golden-section search inside the last level-set interval containing it (only ever raising
-//! the lower bound, which is always an attained value of σ_max).
+//! Starting from an attained lower bound `γ_lb`, each step sets `γ = (1 + 2 tol) γ_lb`, finds
+//! the imaginary-axis eigenvalues `jω₁ < … < jω_k` of `H(γ)`, and raises `γ_lb` to the
+//! largest `σ_max G` at the interval midpoints; when `H(γ)` has no imaginary eigenvalue, or
+//! none of the midpoints exceeds γ (so no level-set interval above γ exists),
+//! `γ_lb ≤ ‖G‖∞ ≤ (1 + 2 tol) γ_lb`. The peak is finally polished by a golden-section search
+//! inside the last level-set interval containing it (only ever raising the lower bound, which
+//! is always an attained value of σ_max).
 //!
 //! Discrete systems use the same iteration on the unit circle: `γ` is a singular value of
 //! `G(e^{jθ})` iff `e^{jθ}` is a zero of the Popov function `γ²I − G(z⁻¹)ᵀ G(z)`, i.e. a
 //! generalized eigenvalue of the symplectic pencil of the DARE with `Q = −CᵀC`, `S = −CᵀD`,
 //! `R = γ²I − DᵀD` (computed by QZ after compression and a structure-preserving scaling).
 //! Working with `A` itself avoids the bilinear map `(A + I)⁻¹(A − I)`, which loses digits
-//! when fast sampling crowds the poles at `z = 1`; the bilinear image (which preserves the norm
-//! exactly in exact arithmetic) is only used for a fast first pass whose result the pencil
-//! then certifies.
+//! when fast sampling crowds the poles at `z = 1`.
+//!
+//! **Start.** Each eigenvalue problem (a `2n × 2n` Hamiltonian or pencil) costs as much as
+//! hundreds of frequency-response evaluations, so the start is made good enough for the first
+//! test to certify it: σ at the ends of the range and at the pole frequencies (`|λ|`, resp.
+//! `arg λ / dt`), then a local maximization (uphill steps, then safeguarded parabolic
+//! interpolation) around the best few, with the resonance half-width (`|Re λ|`, resp.
+//! `|ln|λ|| / dt`) as the first step. These searches evaluate `G` on a Hessenberg realization
+//! `Â = Uᵀ T⁻¹ A T U` (`T` a power-of-two balancing, `U` orthogonal), where
+//! `(zI − Â)⁻¹ B̂` costs `O(n²)` instead of `O(n³)` (Laub 1981); the value kept at the
+//! argmax is re-evaluated by the reference dense solve. When the first level set is empty,
+//! one eigenvalue problem (and one eigenvalue computation of `A`, shared by the stability
+//! check and the candidates) is the whole cost.
 //!
 //! The Hamiltonian's eigenvalues are computed after balancing by exact powers of two, and
-//! every frequency-response solve is equilibrated: without that, a badly scaled model (a
+//! every kept frequency-response value comes from an equilibrated solve (the searches'
+//! Hessenberg solves run on the balanced `A`): without that, a badly scaled model (a
 //! companion form of a lightly damped mode) gave a norm wrong in the fifth digit.
 
 use crate::dense::{check_finite, eigenvalues, sigma_max_c, singular_values, solve};
@@ -77,9 +88,305 @@ pub struct HinfNorm {
 
 const MAX_ITER: usize = 60;
 
-/// `σ_max G(jω)` or `σ_max G(e^{jω dt})`.
+/// `σ_max G(jω)` or `σ_max G(e^{jω dt})`, by an equilibrated dense solve: the evaluation
+/// behind every value the iteration reports or compares with a level γ.
 fn sigma_at(sys: &StateSpace, w: f64) -> Result<f64, LtiError> {
     sigma_max_c(sys.eval(sys.frequency_point(w))?.as_ref())
+}
+
+/// Fast frequency response on a Hessenberg realization (Laub's method): with the exact
+/// power-of-two balancing `Ã = T⁻¹ A T` and an orthogonal reduction `Ã = U H Uᵀ`
+/// (`H` upper Hessenberg),
+/// $$G(z) = (C T U)\,(zI - H)^{-1}\,(U^\top T^{-1} B) + D,$$
+/// and `(zI − H) X = B̂` costs `O(n² m)` by Gaussian elimination with partial pivoting
+/// between neighbouring rows (a Hessenberg LU, growth at most `n`), instead of the
+/// `O(n³)` dense LU. It only steers the local searches for the argmax: every value the
+/// iteration keeps is re-evaluated by [`sigma_at`].
+struct HessenbergResponse {
+    /// `H`, row-major.
+    h: Vec<f64>,
+    /// `B̂ = Uᵀ T⁻¹ B`, row-major `n × m`.
+    b: Vec<f64>,
+    /// `Ĉ = C T U`, row-major `p × n`.
+    c: Vec<f64>,
+    d: Mat<f64>,
+    n: usize,
+    m: usize,
+    p: usize,
+}
+
+impl HessenbergResponse {
+    fn new(sys: &StateSpace) -> Self {
+        let (n, m, p) = (sys.nstates(), sys.ninputs(), sys.noutputs());
+        let (ab, t) = crate::balance::balance(sys.a.as_ref());
+        let mut h: Vec<f64> = (0..n * n).map(|k| ab[(k / n, k % n)]).collect();
+        let mut b: Vec<f64> = (0..n * m)
+            .map(|k| sys.b[(k / m, k % m)] / t[k / m])
+            .collect();
+        let mut c: Vec<f64> = (0..p * n)
+            .map(|k| sys.c[(k / n, k % n)] * t[k % n])
+            .collect();
+        // Householder reflections P = I − τ v vᵀ zeroing column k below its subdiagonal,
+        // applied as H ← P H P, B̂ ← P B̂, Ĉ ← Ĉ P.
+        let mut v = vec![0.0; n];
+        for k in 0..n.saturating_sub(2) {
+            let len = n - k - 1;
+            let x0 = h[(k + 1) * n + k];
+            let alpha = (k + 1..n)
+                .map(|i| h[i * n + k] * h[i * n + k])
+                .sum::<f64>()
+                .sqrt();
+            if alpha == 0.0 {
+                continue;
+            }
+            let beta = if x0 >= 0.0 { -alpha } else { alpha };
+            for (i, vi) in v[..len].iter_mut().enumerate() {
+                *vi = h[(k + 1 + i) * n + k];
+            }
+            v[0] -= beta;
+            let vv: f64 = v[..len].iter().map(|x| x * x).sum();
+            if vv == 0.0 {
+                continue;
+            }
+            let tau = 2.0 / vv;
+            let v = &v[..len];
+            // left: rows k+1.. (columns < k are already zero there)
+            for j in k..n {
+                let s = tau * (0..len).map(|i| v[i] * h[(k + 1 + i) * n + j]).sum::<f64>();
+                for i in 0..len {
+                    h[(k + 1 + i) * n + j] -= s * v[i];
+                }
+            }
+            for j in 0..m {
+                let s = tau * (0..len).map(|i| v[i] * b[(k + 1 + i) * m + j]).sum::<f64>();
+                for i in 0..len {
+                    b[(k + 1 + i) * m + j] -= s * v[i];
+                }
+            }
+            // right: columns k+1..
+            for row in h.chunks_exact_mut(n).chain(c.chunks_exact_mut(n)) {
+                let s = tau * (0..len).map(|i| v[i] * row[k + 1 + i]).sum::<f64>();
+                for i in 0..len {
+                    row[k + 1 + i] -= s * v[i];
+                }
+            }
+            h[(k + 1) * n + k] = beta;
+            for i in k + 2..n {
+                h[i * n + k] = 0.0;
+            }
+        }
+        Self {
+            h,
+            b,
+            c,
+            d: sys.d.clone(),
+            n,
+            m,
+            p,
+        }
+    }
+
+    /// `σ_max G(z)`; `None` if `zI − H` is numerically singular (z at a pole).
+    fn sigma(&self, z: C64) -> Result<Option<f64>, LtiError> {
+        let (n, m, p) = (self.n, self.m, self.p);
+        // zI − H, row-major; only the Hessenberg part is ever read.
+        let mut w = vec![C64::new(0.0, 0.0); n * n];
+        for i in 0..n {
+            for j in i.saturating_sub(1)..n {
+                w[i * n + j] = C64::new(-self.h[i * n + j], 0.0);
+            }
+            w[i * n + i] += z;
+        }
+        let mut x: Vec<C64> = self.b.iter().map(|&v| C64::new(v, 0.0)).collect();
+        for k in 0..n {
+            if k + 1 < n && w[(k + 1) * n + k].norm_sqr() > w[k * n + k].norm_sqr() {
+                for j in k..n {
+                    w.swap(k * n + j, (k + 1) * n + j);
+                }
+                for j in 0..m {
+                    x.swap(k * m + j, (k + 1) * m + j);
+                }
+            }
+            let piv = w[k * n + k];
+            if piv.norm_sqr() == 0.0 {
+                return Ok(None);
+            }
+            if k + 1 < n {
+                let l = w[(k + 1) * n + k] / piv;
+                if l.norm_sqr() != 0.0 {
+                    for j in k + 1..n {
+                        let u = w[k * n + j];
+                        w[(k + 1) * n + j] -= l * u;
+                    }
+                    for j in 0..m {
+                        let u = x[k * m + j];
+                        x[(k + 1) * m + j] -= l * u;
+                    }
+                }
+            }
+        }
+        for i in (0..n).rev() {
+            let inv = 1.0 / w[i * n + i];
+            for j in 0..m {
+                let mut s = x[i * m + j];
+                for k in i + 1..n {
+                    s -= w[i * n + k] * x[k * m + j];
+                }
+                x[i * m + j] = s * inv;
+            }
+        }
+        let g = Mat::<C64>::from_fn(p, m, |i, j| {
+            let mut s = C64::new(self.d[(i, j)], 0.0);
+            for k in 0..n {
+                s += self.c[i * n + k] * x[k * m + j];
+            }
+            s
+        });
+        if !g.is_all_finite() {
+            return Ok(None);
+        }
+        let s = if m == 1 || p == 1 {
+            // rank one: σ_max is the Euclidean norm
+            g.norm_l2()
+        } else {
+            sigma_max_c(g.as_ref())?
+        };
+        Ok(Some(s))
+    }
+}
+
+/// The time domain's frequency range `[0, w_max]` and its search scale: `σ_max` as a function
+/// of ω through the fast evaluator (falling back to [`sigma_at`] at a pole).
+struct Response<'a> {
+    sys: &'a StateSpace,
+    fast: HessenbergResponse,
+    /// π/dt (discrete) or ∞.
+    w_max: f64,
+}
+
+impl Response<'_> {
+    fn sigma(&self, w: f64) -> Result<f64, LtiError> {
+        match self.fast.sigma(self.sys.frequency_point(w))? {
+            Some(s) => Ok(s),
+            None => sigma_at(self.sys, w),
+        }
+    }
+
+    /// A local maximum of `σ_max` near `w0` (with `s0 = σ(w0)`): uphill steps from `w0` of
+    /// length `h`, growing by the golden ratio, until the maximum is bracketed, then
+    /// [`parabolic_max`]. Returns `(ω, σ)` with `σ ≥ s0`, and the range of frequencies the
+    /// climb went through.
+    fn local_max(&self, w0: f64, s0: f64, h: f64) -> Result<(f64, f64, (f64, f64)), LtiError> {
+        const PHI: f64 = 1.618_033_988_749_895;
+        let clamp = |w: f64| w.clamp(0.0, self.w_max);
+        let (wr, wl) = (clamp(w0 + h), clamp(w0 - h));
+        let sr = if wr > w0 {
+            self.sigma(wr)?
+        } else {
+            f64::NEG_INFINITY
+        };
+        let sl = if wl < w0 {
+            self.sigma(wl)?
+        } else {
+            f64::NEG_INFINITY
+        };
+        let (lo, mid, hi) = if sr <= s0 && sl <= s0 {
+            if wr == w0 || wl == w0 {
+                // a maximum at the end of the range
+                return Ok((w0, s0, (wl, wr)));
+            }
+            ((wl, sl), (w0, s0), (wr, sr))
+        } else {
+            let dir = if sr > sl { 1.0 } else { -1.0 };
+            let mut prev = (w0, s0);
+            let mut cur = if dir > 0.0 { (wr, sr) } else { (wl, sl) };
+            let mut step = h;
+            let mut next = None;
+            for _ in 0..MAX_ITER {
+                step *= PHI;
+                let w = clamp(cur.0 + dir * step);
+                if w == cur.0 {
+                    break;
+                }
+                let s = self.sigma(w)?;
+                if s <= cur.1 {
+                    next = Some((w, s));
+                    break;
+                }
+                (prev, cur) = (cur, (w, s));
+            }
+            let Some(next) = next else {
+                // still climbing at the end of the range (or after MAX_ITER steps)
+                return Ok((cur.0, cur.1, (w0.min(cur.0), w0.max(cur.0))));
+            };
+            if dir > 0.0 {
+                (prev, cur, next)
+            } else {
+                (next, cur, prev)
+            }
+        };
+        let (w, s) = parabolic_max(|w| self.sigma(w), lo, mid, hi, 1e-9 * h)?;
+        Ok((w, s, (lo.0.min(wl), hi.0.max(wr))))
+    }
+}
+
+/// Maximum of `f` inside a bracket `a < b < c` with `f(b) ≥ f(a), f(c)`, by successive
+/// parabolic interpolation safeguarded with golden-section steps. The parabola through the
+/// three points, `P(x) = f_a + d₁(x − a) + β(x − a)(x − b)`, has its vertex at
+/// `u = b − α/(2β)` (`α = P'(b) = d₁ + β(b − a)`) with predicted gain `P(u) − f_b = −α²/(4β)`;
+/// the search stops when that gain is below `1e-14·f_b` (the maximum is then known far
+/// beyond any admissible `rel_tol`), when the bracket is shorter than `xtol`, or after 100
+/// steps. Returns the best evaluated point, so `σ ≥ f(b)`.
+fn parabolic_max(
+    f: impl Fn(f64) -> Result<f64, LtiError>,
+    (mut a, mut fa): (f64, f64),
+    (mut b, mut fb): (f64, f64),
+    (mut c, mut fc): (f64, f64),
+    xtol: f64,
+) -> Result<(f64, f64), LtiError> {
+    const GOLD: f64 = 0.381_966_011_250_105_1;
+    for _ in 0..100 {
+        let width = c - a;
+        if !(width > xtol.max(4.0 * f64::EPSILON * b.abs())) {
+            break;
+        }
+        let d1 = (fb - fa) / (b - a);
+        let beta = ((fc - fb) / (c - b) - d1) / width;
+        let alpha = d1 + beta * (b - a);
+        // keep new points off the bracket points by a small fraction of the bracket
+        let delta = 1e-3 * width;
+        let mut u = f64::NAN;
+        if beta < 0.0 {
+            if -alpha * alpha / (4.0 * beta) <= 1e-14 * fb.abs() {
+                break;
+            }
+            u = b - alpha / (2.0 * beta);
+            if (u - b).abs() < delta {
+                u = if u >= b { b + delta } else { b - delta };
+            }
+        }
+        if !(u > a + delta && u < c - delta) {
+            // no usable vertex: golden step into the larger half
+            u = if c - b > b - a {
+                b + GOLD * (c - b)
+            } else {
+                b - GOLD * (b - a)
+            };
+        }
+        let fu = f(u)?;
+        if u > b {
+            if fu > fb {
+                (a, fa, b, fb) = (b, fb, u, fu);
+            } else {
+                (c, fc) = (u, fu);
+            }
+        } else if fu > fb {
+            (c, fc, b, fb) = (b, fb, u, fu);
+        } else {
+            (a, fa) = (u, fu);
+        }
+    }
+    Ok((b, fb))
 }
 
 /// Outcome of the level-set iteration: the attained lower bound, its frequency, and the
@@ -90,66 +397,83 @@ struct LevelSet {
     bracket: Option<(f64, f64)>,
 }
 
-/// Continuous-time level-set iteration.
-/// `start`: a known attained `(σ, ω)` to begin from instead of the initial candidates.
-fn level_set(sys: &StateSpace, tol: f64, start: Option<(f64, f64)>) -> Result<LevelSet, LtiError> {
-    let (n, m, p) = (sys.nstates(), sys.ninputs(), sys.noutputs());
-    // Initial lower bound from σ_max at the ends of the frequency range and at the pole
-    // frequencies (resonances sit near |λ| in continuous time, at arg λ / dt in discrete).
-    let (mut glb, mut wpk, cands) = match sys.sample_time {
-        SampleTime::Continuous => {
-            let sd = singular_values(sys.d.as_ref(), "σ(D)")?
-                .first()
-                .copied()
-                .unwrap_or(0.0);
-            let mut c = vec![0.0];
-            c.extend(
-                sys.poles()?
-                    .iter()
-                    .filter(|z| z.im >= 0.0)
-                    .map(|z| z.norm()),
-            );
-            (sd, f64::INFINITY, c)
+/// Number of the best pole-frequency candidates refined by a local maximization.
+const REFINED_CANDIDATES: usize = 3;
+
+/// Initial lower bound `(σ, ω)`: σ at the ends of the frequency range and at the pole
+/// frequencies (resonances sit near `|λ|` in continuous time, at `arg λ / dt` in discrete),
+/// then a local maximization around the best [`REFINED_CANDIDATES`] pole frequencies, with
+/// the resonance half-width (`|Re λ|`, resp. `|ln |λ|| / dt`) as the first step. A start
+/// within `2·rel_tol` of the peak lets the first level-set test already certify it, so the
+/// common case costs a single eigenvalue problem.
+fn initial_bound(rsp: &Response<'_>, poles: &[C64]) -> Result<(f64, f64), LtiError> {
+    let sys = rsp.sys;
+    // (ω, step) of each pole candidate
+    let cands: Vec<(f64, f64)> = poles
+        .iter()
+        .filter(|z| z.im >= 0.0)
+        .map(|z| match sys.sample_time {
+            SampleTime::Continuous => (z.norm(), z.re.abs()),
+            SampleTime::Discrete(dt) => (z.arg().abs() / dt, z.norm().ln().abs() / dt),
+        })
+        .filter(|(w, _)| w.is_finite())
+        .collect();
+    let mut scored: Vec<(f64, f64, f64)> = Vec::with_capacity(cands.len());
+    for &(w, h) in &cands {
+        scored.push((rsp.sigma(w)?, w, h));
+    }
+    // best first; ties keep the pole order (deterministic)
+    scored.sort_by(|x, y| y.0.partial_cmp(&x.0).unwrap_or(std::cmp::Ordering::Equal));
+    let (mut best_s, mut best_w) = (f64::NEG_INFINITY, 0.0);
+    // frequency ranges already climbed through: a candidate inside one leads to the same peak
+    let mut covered: Vec<(f64, f64)> = Vec::new();
+    for &(s, w, h) in scored.iter().take(REFINED_CANDIDATES) {
+        if covered.iter().any(|&(lo, hi)| lo <= w && w <= hi) {
+            continue;
         }
-        SampleTime::Discrete(dt) => {
-            let nyq = std::f64::consts::PI / dt;
-            let mut c = vec![0.0, nyq];
-            c.extend(
-                sys.poles()?
-                    .iter()
-                    .filter(|z| z.im >= 0.0)
-                    .map(|z| z.arg().abs() / dt),
-            );
-            (0.0, 0.0, c)
+        // a step below 1e-9 of the frequency scale (a pole on the boundary) would stall the
+        // climb; above the range it would jump over the peak
+        let scale = if rsp.w_max.is_finite() {
+            rsp.w_max
+        } else {
+            w.max(f64::MIN_POSITIVE)
+        };
+        let h = h.clamp(1e-9 * scale, 0.25 * scale);
+        let (w, s, range) = rsp.local_max(w, s, h)?;
+        covered.push(range);
+        if s > best_s {
+            (best_s, best_w) = (s, w);
         }
+    }
+    // the ends of the frequency range
+    let ends: &[f64] = match sys.sample_time {
+        SampleTime::Continuous => &[0.0],
+        SampleTime::Discrete(dt) => &[0.0, std::f64::consts::PI / dt],
     };
-    if n == 0 || m == 0 || p == 0 {
+    for &w in ends {
+        let s = rsp.sigma(w)?;
+        if s > best_s {
+            (best_s, best_w) = (s, w);
+        }
+    }
+    // the value kept is evaluated by the reference evaluator
+    let mut start = (sigma_at(sys, best_w)?, best_w);
+    if !sys.is_discrete() {
         let sd = singular_values(sys.d.as_ref(), "σ(D)")?
             .first()
             .copied()
             .unwrap_or(0.0);
-        return Ok(LevelSet {
-            value: sd,
-            peak: if sys.is_discrete() {
-                0.0
-            } else {
-                f64::INFINITY
-            },
-            bracket: None,
-        });
-    }
-    if let Some((v, w)) = start {
-        glb = v;
-        wpk = w;
-    } else {
-        for &w in &cands {
-            let s = sigma_at(sys, w)?;
-            if s > glb {
-                glb = s;
-                wpk = w;
-            }
+        if sd > start.0 {
+            start = (sd, f64::INFINITY);
         }
     }
+    Ok(start)
+}
+
+/// Level-set iteration from the attained lower bound `start = (σ, ω)`: on the imaginary axis
+/// (continuous) or the unit circle (discrete).
+fn level_set(sys: &StateSpace, tol: f64, start: (f64, f64)) -> Result<LevelSet, LtiError> {
+    let (mut glb, mut wpk) = start;
     if glb == 0.0 {
         return Ok(LevelSet {
             value: 0.0,
@@ -213,10 +537,13 @@ fn level_set(sys: &StateSpace, tol: f64, start: Option<(f64, f64)>) -> Result<Le
     })
 }
 
+/// Golden-section search for a maximum of `f` on `[lo, hi]`, until the bracket is shorter
+/// than `xtol` (or 1e-15 relative) or after `iters` steps.
 fn golden_max(
     f: impl Fn(f64) -> Result<f64, LtiError>,
     lo: f64,
     hi: f64,
+    xtol: f64,
     iters: usize,
 ) -> Result<(f64, f64), LtiError> {
     let r = 0.5 * (5f64.sqrt() - 1.0);
@@ -225,6 +552,9 @@ fn golden_max(
     let mut x2 = a + r * (b - a);
     let (mut f1, mut f2) = (f(x1)?, f(x2)?);
     for _ in 0..iters {
+        if b - a <= xtol.max(1e-15 * b.abs()) {
+            break;
+        }
         if f1 > f2 {
             b = x2;
             x2 = x1;
@@ -237,9 +567,6 @@ fn golden_max(
             f1 = f2;
             x2 = a + r * (b - a);
             f2 = f(x2)?;
-        }
-        if b - a <= 1e-15 * b.abs() {
-            break;
         }
     }
     Ok(if f1 > f2 { (x1, f1) } else { (x2, f2) })
@@ -376,62 +703,6 @@ fn pencil_eigenvalues(mut a: Mat<f64>, mut b: Mat<f64>) -> Result<Vec<(C64, C64)
     Ok(pairs)
 }
 
-/// Bilinear map of a discrete system, `z = (1 + s)/(1 − s)`: `G_c(s) = G_d((1+s)/(1−s))`.
-fn bilinear_to_continuous(sys: &StateSpace) -> Result<StateSpace, LtiError> {
-    let n = sys.nstates();
-    let api = &sys.a + Mat::<f64>::identity(n, n);
-    let why = "A has an eigenvalue at z = −1";
-    let ac = solve(
-        api.as_ref(),
-        (&sys.a - Mat::<f64>::identity(n, n)).as_ref(),
-        "A + I",
-        why,
-    )?;
-    let pb = solve(api.as_ref(), sys.b.as_ref(), "A + I", why)?;
-    let cp = crate::dense::rsolve(api.as_ref(), sys.c.as_ref(), "A + I", why)?;
-    let r = std::f64::consts::SQRT_2;
-    let d = &sys.d - &sys.c * &pb;
-    StateSpace::new(
-        ac,
-        &pb * faer::Scale(r),
-        &cp * faer::Scale(r),
-        d,
-        SampleTime::Continuous,
-    )
-}
-
-/// Discrete level set: a fast first pass on the bilinear image (real Hamiltonian
-/// eigenvalues), then certification — and, if needed, continuation — on the unit circle
-/// with the symplectic pencil, starting from the first pass's peak re-evaluated on the
-/// original system. Typically the second stage is a single QZ that finds no crossing.
-fn level_set_discrete(sys: &StateSpace, tol: f64, dt: f64) -> Result<LevelSet, LtiError> {
-    let theta = |w: f64| {
-        if w.is_infinite() {
-            std::f64::consts::PI
-        } else {
-            2.0 * w.atan()
-        }
-    };
-    let Ok(image) = bilinear_to_continuous(sys) else {
-        return level_set(sys, tol, None);
-    };
-    let coarse = level_set(&image, tol, None)?;
-    let peak = theta(coarse.peak) / dt;
-    let mut start = (sigma_at(sys, peak)?, peak);
-    // the ends of the range on the original system, in case rounding in the image hid them
-    for w in [0.0, std::f64::consts::PI / dt] {
-        let s = sigma_at(sys, w)?;
-        if s > start.0 {
-            start = (s, w);
-        }
-    }
-    let fine = level_set(sys, tol, Some(start))?;
-    let bracket = fine.bracket.or(coarse
-        .bracket
-        .map(|(lo, hi)| (theta(lo) / dt, theta(hi) / dt)));
-    Ok(LevelSet { bracket, ..fine })
-}
-
 /// H∞ norm of a stable system to relative tolerance `rel_tol` (e.g. `1e-8`).
 ///
 /// Errors: [`LtiError::Unstable`]; `rel_tol` outside `[1e-14, 0.1]`;
@@ -444,16 +715,40 @@ pub fn hinf_norm(sys: &StateSpace, rel_tol: f64) -> Result<HinfNorm, LtiError> {
             allowed: "in [1e-14, 0.1]".into(),
         });
     }
-    sys.require_stable("hinf_norm")?;
-    let ls = match sys.sample_time {
-        SampleTime::Continuous => level_set(sys, rel_tol, None)?,
-        SampleTime::Discrete(dt) => level_set_discrete(sys, rel_tol, dt)?,
+    // The poles serve both the stability check and the initial candidates.
+    let poles = sys.poles()?;
+    require_stable_poles(sys, &poles)?;
+    let (n, m, p) = (sys.nstates(), sys.ninputs(), sys.noutputs());
+    if n == 0 || m == 0 || p == 0 {
+        let sd = singular_values(sys.d.as_ref(), "σ(D)")?
+            .first()
+            .copied()
+            .unwrap_or(0.0);
+        return Ok(HinfNorm {
+            value: sd,
+            peak_frequency: if sys.is_discrete() {
+                0.0
+            } else {
+                f64::INFINITY
+            },
+        });
+    }
+    let rsp = Response {
+        sys,
+        fast: HessenbergResponse::new(sys),
+        w_max: match sys.sample_time {
+            SampleTime::Continuous => f64::INFINITY,
+            SampleTime::Discrete(dt) => std::f64::consts::PI / dt,
+        },
     };
+    let start = initial_bound(&rsp, &poles)?;
+    let ls = level_set(sys, rel_tol, start)?;
     let (mut value, mut peak) = (ls.value, ls.peak);
     // Golden-section polish inside the last level-set interval around the peak (only ever
     // raising the attained lower bound).
     if let Some((lo, hi)) = ls.bracket.filter(|(lo, hi)| hi > lo) {
-        let (w, s) = golden_max(|w| sigma_at(sys, w), lo, hi, 80)?;
+        let (w, _) = golden_max(|w| rsp.sigma(w), lo, hi, 0.0, 80)?;
+        let s = sigma_at(sys, w)?;
         if s > value {
             value = s;
             peak = w;
@@ -463,4 +758,114 @@ pub fn hinf_norm(sys: &StateSpace, rel_tol: f64) -> Result<HinfNorm, LtiError> {
         value,
         peak_frequency: peak,
     })
+}
+
+/// [`StateSpace::require_stable`] from already computed poles (same error).
+fn require_stable_poles(sys: &StateSpace, poles: &[C64]) -> Result<(), LtiError> {
+    let (ok, measure, allowed, value) = if sys.is_discrete() {
+        let r = poles.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        (r < 1.0, "spectral radius of A", "< 1", r)
+    } else {
+        let a = poles.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
+        (a < 0.0, "spectral abscissa of A", "< 0", a)
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(LtiError::Unstable {
+            operation: "hinf_norm",
+            measure,
+            value,
+            allowed,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The closed loop of hinf's `gamma_search` bench (34 states, dt = 5 ms).
+    fn closed_loop_34() -> StateSpace {
+        let text = include_str!("../benches/data/closed_loop_34.json");
+        let v: serde_json::Value = serde_json::from_str(text).expect("json");
+        let mat = |key: &str| {
+            let rows = v[key].as_array().expect("rows");
+            let ncols = rows[0].as_array().expect("row").len();
+            Mat::from_fn(rows.len(), ncols, |i, j| {
+                rows[i][j].as_f64().expect("entry")
+            })
+        };
+        let dt = v["dt"].as_f64().expect("dt");
+        StateSpace::new(
+            mat("a"),
+            mat("b"),
+            mat("c"),
+            mat("d"),
+            SampleTime::Discrete(dt),
+        )
+        .expect("closed loop")
+    }
+
+    // Reference: 0.8111274612969211, the value of the previous algorithm (bilinear first
+    // pass, unit-circle pencil, golden polish; commit a05f7fc), also the file's
+    // `closed_loop_norm`. Both values are attained σ within a factor (1 + 2·rel_tol) of the
+    // norm, so they agree to 2·rel_tol = 2e-9 relative.
+    #[test]
+    fn closed_loop_34_norm_matches_the_reference() {
+        let sys = closed_loop_34();
+        let h = hinf_norm(&sys, 1e-9).unwrap();
+        let reference = 0.811_127_461_296_921_1;
+        assert!(
+            (h.value - reference).abs() <= 2e-9 * reference,
+            "{} vs {reference}",
+            h.value
+        );
+        // The value is attained at the reported frequency (reference evaluator).
+        let at_peak = sigma_at(&sys, h.peak_frequency).unwrap();
+        assert!((at_peak - h.value).abs() <= 1e-14 * h.value);
+        // Independent lower bounds: a uniform grid of 4001 points on [0, π/dt] may not exceed
+        // the certified upper bound (1 + 2·rel_tol)·value. The grid spacing 0.157 rad/s is
+        // small against the peak's half-width (|ln|λ||/dt ≈ 2 rad/s of its pole), so its
+        // maximum, at the peak, is within (0.08/2)²/2 ≈ 1e-3 of the norm.
+        let nyq = std::f64::consts::PI / 0.005;
+        let (mut gmax, mut gw) = (0.0, 0.0);
+        for k in 0..=4000 {
+            let w = nyq * k as f64 / 4000.0;
+            let s = sigma_at(&sys, w).unwrap();
+            if s > gmax {
+                (gmax, gw) = (s, w);
+            }
+        }
+        assert!(gmax <= (1.0 + 2e-9) * h.value, "grid {gmax} > {}", h.value);
+        assert!(gmax >= (1.0 - 1e-3) * h.value, "grid {gmax} vs {}", h.value);
+        assert!((gw - h.peak_frequency).abs() <= nyq / 4000.0);
+    }
+
+    // Reference: the equilibrated dense solve `sigma_at`. The Hessenberg realization is an
+    // exact balancing plus an orthogonal similarity, both backward stable, so the two agree
+    // to a modest multiple of ε·n relative on this well-conditioned loop (1e-12).
+    #[test]
+    fn hessenberg_response_matches_the_dense_solve() {
+        let sys = closed_loop_34();
+        let fast = HessenbergResponse::new(&sys);
+        let nyq = std::f64::consts::PI / 0.005;
+        for k in 0..=200 {
+            let w = nyq * k as f64 / 200.0;
+            let s = fast.sigma(sys.frequency_point(w)).unwrap().unwrap();
+            let r = sigma_at(&sys, w).unwrap();
+            assert!((s - r).abs() <= 1e-12 * r, "ω = {w}: {s} vs {r}");
+        }
+    }
+
+    // Reference: the analytic maximum of f(x) = 1/(1 + (x − 0.3)²/0.01) at x = 0.3, f = 1.
+    // Stopping rule: predicted gain < 1e-14, so f is within ~1e-14 of its maximum.
+    #[test]
+    fn parabolic_max_finds_an_analytic_peak() {
+        let f = |x: f64| Ok(1.0 / (1.0 + (x - 0.3) * (x - 0.3) / 0.01));
+        let pt = |x: f64| (x, f(x).unwrap());
+        let (x, fx) = parabolic_max(f, pt(0.0), pt(0.2), pt(1.0), 1e-12).unwrap();
+        assert!(1.0 - fx <= 1e-13, "{fx}");
+        assert!((x - 0.3).abs() <= 1e-6, "{x}");
+    }
 }
