@@ -6,7 +6,8 @@
 
 use crate::LtiError;
 use faer::prelude::*;
-use faer::Mat;
+use faer::traits::pulp::{Arch, Simd, WithSimd};
+use faer::{Mat, MatMut};
 use num_complex::Complex64 as C64;
 
 /// Real matrix as a complex one.
@@ -105,24 +106,27 @@ pub(crate) fn singular_threshold(n: usize) -> f64 {
     (n.max(1) as f64) * f64::EPSILON
 }
 
+/// `2^(−⌊log₂ x⌋)`, the power of two that brings a positive `x` into [1, 2); 1 for zero or
+/// non-finite `x`.
+fn pow2_scale(x: f64) -> f64 {
+    // From the exponent bits for normal x (exact, and ~10× cheaper than log2/floor/powi,
+    // which were half the cost of the small solves in the doubling iteration); subnormal
+    // or extreme exponents take the general formula.
+    if !(x > 0.0 && x.is_finite()) {
+        return 1.0;
+    }
+    let e = ((x.to_bits() >> 52) & 0x7ff) as i32 - 1023;
+    if (-1022..=1022).contains(&e) {
+        f64::from_bits(((1023 - e) as u64) << 52)
+    } else {
+        2f64.powi(-(x.log2().floor() as i32))
+    }
+}
+
 /// Power-of-two row and column scalings `(r, c)` that make every row, then every column, of
 /// `diag(r) A diag(c)` have largest entry in [1, 2) (LAPACK `xGEEQU` style). `|aᵢⱼ|` comes
 /// from `abs`; zero rows or columns keep factor 1.
 fn equilibration(n: usize, abs: impl Fn(usize, usize) -> f64) -> (Vec<f64>, Vec<f64>) {
-    // 2^(−⌊log₂ x⌋) from the exponent bits for normal x (exact, and ~10× cheaper than
-    // log2/floor/powi, which were half the cost of the small solves in the doubling
-    // iteration); subnormal or extreme exponents take the general formula.
-    let pow2 = |x: f64| {
-        if !(x > 0.0 && x.is_finite()) {
-            return 1.0;
-        }
-        let e = ((x.to_bits() >> 52) & 0x7ff) as i32 - 1023;
-        if (-1022..=1022).contains(&e) {
-            f64::from_bits(((1023 - e) as u64) << 52)
-        } else {
-            2f64.powi(-(x.log2().floor() as i32))
-        }
-    };
     // column-major traversal (faer's storage order); maxima are order-independent
     let mut rmax = vec![0.0f64; n];
     for j in 0..n {
@@ -130,9 +134,9 @@ fn equilibration(n: usize, abs: impl Fn(usize, usize) -> f64) -> (Vec<f64>, Vec<
             *m = m.max(abs(i, j));
         }
     }
-    let r: Vec<f64> = rmax.into_iter().map(pow2).collect();
+    let r: Vec<f64> = rmax.into_iter().map(pow2_scale).collect();
     let c: Vec<f64> = (0..n)
-        .map(|j| pow2((0..n).map(|i| r[i] * abs(i, j)).fold(0.0, f64::max)))
+        .map(|j| pow2_scale((0..n).map(|i| r[i] * abs(i, j)).fold(0.0, f64::max)))
         .collect();
     (r, c)
 }
@@ -169,6 +173,214 @@ pub(crate) fn solve(
         return Err(singular());
     }
     Ok(x)
+}
+
+/// Workspace of [`solve`] for repeated `n × n` solves with `k` right-hand sides, so that
+/// an iteration (the doubling DARE solver) allocates once instead of at every step: the
+/// caller writes `A` into [`Self::lhs_mut`] and `B` into [`Self::rhs_mut`], then
+/// [`Self::solve`] returns a view of `X = A⁻¹ B`.
+///
+/// The solve is Gaussian elimination with partial pivoting on the augmented matrix
+/// `[D_r A D_c | D_r B]`, followed by back substitution with `U`: the arithmetic of an LU
+/// factorization followed by two triangular solves, but the unit lower factor is applied
+/// to `B` while it is formed and never stored. The augmented matrix is kept row-major, so
+/// that every update runs along a whole row (`n + k` entries) rather than along the short
+/// columns below the pivot: at `n ≈ 17` this is several times faster than faer's recursive
+/// LU and triangular solves, whose per-call set-up dominates at that size.
+pub(crate) struct SolveWorkspace {
+    n: usize,
+    k: usize,
+    r: Vec<f64>,
+    c: Vec<f64>,
+    /// `[A | B]`, `n × (n + k)` row-major.
+    aug: Vec<f64>,
+}
+
+impl SolveWorkspace {
+    pub(crate) fn new(n: usize, k: usize) -> Self {
+        Self {
+            n,
+            k,
+            r: vec![1.0; n],
+            c: vec![1.0; n],
+            aug: vec![0.0; n * (n + k)],
+        }
+    }
+
+    /// Row-major view of columns `j0 .. j0 + ncols` of the augmented matrix.
+    fn view_mut(&mut self, j0: usize, ncols: usize) -> MatMut<'_, f64> {
+        let (n, w) = (self.n, self.n + self.k);
+        if n == 0 {
+            return MatMut::from_column_major_slice_mut(&mut [], 0, ncols);
+        }
+        // A row-major n × ncols matrix with row stride w is the transpose of a column-major
+        // ncols × n one with column stride w.
+        MatMut::from_column_major_slice_with_stride_mut(&mut self.aug[j0..], ncols, n, w)
+            .transpose_mut()
+    }
+
+    /// The matrix `A` (contents on entry to [`Self::solve`]).
+    pub(crate) fn lhs_mut(&mut self) -> MatMut<'_, f64> {
+        self.view_mut(0, self.n)
+    }
+
+    /// The right-hand sides `B` (contents on entry to [`Self::solve`]).
+    pub(crate) fn rhs_mut(&mut self) -> MatMut<'_, f64> {
+        self.view_mut(self.n, self.k)
+    }
+
+    /// `X = A⁻¹ B` for the matrices written into [`Self::lhs_mut`] and [`Self::rhs_mut`]
+    /// (both are overwritten): the same equilibration, pivot-ratio test and errors as
+    /// [`solve`].
+    pub(crate) fn solve(&mut self, what: &str, why: &str) -> Result<MatRef<'_, f64>, LtiError> {
+        let (n, k) = (self.n, self.k);
+        let w = n + k;
+        if n == 0 {
+            return Ok(self.view_mut(n, k).into_const());
+        }
+        self.equilibrate();
+        Arch::new().dispatch(Eliminate {
+            n,
+            aug: &mut self.aug,
+        });
+        let rc = pivot_ratio((0..n).map(|i| self.aug[i * w + i].abs()));
+        let singular = || LtiError::Singular {
+            what: what.to_string(),
+            rcond: rc,
+            why: why.to_string(),
+        };
+        if !(rc > singular_threshold(n)) {
+            return Err(singular());
+        }
+        Arch::new().dispatch(BackSubstitute {
+            n,
+            aug: &mut self.aug,
+        });
+        let mut finite = true;
+        for (row, ci) in self.aug.chunks_exact_mut(w).zip(&self.c) {
+            for y in &mut row[n..] {
+                *y *= ci;
+                finite &= y.is_finite();
+            }
+        }
+        if !finite {
+            return Err(singular());
+        }
+        Ok(self.view_mut(n, k).into_const())
+    }
+
+    /// `[A | B] ← [D_r A D_c | D_r B]` with the scalings of [`equilibration`] (the same
+    /// factors: maxima do not depend on the traversal order), `D_c` kept for the solution.
+    fn equilibrate(&mut self) {
+        let (n, w) = (self.n, self.n + self.k);
+        let (r, c) = (&mut self.r, &mut self.c);
+        c.fill(0.0);
+        for (row, ri) in self.aug.chunks_exact(w).zip(r.iter_mut()) {
+            let m = row[..n].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            *ri = pow2_scale(m);
+            for (cj, x) in c.iter_mut().zip(&row[..n]) {
+                *cj = cj.max(*ri * x.abs());
+            }
+        }
+        for cj in c.iter_mut() {
+            *cj = pow2_scale(*cj);
+        }
+        for (row, ri) in self.aug.chunks_exact_mut(w).zip(r.iter()) {
+            let (lhs, rhs) = row.split_at_mut(n);
+            for (x, cj) in lhs.iter_mut().zip(c.iter()) {
+                *x = *x * ri * cj;
+            }
+            for x in rhs {
+                *x *= ri;
+            }
+        }
+    }
+}
+
+// The two kernels run through pulp's runtime dispatch (faer's SIMD layer) so that the
+// plain loops below are compiled, and auto-vectorized, for AVX2/FMA-class CPUs too (the
+// crate is built for baseline x86-64). No fused multiply-add is formed (Rust never
+// contracts `x − f·y`), so the results do not depend on the instruction set.
+struct Eliminate<'a> {
+    n: usize,
+    aug: &'a mut [f64],
+}
+
+impl WithSimd for Eliminate<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, _simd: S) {
+        eliminate(self.n, self.aug)
+    }
+}
+
+struct BackSubstitute<'a> {
+    n: usize,
+    aug: &'a mut [f64],
+}
+
+impl WithSimd for BackSubstitute<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, _simd: S) {
+        back_substitute(self.n, self.aug)
+    }
+}
+
+/// Gaussian elimination with partial pivoting (largest |entry| of the column, first on
+/// ties, as LAPACK `xGETF2`) of the `n × n` left block of the row-major `aug` (`n` rows),
+/// applied to whole rows: afterwards the left block holds `U` on and above the diagonal
+/// (multipliers are not kept) and the right block holds `L⁻¹ P B`.
+#[inline(always)]
+fn eliminate(n: usize, aug: &mut [f64]) {
+    let w = aug.len() / n;
+    for p in 0..n {
+        let mut imax = p;
+        let mut max = 0.0f64;
+        for i in p..n {
+            let v = aug[i * w + p].abs();
+            if v > max {
+                max = v;
+                imax = i;
+            }
+        }
+        let (top, below) = aug.split_at_mut((p + 1) * w);
+        let pivot_row = &mut top[p * w..];
+        if imax != p {
+            pivot_row[p..].swap_with_slice(&mut below[(imax - p - 1) * w + p..(imax - p) * w]);
+        }
+        let inv = pivot_row[p].recip();
+        let pivot_row = &pivot_row[p + 1..];
+        for row in below.chunks_exact_mut(w) {
+            let l = row[p] * inv;
+            for (x, y) in row[p + 1..].iter_mut().zip(pivot_row) {
+                *x -= l * y;
+            }
+        }
+    }
+}
+
+/// `Y ← U⁻¹ Y` for the upper triangle `U` of the left `n × n` block of the row-major
+/// `aug` and its right block `Y`: row `p` of the solution, from the last, then its
+/// multiples subtracted from the rows above.
+#[inline(always)]
+fn back_substitute(n: usize, aug: &mut [f64]) {
+    let w = aug.len() / n;
+    for p in (0..n).rev() {
+        let (above, rest) = aug.split_at_mut(p * w);
+        let row = &mut rest[..w];
+        let d = row[p];
+        for y in &mut row[n..] {
+            *y /= d;
+        }
+        let row = &row[n..];
+        for other in above.chunks_exact_mut(w) {
+            let u = other[p];
+            for (x, y) in other[n..].iter_mut().zip(row) {
+                *x -= u * y;
+            }
+        }
+    }
 }
 
 /// Solve `X A = B` (real), i.e. `Aᵀ Xᵀ = Bᵀ`.
@@ -319,4 +531,92 @@ pub(crate) fn check_symmetric(what: &str, m: MatRef<'_, f64>) -> Result<(), LtiE
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The in-place solve of the doubling iteration against [`solve`] (faer's LU, the same
+    /// equilibration), on a badly scaled regular matrix (row scales 10⁻⁶ … 10⁶, as in the
+    /// weighted plants that made the equilibration necessary) with pivoting.
+    #[test]
+    fn workspace_solve_matches_solve() {
+        for n in [1usize, 2, 5, 8, 17, 40] {
+            let k = 2 * n;
+            // deterministic pseudo-random entries in [-1, 1), diagonal not dominant
+            let mut seed = 0x2545_f491_4f6c_dd1du64 ^ n as u64;
+            let mut next = || {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                (seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+            };
+            let scale = |i: usize| 10f64.powi((i % 13) as i32 - 6);
+            let a = Mat::from_fn(n, n, |i, _| scale(i) * next());
+            let b = Mat::from_fn(n, k, |i, _| scale(i) * next());
+            let reference = solve(a.as_ref(), b.as_ref(), "A", "test").unwrap();
+            let mut ws = SolveWorkspace::new(n, k);
+            ws.lhs_mut().copy_from(&a);
+            ws.rhs_mut().copy_from(&b);
+            let x = ws.solve("A", "test").unwrap();
+            // Both are backward-stable solves of the same equilibrated system, so they agree
+            // to the forward-error bound n·ε·κ (κ of the equilibrated matrix, times 8 for
+            // the growth factor and the two independent roundings).
+            let (r, c) = equilibration(n, |i, j| a[(i, j)].abs());
+            let ae = Mat::from_fn(n, n, |i, j| a[(i, j)] * r[i] * c[j]);
+            let s = ae.singular_values().unwrap();
+            let kappa = s[0] / s[n - 1];
+            for j in 0..k {
+                let col_max = (0..n).map(|i| reference[(i, j)].abs()).fold(0.0, f64::max);
+                for i in 0..n {
+                    let err = (x[(i, j)] - reference[(i, j)]).abs();
+                    assert!(
+                        err <= 8.0 * n as f64 * f64::EPSILON * kappa * col_max,
+                        "n = {n}, x[{i},{j}] = {} vs {} (κ = {kappa:e})",
+                        x[(i, j)],
+                        reference[(i, j)]
+                    );
+                }
+            }
+        }
+    }
+
+    /// Reference (analytic): `[[0, 2], [3, 0]] X = I` needs the row exchange and has
+    /// `X = [[0, 1/3], [1/2, 0]]`, correctly rounded (one division per entry).
+    #[test]
+    fn workspace_solve_pivots() {
+        let mut ws = SolveWorkspace::new(2, 2);
+        ws.lhs_mut()
+            .copy_from(faer::mat![[0.0, 2.0], [3.0, 0.0]].as_ref());
+        ws.rhs_mut().copy_from(Mat::<f64>::identity(2, 2).as_ref());
+        let x = ws.solve("A", "test").unwrap();
+        assert_eq!(x[(0, 0)], 0.0);
+        assert_eq!(x[(1, 1)], 0.0);
+        assert!((x[(0, 1)] - 1.0 / 3.0).abs() <= f64::EPSILON / 3.0);
+        assert_eq!(x[(1, 0)], 0.5);
+    }
+
+    /// A singular matrix (two equal rows) is refused with the pivot ratio, as by [`solve`].
+    #[test]
+    fn workspace_solve_refuses_singular() {
+        let a = faer::mat![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [1.0, 2.0, 3.0]];
+        let mut ws = SolveWorkspace::new(3, 1);
+        ws.lhs_mut().copy_from(&a);
+        ws.rhs_mut().fill(1.0);
+        match ws.solve("A", "test") {
+            Err(LtiError::Singular { what, rcond, .. }) => {
+                assert_eq!(what, "A");
+                assert!(rcond <= singular_threshold(3), "rcond = {rcond:e}");
+            }
+            other => panic!("expected Singular, got {other:?}"),
+        }
+        assert!(matches!(
+            solve(a.as_ref(), Mat::<f64>::ones(3, 1).as_ref(), "A", "test"),
+            Err(LtiError::Singular { .. })
+        ));
+        // n = 0: nothing to solve
+        let mut ws = SolveWorkspace::new(0, 0);
+        assert_eq!(ws.solve("A", "test").unwrap().nrows(), 0);
+    }
 }

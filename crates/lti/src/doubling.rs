@@ -17,9 +17,11 @@
 //! first try of [`crate::RiccatiMethod::Auto`]. The caller ([`crate::dare_with`]) refines
 //! the result by Newton's method and checks stability and the residual exactly as for QZ.
 
-use crate::dense::{solve, symmetrize};
+use crate::dense::{solve, symmetrize, SolveWorkspace};
 use crate::LtiError;
-use faer::{Mat, MatRef, Side};
+use faer::linalg::matmul::matmul;
+use faer::reborrow::ReborrowMut;
+use faer::{Accum, Mat, MatRef, Par, Side};
 
 /// Doubling steps before giving up. Convergence is quadratic with rate `ρ(A − BK)²ᵏ`: with
 /// `ρ = 1 − δ`, `ρ^(2^k) < ε` once `2^k δ > ln(1/ε) ≈ 36`, so 50 steps only fail when the
@@ -65,43 +67,95 @@ pub(crate) fn sda(
     let mut ak = a - b * rinv_st;
     let mut gk = symmetrize(&(b * rinv_bt));
     let mut hk = symmetrize(&(q - s * rinv_st));
-    let identity = Mat::<f64>::identity(n, n);
+    // Every buffer of the loop is allocated here once: at the sizes of the H∞ γ search
+    // (n ≈ 17) allocation and faer's per-call set-up cost as much as the arithmetic.
+    let mut t = Mat::<f64>::zeros(n, n);
+    let mut a_next = Mat::<f64>::zeros(n, n);
+    let mut g_next = Mat::<f64>::zeros(n, n);
+    let mut h_next = Mat::<f64>::zeros(n, n);
+    // W and [A_k G_k]: W⁻¹ A_k and W⁻¹ G_k share one factorization.
+    let mut lu = SolveWorkspace::new(n, 2 * n);
     let mut change = f64::INFINITY;
     for k in 0..MAX_ITERATIONS {
-        let w = &identity + &gk * &hk;
-        // W⁻¹ A_k and W⁻¹ G_k share one factorization.
-        let mut rhs = Mat::<f64>::zeros(n, 2 * n);
-        rhs.as_mut().submatrix_mut(0, 0, n, n).copy_from(&ak);
-        rhs.as_mut().submatrix_mut(0, n, n, n).copy_from(&gk);
+        // W = I + G_k H_k
+        let mut w = lu.lhs_mut();
+        matmul(w.rb_mut(), Accum::Replace, &gk, &hk, 1.0, Par::Seq);
+        for i in 0..n {
+            w[(i, i)] += 1.0;
+        }
+        let mut rhs = lu.rhs_mut();
+        rhs.rb_mut().submatrix_mut(0, 0, n, n).copy_from(&ak);
+        rhs.rb_mut().submatrix_mut(0, n, n, n).copy_from(&gk);
         let breakdown = |detail: String| LtiError::NoStabilizingSolution {
             equation: EQ,
             reason: format!("doubling breakdown at step {k}: {detail}"),
         };
-        let wi = solve(
-            w.as_ref(),
-            rhs.as_ref(),
-            "I + G_k H_k",
-            "the doubling step is undefined",
-        )
-        .map_err(|e| breakdown(e.to_string()))?;
-        let wi_a = wi.as_ref().submatrix(0, 0, n, n);
-        let wi_g = wi.as_ref().submatrix(0, n, n, n);
-        let h_next = symmetrize(&(&hk + ak.transpose() * &hk * wi_a));
-        let g_next = symmetrize(&(&gk + &ak * wi_g * ak.transpose()));
-        let a_next = &ak * wi_a;
-        if !(h_next.is_all_finite() && g_next.is_all_finite() && a_next.is_all_finite()) {
+        let wi = lu
+            .solve("I + G_k H_k", "the doubling step is undefined")
+            .map_err(|e| breakdown(e.to_string()))?;
+        let wi_a = wi.submatrix(0, 0, n, n);
+        let wi_g = wi.submatrix(0, n, n, n);
+        // H_{k+1} = H_k + (A_kᵀ H_k) W⁻¹A_k
+        matmul(
+            t.as_mut(),
+            Accum::Replace,
+            ak.transpose(),
+            &hk,
+            1.0,
+            Par::Seq,
+        );
+        h_next.copy_from(&hk);
+        matmul(h_next.as_mut(), Accum::Add, &t, wi_a, 1.0, Par::Seq);
+        // G_{k+1} = G_k + (A_k W⁻¹G_k) A_kᵀ
+        matmul(t.as_mut(), Accum::Replace, &ak, wi_g, 1.0, Par::Seq);
+        g_next.copy_from(&gk);
+        matmul(
+            g_next.as_mut(),
+            Accum::Add,
+            &t,
+            ak.transpose(),
+            1.0,
+            Par::Seq,
+        );
+        // A_{k+1} = A_k W⁻¹A_k
+        matmul(a_next.as_mut(), Accum::Replace, &ak, wi_a, 1.0, Par::Seq);
+        // Symmetrize H and G, test finiteness and accumulate the squared Frobenius norms
+        // in one pass. Squared norms: faer's overflow-safe `norm_l2` (scaled pairwise
+        // sums) was ~15% of an H∞ γ search. Overflow of the squares (entries ~1e154) only
+        // turns `change` into NaN or ∞, i.e. no convergence.
+        let mut finite = true;
+        let (mut d2, mut h2) = (0.0f64, 0.0f64);
+        for j in 0..n {
+            for i in j..n {
+                let h = 0.5 * (h_next[(i, j)] + h_next[(j, i)]);
+                let g = 0.5 * (g_next[(i, j)] + g_next[(j, i)]);
+                h_next[(i, j)] = h;
+                h_next[(j, i)] = h;
+                g_next[(i, j)] = g;
+                g_next[(j, i)] = g;
+                finite &= h.is_finite() & g.is_finite();
+                let wgt = if i == j { 1.0 } else { 2.0 };
+                let d = h - hk[(i, j)];
+                d2 += wgt * d * d;
+                h2 += wgt * h * h;
+            }
+        }
+        let mut a_max = 0.0f64;
+        for j in 0..n {
+            for i in 0..n {
+                let v = a_next[(i, j)];
+                finite &= v.is_finite();
+                a_max = a_max.max(v.abs());
+            }
+        }
+        if !finite {
             return Err(breakdown("an iterate is not finite".into()));
         }
-        // Squared Frobenius norms: faer's overflow-safe `norm_l2` (scaled pairwise sums)
-        // was ~15% of an H∞ γ search, called three times per step. Overflow of the
-        // squares (entries ~1e154) only turns `change` into NaN or ∞, i.e. no convergence.
-        change = ((&h_next - &hk).squared_norm_l2()
-            / h_next.squared_norm_l2().max(f64::MIN_POSITIVE))
-        .sqrt();
-        hk = h_next;
-        gk = g_next;
-        ak = a_next;
-        if change <= TOL || ak.norm_max() <= f64::MIN_POSITIVE {
+        change = (d2 / h2.max(f64::MIN_POSITIVE)).sqrt();
+        std::mem::swap(&mut hk, &mut h_next);
+        std::mem::swap(&mut gk, &mut g_next);
+        std::mem::swap(&mut ak, &mut a_next);
+        if change <= TOL || a_max <= f64::MIN_POSITIVE {
             return Ok(hk);
         }
     }
