@@ -153,6 +153,57 @@ fn newton_from(
     None
 }
 
+/// Doubling on the equation for `Δ = X − Z`, `Z = cI`, then Newton on the original one.
+///
+/// Doubling breaks down (`I + G_k H_k` singular) when the anti-stable deflating subspace
+/// `[U; V]` of the symplectic pencil has a singular `V`: e.g. the filtering equation of a
+/// plant whose disturbance enters through the one-sample shift, where `Q − S R⁻¹ Sᵀ = 0` and
+/// `A − B R⁻¹ Sᵀ` is unstable (the 17-state benchmark). The shift `X = Z + Δ` maps that
+/// subspace to `[U; V − ZU]`, invertible for a generic `Z`, and leaves the closed loop
+/// `(I + G X)⁻¹Â` unchanged. `Δ` solves the DARE with (the Riccati operator's expansion at
+/// `Z`, as in Newton's method)
+/// $$ R_Z = R + B^\top Z B,\quad A_Z = A - B R_Z^{-1}(B^\top Z A + L^\top),\quad
+///    Q_Z = \mathcal R(Z) = A^\top Z A - Z - (A^\top Z B + L) R_Z^{-1} (\cdot)^\top + Q,\quad S_Z = 0. $$
+/// `c = 10⁻²‖Q‖_max`: at the scale of the solution (which is at least `Q` where `Q ⪰ 0`)
+/// but small, as `X = Z + Δ` cancels digits in proportion to `c/‖X‖`; the Newton steps
+/// ([`newton_from`]) restore them and check that the result is the stabilizing solution.
+/// `None` when any step fails (the caller then tries QZ).
+fn shifted_doubling(
+    A: &Mat<f64>,
+    B: &Mat<f64>,
+    Q: &Mat<f64>,
+    R: &Mat<f64>,
+    L: &Mat<f64>,
+) -> Option<Riccati> {
+    let c = 1e-2 * Q.norm_max();
+    if !(c.is_finite() && c > 0.0) {
+        return None;
+    }
+    let n = A.nrows();
+    let Bt = tr(B.as_ref());
+    let RZ = sym(&(R + scale(&(&Bt * B), c)));
+    let H = scale(&(&Bt * A), c) + tr(L.as_ref()); // BᵀZA + Lᵀ
+    let K = solve(&RZ, &H)?;
+    let AZ = A - B * &K;
+    let QZ = sym(&(scale(&(tr(A.as_ref()) * A), c) - scale(&eye(n), c) - tr(H.as_ref()) * &K + Q));
+    let d = lti::dare_with(
+        AZ.as_ref(),
+        B.as_ref(),
+        QZ.as_ref(),
+        RZ.as_ref(),
+        None,
+        &lti::RiccatiOptions {
+            method: lti::RiccatiMethod::Doubling,
+            accept_residual: f64::INFINITY,
+            newton_steps: 0,
+            ..lti::RiccatiOptions::default()
+        },
+    )
+    .ok()?;
+    let X = sym(&(&d.x + scale(&eye(n), c)));
+    newton_from(A, B, Q, R, L, &X)
+}
+
 #[allow(clippy::too_many_arguments)]
 fn solve_dare(
     which: &str,
@@ -210,16 +261,24 @@ fn solve_dare(
             gamma,
             format!("{which}-Riccati equation: no stabilizing solution (doubling: {detail})"),
         )),
-        doubling => match dare(&lti::RiccatiOptions::default()) {
-            Ok(s) => Ok(s.into()),
-            Err(qz) => match doubling {
+        doubling => {
+            // a breakdown: the shifted equation first (see `shifted_doubling`), then QZ
+            if doubling.is_err() {
+                if let Some(s) = shifted_doubling(A, B, &Q, &R, L) {
+                    return Ok(s);
+                }
+            }
+            match dare(&lti::RiccatiOptions::default()) {
                 Ok(s) => Ok(s.into()),
-                Err(d) => Err(not_admissible(
-                    gamma,
-                    format!("{which}-Riccati equation: {qz}; doubling solver: {d}"),
-                )),
-            },
-        },
+                Err(qz) => match doubling {
+                    Ok(s) => Ok(s.into()),
+                    Err(d) => Err(not_admissible(
+                        gamma,
+                        format!("{which}-Riccati equation: {qz}; doubling solver: {d}"),
+                    )),
+                },
+            }
+        }
     }
 }
 
@@ -294,7 +353,7 @@ fn psd_ok(which: &str, M: &Mat<f64>, gamma: f64) -> Result<(), HinfError> {
 }
 
 /// The X-equation and its full-information conditions.
-struct XEquation {
+pub(crate) struct XEquation {
     x: Riccati,
     r3: Mat<f64>,
     neg_nabla: Mat<f64>,
@@ -344,6 +403,28 @@ fn x_equation(
     })
 }
 
+/// The full-information conditions alone at level γ: the X-equation has a stabilizing
+/// solution `X ⪰ 0` with `R₃ > 0` and `∇ < 0`. They are necessary for any output-feedback
+/// controller with `‖T_zw‖∞ < γ` (a controller that only sees `y` does no better than one
+/// that sees `x` and `w`), so a γ that fails them lies below γ_opt, and the γ search can
+/// locate their boundary with one Riccati equation per step. Returns the closed-loop
+/// margin `1 − ρ(A − BK_X)`.
+pub fn full_information_margin(p: &GeneralizedPlant, gamma: f64) -> Result<f64, HinfError> {
+    Ok(full_information(p, gamma)?.margin())
+}
+
+/// [`full_information_margin`] keeping the solution, for [`central_controller_with`].
+pub(crate) fn full_information(p: &GeneralizedPlant, gamma: f64) -> Result<XEquation, HinfError> {
+    x_equation(p, gamma, "X", None)
+}
+
+impl XEquation {
+    /// `1 − ρ(A − BK_X)`.
+    pub(crate) fn margin(&self) -> f64 {
+        1.0 - self.x.spectral_radius
+    }
+}
+
 /// The dual plant `Pᵀ = (Aᵀ, Cᵀ, Bᵀ, Dᵀ)` (inputs and outputs exchanged): its X-equation
 /// is the filtering Riccati equation `Y` of `P`.
 fn dual(p: &GeneralizedPlant) -> Result<GeneralizedPlant, HinfError> {
@@ -385,7 +466,21 @@ pub fn central_controller_from(
     gamma: f64,
     y_start: Option<&Mat<f64>>,
 ) -> Result<CentralController, HinfError> {
-    let xe = x_equation(p, gamma, "X", None)?;
+    central_controller_with(p, gamma, None, y_start)
+}
+
+/// [`central_controller_from`] with the X-equation already solved at this γ (by
+/// [`full_information`]) when available.
+pub(crate) fn central_controller_with(
+    p: &GeneralizedPlant,
+    gamma: f64,
+    xe: Option<XEquation>,
+    y_start: Option<&Mat<f64>>,
+) -> Result<CentralController, HinfError> {
+    let xe = match xe {
+        Some(x) => x,
+        None => x_equation(p, gamma, "X", None)?,
+    };
     let ye = x_equation(&dual(p)?, gamma, "Y", y_start)?;
     let n = p.nstates();
     let X = xe.x.x.clone();

@@ -14,7 +14,8 @@
 #![allow(non_snake_case)]
 
 use crate::balance::balance_states;
-use crate::discrete_riccati::{central_controller_from, Conditioning};
+use crate::discrete_riccati::{central_controller_with, full_information, Conditioning, XEquation};
+use crate::full_information::full_information_bound;
 use crate::plant::GeneralizedPlant;
 use crate::regularize::{epsilon_regularize, is_regular, shift_regularize};
 use crate::HinfError;
@@ -304,8 +305,9 @@ fn try_gamma(
     rel_tol: f64,
     full_check: bool,
     y_start: Option<&Mat<f64>>,
+    x: Option<XEquation>,
 ) -> Result<Trial, HinfError> {
-    let c = match central_controller_from(&prep.plant, gamma, y_start) {
+    let c = match central_controller_with(&prep.plant, gamma, x, y_start) {
         Ok(c) => c,
         Err(HinfError::NotAdmissible { reason, .. }) => return Ok(Trial::Rejected(reason)),
         Err(e) => return Err(e),
@@ -409,75 +411,93 @@ fn secant_estimate(accepted: &[(f64, f64)]) -> Option<f64> {
     r.is_finite().then_some(r)
 }
 
-fn search(
-    plant: &GeneralizedPlant,
-    prep: &Prepared,
-    opts: &HinfsynOptions,
-    full: bool,
-) -> Result<HinfsynResult, HinfError> {
-    let tol = opts.rel_tol;
-    let mut iterations = 0;
-    let mut lo = opts.gamma_min.unwrap_or(0.0);
-    let mut best: Option<(f64, StateSpace, Conditioning)> = None;
-    // Y of the last accepted γ: Newton start of the next Y-equation
-    let mut y_start: Option<Mat<f64>> = None;
-    // upper end
-    let mut hi = match opts.gamma_max {
-        Some(h) => h,
-        None => lo.max(1.0),
-    };
+/// One γ tested by [`bracket`].
+enum Step<T> {
+    /// Achievable at the level the caller decides, with the [`indicator`] there.
+    Accepted(T, f64),
+    Rejected(String),
+}
+
+/// `γ_opt ∈ (lo, hi]` for the condition a [`bracket`] call tested, with what was found
+/// at `hi` (`hi` accepted, `lo` rejected or the lower end of the range).
+struct Bracket<T> {
+    lo: f64,
+    hi: f64,
+    at_hi: T,
+    evaluations: usize,
+}
+
+/// No γ of the range was accepted: `(lo, highest γ tried, the last reason)`.
+type NoneAccepted = (f64, f64, String);
+
+/// Where a [`bracket`] call starts.
+struct Range {
+    /// Everything at or below `lo` is known (or given) to be rejected.
+    lo: f64,
+    /// First γ tried.
+    start: f64,
+    /// Grow `start` ×10 until accepted (else only `start` is tried: a user `gamma_max`).
+    grow: bool,
+    /// A user `gamma_min`, which may itself be achievable.
+    try_lo: Option<f64>,
+}
+
+/// The γ search on one acceptance rule `eval`: the upper end (`start`, growing ×10 if
+/// allowed), then bisection and a safeguarded secant on the indicator until
+/// `hi − lo ≤ tol · hi` or `max_evaluations`.
+///
+/// Safeguarded secant: after an accepted step, test just below the extrapolated root of
+/// the indicator (expecting a rejection), after a rejection just above it (expecting
+/// acceptance), so that two good estimates close the bracket to 0.6 tol. The candidate must
+/// lie inside the bracket; after a secant step that was rejected although aimed above the
+/// root, or whenever no estimate is usable, bisect (geometrically while `hi/lo > 4`).
+fn bracket<T>(
+    range: Range,
+    tol: f64,
+    max_evaluations: usize,
+    mut eval: impl FnMut(f64) -> Result<Step<T>, HinfError>,
+) -> Result<Result<Bracket<T>, NoneAccepted>, HinfError> {
+    let mut evaluations = 0;
+    let mut lo = range.lo;
+    let mut hi = range.start;
+    let mut found = None;
     let mut last_reason = String::new();
-    for _ in 0..(if opts.gamma_max.is_some() { 1 } else { 16 }) {
-        iterations += 1;
-        match try_gamma(plant, prep, hi, tol, full, None)? {
-            Trial::Verified(b) => {
-                y_start = Some(b.2);
-                best = Some((hi, b.0, b.1));
+    for _ in 0..(if range.grow { 16 } else { 1 }) {
+        evaluations += 1;
+        match eval(hi)? {
+            Step::Accepted(t, f) => {
+                found = Some((hi, t, f));
                 break;
             }
-            Trial::Rejected(r) => {
+            Step::Rejected(r) => {
                 last_reason = r;
                 lo = lo.max(hi);
-                hi *= 10.0;
+                if range.grow {
+                    hi *= 10.0;
+                }
             }
         }
     }
-    let Some((mut hi_ok, mut k, mut cond)) = best else {
-        let searched_hi = if opts.gamma_max.is_some() {
-            hi
-        } else {
-            hi / 10.0
-        };
-        return Err(HinfError::GammaRangeInfeasible {
-            lo: opts.gamma_min.unwrap_or(0.0),
-            hi: searched_hi,
-            reason: last_reason,
-        });
+    let Some((mut hi_ok, mut at_hi, f)) = found else {
+        let tried = if range.grow { hi / 10.0 } else { hi };
+        return Ok(Err((range.lo, tried, last_reason)));
     };
     if lo >= hi_ok {
         lo = 0.0;
     }
     // accepted (γ, indicator) in the order found (γ decreasing)
-    let mut accepted = vec![(hi_ok, indicator(&cond))];
-    // lo itself may be achievable when given by the user
-    if let Some(l) = opts.gamma_min.filter(|l| *l > 0.0) {
-        iterations += 1;
-        if let Trial::Verified(b) = try_gamma(plant, prep, l, tol, full, y_start.as_ref())? {
-            y_start = Some(b.2);
+    let mut accepted = vec![(hi_ok, f)];
+    if let Some(l) = range.try_lo.filter(|l| *l > 0.0 && *l < hi_ok) {
+        evaluations += 1;
+        if let Step::Accepted(t, f) = eval(l)? {
             hi_ok = l;
-            k = b.0;
-            cond = b.1;
-            accepted.push((l, indicator(&cond)));
+            at_hi = t;
+            accepted.push((l, f));
         }
     }
-    // Safeguarded secant on the indicator: after an accepted step, test just below the
-    // extrapolated root (expecting a rejection), after a rejection just above it
-    // (expecting acceptance), so that two good estimates close the bracket to 0.6 rel_tol.
-    // The candidate must lie inside the bracket; after a secant step that was rejected
-    // although aimed above the root, or whenever no estimate is usable, bisect.
     let mut last: Option<(bool, bool)> = None; // (secant step, accepted)
-    while hi_ok - lo > tol * hi_ok && iterations < opts.max_iterations {
-        iterations += 1;
+    while hi_ok - lo > tol * hi_ok && evaluations < max_evaluations {
+        evaluations += 1;
         let bisect = if lo > 0.0 && hi_ok / lo > 4.0 {
             (lo * hi_ok).sqrt()
         } else {
@@ -500,26 +520,169 @@ fn search(
             _ => None,
         };
         let mid = secant.unwrap_or(bisect);
-        match try_gamma(plant, prep, mid, tol, full, y_start.as_ref())? {
-            Trial::Verified(b) => {
-                y_start = Some(b.2);
+        match eval(mid)? {
+            Step::Accepted(t, f) => {
                 hi_ok = mid;
-                k = b.0;
-                cond = b.1;
-                accepted.push((mid, indicator(&cond)));
+                at_hi = t;
+                accepted.push((mid, f));
                 last = Some((secant.is_some(), true));
             }
-            Trial::Rejected(_) => {
+            Step::Rejected(_) => {
                 lo = mid;
                 last = Some((secant.is_some(), false));
             }
         }
     }
+    Ok(Ok(Bracket {
+        lo,
+        hi: hi_ok,
+        at_hi,
+        evaluations,
+    }))
+}
+
+/// What a full step found at an accepted γ: controller, conditioning, `Y` (the Newton start
+/// of the next `Y`-equation).
+type Found = (StateSpace, Conditioning, Mat<f64>);
+
+/// Step 1 of the search: `(lo, hi]` for the full-information conditions (the X-equation),
+/// a lower bound of γ_opt, and γ_opt itself when, as on lightly damped plants, the
+/// state-feedback part of the problem binds. The frequency-domain bound
+/// ([`full_information_bound`]) is attained, so every γ below it is proven infeasible; when
+/// the X-equation is admissible at `(1 + tol/2)` times it, the bracket is closed with one
+/// Riccati equation. Otherwise (the X-equation is lost in another way, e.g. `X` stops being
+/// positive semidefinite, or the peak was missed) the bisection and secant of [`bracket`]
+/// take over above the bound, one X-equation per step.
+fn full_information_bracket(
+    prep: &Prepared,
+    opts: &HinfsynOptions,
+    range: Range,
+) -> Result<Result<Bracket<XEquation>, NoneAccepted>, HinfError> {
+    let tol = opts.rel_tol;
+    let x_step = |gamma: f64| -> Result<Step<XEquation>, HinfError> {
+        Ok(match full_information(&prep.plant, gamma) {
+            Ok(x) => {
+                let m = x.margin().max(0.0);
+                Step::Accepted(x, m * m)
+            }
+            Err(HinfError::NotAdmissible { reason, .. }) => Step::Rejected(reason),
+            Err(e) => return Err(e),
+        })
+    };
+    let bound = full_information_bound(&prep.plant, &[])?.gamma;
+    if bound.is_nan() || bound <= range.lo {
+        return bracket(range, tol, opts.max_iterations, x_step);
+    }
+    let near = bound * (1.0 + 0.5 * tol);
+    if opts.gamma_max.is_some_and(|hi| near > hi) {
+        return Ok(Err((
+            range.lo,
+            range.start,
+            format!(
+                "the full-information bound sup_theta sigma_max(P_perp G1) = {bound} (no controller does better) exceeds gamma_max"
+            ),
+        )));
+    }
+    if let Step::Accepted(x, _) = x_step(near)? {
+        return Ok(Ok(Bracket {
+            lo: bound,
+            hi: near,
+            at_hi: x,
+            evaluations: 1,
+        }));
+    }
+    let lo = bound.max(range.lo);
+    let above = Range {
+        lo,
+        // a user gamma_max stays the only γ tried at the top
+        start: if range.grow {
+            range.start.max(2.0 * lo)
+        } else {
+            range.start
+        },
+        try_lo: range.try_lo.filter(|l| *l > lo),
+        ..range
+    };
+    Ok(
+        bracket(above, tol, opts.max_iterations, x_step)?.map(|b| Bracket {
+            evaluations: b.evaluations + 1,
+            ..b
+        }),
+    )
+}
+
+fn search(
+    plant: &GeneralizedPlant,
+    prep: &Prepared,
+    opts: &HinfsynOptions,
+    full: bool,
+) -> Result<HinfsynResult, HinfError> {
+    let tol = opts.rel_tol;
+    let lo0 = opts.gamma_min.unwrap_or(0.0);
+    let range = Range {
+        lo: lo0,
+        start: opts.gamma_max.unwrap_or(lo0.max(1.0)),
+        grow: opts.gamma_max.is_none(),
+        try_lo: opts.gamma_min,
+    };
+    let infeasible =
+        |(lo, hi, reason): NoneAccepted| HinfError::GammaRangeInfeasible { lo, hi, reason };
+    // Y of the last accepted γ: Newton start of the next Y-equation
+    let mut y_start: Option<Mat<f64>> = None;
+    let mut full_step_with = |gamma: f64, x: Option<XEquation>| -> Result<Step<Found>, HinfError> {
+        Ok(
+            match try_gamma(plant, prep, gamma, tol, full, y_start.as_ref(), x)? {
+                Trial::Verified(b) => {
+                    let (k, cond, y) = *b;
+                    y_start = Some(y.clone());
+                    Step::Accepted((k, cond, y), indicator(&cond))
+                }
+                Trial::Rejected(r) => Step::Rejected(r),
+            },
+        )
+    };
+    let found = if full {
+        // the exact check decides every step: no shortcut through a necessary condition
+        bracket(range, tol, opts.max_iterations, |g| full_step_with(g, None))?
+            .map_err(infeasible)?
+    } else {
+        let fi = full_information_bracket(prep, opts, range)?.map_err(infeasible)?;
+        // 2. The whole problem at that boundary: if accepted, γ_opt ∈ (fi.lo, fi.hi].
+        let budget = opts.max_iterations.saturating_sub(fi.evaluations).max(1);
+        match full_step_with(fi.hi, Some(fi.at_hi))? {
+            Step::Accepted(t, _) => Bracket {
+                lo: fi.lo,
+                hi: fi.hi,
+                at_hi: t,
+                evaluations: fi.evaluations + 1,
+            },
+            // 3. Otherwise the filtering or coupling conditions bind: the full search
+            //    above the full-information boundary.
+            Step::Rejected(_) => {
+                let above = Range {
+                    lo: fi.hi,
+                    start: opts.gamma_max.unwrap_or(2.0 * fi.hi),
+                    grow: opts.gamma_max.is_none(),
+                    try_lo: None,
+                };
+                let b = bracket(above, tol, budget, |g| full_step_with(g, None))?
+                    .map_err(infeasible)?;
+                Bracket {
+                    evaluations: b.evaluations + fi.evaluations + 1,
+                    ..b
+                }
+            }
+        }
+    };
+    let (lo, hi_ok) = (found.lo, found.hi);
+    let mut iterations = found.evaluations;
+    let (mut k, mut cond, y) = found.at_hi;
+    y_start = Some(y);
     let mut gamma = hi_ok;
     if opts.design_margin > 0.0 {
         let g = hi_ok * (1.0 + opts.design_margin);
         iterations += 1;
-        if let Trial::Verified(b) = try_gamma(plant, prep, g, tol, full, y_start.as_ref())? {
+        if let Trial::Verified(b) = try_gamma(plant, prep, g, tol, full, y_start.as_ref(), None)? {
             gamma = g;
             k = b.0;
             cond = b.1;

@@ -35,6 +35,7 @@ mod linalg;
 pub mod assumptions;
 pub mod balance;
 pub mod discrete_riccati;
+pub mod full_information;
 pub mod h2syn;
 pub mod hinfsyn;
 pub mod interconnect;
