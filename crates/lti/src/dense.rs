@@ -327,59 +327,139 @@ impl WithSimd for BackSubstitute<'_> {
     }
 }
 
-/// Gaussian elimination with partial pivoting (largest |entry| of the column, first on
-/// ties, as LAPACK `xGETF2`) of the `n × n` left block of the row-major `aug` (`n` rows),
-/// applied to whole rows: afterwards the left block holds `U` on and above the diagonal
-/// (multipliers are not kept) and the right block holds `L⁻¹ P B`.
+/// Pivots eliminated together: the rows below are updated once per block, with the block's
+/// multipliers applied in turn to each entry held in a register, instead of once per pivot
+/// (the update is bound by loads and stores, not arithmetic).
+const BLOCK: usize = 4;
+
+/// `x ← x − Σ_r l_r u_r` over the block's rows `u_r`, applied in the order `r = 0, 1, …` to
+/// each entry: exactly the rounding of the one-pivot-at-a-time update.
 #[inline(always)]
-fn eliminate(n: usize, aug: &mut [f64]) {
-    let w = aug.len() / n;
-    for p in 0..n {
-        let mut imax = p;
-        let mut max = 0.0f64;
-        for i in p..n {
-            let v = aug[i * w + p].abs();
-            if v > max {
-                max = v;
-                imax = i;
-            }
+fn block_update(x: &mut [f64], l: &[f64], u: &[&[f64]]) {
+    if let ([l0, l1, l2, l3], [u0, u1, u2, u3]) = (l, u) {
+        for ((((x, a), b), c), d) in x.iter_mut().zip(*u0).zip(*u1).zip(*u2).zip(*u3) {
+            *x = *x - l0 * a - l1 * b - l2 * c - l3 * d;
         }
-        let (top, below) = aug.split_at_mut((p + 1) * w);
-        let pivot_row = &mut top[p * w..];
-        if imax != p {
-            pivot_row[p..].swap_with_slice(&mut below[(imax - p - 1) * w + p..(imax - p) * w]);
-        }
-        let inv = pivot_row[p].recip();
-        let pivot_row = &pivot_row[p + 1..];
-        for row in below.chunks_exact_mut(w) {
-            let l = row[p] * inv;
-            for (x, y) in row[p + 1..].iter_mut().zip(pivot_row) {
-                *x -= l * y;
+    } else {
+        for (lr, ur) in l.iter().zip(u) {
+            for (x, y) in x.iter_mut().zip(*ur) {
+                *x -= lr * y;
             }
         }
     }
 }
 
+/// Gaussian elimination with partial pivoting (largest |entry| of the column, first on
+/// ties, as LAPACK `xGETF2`) of the `n × n` left block of the row-major `aug` (`n` rows),
+/// applied to whole rows: afterwards the left block holds `U` on and above the diagonal
+/// and the right block holds `L⁻¹ P B` (multipliers are not kept beyond their block).
+///
+/// Pivots are taken in blocks of [`BLOCK`]: within a block the panel columns are updated
+/// at once (they are needed for the next pivot search), the multipliers are stored in
+/// place, and each pivot row is brought up to date just before it is used; the columns
+/// right of the panel of the remaining rows are updated once at the end of the block. The
+/// arithmetic, and its rounding, is that of the unblocked right-looking elimination.
+#[inline(always)]
+fn eliminate(n: usize, aug: &mut [f64]) {
+    let w = aug.len() / n;
+    let mut p = 0;
+    while p < n {
+        let b = BLOCK.min(n - p);
+        let e = p + b; // panel columns p..e, trailing columns e..w
+        for q in p..e {
+            let mut imax = q;
+            let mut max = 0.0f64;
+            for i in q..n {
+                let v = aug[i * w + q].abs();
+                if v > max {
+                    max = v;
+                    imax = i;
+                }
+            }
+            let (top, below) = aug.split_at_mut((q + 1) * w);
+            let (done, pivot_row) = top.split_at_mut(q * w);
+            if imax != q {
+                // whole row from the panel start: the block's multipliers move with it
+                pivot_row[p..].swap_with_slice(&mut below[(imax - q - 1) * w + p..(imax - q) * w]);
+            }
+            // the pivot row's trailing columns still lack the block's earlier pivots
+            let earlier: [&[f64]; BLOCK] = core::array::from_fn(|r| {
+                if p + r < q {
+                    &done[(p + r) * w + e..(p + r + 1) * w]
+                } else {
+                    &[]
+                }
+            });
+            let (head, tail) = pivot_row.split_at_mut(e);
+            block_update(tail, &head[p..q], &earlier[..q - p]);
+            let inv = pivot_row[q].recip();
+            let pivot_panel = &pivot_row[q + 1..e];
+            for row in below.chunks_exact_mut(w) {
+                let l = row[q] * inv;
+                row[q] = l;
+                for (x, y) in row[q + 1..e].iter_mut().zip(pivot_panel) {
+                    *x -= l * y;
+                }
+            }
+        }
+        let (top, below) = aug.split_at_mut(e * w);
+        let pivots: [&[f64]; BLOCK] = core::array::from_fn(|r| {
+            if r < b {
+                &top[(p + r) * w + e..(p + r + 1) * w]
+            } else {
+                &[]
+            }
+        });
+        for row in below.chunks_exact_mut(w) {
+            let (head, tail) = row.split_at_mut(e);
+            block_update(tail, &head[p..e], &pivots[..b]);
+        }
+        p = e;
+    }
+}
+
 /// `Y ← U⁻¹ Y` for the upper triangle `U` of the left `n × n` block of the row-major
 /// `aug` and its right block `Y`: row `p` of the solution, from the last, then its
-/// multiples subtracted from the rows above.
+/// multiples subtracted from the rows above — in blocks of [`BLOCK`] rows, the rows above
+/// a block updated once per block in the same order (and rounding) as row by row.
 #[inline(always)]
 fn back_substitute(n: usize, aug: &mut [f64]) {
     let w = aug.len() / n;
-    for p in (0..n).rev() {
-        let (above, rest) = aug.split_at_mut(p * w);
-        let row = &mut rest[..w];
-        let d = row[p];
-        for y in &mut row[n..] {
-            *y /= d;
-        }
-        let row = &row[n..];
-        for other in above.chunks_exact_mut(w) {
-            let u = other[p];
-            for (x, y) in other[n..].iter_mut().zip(row) {
-                *x -= u * y;
+    let mut e = n;
+    while e > 0 {
+        let b = BLOCK.min(e);
+        let p = e - b; // block rows p..e
+        let (above, block) = aug.split_at_mut(p * w);
+        let block = &mut block[..b * w];
+        for q in (0..b).rev() {
+            let (upper, rest) = block.split_at_mut(q * w);
+            let row = &mut rest[..w];
+            let d = row[p + q];
+            for y in &mut row[n..] {
+                *y /= d;
+            }
+            let row = &row[n..];
+            for other in upper.chunks_exact_mut(w) {
+                let u = other[p + q];
+                for (x, y) in other[n..].iter_mut().zip(row) {
+                    *x -= u * y;
+                }
             }
         }
+        // rows above: the block's solution rows from the last, as row by row
+        let sol: [&[f64]; BLOCK] = core::array::from_fn(|r| {
+            if r < b {
+                &block[(b - 1 - r) * w + n..(b - r) * w]
+            } else {
+                &[]
+            }
+        });
+        for other in above.chunks_exact_mut(w) {
+            let l: [f64; BLOCK] =
+                core::array::from_fn(|r| if r < b { other[e - 1 - r] } else { 0.0 });
+            block_update(&mut other[n..], &l[..b], &sol[..b]);
+        }
+        e = p;
     }
 }
 

@@ -38,6 +38,10 @@ const TOL: f64 = 1e-14;
 
 const EQ: &str = "DARE";
 
+const SIGN: u64 = 1 << 63;
+const INFINITY_BITS: u64 = f64::INFINITY.to_bits();
+const MIN_POSITIVE_BITS: u64 = f64::MIN_POSITIVE.to_bits();
+
 /// The doubling limit `X = lim H_k` (not yet refined, not yet checked for stability).
 pub(crate) fn sda(
     a: MatRef<'_, f64>,
@@ -85,7 +89,11 @@ pub(crate) fn sda(
         }
         let mut rhs = lu.rhs_mut();
         rhs.rb_mut().submatrix_mut(0, 0, n, n).copy_from(&ak);
-        rhs.rb_mut().submatrix_mut(0, n, n, n).copy_from(&gk);
+        // G_k is exactly symmetric: copying G_kᵀ into the row-major workspace is the
+        // same and runs along contiguous memory.
+        rhs.rb_mut()
+            .submatrix_mut(0, n, n, n)
+            .copy_from(gk.transpose());
         let breakdown = |detail: String| LtiError::NoStabilizingSolution {
             equation: EQ,
             reason: format!("doubling breakdown at step {k}: {detail}"),
@@ -95,12 +103,13 @@ pub(crate) fn sda(
             .map_err(|e| breakdown(e.to_string()))?;
         let wi_a = wi.submatrix(0, 0, n, n);
         let wi_g = wi.submatrix(0, n, n, n);
-        // H_{k+1} = H_k + (A_kᵀ H_k) W⁻¹A_k
+        // H_{k+1} = H_k + (A_kᵀ H_k) W⁻¹A_k, with A_kᵀ H_k formed as (H_k A_k)ᵀ (H_k is
+        // exactly symmetric): faer's kernels are slower with a transposed left factor.
         matmul(
-            t.as_mut(),
+            t.as_mut().transpose_mut(),
             Accum::Replace,
-            ak.transpose(),
             &hk,
+            &ak,
             1.0,
             Par::Seq,
         );
@@ -140,14 +149,18 @@ pub(crate) fn sda(
                 h2 += wgt * h * h;
             }
         }
-        let mut a_max = 0.0f64;
+        // A_{k+1}: finite, and is any |entry| above the smallest normal number (the stop
+        // `‖A_{k+1}‖_max ≤ MIN_POSITIVE`)? Decided on the bit patterns of |a|, which
+        // order as the values: integer reductions vectorize, NaN-aware `f64::max` does not.
+        let (mut nonfinite, mut above) = (false, false);
         for j in 0..n {
-            for i in 0..n {
-                let v = a_next[(i, j)];
-                finite &= v.is_finite();
-                a_max = a_max.max(v.abs());
+            for v in a_next.col_as_slice(j) {
+                let bits = v.to_bits() & !SIGN;
+                nonfinite |= bits >= INFINITY_BITS;
+                above |= bits > MIN_POSITIVE_BITS;
             }
         }
+        finite &= !nonfinite;
         if !finite {
             return Err(breakdown("an iterate is not finite".into()));
         }
@@ -155,7 +168,7 @@ pub(crate) fn sda(
         std::mem::swap(&mut hk, &mut h_next);
         std::mem::swap(&mut gk, &mut g_next);
         std::mem::swap(&mut ak, &mut a_next);
-        if change <= TOL || a_max <= f64::MIN_POSITIVE {
+        if change <= TOL || !above {
             return Ok(hk);
         }
     }
