@@ -3,14 +3,24 @@
 //! Discrete plants are solved natively ([`crate::discrete_riccati`]). Continuous plants are
 //! mapped to discrete time by the Cayley transform `z = (1 + s/ω₀)/(1 − s/ω₀)`, which maps
 //! the imaginary axis onto the unit circle and preserves stability and the H∞ norm of every
-//! closed loop; the controller is mapped back. γ is searched on `[lo, hi]` to
-//! `hi − lo ≤ rel_tol · hi` (bisection, and a safeguarded secant on the distance of the
-//! Riccati conditions to failure near γ_opt). A step accepts γ when the central controller
-//! exists and stabilizes the closed loop (which by the theorem gives `‖T_zw‖∞ < γ`); the γ
-//! returned is accepted only if, in addition, `‖T_zw‖∞ ≤ γ (1 + rel_tol)` by lti's
-//! level-set algorithm on the plant as given — solvers are known to report success with
-//! destabilizing controllers near γ_opt. If that final check fails, the search is redone
-//! with the exact check at every step.
+//! closed loop; the controller is mapped back.
+//!
+//! The search brackets γ_opt in `(lo, hi]` with `hi − lo ≤ rel_tol · hi`:
+//! 1. the full-information bound `sup_θ σ_max(P⊥G₁)(e^{jθ})` of [`crate::full_information`]
+//!    — an attained value, so every γ below it is proven infeasible — and the X-equation at
+//!    `(1 + rel_tol/2)` times it;
+//! 2. if that X-equation is admissible, the whole problem there: accepted, the bracket is
+//!    closed with two Riccati solves (the usual case on lightly damped plants, where the
+//!    state-feedback part of the problem binds);
+//! 3. otherwise, bisection above the bound, with a safeguarded secant on the distance of the
+//!    Riccati conditions to failure near γ_opt.
+//!
+//! A step accepts γ when the central controller exists and stabilizes the closed loop
+//! (which by the theorem gives `‖T_zw‖∞ < γ`); the γ returned is accepted only if, in
+//! addition, `‖T_zw‖∞ ≤ γ (1 + rel_tol)` by lti's level-set algorithm on the plant as given
+//! — solvers are known to report success with destabilizing controllers near γ_opt. If that
+//! final check fails, the search is redone with the exact check at every step (and without
+//! the shortcut of steps 1–2).
 #![allow(non_snake_case)]
 
 use crate::balance::balance_states;
@@ -545,70 +555,44 @@ fn bracket<T>(
 /// of the next `Y`-equation).
 type Found = (StateSpace, Conditioning, Mat<f64>);
 
-/// Step 1 of the search: `(lo, hi]` for the full-information conditions (the X-equation),
-/// a lower bound of γ_opt, and γ_opt itself when, as on lightly damped plants, the
-/// state-feedback part of the problem binds. The frequency-domain bound
-/// ([`full_information_bound`]) is attained, so every γ below it is proven infeasible; when
-/// the X-equation is admissible at `(1 + tol/2)` times it, the bracket is closed with one
-/// Riccati equation. Otherwise (the X-equation is lost in another way, e.g. `X` stops being
-/// positive semidefinite, or the peak was missed) the bisection and secant of [`bracket`]
-/// take over above the bound, one X-equation per step.
-fn full_information_bracket(
+/// Step 1 of the search: the frequency-domain full-information bound
+/// ([`full_information_bound`]), attained, so every γ below it is proven infeasible, and the
+/// X-equation at `(1 + tol/2)` times it (`None` when the bound is 0, above `gamma_max`, or
+/// the X-equation is not admissible there — lost in another way, e.g. `X` no longer
+/// positive semidefinite, or the peak was missed). When the state-feedback part of the
+/// problem binds, as on lightly damped plants, that γ is within tolerance of γ_opt.
+fn full_information_start(
     prep: &Prepared,
     opts: &HinfsynOptions,
-    range: Range,
-) -> Result<Result<Bracket<XEquation>, NoneAccepted>, HinfError> {
-    let tol = opts.rel_tol;
-    let x_step = |gamma: f64| -> Result<Step<XEquation>, HinfError> {
-        Ok(match full_information(&prep.plant, gamma) {
-            Ok(x) => {
-                let m = x.margin().max(0.0);
-                Step::Accepted(x, m * m)
-            }
-            Err(HinfError::NotAdmissible { reason, .. }) => Step::Rejected(reason),
-            Err(e) => return Err(e),
-        })
-    };
+) -> Result<FullInformationStart, HinfError> {
     let bound = full_information_bound(&prep.plant, &[])?.gamma;
-    if bound.is_nan() || bound <= range.lo {
-        return bracket(range, tol, opts.max_iterations, x_step);
+    let near = bound * (1.0 + 0.5 * opts.rel_tol);
+    if bound.is_nan() || bound <= 0.0 || opts.gamma_max.is_some_and(|hi| near > hi) {
+        return Ok(FullInformationStart {
+            bound: bound.max(0.0),
+            evaluations: 0,
+            near: None,
+        });
     }
-    let near = bound * (1.0 + 0.5 * tol);
-    if opts.gamma_max.is_some_and(|hi| near > hi) {
-        return Ok(Err((
-            range.lo,
-            range.start,
-            format!(
-                "the full-information bound sup_theta sigma_max(P_perp G1) = {bound} (no controller does better) exceeds gamma_max"
-            ),
-        )));
-    }
-    if let Step::Accepted(x, _) = x_step(near)? {
-        return Ok(Ok(Bracket {
-            lo: bound,
-            hi: near,
-            at_hi: x,
-            evaluations: 1,
-        }));
-    }
-    let lo = bound.max(range.lo);
-    let above = Range {
-        lo,
-        // a user gamma_max stays the only γ tried at the top
-        start: if range.grow {
-            range.start.max(2.0 * lo)
-        } else {
-            range.start
-        },
-        try_lo: range.try_lo.filter(|l| *l > lo),
-        ..range
+    let near = match full_information(&prep.plant, near) {
+        Ok(x) => Some((near, x)),
+        Err(HinfError::NotAdmissible { .. }) => None,
+        Err(e) => return Err(e),
     };
-    Ok(
-        bracket(above, tol, opts.max_iterations, x_step)?.map(|b| Bracket {
-            evaluations: b.evaluations + 1,
-            ..b
-        }),
-    )
+    Ok(FullInformationStart {
+        bound,
+        evaluations: 1,
+        near,
+    })
+}
+
+/// What [`full_information_start`] found.
+struct FullInformationStart {
+    bound: f64,
+    /// X-equations solved (0 or 1).
+    evaluations: usize,
+    /// `(1 + tol/2)·bound` and its X-equation, if admissible.
+    near: Option<(f64, XEquation)>,
 }
 
 fn search(
@@ -646,29 +630,55 @@ fn search(
         bracket(range, tol, opts.max_iterations, |g| full_step_with(g, None))?
             .map_err(infeasible)?
     } else {
-        let fi = full_information_bracket(prep, opts, range)?.map_err(infeasible)?;
-        // 2. The whole problem at that boundary: if accepted, γ_opt ∈ (fi.lo, fi.hi].
-        let budget = opts.max_iterations.saturating_sub(fi.evaluations).max(1);
-        match full_step_with(fi.hi, Some(fi.at_hi))? {
-            Step::Accepted(t, _) => Bracket {
-                lo: fi.lo,
-                hi: fi.hi,
-                at_hi: t,
-                evaluations: fi.evaluations + 1,
-            },
-            // 3. Otherwise the filtering or coupling conditions bind: the full search
-            //    above the full-information boundary.
-            Step::Rejected(_) => {
+        let start = full_information_start(prep, opts)?;
+        let bound = start.bound;
+        let mut lo = range.lo.max(bound);
+        let mut evaluations = start.evaluations;
+        let mut found = None;
+        // 2. The whole problem just above the bound: if accepted, γ_opt ∈ (bound, near].
+        if let Some((near, x)) = start.near {
+            evaluations += 1;
+            match full_step_with(near, Some(x))? {
+                Step::Accepted(t, _) => {
+                    found = Some(Bracket {
+                        lo: bound,
+                        hi: near,
+                        at_hi: t,
+                        evaluations,
+                    })
+                }
+                Step::Rejected(_) => lo = lo.max(near),
+            }
+        }
+        match found {
+            Some(b) => b,
+            // 3. Otherwise the filtering or coupling conditions (or another way of losing
+            //    the X-equation) bind: the full search above the proven lower end.
+            None => {
+                if opts.gamma_max.is_some_and(|hi| lo >= hi) {
+                    return Err(HinfError::GammaRangeInfeasible {
+                        lo: range.lo,
+                        hi: range.start,
+                        reason: format!(
+                            "the full-information bound sup_theta sigma_max(P_perp G1) = {bound} (no controller does better) is not below gamma_max"
+                        ),
+                    });
+                }
                 let above = Range {
-                    lo: fi.hi,
-                    start: opts.gamma_max.unwrap_or(2.0 * fi.hi),
-                    grow: opts.gamma_max.is_none(),
-                    try_lo: None,
+                    lo,
+                    start: if range.grow && range.start <= lo {
+                        2.0 * lo
+                    } else {
+                        range.start
+                    },
+                    try_lo: range.try_lo.filter(|l| *l > lo),
+                    ..range
                 };
+                let budget = opts.max_iterations.saturating_sub(evaluations).max(1);
                 let b = bracket(above, tol, budget, |g| full_step_with(g, None))?
                     .map_err(infeasible)?;
                 Bracket {
-                    evaluations: b.evaluations + fi.evaluations + 1,
+                    evaluations: b.evaluations + evaluations,
                     ..b
                 }
             }
@@ -712,8 +722,87 @@ fn search(
 }
 
 #[cfg(test)]
+#[path = "../tests/common/plants.rs"]
+mod test_plants;
+
+#[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The γ-search benchmark plant (benches/gamma_search.rs) and its dual `Pᵀ` (inputs and
+    /// outputs exchanged, `nmeas` and `ncon` too): the same γ_opt (`F_l(Pᵀ, Kᵀ) = F_l(P, K)ᵀ`),
+    /// but the roles of the X- and Y-equations swap.
+    fn benchmark_and_dual() -> [GeneralizedPlant; 2] {
+        let dt = 0.005;
+        let t = lti::SampleTime::Discrete(dt);
+        let g = super::test_plants::modal_plant(7, dt);
+        let p = crate::weighted(
+            &g,
+            &crate::Weight::paper_wy().to_ss(t).unwrap(),
+            &crate::Weight::paper_wu().to_ss(t).unwrap(),
+        )
+        .unwrap();
+        let s = &p.sys;
+        let dual = StateSpace::new(
+            s.a.transpose().to_owned(),
+            s.c.transpose().to_owned(),
+            s.b.transpose().to_owned(),
+            s.d.transpose().to_owned(),
+            s.sample_time,
+        )
+        .unwrap();
+        [
+            GeneralizedPlant::new(p.sys.clone(), 1, 1).unwrap(),
+            GeneralizedPlant::new(dual, 1, 1).unwrap(),
+        ]
+    }
+
+    // Reference (independent decision rule): the search with the exact check at every step
+    // and no shortcut through the full-information bound. On the benchmark the bound is
+    // γ_opt (step 1 closes the bracket); on its dual the filtering equation binds instead
+    // (the dual's full-information level is the benchmark's output-estimation level, well
+    // below γ_opt), so steps 2–3 run the full search above the bound. Both brackets contain
+    // γ_opt and are at most rel_tol wide: their upper ends agree to rel_tol.
+    #[test]
+    fn fast_search_agrees_with_exact_check_on_the_benchmark_and_its_dual() {
+        let opts = HinfsynOptions::default();
+        let tol = opts.rel_tol;
+        let mut gammas = Vec::new();
+        for p in benchmark_and_dual() {
+            let prep = prepare(&p, &opts).unwrap();
+            let bound = full_information_bound(&prep.plant, &[]).unwrap().gamma;
+            let fast = search(&p, &prep, &opts, false).unwrap();
+            let full = search(&p, &prep, &opts, true).unwrap();
+            eprintln!(
+                "bound {bound} fast {} {:?} it {} full {} {:?} it {}",
+                fast.gamma,
+                fast.gamma_bracket,
+                fast.iterations,
+                full.gamma,
+                full.gamma_bracket,
+                full.iterations
+            );
+            assert!(
+                (fast.gamma - full.gamma).abs() <= (tol + 1e-12) * full.gamma,
+                "fast {} full {}",
+                fast.gamma,
+                full.gamma
+            );
+            for r in [&fast, &full] {
+                assert!(r.closed_loop_norm <= r.gamma * (1.0 + tol));
+                assert!(r.gamma_bracket.1 - r.gamma_bracket.0 <= tol * r.gamma_bracket.1);
+            }
+            gammas.push((bound, fast.gamma));
+        }
+        // the two plants exercise the two paths: bound = γ_opt, and bound < γ_opt
+        assert!(gammas[0].1 <= gammas[0].0 * (1.0 + tol));
+        assert!(gammas[1].0 < 0.99 * gammas[1].1, "{gammas:?}");
+        // and the same γ_opt
+        assert!(
+            (gammas[0].1 - gammas[1].1).abs() <= tol * gammas[0].1,
+            "{gammas:?}"
+        );
+    }
 
     /// One-state regular discrete plant: `x⁺ = 0.5x + w₁ + u`, `z = [x; u]`, `y = x + w₂`
     /// (`D₁₂ = [0; 1]`, `D₂₁ = [0 1]` of full rank).
