@@ -23,7 +23,10 @@
 //! Discrete systems use the same iteration on the unit circle: `γ` is a singular value of
 //! `G(e^{jθ})` iff `e^{jθ}` is a zero of the Popov function `γ²I − G(z⁻¹)ᵀ G(z)`, i.e. a
 //! generalized eigenvalue of the symplectic pencil of the DARE with `Q = −CᵀC`, `S = −CᵀD`,
-//! `R = γ²I − DᵀD` (computed by QZ after compression and a structure-preserving scaling).
+//! `R = γ²I − DᵀD`, after compression and a structure-preserving scaling. Its eigenvalues
+//! are computed as those of the Cayley transform `(M ± L)⁻¹(M ∓ L)` (the unit circle becomes
+//! the imaginary axis; a third of the cost of faer's real QZ), or by QZ when both `M ± L`
+//! are ill-conditioned.
 //! Working with `A` itself avoids the bilinear map `(A + I)⁻¹(A − I)`, which loses digits
 //! when fast sampling crowds the poles at `z = 1`.
 //!
@@ -629,7 +632,10 @@ fn unit_circle_eigenvalues(sys: &StateSpace, gamma: f64, dt: f64) -> Result<Vec<
         sc.s.as_ref(),
     );
     let (mc, lc) = compress(mm, ll, sys.nstates(), m, "H∞ level set (symplectic pencil)")?;
-    let pairs = pencil_eigenvalues(mc, lc)?;
+    let pairs = match cayley_eigenvalues(&mc, &lc)? {
+        Some(pairs) => pairs,
+        None => pencil_eigenvalues(mc, lc)?,
+    };
     // Candidate crossings: ||λ| − 1| ≤ 1e-5 (generous, for the reasons given in
     // `imaginary_eigenvalues`).
     let mut w: Vec<f64> = pairs
@@ -645,62 +651,130 @@ fn unit_circle_eigenvalues(sys: &StateSpace, gamma: f64, dt: f64) -> Result<Vec<
     Ok(w)
 }
 
+/// Largest 1-norm condition number of `M ± L` accepted by [`cayley_eigenvalues`]: the
+/// eigenvalues of `K` then belong to a pencil within ~`1e8·ε ≈ 1e-8` (relative) of `(M, L)`,
+/// three orders below the `1e-5` width of the unit-circle candidate test.
+const CAYLEY_MAX_COND: f64 = 1e8;
+
+/// Generalized eigenvalue pairs `(α, β)` of the real pencil `(M, L)` through its Cayley
+/// transform: with `s = ±1`,
+/// $$K = (M + sL)^{-1}(M - sL),\qquad K v = \mu v \iff M v = \lambda L v,\quad
+///   \lambda = s\,rac{1 + \mu}{1 - \mu},$$
+/// so the unit circle `|λ| = 1` becomes the imaginary axis `Re μ = 0`, and `(α, β) =
+/// (s(1 + μ), 1 − μ)`. The standard eigenvalue problem of `K` costs about a third of the real
+/// QZ (with the `Z` accumulation it needs, see [`pencil_eigenvalues`]) on a 68 × 68 pencil.
+/// `M + sL` is singular exactly when `λ = −s` is an eigenvalue (γ a singular value at
+/// θ = π, resp. 0), so `s` is chosen by the exact 1-norm condition number of `M + sL`; `None`
+/// when both exceed [`CAYLEY_MAX_COND`] (the caller then uses the QZ).
+fn cayley_eigenvalues(m: &Mat<f64>, l: &Mat<f64>) -> Result<Option<Vec<(C64, C64)>>, LtiError> {
+    let n = m.nrows();
+    if n == 0 {
+        return Ok(Some(Vec::new()));
+    }
+    let norm1 = |a: &Mat<f64>| {
+        (0..a.ncols())
+            .map(|j| (0..a.nrows()).map(|i| a[(i, j)].abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    };
+    for sign in [1.0, -1.0] {
+        let p = m + l * faer::Scale(sign);
+        let lu = p.partial_piv_lu();
+        let pinv = faer::linalg::solvers::Solve::solve(&lu, Mat::<f64>::identity(n, n));
+        let cond = norm1(&p) * norm1(&pinv);
+        if !(cond.is_finite() && cond <= CAYLEY_MAX_COND) {
+            continue;
+        }
+        let k = &pinv * (m - l * faer::Scale(sign));
+        let mu = eigenvalues(k.as_ref(), "Cayley transform of the H∞ level-set pencil")?;
+        let one = C64::new(1.0, 0.0);
+        return Ok(Some(
+            mu.iter().map(|&u| ((one + u) * sign, one - u)).collect(),
+        ));
+    }
+    Ok(None)
+}
+
 /// Generalized eigenvalue pairs `(α, β)` (`λ = α/β`) of the real pencil `(a, b)` by faer's
-/// real QZ without Schur vectors: only the eigenvalues are needed here, and the real
-/// double-shift QZ without accumulating `Q`, `Z` took ~2 ms instead of ~8 ms for the
-/// complex QZ with vectors on a 69 × 69 pencil (a 34-state closed loop). Both are backward
-/// stable, so the computed eigenvalues are those of a pencil within rounding of `(a, b)`.
-fn pencil_eigenvalues(mut a: Mat<f64>, mut b: Mat<f64>) -> Result<Vec<(C64, C64)>, LtiError> {
-    use faer::dyn_stack::{MemBuffer, MemStack};
-    use faer::linalg::gevd::{gevd_real, gevd_scratch, ComputeEigenvectors, GevdParams};
+/// real double-shift QZ (`b = Q₀R`, Hessenberg–triangular reduction, QZ sweeps), which took
+/// about a third of the time of the complex QZ on a 68 × 68 pencil (a 34-state closed loop).
+/// Only the eigenvalues are needed, but the right transformation `Z` is accumulated anyway:
+/// without it faer's real QZ (0.24.4, with or without full `H`, `T` updates) silently stopped
+/// at its iteration limit on that pencil, leaving 64 of the 68 pairs at `(0, 0)`, which hid
+/// every unit-circle crossing. An unconverged result (a `(0, 0)` pair, impossible for the
+/// regular pencils here, or a non-finite one) falls back to the complex QZ. Both are
+/// backward stable, so the computed eigenvalues are those of a pencil within rounding of
+/// `(a, b)`.
+fn pencil_eigenvalues(a: Mat<f64>, b: Mat<f64>) -> Result<Vec<(C64, C64)>, LtiError> {
+    use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+    use faer::linalg::gevd::{gen_hessenberg, qz_real, ComputeEigenvectors};
     let n = a.nrows();
     if n == 0 {
         return Ok(Vec::new());
     }
-    let fail = |detail: String| LtiError::Decomposition {
-        what: "real QZ of the H∞ level-set pencil",
-        detail,
-    };
     check_finite("H∞ level-set pencil", a.as_ref())?;
     check_finite("H∞ level-set pencil", b.as_ref())?;
-    let mut params: GevdParams = faer::Auto::<f64>::auto();
+    // triangular b, the precondition of the Hessenberg–triangular reduction
+    let qr = b.qr();
+    let mut s = qr.compute_Q().transpose() * &a;
+    let mut t = qr.R().to_owned();
+    for j in 0..n {
+        for i in j + 1..n {
+            t[(i, j)] = 0.0;
+        }
+    }
+    let hess_params: gen_hessenberg::GeneralizedHessenbergParams = faer::Auto::<f64>::auto();
+    let mut schur_params: faer::linalg::gevd::GeneralizedSchurParams = faer::Auto::<f64>::auto();
     // the unblocked double-shift sweep is much faster than faer's blocked (multishift)
     // QZ at these sizes (see `crate::schur::qz`)
-    params.schur.blocking_threshold = params.schur.blocking_threshold.max(400);
-    let mut buf = MemBuffer::new(gevd_scratch::<f64>(
-        n,
-        ComputeEigenvectors::No,
-        ComputeEigenvectors::No,
+    schur_params.blocking_threshold = schur_params.blocking_threshold.max(400);
+    let mut buf = MemBuffer::new(StackReq::any_of(&[
+        gen_hessenberg::generalized_hessenberg_scratch::<f64>(n, hess_params),
+        qz_real::hessenberg_to_qz_scratch::<f64>(n, faer::Par::Seq, schur_params),
+    ]));
+    let stack = MemStack::new(&mut buf);
+    let mut z = Mat::<f64>::identity(n, n);
+    gen_hessenberg::generalized_hessenberg(
+        s.as_mut(),
+        t.as_mut(),
+        None,
+        Some(z.as_mut()),
         faer::Par::Seq,
-        params.into(),
-    ));
-    let mut re = faer::diag::Diag::<f64>::zeros(n);
-    let mut im = faer::diag::Diag::<f64>::zeros(n);
-    let mut beta = faer::diag::Diag::<f64>::zeros(n);
-    gevd_real(
-        a.as_mut(),
-        b.as_mut(),
+        stack,
+        hess_params,
+    );
+    let mut re = faer::Col::<f64>::full(n, f64::NAN);
+    let mut im = faer::Col::<f64>::full(n, f64::NAN);
+    let mut beta = faer::Col::<f64>::full(n, f64::NAN);
+    qz_real::hessenberg_to_qz(
+        s.as_mut(),
+        t.as_mut(),
+        None,
+        Some(z.as_mut()),
         re.as_mut(),
         im.as_mut(),
         beta.as_mut(),
-        None,
-        None,
+        ComputeEigenvectors::No,
         faer::Par::Seq,
-        MemStack::new(&mut buf),
-        params.into(),
-    )
-    .map_err(|e| fail(format!("{e:?}")))?;
-    let (re, im, beta) = (re.column_vector(), im.column_vector(), beta.column_vector());
+        schur_params,
+        stack,
+    );
     let pairs: Vec<(C64, C64)> = (0..n)
         .map(|i| (C64::new(re[i], im[i]), C64::new(beta[i], 0.0)))
         .collect();
-    if pairs
-        .iter()
-        .any(|(al, be)| !(al.re.is_finite() && al.im.is_finite() && be.re.is_finite()))
-    {
-        return Err(fail("the QZ iteration produced non-finite values".into()));
+    let converged = pairs.iter().all(|(al, be)| {
+        al.re.is_finite()
+            && al.im.is_finite()
+            && be.re.is_finite()
+            && (al.norm() > 0.0 || be.norm() > 0.0)
+    });
+    if converged {
+        return Ok(pairs);
     }
-    Ok(pairs)
+    let f = crate::schur::qz(
+        crate::dense::to_complex(a.as_ref()).as_ref(),
+        crate::dense::to_complex(b.as_ref()).as_ref(),
+    )?;
+    Ok(f.pairs())
 }
 
 /// H∞ norm of a stable system to relative tolerance `rel_tol` (e.g. `1e-8`).
@@ -867,5 +941,84 @@ mod tests {
         let (x, fx) = parabolic_max(f, pt(0.0), pt(0.2), pt(1.0), 1e-12).unwrap();
         assert!(1.0 - fx <= 1e-13, "{fx}");
         assert!((x - 0.3).abs() <= 1e-6, "{x}");
+    }
+
+    /// The compressed level-set pencil of the closed loop at γ (as `unit_circle_eigenvalues`).
+    fn level_set_pencil(sys: &StateSpace, gamma: f64) -> (Mat<f64>, Mat<f64>) {
+        let m = sys.ninputs();
+        let q = -(sys.c.transpose() * &sys.c);
+        let s = -(sys.c.transpose() * &sys.d);
+        let r =
+            Mat::<f64>::identity(m, m) * faer::Scale(gamma * gamma) - sys.d.transpose() * &sys.d;
+        let sc = scale_problem(sys.a.as_ref(), sys.b.as_ref(), q.as_ref(), s.as_ref());
+        let (mm, ll) = symplectic_pencil(
+            sc.a.as_ref(),
+            sc.b.as_ref(),
+            sc.q.as_ref(),
+            r.as_ref(),
+            sc.s.as_ref(),
+        );
+        compress(mm, ll, sys.nstates(), m, "test").unwrap()
+    }
+
+    /// Sorted |arg λ| / dt of the pairs with ||α| − |β|| ≤ 1e-5 max(|α|, |β|).
+    fn on_circle(pairs: &[(C64, C64)], dt: f64) -> Vec<f64> {
+        let mut w: Vec<f64> = pairs
+            .iter()
+            .filter(|(al, be)| {
+                let (x, y) = (al.norm(), be.norm());
+                y > 0.0 && (x - y).abs() <= 1e-5 * x.max(y)
+            })
+            .map(|(al, be)| (al / be).arg().abs() / dt)
+            .collect();
+        w.sort_by(|x, y| x.partial_cmp(y).unwrap());
+        w.dedup_by(|x, y| (*x - *y).abs() <= 1e-6 * y.abs());
+        w
+    }
+
+    // Reference: the complex QZ with Schur vectors (`crate::schur::qz`). At γ = 0.5 < ‖G‖∞
+    // the level set of the closed loop has 8 crossings in [0, π/dt]; the Cayley transform and
+    // the real QZ must find the same frequencies (1e-9 relative: backward-stable methods on a
+    // pencil whose unit-circle eigenvalues are simple). Regression: faer's real QZ without
+    // `Z` stopped unconverged and left (0, 0) pairs, so no crossing was ever found.
+    #[test]
+    fn level_set_pencil_eigenvalues_agree_with_the_complex_qz() {
+        let sys = closed_loop_34();
+        let dt = 0.005;
+        let (mc, lc) = level_set_pencil(&sys, 0.5);
+        let qz = crate::schur::qz(
+            crate::dense::to_complex(mc.as_ref()).as_ref(),
+            crate::dense::to_complex(lc.as_ref()).as_ref(),
+        )
+        .unwrap();
+        let reference = on_circle(&qz.pairs(), dt);
+        assert_eq!(reference.len(), 8, "{reference:?}");
+        let real = pencil_eigenvalues(mc.clone(), lc.clone()).unwrap();
+        assert!(real.iter().all(|(a, b)| a.norm() > 0.0 || b.norm() > 0.0));
+        let cayley = cayley_eigenvalues(&mc, &lc)
+            .unwrap()
+            .expect("well conditioned");
+        for (name, pairs) in [("real QZ", real), ("Cayley", cayley)] {
+            let w = on_circle(&pairs, dt);
+            assert_eq!(w.len(), reference.len(), "{name}: {w:?} vs {reference:?}");
+            for (x, y) in w.iter().zip(&reference) {
+                assert!((x - y).abs() <= 1e-9 * y, "{name}: {x} vs {y}");
+            }
+        }
+    }
+
+    // Reference: 0.8111274612969211 as above. From a poor start (σ = 0.5, far below the
+    // peak) the unit-circle iteration alone must climb to the norm: the pencil test, not the
+    // start, certifies the result.
+    #[test]
+    fn unit_circle_iteration_recovers_from_a_poor_start() {
+        let sys = closed_loop_34();
+        let ls = level_set(&sys, 1e-9, (sigma_at(&sys, 0.0).unwrap(), 0.0)).unwrap();
+        let reference = 0.811_127_461_296_921_1;
+        assert!(
+            ls.value <= (1.0 + 2e-9) * reference && ls.value >= (1.0 - 2e-9) * reference,
+            "{} vs {reference}",
+            ls.value
+        );
     }
 }
