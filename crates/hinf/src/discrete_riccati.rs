@@ -651,6 +651,48 @@ mod tests {
         assert!(newton_from(&a, &b, &q, &r, &l, &faer::mat![[pm]]).is_none());
     }
 
+    // Reference (independent method: lti's QZ route, refined by Newton to 4ε): the
+    // filtering equation of the γ-search benchmark (the X-equation of the dual of its
+    // shifted plant) at γ = 1 has `Q − S R⁻¹ Sᵀ = 0` to rounding and an unstable
+    // `A − B R⁻¹ Sᵀ`; doubling breaks down on it, the shifted doubling must give the
+    // stabilizing solution. Both results are refined to a relative residual ≤ 1e-13; the
+    // measured difference is 1.2e-14 relative; 1e-11 allows a condition number of 100.
+    #[test]
+    fn shifted_doubling_solves_the_equation_plain_doubling_breaks_down_on() {
+        let sys = crate::hinfsyn::benchmark_plant();
+        let p = GeneralizedPlant::new(sys, 1, 1).unwrap();
+        let (shifted, _, _) = crate::regularize::shift_regularize(&p).unwrap();
+        let d = dual(&shifted).unwrap();
+        let b = d.blocks();
+        let D1 = hcat(&b.d11, &b.d12);
+        let B = hcat(&b.b1, &b.b2);
+        let mut R = tr(D1.as_ref()) * &D1;
+        for i in 0..d.nw() {
+            R[(i, i)] -= 1.0;
+        }
+        let (R, Q) = (sym(&R), sym(&(tr(b.c1.as_ref()) * &b.c1)));
+        let L = tr(b.c1.as_ref()) * &D1;
+        let with = |method| {
+            lti::dare_with(
+                b.a.as_ref(),
+                B.as_ref(),
+                Q.as_ref(),
+                R.as_ref(),
+                Some(L.as_ref()),
+                &lti::RiccatiOptions {
+                    method,
+                    ..lti::RiccatiOptions::default()
+                },
+            )
+        };
+        assert!(with(lti::RiccatiMethod::Doubling).is_err());
+        let qz = with(lti::RiccatiMethod::Qz).unwrap().x;
+        let s = shifted_doubling(&b.a, &B, &Q, &R, &L).unwrap();
+        let rel = (&s.x - &qz).norm_l2() / qz.norm_l2();
+        assert!(rel <= 1e-11, "relative difference {rel:e}");
+        assert!(s.spectral_radius < 1.0);
+    }
+
     // Reference (definition): `psd_ok` accepts λ_min ≥ −1e-9 max(‖M‖_F, 1) and refuses
     // below. M = diag(1, −1e-12) is PSD to rounding, diag(1, −1e-6) is not.
     #[test]

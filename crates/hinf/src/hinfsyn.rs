@@ -723,7 +723,23 @@ fn search(
 
 #[cfg(test)]
 #[path = "../tests/common/plants.rs"]
-mod test_plants;
+pub(crate) mod test_plants;
+
+/// The γ-search benchmark plant (benches/gamma_search.rs: 7 lightly damped modes and the
+/// paper's W_y, W_u, weighted interconnection, 17 states), for unit tests.
+#[cfg(test)]
+pub(crate) fn benchmark_plant() -> StateSpace {
+    let dt = 0.005;
+    let t = lti::SampleTime::Discrete(dt);
+    let g = test_plants::modal_plant(7, dt);
+    crate::weighted(
+        &g,
+        &crate::Weight::paper_wy().to_ss(t).unwrap(),
+        &crate::Weight::paper_wu().to_ss(t).unwrap(),
+    )
+    .unwrap()
+    .sys
+}
 
 #[cfg(test)]
 mod tests {
@@ -733,16 +749,8 @@ mod tests {
     /// outputs exchanged, `nmeas` and `ncon` too): the same γ_opt (`F_l(Pᵀ, Kᵀ) = F_l(P, K)ᵀ`),
     /// but the roles of the X- and Y-equations swap.
     fn benchmark_and_dual() -> [GeneralizedPlant; 2] {
-        let dt = 0.005;
-        let t = lti::SampleTime::Discrete(dt);
-        let g = super::test_plants::modal_plant(7, dt);
-        let p = crate::weighted(
-            &g,
-            &crate::Weight::paper_wy().to_ss(t).unwrap(),
-            &crate::Weight::paper_wu().to_ss(t).unwrap(),
-        )
-        .unwrap();
-        let s = &p.sys;
+        let sys = super::benchmark_plant();
+        let s = &sys;
         let dual = StateSpace::new(
             s.a.transpose().to_owned(),
             s.c.transpose().to_owned(),
@@ -752,7 +760,7 @@ mod tests {
         )
         .unwrap();
         [
-            GeneralizedPlant::new(p.sys.clone(), 1, 1).unwrap(),
+            GeneralizedPlant::new(sys.clone(), 1, 1).unwrap(),
             GeneralizedPlant::new(dual, 1, 1).unwrap(),
         ]
     }
