@@ -115,48 +115,92 @@ pub fn full_information_levels(p: &GeneralizedPlant, thetas: &[f64]) -> Vec<Opti
     thetas.iter().map(|&t| popov.gamma_at(t)).collect()
 }
 
-/// Golden-section maximization of `f` on `[lo, hi]` (which must bracket a local maximum)
-/// until the interval is `1e-6` of its initial width — the peak is quadratic, so the value
-/// is then within ~1e-12 relative of the local maximum — returning the best point seen.
-fn golden_max(f: &impl Fn(f64) -> Option<f64>, lo: f64, hi: f64) -> (f64, f64) {
-    let r = 0.5 * (5f64.sqrt() - 1.0);
+/// Brent's maximization of `f` on `[lo, hi]` (which must bracket a local maximum), from the
+/// interior point `x0` with value `f0`: parabolic interpolation through the three best
+/// points when it is well inside the bracket and shrinks the step, golden section
+/// otherwise (Brent, *Algorithms for Minimization without Derivatives*, 1973, ch. 5),
+/// until the bracket is `1e-6` of its initial width — the peak is quadratic, so the value
+/// is then within ~1e-12 relative of the local maximum. Near a smooth peak the parabolic
+/// steps converge superlinearly: ~10 evaluations instead of golden section's ~30.
+/// Returns the best point seen.
+fn brent_max(f: &impl Fn(f64) -> Option<f64>, lo: f64, hi: f64, x0: f64, f0: f64) -> (f64, f64) {
+    const GOLD: f64 = 0.381_966_011_250_105_1; // (3 − √5)/2
+    let g = |t: f64| -f(t).unwrap_or(0.0); // minimize −f
     let (mut a, mut b) = (lo, hi);
-    let width = hi - lo;
-    let mut x1 = b - r * (b - a);
-    let mut x2 = a + r * (b - a);
-    let (mut f1, mut f2) = (f(x1).unwrap_or(0.0), f(x2).unwrap_or(0.0));
-    while b - a > 1e-6 * width {
-        if f1 > f2 {
-            b = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = b - r * (b - a);
-            f1 = f(x1).unwrap_or(0.0);
+    let tol = 1e-6 * (hi - lo);
+    let (mut x, mut w, mut v) = (x0, x0, x0);
+    let (mut fx, mut fw, mut fv) = (-f0, -f0, -f0);
+    let (mut d, mut e) = (0.0f64, 0.0f64);
+    for _ in 0..100 {
+        let m = 0.5 * (a + b);
+        if (x - m).abs() <= 2.0 * tol - 0.5 * (b - a) {
+            break;
+        }
+        let mut golden = true;
+        if e.abs() > tol {
+            let r = (x - w) * (fx - fv);
+            let mut q = (x - v) * (fx - fw);
+            let mut p = (x - v) * q - (x - w) * r;
+            q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            } else {
+                q = -q;
+            }
+            let e_old = e;
+            e = d;
+            if p.abs() < (0.5 * q * e_old).abs() && p > q * (a - x) && p < q * (b - x) {
+                d = p / q;
+                let u = x + d;
+                if u - a < 2.0 * tol || b - u < 2.0 * tol {
+                    d = tol.copysign(m - x);
+                }
+                golden = false;
+            }
+        }
+        if golden {
+            e = if x >= m { a - x } else { b - x };
+            d = GOLD * e;
+        }
+        let u = if d.abs() >= tol {
+            x + d
         } else {
-            a = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = a + r * (b - a);
-            f2 = f(x2).unwrap_or(0.0);
+            x + tol.copysign(d)
+        };
+        let fu = g(u);
+        if fu <= fx {
+            if u >= x {
+                a = x;
+            } else {
+                b = x;
+            }
+            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if fu <= fw || w == x {
+                (v, fv, w, fw) = (w, fw, u, fu);
+            } else if fu <= fv || v == x || v == w {
+                (v, fv) = (u, fu);
+            }
         }
     }
-    if f1 > f2 {
-        (x1, f1)
-    } else {
-        (x2, f2)
-    }
+    (x, -fx)
 }
 
 /// Local maximum of `f` near `t0` (value `v0`) inside `[0, π]`: walk uphill from `t0` in
 /// steps `h, 2h, 4h, …` (`h` about the half-width of the resonance there) until the value
-/// drops, then golden section on the last three points.
+/// drops, then Brent's method on the last three points.
 fn local_max(f: &impl Fn(f64) -> Option<f64>, t0: f64, v0: f64, h: f64) -> (f64, f64) {
     let pi = std::f64::consts::PI;
     let at = |t: f64| f(t).unwrap_or(0.0);
     let (tr, tl) = ((t0 + h).min(pi), (t0 - h).max(0.0));
     let (vr, vl) = (at(tr), at(tl));
     if vr <= v0 && vl <= v0 {
-        return golden_max(f, tl, tr);
+        return brent_max(f, tl, tr, t0, v0);
     }
     let (dir, mut prev, mut cur, mut vcur) = if vr > vl {
         (1.0, t0, tr, vr)
@@ -174,7 +218,7 @@ fn local_max(f: &impl Fn(f64) -> Option<f64>, t0: f64, v0: f64, h: f64) -> (f64,
             } else {
                 (next, prev)
             };
-            return golden_max(f, a, b);
+            return brent_max(f, a, b, cur, vcur);
         }
         prev = cur;
         cur = next;
