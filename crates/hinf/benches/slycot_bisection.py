@@ -9,10 +9,15 @@ rank, so it is given the 'shifted' plant: hinf's exact one-sample shift of the s
 plant, which leaves the H-infinity norm of every closed loop unchanged.
 
 Usage: python benches/slycot_bisection.py   (numpy, slycot 0.7.1)
-The bisection starts from [0, 1] (hinf's search also starts with gamma = 1 accepted) and
-the SB10DD success flag alone decides each step, as a typical Python user would do. The
-final controller is then checked outside the timing: closed-loop poles and the peak of
-sigma_max on a frequency grid refined by golden section.
+Two timed loops, both bisecting from [0, 1] to relative 1e-6:
+- "flag-only": the SB10DD success flag alone decides each step, as a typical Python user
+  would do. It returns a wrong gamma on this plant (SB10DD reports success below gamma_opt);
+  its final controller is checked outside the timing (closed-loop poles and the peak of
+  sigma_max on a frequency grid refined by golden section).
+- "verified": a step is accepted only if SB10DD succeeds AND its controller is stabilizing
+  (numpy eigvals of the closed loop) AND the closed-loop H-infinity norm by SLICOT's
+  AB13DD is <= gamma (1 + 1e-6): the same acceptance rule as hinf's, with SLICOT's own
+  exact norm routine, i.e. the cheapest correct gamma search slycot offers.
 """
 import json
 import pathlib
@@ -90,6 +95,46 @@ def closed_loop_check(ctrl):
             a = x1
     return rho, max(sigma(0.5 * (a + b)), max(vals))
 
+
+def closed_loop(ctrl):
+    Ak, Bk, Ck, Dk = ctrl[1:5]
+    Acl = np.block([[A + B2 @ Dk @ C2, B2 @ Ck], [Bk @ C2, Ak]])
+    Bcl = np.vstack([B1 + B2 @ Dk @ D21, Bk @ D21])
+    Ccl = np.hstack([C1 + D12 @ Dk @ C2, D12 @ Ck])
+    Dcl = D11 + D12 @ Dk @ D21
+    return Acl, Bcl, Ccl, Dcl
+
+
+def verified_bisection():
+    lo, hi, calls, norm = 0.0, 1.0, 0, None
+    while hi - lo > 1e-6 * hi:
+        mid = 0.5 * (lo + hi)
+        calls += 1
+        ok = False
+        try:
+            r = slycot.sb10dd(n, m, p, ncon, nmeas, mid, A, B, C, D)
+            Acl, Bcl, Ccl, Dcl = closed_loop(r)
+            if max(abs(np.linalg.eigvals(Acl))) < 1.0:
+                nc = Acl.shape[0]
+                g, _ = slycot.ab13dd("D", "I", "S", "D", nc, Bcl.shape[1], Ccl.shape[0],
+                                     Acl, np.eye(nc), Bcl, Ccl, Dcl)
+                ok = g <= mid * (1 + 1e-6)
+                if ok:
+                    norm = g
+        except Exception:
+            pass
+        lo, hi = (lo, mid) if ok else (mid, hi)
+    return lo, hi, calls, norm
+
+
+vruns = []
+for _ in range(7):
+    t0 = time.perf_counter()
+    vlo, vhi, vcalls, vnorm = verified_bisection()
+    vruns.append(time.perf_counter() - t0)
+print(f"verified loop: gamma {vhi:.9f} (bracket {vlo:.9f}, {vhi:.9f}] calls {vcalls}, "
+      f"AB13DD norm {vnorm:.9f}; time min {min(vruns):.4f} s, median "
+      f"{statistics.median(vruns):.4f} s over {len(vruns)} runs")
 
 rho, peak = closed_loop_check(ctrl)
 print(f"final SB10DD controller: closed-loop spectral radius {rho:.9f}, "
