@@ -234,50 +234,64 @@ impl SolveWorkspace {
     /// [`solve`].
     pub(crate) fn solve(&mut self, what: &str, why: &str) -> Result<MatRef<'_, f64>, LtiError> {
         let (n, k) = (self.n, self.k);
-        let w = n + k;
         if n == 0 {
             return Ok(self.view_mut(n, k).into_const());
         }
-        self.equilibrate();
-        Arch::new().dispatch(Eliminate {
-            n,
-            aug: &mut self.aug,
-        });
-        let rc = pivot_ratio((0..n).map(|i| self.aug[i * w + i].abs()));
+        let (rc, finite) = Arch::new().dispatch(Kernel { ws: self });
         let singular = || LtiError::Singular {
             what: what.to_string(),
             rcond: rc,
             why: why.to_string(),
         };
-        if !(rc > singular_threshold(n)) {
-            return Err(singular());
-        }
-        Arch::new().dispatch(BackSubstitute {
-            n,
-            aug: &mut self.aug,
-        });
-        let mut finite = true;
-        for (row, ci) in self.aug.chunks_exact_mut(w).zip(&self.c) {
-            for y in &mut row[n..] {
-                *y *= ci;
-                finite &= y.is_finite();
-            }
-        }
-        if !finite {
+        if !(rc > singular_threshold(n)) || !finite {
             return Err(singular());
         }
         Ok(self.view_mut(n, k).into_const())
     }
 
+    /// Equilibration, elimination, pivot ratio and (unless singular) back substitution and
+    /// unscaling of the solution: `(pivot ratio, solution finite)`.
+    #[inline(always)]
+    fn kernel(&mut self) -> (f64, bool) {
+        let (n, w) = (self.n, self.n + self.k);
+        self.equilibrate();
+        eliminate(n, &mut self.aug);
+        let rc = pivot_ratio((0..n).map(|i| self.aug[i * w + i].abs()));
+        if !(rc > singular_threshold(n)) {
+            return (rc, true);
+        }
+        back_substitute(n, &mut self.aug);
+        // finiteness on the bit patterns: an integer reduction, which vectorizes
+        let mut nonfinite = false;
+        for (row, ci) in self.aug.chunks_exact_mut(w).zip(&self.c) {
+            for y in &mut row[n..] {
+                *y *= ci;
+                nonfinite |= (y.to_bits() & !SIGN) >= INFINITY_BITS;
+            }
+        }
+        (rc, !nonfinite)
+    }
+
     /// `[A | B] ← [D_r A D_c | D_r B]` with the scalings of [`equilibration`] (the same
     /// factors: maxima do not depend on the traversal order), `D_c` kept for the solution.
+    #[inline(always)]
     fn equilibrate(&mut self) {
         let (n, w) = (self.n, self.n + self.k);
         let (r, c) = (&mut self.r, &mut self.c);
         c.fill(0.0);
         for (row, ri) in self.aug.chunks_exact(w).zip(r.iter_mut()) {
-            let m = row[..n].iter().fold(0.0f64, |m, x| m.max(x.abs()));
-            *ri = pow2_scale(m);
+            // four running maxima, so that the loop vectorizes (max is order-independent)
+            let mut m = [0.0f64; 4];
+            let chunks = row[..n].chunks_exact(4);
+            for x in chunks.remainder() {
+                m[0] = m[0].max(x.abs());
+            }
+            for x in chunks {
+                for (ml, xl) in m.iter_mut().zip(x) {
+                    *ml = ml.max(xl.abs());
+                }
+            }
+            *ri = pow2_scale(m[0].max(m[1]).max(m[2].max(m[3])));
             for (cj, x) in c.iter_mut().zip(&row[..n]) {
                 *cj = cj.max(*ri * x.abs());
             }
@@ -297,33 +311,23 @@ impl SolveWorkspace {
     }
 }
 
-// The two kernels run through pulp's runtime dispatch (faer's SIMD layer) so that the
-// plain loops below are compiled, and auto-vectorized, for AVX2/FMA-class CPUs too (the
-// crate is built for baseline x86-64). No fused multiply-add is formed (Rust never
-// contracts `x − f·y`), so the results do not depend on the instruction set.
-struct Eliminate<'a> {
-    n: usize,
-    aug: &'a mut [f64],
+const SIGN: u64 = 1 << 63;
+const INFINITY_BITS: u64 = f64::INFINITY.to_bits();
+
+/// The whole solve runs through pulp's runtime dispatch (faer's SIMD layer), so that its
+/// plain loops are compiled, and auto-vectorized, for AVX2/FMA-class CPUs too (the crate
+/// is built for baseline x86-64). No fused multiply-add is formed (Rust never contracts
+/// `x − l·u`; `mul_add` would fall back to a slow software routine on CPUs without FMA),
+/// so the results do not depend on the instruction set.
+struct Kernel<'a> {
+    ws: &'a mut SolveWorkspace,
 }
 
-impl WithSimd for Eliminate<'_> {
-    type Output = ();
+impl WithSimd for Kernel<'_> {
+    type Output = (f64, bool);
     #[inline(always)]
-    fn with_simd<S: Simd>(self, _simd: S) {
-        eliminate(self.n, self.aug)
-    }
-}
-
-struct BackSubstitute<'a> {
-    n: usize,
-    aug: &'a mut [f64],
-}
-
-impl WithSimd for BackSubstitute<'_> {
-    type Output = ();
-    #[inline(always)]
-    fn with_simd<S: Simd>(self, _simd: S) {
-        back_substitute(self.n, self.aug)
+    fn with_simd<S: Simd>(self, _simd: S) -> (f64, bool) {
+        self.ws.kernel()
     }
 }
 

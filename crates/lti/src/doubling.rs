@@ -113,14 +113,13 @@ pub(crate) fn sda(
             1.0,
             Par::Seq,
         );
-        h_next.copy_from(&hk);
-        matmul(h_next.as_mut(), Accum::Add, &t, wi_a, 1.0, Par::Seq);
+        // h_next, g_next: the increments; H_k, G_k are added in the symmetrization below
+        matmul(h_next.as_mut(), Accum::Replace, &t, wi_a, 1.0, Par::Seq);
         // G_{k+1} = G_k + (A_k W⁻¹G_k) A_kᵀ
         matmul(t.as_mut(), Accum::Replace, &ak, wi_g, 1.0, Par::Seq);
-        g_next.copy_from(&gk);
         matmul(
             g_next.as_mut(),
-            Accum::Add,
+            Accum::Replace,
             &t,
             ak.transpose(),
             1.0,
@@ -128,23 +127,25 @@ pub(crate) fn sda(
         );
         // A_{k+1} = A_k W⁻¹A_k
         matmul(a_next.as_mut(), Accum::Replace, &ak, wi_a, 1.0, Par::Seq);
-        // Symmetrize H and G, test finiteness and accumulate the squared Frobenius norms
-        // in one pass. Squared norms: faer's overflow-safe `norm_l2` (scaled pairwise
-        // sums) was ~15% of an H∞ γ search. Overflow of the squares (entries ~1e154) only
-        // turns `change` into NaN or ∞, i.e. no convergence.
+        // Add H_k and G_k, symmetrize, test finiteness and accumulate the squared
+        // Frobenius norms in one pass: `H_{k+1} = ((H_k + ΔH) + (H_k + ΔH)ᵀ)/2` as
+        // before, with `H_k = H_kᵀ` exactly. Squared norms: faer's overflow-safe
+        // `norm_l2` (scaled pairwise sums) was ~15% of an H∞ γ search. Overflow of the
+        // squares (entries ~1e154) only turns `change` into NaN or ∞, i.e. no convergence.
         let mut finite = true;
         let (mut d2, mut h2) = (0.0f64, 0.0f64);
         for j in 0..n {
             for i in j..n {
-                let h = 0.5 * (h_next[(i, j)] + h_next[(j, i)]);
-                let g = 0.5 * (g_next[(i, j)] + g_next[(j, i)]);
+                let (h0, g0) = (hk[(i, j)], gk[(i, j)]);
+                let h = 0.5 * ((h0 + h_next[(i, j)]) + (h0 + h_next[(j, i)]));
+                let g = 0.5 * ((g0 + g_next[(i, j)]) + (g0 + g_next[(j, i)]));
                 h_next[(i, j)] = h;
                 h_next[(j, i)] = h;
                 g_next[(i, j)] = g;
                 g_next[(j, i)] = g;
                 finite &= h.is_finite() & g.is_finite();
                 let wgt = if i == j { 1.0 } else { 2.0 };
-                let d = h - hk[(i, j)];
+                let d = h - h0;
                 d2 += wgt * d * d;
                 h2 += wgt * h * h;
             }
