@@ -289,12 +289,16 @@ fn verify(
 ) -> Result<Result<(StateSpace, StateSpace, f64), String>, HinfError> {
     let controller = controller_back(k, prep, plant)?;
     let closed_loop = plant.close_loop(&controller)?;
-    if !closed_loop.is_stable()? {
-        return Ok(Err(
-            "the closed loop on the original plant is unstable".into()
-        ));
-    }
-    let norm = hinf_norm(&closed_loop, 1e-9)?.value;
+    // hinf_norm checks stability itself (one eigenvalue computation for both)
+    let norm = match hinf_norm(&closed_loop, 1e-9) {
+        Ok(n) => n.value,
+        Err(lti::LtiError::Unstable { .. }) => {
+            return Ok(Err(
+                "the closed loop on the original plant is unstable".into()
+            ))
+        }
+        Err(e) => return Err(e.into()),
+    };
     if norm > gamma * (1.0 + rel_tol) {
         return Ok(Err(format!(
             "closed-loop norm {norm} exceeds gamma (1 + {rel_tol:e}) = {}",
