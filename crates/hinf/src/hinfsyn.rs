@@ -156,9 +156,12 @@ pub struct HinfsynResult {
     pub gamma: f64,
     /// ‖T_zw‖∞ of `closed_loop` (level-set algorithm, relative accuracy 1e-9).
     pub closed_loop_norm: f64,
-    /// `(lo, hi)`: no controller verified at `lo`, one verified at `hi`; γ_opt ∈ (lo, hi].
+    /// `(lo, hi)`: no controller at `lo` (a rejected step, or the full-information bound of
+    /// [`crate::full_information`], at which the X-equation is provably lost), one verified
+    /// at `hi`; γ_opt ∈ (lo, hi].
     pub gamma_bracket: (f64, f64),
-    /// Bisection steps (plus the steps that found the upper end).
+    /// γ values tested (the X-equation just above the full-information bound, then every
+    /// step of the whole problem, including those that found the upper end).
     pub iterations: usize,
     /// Conditioning of the final fixed-γ solve.
     pub conditioning: Conditioning,
