@@ -696,7 +696,7 @@ fn cayley_eigenvalues(m: &Mat<f64>, l: &Mat<f64>) -> Result<Option<Vec<(C64, C64
 
 /// Generalized eigenvalue pairs `(α, β)` (`λ = α/β`) of the real pencil `(a, b)` by faer's
 /// real double-shift QZ (`b = Q₀R`, Hessenberg–triangular reduction, QZ sweeps), which took
-/// about a third of the time of the complex QZ on a 68 × 68 pencil (a 34-state closed loop).
+/// less than half the time of the complex QZ on a 68 × 68 pencil (a 34-state closed loop).
 /// Only the eigenvalues are needed, but the right transformation `Z` is accumulated anyway:
 /// without it faer's real QZ (0.24.4, with or without full `H`, `T` updates) silently stopped
 /// at its iteration limit on that pencil, leaving 64 of the 68 pairs at `(0, 0)`, which hid
