@@ -11,6 +11,9 @@ use lti::SampleTime;
 mod plants;
 
 fn bench(c: &mut Criterion) {
+    // as the aeroctl CLI and Python module run it (faer's rayon dispatch of small products
+    // costs more than the arithmetic: 5.8 instead of 3.7 ms here, BENCHMARKS.md)
+    lti::sequential_dense_kernels();
     let dt = 0.005;
     let t = SampleTime::Discrete(dt);
     let g = plants::modal_plant(7, dt);

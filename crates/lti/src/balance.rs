@@ -75,22 +75,27 @@ pub(crate) fn riccati_scaling(
             .sum::<f64>()
     });
     let mut d = vec![1.0f64; n];
-    // Scaled entries: A_ij d_j/d_i, G_ij /(d_i d_j), Q_ij d_i d_j.
+    // Scaled entries: A_ij d_j/d_i, G_ij /(d_i d_j), Q_ij d_i d_j. Scaling d_i by f changes
+    // the sum of all scaled magnitudes (both blocks of A) by φ(f) − φ(1) with
+    //   φ(f) = g₁ f + g₂ f² + s₁/f + s₂/f²,
+    // linear in f for the off-diagonal terms but quadratic for the diagonal `Q_ii d_i²` and
+    // `G_ii / d_i²`. [`factor`]'s `√(s/g)` minimizes only the linear model: with dominant
+    // diagonal terms it overshoots by a factor √ and one coordinate flipped between two powers
+    // of two for all the sweeps. The power of two minimizing φ itself (searched around that
+    // estimate) makes every accepted change lower the sum by ≥ 5 %, so the sweeps terminate.
     for _ in 0..MAX_SWEEPS {
         let mut changed = false;
         for i in 0..n {
-            // Terms growing with d_i (col i of A, row i of Q, col i of Q) and shrinking
-            // (row i of A, row/col i of G); the Aᵀ block repeats A's pattern.
-            let (mut grow, mut shrink) = (0.0, 0.0);
+            let (mut g1, mut s1) = (0.0, 0.0);
             for j in 0..n {
                 if j != i {
-                    grow += 2.0 * a[(j, i)].abs() * d[i] / d[j];
-                    shrink += 2.0 * a[(i, j)].abs() * d[j] / d[i];
+                    g1 += 2.0 * (a[(j, i)].abs() * d[i] / d[j] + q[(i, j)].abs() * d[i] * d[j]);
+                    s1 += 2.0 * (a[(i, j)].abs() * d[j] / d[i] + g[(i, j)] / (d[i] * d[j]));
                 }
-                grow += 2.0 * q[(i, j)].abs() * d[i] * d[j];
-                shrink += 2.0 * g[(i, j)] / (d[i] * d[j]);
             }
-            let f = factor(grow, shrink);
+            let g2 = q[(i, i)].abs() * d[i] * d[i];
+            let s2 = g[(i, i)] / (d[i] * d[i]);
+            let f = quadratic_factor(g1, g2, s1, s2);
             if f != 1.0 {
                 changed = true;
                 d[i] *= f;
@@ -103,9 +108,42 @@ pub(crate) fn riccati_scaling(
     d
 }
 
+/// Power of two minimizing `φ(f) = g₁ f + g₂ f² + s₁/f + s₂/f²` (see [`riccati_scaling`]),
+/// or 1 if it would not reduce `φ(1)` by 5 %.
+fn quadratic_factor(g1: f64, g2: f64, s1: f64, s2: f64) -> f64 {
+    let (grow, shrink) = (g1 + g2, s1 + s2);
+    if !(grow > 0.0 && shrink > 0.0 && grow.is_finite() && shrink.is_finite()) {
+        return 1.0;
+    }
+    let phi = |f: f64| g1 * f + g2 * f * f + s1 / f + s2 / (f * f);
+    // the minimizer lies between the linear (√(s/g)) and quartic ((s/g)^¼) estimates
+    let k0 = (0.5 * (shrink / grow).log2()).round() as i32;
+    let k1 = (0.25 * (shrink / grow).log2()).round() as i32;
+    let (best_k, best) = (k0.min(k1) - 1..=k0.max(k1) + 1)
+        .map(|k| (k, phi(2f64.powi(k))))
+        .fold((0, phi(1.0)), |acc, c| if c.1 < acc.1 { c } else { acc });
+    if best_k != 0 && best < 0.95 * phi(1.0) {
+        2f64.powi(best_k)
+    } else {
+        1.0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    // Reference (the objective the scaling minimizes): a single state with dominant diagonal
+    // terms Q₁₁ = 2⁴⁰, G₁₁ = |B₁|² = 1 has φ(f) = 2⁴⁰ f² + 1/f², minimal at f = 2⁻¹⁰
+    // exactly; the linear rule √(s/g) = 2⁻²⁰ overshoots and used to oscillate.
+    #[test]
+    fn riccati_scaling_minimizes_quadratic_diagonal_terms() {
+        let a = faer::mat![[0.5]];
+        let b = faer::mat![[1.0]];
+        let q = faer::mat![[2f64.powi(40)]];
+        let d = riccati_scaling(a.as_ref(), b.as_ref(), q.as_ref());
+        assert_eq!(d, vec![2f64.powi(-10)]);
+    }
 
     // Reference: balancing is an exact similarity (powers of two), so D⁻¹ A D reproduces
     // entry by entry; the badly scaled matrix gets comparable row/column norms.

@@ -100,3 +100,16 @@ pub use riccati::{RiccatiMethod, RiccatiOptions, RiccatiSolution};
 pub use simulate::{impulse, lsim, lsim_zoh, step, Simulation};
 pub use state_space::{SampleTime, StateSpace};
 pub use transfer_function::TransferFunction;
+
+/// Run faer's dense kernels on the calling thread (`faer::Par::Seq`) for the whole process.
+///
+/// faer's default global parallelism dispatches every product (`&a * &b`) through rayon. On
+/// the small matrices of this workspace (tens of states) that costs more than the arithmetic:
+/// closing a 17-state plant with a 17-state controller took 170 µs instead of 7 µs, and the
+/// 17-state H∞ γ search 5.8 ms instead of 3.7 ms (hinf's BENCHMARKS.md); a split of the work
+/// would also let results depend on the thread count. This workspace parallelizes at the job
+/// level (sweeps, concurrent simulations) instead, so the `aeroctl` CLI and the Python module
+/// call this at start-up; library users with small problems should too.
+pub fn sequential_dense_kernels() {
+    faer::set_global_parallelism(faer::Par::Seq);
+}

@@ -521,6 +521,9 @@ fn run(cli: Cli) -> Result<()> {
 }
 
 fn main() {
+    // Parallel work here is per job (rayon over sweep cases and simulations); faer's own
+    // threading of small products only adds overhead (see `lti::sequential_dense_kernels`).
+    lti::sequential_dense_kernels();
     // A panic is a bug, but it still must reach the user as one line, not a backtrace.
     std::panic::set_hook(Box::new(|info| {
         eprintln!("error: internal error: {info}");
