@@ -4,8 +4,7 @@
 //! bisection ≈ 0.17 s for this size (5.7 ms per call), see BENCHMARKS.md.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use hinf::{hinfsyn, weighted, HinfsynOptions, Weight};
-use lti::SampleTime;
+use hinf::{hinfsyn, HinfsynOptions};
 
 #[path = "../tests/common/plants.rs"]
 mod plants;
@@ -14,27 +13,19 @@ fn bench(c: &mut Criterion) {
     // as the aeroctl CLI and Python module run it (faer's rayon dispatch of small products
     // costs more than the arithmetic: 5.8 instead of 3.7 ms here, BENCHMARKS.md)
     lti::sequential_dense_kernels();
-    let dt = 0.005;
-    let t = SampleTime::Discrete(dt);
-    let g = plants::modal_plant(7, dt);
-    let p = weighted(
-        &g,
-        &Weight::paper_wy().to_ss(t).unwrap(),
-        &Weight::paper_wu().to_ss(t).unwrap(),
-    )
-    .unwrap();
-    assert_eq!(p.nstates(), 17);
+    let sys = plants::benchmark_plant();
+    assert_eq!(sys.nstates(), 17);
     if let Ok(path) = std::env::var("HINF_EXPORT_PLANT") {
-        export(&p.sys, &path);
+        export(&sys, &path);
     }
     let opts = HinfsynOptions::default();
-    let r = hinfsyn(&p.sys, 1, 1, &opts).unwrap();
+    let r = hinfsyn(&sys, 1, 1, &opts).unwrap();
     eprintln!(
         "17-state plant: gamma {} bracket {:?} iterations {} closed-loop norm {}",
         r.gamma, r.gamma_bracket, r.iterations, r.closed_loop_norm
     );
     c.bench_function("hinfsyn_17_states_rel_tol_1e-6", |b| {
-        b.iter(|| hinfsyn(std::hint::black_box(&p.sys), 1, 1, &opts).unwrap())
+        b.iter(|| hinfsyn(std::hint::black_box(&sys), 1, 1, &opts).unwrap())
     });
 }
 

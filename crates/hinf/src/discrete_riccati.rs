@@ -659,7 +659,7 @@ mod tests {
     // measured difference is 1.2e-14 relative; 1e-11 allows a condition number of 100.
     #[test]
     fn shifted_doubling_solves_the_equation_plain_doubling_breaks_down_on() {
-        let sys = crate::hinfsyn::benchmark_plant();
+        let sys = crate::hinfsyn::test_plants::benchmark_plant();
         let p = GeneralizedPlant::new(sys, 1, 1).unwrap();
         let (shifted, _, _) = crate::regularize::shift_regularize(&p).unwrap();
         let d = dual(&shifted).unwrap();

@@ -732,22 +732,6 @@ fn search(
 #[path = "../tests/common/plants.rs"]
 pub(crate) mod test_plants;
 
-/// The γ-search benchmark plant (benches/gamma_search.rs: 7 lightly damped modes and the
-/// paper's W_y, W_u, weighted interconnection, 17 states), for unit tests.
-#[cfg(test)]
-pub(crate) fn benchmark_plant() -> StateSpace {
-    let dt = 0.005;
-    let t = lti::SampleTime::Discrete(dt);
-    let g = test_plants::modal_plant(7, dt);
-    crate::weighted(
-        &g,
-        &crate::Weight::paper_wy().to_ss(t).unwrap(),
-        &crate::Weight::paper_wu().to_ss(t).unwrap(),
-    )
-    .unwrap()
-    .sys
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -756,7 +740,7 @@ mod tests {
     /// outputs exchanged, `nmeas` and `ncon` too): the same γ_opt (`F_l(Pᵀ, Kᵀ) = F_l(P, K)ᵀ`),
     /// but the roles of the X- and Y-equations swap.
     fn benchmark_and_dual() -> [GeneralizedPlant; 2] {
-        let sys = super::benchmark_plant();
+        let sys = super::test_plants::benchmark_plant();
         let s = &sys;
         let dual = StateSpace::new(
             s.a.transpose().to_owned(),
@@ -772,6 +756,29 @@ mod tests {
         ]
     }
 
+    /// Runs the fast search and the search with the exact check at every step on `p` and
+    /// checks they agree (see the references at the tests); returns (bound, γ of the fast
+    /// search).
+    fn assert_searches_agree(p: &GeneralizedPlant) -> (f64, f64) {
+        let opts = HinfsynOptions::default();
+        let tol = opts.rel_tol;
+        let prep = prepare(p, &opts).unwrap();
+        let bound = full_information_bound(&prep.plant, &[]).unwrap().gamma;
+        let fast = search(p, &prep, &opts, false).unwrap();
+        let full = search(p, &prep, &opts, true).unwrap();
+        assert!(
+            (fast.gamma - full.gamma).abs() <= (tol + 1e-12) * full.gamma,
+            "fast {} full {}",
+            fast.gamma,
+            full.gamma
+        );
+        for r in [&fast, &full] {
+            assert!(r.closed_loop_norm <= r.gamma * (1.0 + tol));
+            assert!(r.gamma_bracket.1 - r.gamma_bracket.0 <= tol * r.gamma_bracket.1);
+        }
+        (bound, fast.gamma)
+    }
+
     // Reference (independent decision rule): the search with the exact check at every step
     // and no shortcut through the full-information bound. On the benchmark the bound is
     // γ_opt (step 1 closes the bracket); on its dual the filtering equation binds instead
@@ -780,43 +787,13 @@ mod tests {
     // γ_opt and are at most rel_tol wide: their upper ends agree to rel_tol.
     #[test]
     fn fast_search_agrees_with_exact_check_on_the_benchmark_and_its_dual() {
-        let opts = HinfsynOptions::default();
-        let tol = opts.rel_tol;
-        let mut gammas = Vec::new();
-        for p in benchmark_and_dual() {
-            let prep = prepare(&p, &opts).unwrap();
-            let bound = full_information_bound(&prep.plant, &[]).unwrap().gamma;
-            let fast = search(&p, &prep, &opts, false).unwrap();
-            let full = search(&p, &prep, &opts, true).unwrap();
-            eprintln!(
-                "bound {bound} fast {} {:?} it {} full {} {:?} it {}",
-                fast.gamma,
-                fast.gamma_bracket,
-                fast.iterations,
-                full.gamma,
-                full.gamma_bracket,
-                full.iterations
-            );
-            assert!(
-                (fast.gamma - full.gamma).abs() <= (tol + 1e-12) * full.gamma,
-                "fast {} full {}",
-                fast.gamma,
-                full.gamma
-            );
-            for r in [&fast, &full] {
-                assert!(r.closed_loop_norm <= r.gamma * (1.0 + tol));
-                assert!(r.gamma_bracket.1 - r.gamma_bracket.0 <= tol * r.gamma_bracket.1);
-            }
-            gammas.push((bound, fast.gamma));
-        }
+        let tol = HinfsynOptions::default().rel_tol;
+        let [g, d] = benchmark_and_dual().map(|p| assert_searches_agree(&p));
         // the two plants exercise the two paths: bound = γ_opt, and bound < γ_opt
-        assert!(gammas[0].1 <= gammas[0].0 * (1.0 + tol));
-        assert!(gammas[1].0 < 0.99 * gammas[1].1, "{gammas:?}");
+        assert!(g.1 <= g.0 * (1.0 + tol), "{g:?}");
+        assert!(d.0 < 0.99 * d.1, "{d:?}");
         // and the same γ_opt
-        assert!(
-            (gammas[0].1 - gammas[1].1).abs() <= tol * gammas[0].1,
-            "{gammas:?}"
-        );
+        assert!((g.1 - d.1).abs() <= tol * g.1, "{g:?} {d:?}");
     }
 
     /// One-state regular discrete plant: `x⁺ = 0.5x + w₁ + u`, `z = [x; u]`, `y = x + w₂`
@@ -840,22 +817,7 @@ mod tests {
     // rel_tol · γ (up to the roundings of the two searches, 1e-12).
     #[test]
     fn fast_search_agrees_with_exact_check_at_every_step() {
-        let p = scalar_plant();
-        let opts = HinfsynOptions::default();
-        let prep = prepare(&p, &opts).unwrap();
-        let fast = search(&p, &prep, &opts, false).unwrap();
-        let full = search(&p, &prep, &opts, true).unwrap();
-        let tol = opts.rel_tol;
-        assert!(
-            (fast.gamma - full.gamma).abs() <= (tol + 1e-12) * full.gamma,
-            "fast {} full {}",
-            fast.gamma,
-            full.gamma
-        );
-        for r in [&fast, &full] {
-            assert!(r.closed_loop_norm <= r.gamma * (1.0 + tol));
-            assert!(r.gamma_bracket.1 - r.gamma_bracket.0 <= tol * r.gamma_bracket.1);
-        }
+        assert_searches_agree(&scalar_plant());
     }
 
     // Reference (arithmetic): the line through (1.0, 0.2) and (0.995, 0.1) vanishes at

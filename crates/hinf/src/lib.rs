@@ -32,6 +32,10 @@
 mod error;
 mod linalg;
 
+// `hinf::…` paths inside the crate too, for the test plants shared with the integration
+// tests and benches (tests/common/plants.rs, included by path in the unit tests)
+extern crate self as hinf;
+
 pub mod assumptions;
 pub mod balance;
 pub mod discrete_riccati;

@@ -9,24 +9,15 @@ use common::plants;
 use common::{plant_from, vectors};
 use hinf::discrete_riccati::full_information_margin;
 use hinf::full_information::{full_information_bound, full_information_levels};
-use hinf::{hinfsyn, weighted, GeneralizedPlant, HinfsynOptions, Weight};
+use hinf::{hinfsyn, GeneralizedPlant, HinfsynOptions};
 use lti::SampleTime;
 
-/// The γ-search benchmark plant (benches/gamma_search.rs: 7 lightly damped modes with the
-/// paper's W_y, W_u, 17 states) after the exact one-sample shift, as the search sees it.
+/// The γ-search benchmark plant and its exact one-sample shift, as the search sees it.
 fn benchmark_plant() -> (lti::StateSpace, GeneralizedPlant) {
-    let dt = 0.005;
-    let t = SampleTime::Discrete(dt);
-    let g = plants::modal_plant(7, dt);
-    let p = weighted(
-        &g,
-        &Weight::paper_wy().to_ss(t).unwrap(),
-        &Weight::paper_wu().to_ss(t).unwrap(),
-    )
-    .unwrap();
-    let gp = GeneralizedPlant::new(p.sys.clone(), 1, 1).unwrap();
+    let sys = plants::benchmark_plant();
+    let gp = GeneralizedPlant::new(sys.clone(), 1, 1).unwrap();
     let (shifted, _, _) = hinf::regularize::shift_regularize(&gp).unwrap();
-    (p.sys, shifted)
+    (sys, shifted)
 }
 
 /// Smallest γ at which the X-equation is admissible, by bisection on its solvability
@@ -74,7 +65,11 @@ fn bound_brackets_the_verified_gamma_of_the_search() {
     let (sys, p) = benchmark_plant();
     let b = full_information_bound(&p, &[]).unwrap();
     let r = hinfsyn(&sys, 1, 1, &HinfsynOptions::default()).unwrap();
-    assert!(b.gamma <= r.closed_loop_norm * (1.0 + 1e-12), "{b:?} {}", r.closed_loop_norm);
+    assert!(
+        b.gamma <= r.closed_loop_norm * (1.0 + 1e-12),
+        "{b:?} {}",
+        r.closed_loop_norm
+    );
     assert!(r.gamma <= b.gamma * (1.0 + 1e-6), "{b:?} {}", r.gamma);
 }
 

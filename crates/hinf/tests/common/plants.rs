@@ -26,3 +26,19 @@ pub fn modal_plant(modes: usize, dt: f64) -> StateSpace {
     }
     StateSpace::new(a, b, c, Mat::zeros(1, 1), SampleTime::Discrete(dt)).unwrap()
 }
+
+/// The γ-search benchmark plant (benches/gamma_search.rs): `modal_plant(7, 0.005)` with the
+/// paper's W_y and W_u, `weighted` interconnection (D₁₂ = D₂₁ = 0), 17 states, one
+/// measurement and one control.
+#[allow(dead_code)] // not every test binary that includes this file uses it
+pub fn benchmark_plant() -> StateSpace {
+    let dt = 0.005;
+    let t = SampleTime::Discrete(dt);
+    hinf::weighted(
+        &modal_plant(7, dt),
+        &hinf::Weight::paper_wy().to_ss(t).unwrap(),
+        &hinf::Weight::paper_wu().to_ss(t).unwrap(),
+    )
+    .unwrap()
+    .sys
+}
