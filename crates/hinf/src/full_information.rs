@@ -78,14 +78,15 @@ impl Popov<'_> {
         }
         let g2 = g.as_ref().submatrix(0, m1, p1, m2).to_owned();
         // P⊥G₁ = G₁ − Q(QᴴG₁) with the thin Q of G₂ (orthogonal projection, no normal
-        // equations); refused when G₂ is numerically rank deficient (its R has a tiny pivot)
+        // equations); refused when G₂ is nearly rank deficient (pivot ratio of its R below
+        // 1e-8, where the projection's rounding, ~ε·cond(G₂), could reach 1e-8 of the value)
         let qr = g2.qr();
         let r = qr.thin_R();
         let rmax = (0..m2).map(|i| r[(i, i)].norm()).fold(0.0, f64::max);
         let rmin = (0..m2)
             .map(|i| r[(i, i)].norm())
             .fold(f64::INFINITY, f64::min);
-        if rmin.is_nan() || rmin <= 1e-10 * rmax {
+        if rmin.is_nan() || rmin <= 1e-8 * rmax {
             return None;
         }
         let q = qr.compute_thin_Q();
