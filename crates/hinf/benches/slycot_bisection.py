@@ -66,15 +66,21 @@ D11, D12, D21, D22 = D[:p1, :m1], D[:p1, m1:], D[p1:, :m1], D[p1:, m1:]
 assert not D22.any()  # so the closed loop below needs no loop transformation
 
 
-def closed_loop_check(ctrl):
-    """Spectral radius and H-infinity norm (grid of 2001 points on [0, pi], then golden
-    section around the largest grid value: a lower bound, accurate for one dominant peak)
-    of the closed loop with an SB10DD controller u = K y."""
+def closed_loop(ctrl):
+    """Closed loop (A, B, C, D) of the shifted plant with an SB10DD controller u = K y."""
     Ak, Bk, Ck, Dk = ctrl[1:5]
     Acl = np.block([[A + B2 @ Dk @ C2, B2 @ Ck], [Bk @ C2, Ak]])
     Bcl = np.vstack([B1 + B2 @ Dk @ D21, Bk @ D21])
     Ccl = np.hstack([C1 + D12 @ Dk @ C2, D12 @ Ck])
     Dcl = D11 + D12 @ Dk @ D21
+    return Acl, Bcl, Ccl, Dcl
+
+
+def closed_loop_check(ctrl):
+    """Spectral radius and H-infinity norm (grid of 2001 points on [0, pi], then golden
+    section around the largest grid value: a lower bound, accurate for one dominant peak)
+    of the closed loop with an SB10DD controller u = K y."""
+    Acl, Bcl, Ccl, Dcl = closed_loop(ctrl)
     rho = max(abs(np.linalg.eigvals(Acl)))
     eye = np.eye(Acl.shape[0])
 
@@ -94,15 +100,6 @@ def closed_loop_check(ctrl):
         else:
             a = x1
     return rho, max(sigma(0.5 * (a + b)), max(vals))
-
-
-def closed_loop(ctrl):
-    Ak, Bk, Ck, Dk = ctrl[1:5]
-    Acl = np.block([[A + B2 @ Dk @ C2, B2 @ Ck], [Bk @ C2, Ak]])
-    Bcl = np.vstack([B1 + B2 @ Dk @ D21, Bk @ D21])
-    Ccl = np.hstack([C1 + D12 @ Dk @ C2, D12 @ Ck])
-    Dcl = D11 + D12 @ Dk @ D21
-    return Acl, Bcl, Ccl, Dcl
 
 
 def verified_bisection():

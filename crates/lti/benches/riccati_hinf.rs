@@ -46,28 +46,9 @@ fn modal_plant(n: usize) -> StateSpace {
     c2d(&sys, 1e-3, Discretization::Zoh).unwrap()
 }
 
-/// The closed loop `T_zw` of hinf's `gamma_search` bench (34 states, dt = 5 ms), stored in
-/// `benches/data/closed_loop_34.json` (see its `description` field).
-fn closed_loop_34() -> StateSpace {
-    let text = include_str!("data/closed_loop_34.json");
-    let v: serde_json::Value = serde_json::from_str(text).expect("closed_loop_34.json");
-    let mat = |key: &str| {
-        let rows = v[key].as_array().expect("matrix rows");
-        let ncols = rows.first().map_or(0, |r| r.as_array().expect("row").len());
-        Mat::from_fn(rows.len(), ncols, |i, j| {
-            rows[i][j].as_f64().expect("matrix entry")
-        })
-    };
-    let dt = v["dt"].as_f64().expect("dt");
-    StateSpace::new(
-        mat("a"),
-        mat("b"),
-        mat("c"),
-        mat("d"),
-        SampleTime::Discrete(dt),
-    )
-    .expect("closed loop")
-}
+#[path = "data/closed_loop_34.rs"]
+mod closed_loop_34;
+use closed_loop_34::closed_loop_34;
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("dare_lqr");

@@ -636,8 +636,13 @@ fn unit_circle_eigenvalues(sys: &StateSpace, gamma: f64, dt: f64) -> Result<Vec<
         Some(pairs) => pairs,
         None => pencil_eigenvalues(mc, lc)?,
     };
-    // Candidate crossings: ||λ| − 1| ≤ 1e-5 (generous, for the reasons given in
-    // `imaginary_eigenvalues`).
+    Ok(circle_frequencies(&pairs, dt, 1e-14))
+}
+
+/// Sorted `ω = |arg λ| / dt` of the candidate crossings: pairs with `||α| − |β|| ≤ 1e-5
+/// max(|α|, |β|)` (generous, for the reasons given in `imaginary_eigenvalues`), merged when
+/// within `dedup` relative (of `max(ω, 1/dt)`).
+fn circle_frequencies(pairs: &[(C64, C64)], dt: f64, dedup: f64) -> Vec<f64> {
     let mut w: Vec<f64> = pairs
         .iter()
         .filter(|(al, be)| {
@@ -647,8 +652,8 @@ fn unit_circle_eigenvalues(sys: &StateSpace, gamma: f64, dt: f64) -> Result<Vec<
         .map(|(al, be)| (al / be).arg().abs() / dt)
         .collect();
     w.sort_by(|x, y| x.partial_cmp(y).unwrap_or(std::cmp::Ordering::Equal));
-    w.dedup_by(|x, y| (*x - *y).abs() <= 1e-14 * y.abs().max(1.0 / dt));
-    Ok(w)
+    w.dedup_by(|x, y| (*x - *y).abs() <= dedup * y.abs().max(1.0 / dt));
+    w
 }
 
 /// Largest 1-norm condition number of `M ± L` accepted by [`cayley_eigenvalues`]: the
@@ -856,30 +861,14 @@ fn require_stable_poles(sys: &StateSpace, poles: &[C64]) -> Result<(), LtiError>
 }
 
 #[cfg(test)]
+#[path = "../benches/data/closed_loop_34.rs"]
+mod closed_loop_34;
+
+#[cfg(test)]
 mod tests {
     use super::*;
 
-    /// The closed loop of hinf's `gamma_search` bench (34 states, dt = 5 ms).
-    fn closed_loop_34() -> StateSpace {
-        let text = include_str!("../benches/data/closed_loop_34.json");
-        let v: serde_json::Value = serde_json::from_str(text).expect("json");
-        let mat = |key: &str| {
-            let rows = v[key].as_array().expect("rows");
-            let ncols = rows[0].as_array().expect("row").len();
-            Mat::from_fn(rows.len(), ncols, |i, j| {
-                rows[i][j].as_f64().expect("entry")
-            })
-        };
-        let dt = v["dt"].as_f64().expect("dt");
-        StateSpace::new(
-            mat("a"),
-            mat("b"),
-            mat("c"),
-            mat("d"),
-            SampleTime::Discrete(dt),
-        )
-        .expect("closed loop")
-    }
+    use super::closed_loop_34::closed_loop_34;
 
     // Reference: 0.8111274612969211, the value of the previous algorithm (bilinear first
     // pass, unit-circle pencil, golden polish; commit a05f7fc), also the file's
@@ -961,21 +950,6 @@ mod tests {
         compress(mm, ll, sys.nstates(), m, "test").unwrap()
     }
 
-    /// Sorted |arg λ| / dt of the pairs with ||α| − |β|| ≤ 1e-5 max(|α|, |β|).
-    fn on_circle(pairs: &[(C64, C64)], dt: f64) -> Vec<f64> {
-        let mut w: Vec<f64> = pairs
-            .iter()
-            .filter(|(al, be)| {
-                let (x, y) = (al.norm(), be.norm());
-                y > 0.0 && (x - y).abs() <= 1e-5 * x.max(y)
-            })
-            .map(|(al, be)| (al / be).arg().abs() / dt)
-            .collect();
-        w.sort_by(|x, y| x.partial_cmp(y).unwrap());
-        w.dedup_by(|x, y| (*x - *y).abs() <= 1e-6 * y.abs());
-        w
-    }
-
     // Reference: the complex QZ with Schur vectors (`crate::schur::qz`). At γ = 0.5 < ‖G‖∞
     // the level set of the closed loop has 8 crossings in [0, π/dt]; the Cayley transform and
     // the real QZ must find the same frequencies (1e-9 relative: backward-stable methods on a
@@ -991,7 +965,7 @@ mod tests {
             crate::dense::to_complex(lc.as_ref()).as_ref(),
         )
         .unwrap();
-        let reference = on_circle(&qz.pairs(), dt);
+        let reference = circle_frequencies(&qz.pairs(), dt, 1e-6);
         assert_eq!(reference.len(), 8, "{reference:?}");
         let real = pencil_eigenvalues(mc.clone(), lc.clone()).unwrap();
         assert!(real.iter().all(|(a, b)| a.norm() > 0.0 || b.norm() > 0.0));
@@ -999,7 +973,7 @@ mod tests {
             .unwrap()
             .expect("well conditioned");
         for (name, pairs) in [("real QZ", real), ("Cayley", cayley)] {
-            let w = on_circle(&pairs, dt);
+            let w = circle_frequencies(&pairs, dt, 1e-6);
             assert_eq!(w.len(), reference.len(), "{name}: {w:?} vs {reference:?}");
             for (x, y) in w.iter().zip(&reference) {
                 assert!((x - y).abs() <= 1e-9 * y, "{name}: {x} vs {y}");
