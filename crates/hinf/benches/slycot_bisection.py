@@ -49,11 +49,17 @@ def bisection():
     return lo, hi, calls, ctrl
 
 
-runs = []
-for _ in range(7):
-    t0 = time.perf_counter()
-    lo, hi, calls, ctrl = bisection()
-    runs.append(time.perf_counter() - t0)
+def timed(search, repeats=7):
+    """(result of the last run, wall times of `repeats` runs)."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        result = search()
+        times.append(time.perf_counter() - t0)
+    return result, times
+
+
+(lo, hi, calls, ctrl), runs = timed(bisection)
 t = min(runs)
 print(f"gamma {hi:.9f} (bracket {lo:.9f}, {hi:.9f}) calls {calls}")
 print(f"time min {t:.4f} s, median {statistics.median(runs):.4f} s over {len(runs)} runs "
@@ -124,11 +130,7 @@ def verified_bisection():
     return lo, hi, calls, norm
 
 
-vruns = []
-for _ in range(7):
-    t0 = time.perf_counter()
-    vlo, vhi, vcalls, vnorm = verified_bisection()
-    vruns.append(time.perf_counter() - t0)
+(vlo, vhi, vcalls, vnorm), vruns = timed(verified_bisection)
 print(f"verified loop: gamma {vhi:.9f} (bracket {vlo:.9f}, {vhi:.9f}] calls {vcalls}, "
       f"AB13DD norm {vnorm:.9f}; time min {min(vruns):.4f} s, median "
       f"{statistics.median(vruns):.4f} s over {len(vruns)} runs")

@@ -614,10 +614,10 @@ fn imaginary_eigenvalues(sys: &StateSpace, gamma: f64) -> Result<Vec<f64>, LtiEr
     Ok(w)
 }
 
-/// Sorted frequencies `ω = θ/dt ∈ [0, π/dt]` with `e^{jθ}` a generalized eigenvalue of the
-/// symplectic pencil of the Popov function `γ²I − G(z⁻¹)ᵀG(z)`, i.e. of the DARE pencil with
-/// `Q = −CᵀC`, `S = −CᵀD`, `R = γ²I − DᵀD` (see [`crate::riccati::symplectic_pencil`]).
-fn unit_circle_eigenvalues(sys: &StateSpace, gamma: f64, dt: f64) -> Result<Vec<f64>, LtiError> {
+/// The compressed `2n × 2n` symplectic pencil of the DARE with `Q = −CᵀC`, `S = −CᵀD`,
+/// `R = γ²I − DᵀD` (after the structure-preserving scaling), whose unit-circle eigenvalues
+/// are the frequencies where γ is a singular value of `G`.
+fn level_set_pencil(sys: &StateSpace, gamma: f64) -> Result<(Mat<f64>, Mat<f64>), LtiError> {
     let m = sys.ninputs();
     let (c, d) = (&sys.c, &sys.d);
     let q = -(c.transpose() * c);
@@ -631,7 +631,14 @@ fn unit_circle_eigenvalues(sys: &StateSpace, gamma: f64, dt: f64) -> Result<Vec<
         r.as_ref(),
         sc.s.as_ref(),
     );
-    let (mc, lc) = compress(mm, ll, sys.nstates(), m, "H∞ level set (symplectic pencil)")?;
+    compress(mm, ll, sys.nstates(), m, "H∞ level set (symplectic pencil)")
+}
+
+/// Sorted frequencies `ω = θ/dt ∈ [0, π/dt]` with `e^{jθ}` a generalized eigenvalue of the
+/// symplectic pencil of the Popov function `γ²I − G(z⁻¹)ᵀG(z)`, i.e. of the DARE pencil with
+/// `Q = −CᵀC`, `S = −CᵀD`, `R = γ²I − DᵀD` (see [`crate::riccati::symplectic_pencil`]).
+fn unit_circle_eigenvalues(sys: &StateSpace, gamma: f64, dt: f64) -> Result<Vec<f64>, LtiError> {
+    let (mc, lc) = level_set_pencil(sys, gamma)?;
     let pairs = match cayley_eigenvalues(&mc, &lc)? {
         Some(pairs) => pairs,
         None => pencil_eigenvalues(mc, lc)?,
@@ -932,24 +939,6 @@ mod tests {
         assert!((x - 0.3).abs() <= 1e-6, "{x}");
     }
 
-    /// The compressed level-set pencil of the closed loop at γ (as `unit_circle_eigenvalues`).
-    fn level_set_pencil(sys: &StateSpace, gamma: f64) -> (Mat<f64>, Mat<f64>) {
-        let m = sys.ninputs();
-        let q = -(sys.c.transpose() * &sys.c);
-        let s = -(sys.c.transpose() * &sys.d);
-        let r =
-            Mat::<f64>::identity(m, m) * faer::Scale(gamma * gamma) - sys.d.transpose() * &sys.d;
-        let sc = scale_problem(sys.a.as_ref(), sys.b.as_ref(), q.as_ref(), s.as_ref());
-        let (mm, ll) = symplectic_pencil(
-            sc.a.as_ref(),
-            sc.b.as_ref(),
-            sc.q.as_ref(),
-            r.as_ref(),
-            sc.s.as_ref(),
-        );
-        compress(mm, ll, sys.nstates(), m, "test").unwrap()
-    }
-
     // Reference: the complex QZ with Schur vectors (`crate::schur::qz`). At γ = 0.5 < ‖G‖∞
     // the level set of the closed loop has 8 crossings in [0, π/dt]; the Cayley transform and
     // the real QZ must find the same frequencies (1e-9 relative: backward-stable methods on a
@@ -959,7 +948,7 @@ mod tests {
     fn level_set_pencil_eigenvalues_agree_with_the_complex_qz() {
         let sys = closed_loop_34();
         let dt = 0.005;
-        let (mc, lc) = level_set_pencil(&sys, 0.5);
+        let (mc, lc) = level_set_pencil(&sys, 0.5).unwrap();
         let qz = crate::schur::qz(
             crate::dense::to_complex(mc.as_ref()).as_ref(),
             crate::dense::to_complex(lc.as_ref()).as_ref(),
