@@ -427,7 +427,7 @@ impl XEquation {
 
 /// The dual plant `Pᵀ = (Aᵀ, Cᵀ, Bᵀ, Dᵀ)` (inputs and outputs exchanged): its X-equation
 /// is the filtering Riccati equation `Y` of `P`.
-fn dual(p: &GeneralizedPlant) -> Result<GeneralizedPlant, HinfError> {
+pub(crate) fn dual(p: &GeneralizedPlant) -> Result<GeneralizedPlant, HinfError> {
     let s = &p.sys;
     let d = StateSpace::new(
         tr(s.a.as_ref()),

@@ -12,15 +12,17 @@
 //! 2. if that X-equation is admissible, the whole problem there: accepted, the bracket is
 //!    closed with two Riccati solves (the usual case on lightly damped plants, where the
 //!    state-feedback part of the problem binds);
-//! 3. otherwise, bisection above the bound, with a safeguarded secant on the distance of the
-//!    Riccati conditions to failure near γ_opt.
+//! 3. otherwise the same with the output-estimation bound (the full-information bound of the
+//!    dual plant, whose X-equation is the filtering equation), when it is higher;
+//! 4. otherwise (the coupling condition binds), bisection above the proven lower end, with a
+//!    safeguarded secant on the distance of the Riccati conditions to failure near γ_opt.
 //!
 //! A step accepts γ when the central controller exists and stabilizes the closed loop
 //! (which by the theorem gives `‖T_zw‖∞ < γ`); the γ returned is accepted only if, in
 //! addition, `‖T_zw‖∞ ≤ γ (1 + rel_tol)` by lti's level-set algorithm on the plant as given
 //! — solvers are known to report success with destabilizing controllers near γ_opt. If that
 //! final check fails, the search is redone with the exact check at every step (and without
-//! the shortcut of steps 1–2).
+//! the shortcuts of steps 1–3).
 #![allow(non_snake_case)]
 
 use crate::balance::balance_states;
@@ -657,17 +659,43 @@ fn search(
                 Step::Rejected(_) => lo = lo.max(near),
             }
         }
+        // 2b. Otherwise the output-estimation bound: the full-information bound of the dual
+        //     plant, whose X-equation is this plant's filtering equation — also attained,
+        //     so also a proof — and the whole problem just above it, when it is higher.
+        let mut estimation = 0.0;
+        if found.is_none() {
+            let dual = crate::discrete_riccati::dual(&prep.plant)?;
+            estimation = full_information_bound(&dual, &[])?.gamma;
+            let near = estimation * (1.0 + 0.5 * tol);
+            if estimation > lo && opts.gamma_max.is_none_or(|hi| near <= hi) {
+                lo = estimation;
+                evaluations += 1;
+                match full_step_with(near, None)? {
+                    Step::Accepted(t, _) => {
+                        found = Some(Bracket {
+                            lo: estimation,
+                            hi: near,
+                            at_hi: t,
+                            evaluations,
+                        })
+                    }
+                    Step::Rejected(_) => lo = near,
+                }
+            } else {
+                lo = lo.max(estimation);
+            }
+        }
         match found {
             Some(b) => b,
-            // 3. Otherwise the filtering or coupling conditions (or another way of losing
-            //    the X-equation) bind: the full search above the proven lower end.
+            // 3. Otherwise the coupling condition (or another way of losing a Riccati
+            //    equation) binds: the full search above the proven lower end.
             None => {
                 if opts.gamma_max.is_some_and(|hi| lo >= hi) {
                     return Err(HinfError::GammaRangeInfeasible {
                         lo: range.lo,
                         hi: range.start,
                         reason: format!(
-                            "the full-information bound sup_theta sigma_max(P_perp G1) = {bound} (no controller does better) is not below gamma_max"
+                            "the proven lower bound {lo} (full-information bound {bound}, output-estimation bound {estimation}: no controller does better) is not below gamma_max"
                         ),
                     });
                 }
@@ -757,9 +785,9 @@ mod tests {
     }
 
     /// Runs the fast search and the search with the exact check at every step on `p` and
-    /// checks they agree (see the references at the tests); returns (bound, γ of the fast
-    /// search).
-    fn assert_searches_agree(p: &GeneralizedPlant) -> (f64, f64) {
+    /// checks they agree (see the references at the tests); returns (full-information
+    /// bound, γ of the fast search, its steps).
+    fn assert_searches_agree(p: &GeneralizedPlant) -> (f64, f64, usize) {
         let opts = HinfsynOptions::default();
         let tol = opts.rel_tol;
         let prep = prepare(p, &opts).unwrap();
@@ -776,22 +804,26 @@ mod tests {
             assert!(r.closed_loop_norm <= r.gamma * (1.0 + tol));
             assert!(r.gamma_bracket.1 - r.gamma_bracket.0 <= tol * r.gamma_bracket.1);
         }
-        (bound, fast.gamma)
+        (bound, fast.gamma, fast.iterations)
     }
 
     // Reference (independent decision rule): the search with the exact check at every step
-    // and no shortcut through the full-information bound. On the benchmark the bound is
-    // γ_opt (step 1 closes the bracket); on its dual the filtering equation binds instead
-    // (the dual's full-information level is the benchmark's output-estimation level, well
-    // below γ_opt), so steps 2–3 run the full search above the bound. Both brackets contain
-    // γ_opt and are at most rel_tol wide: their upper ends agree to rel_tol.
+    // and no shortcut through the frequency-domain bounds. On the benchmark the
+    // full-information bound is γ_opt (steps 1–2 close the bracket); on its dual the
+    // filtering equation binds instead (the dual's full-information level is the
+    // benchmark's output-estimation level, well below γ_opt), so the output-estimation
+    // bound closes it (step 3). Both brackets contain γ_opt and are at most rel_tol wide:
+    // their upper ends agree to rel_tol.
     #[test]
     fn fast_search_agrees_with_exact_check_on_the_benchmark_and_its_dual() {
         let tol = HinfsynOptions::default().rel_tol;
         let [g, d] = benchmark_and_dual().map(|p| assert_searches_agree(&p));
-        // the two plants exercise the two paths: bound = γ_opt, and bound < γ_opt
-        assert!(g.1 <= g.0 * (1.0 + tol), "{g:?}");
-        assert!(d.0 < 0.99 * d.1, "{d:?}");
+        // the two plants exercise the two bounds: the full-information bound is γ_opt on the
+        // benchmark (X-equation and whole problem: 2 steps), far below it on the dual, where
+        // the output-estimation bound closes the bracket (X-equation at the first bound,
+        // whole problem above the second: at most 3 steps, against 16 for bisection)
+        assert!(g.1 <= g.0 * (1.0 + tol) && g.2 == 2, "{g:?}");
+        assert!(d.0 < 0.99 * d.1 && d.2 <= 3, "{d:?}");
         // and the same γ_opt
         assert!((g.1 - d.1).abs() <= tol * g.1, "{g:?} {d:?}");
     }
