@@ -566,7 +566,8 @@ type Found = (StateSpace, Conditioning, Mat<f64>);
 
 /// Step 1 of the search: the frequency-domain full-information bound
 /// ([`full_information_bound`]), attained, so every γ below it is proven infeasible, and the
-/// X-equation at `(1 + tol/2)` times it (`None` when the bound is 0, above `gamma_max`, or
+/// X-equation at `(1 + tol/2)` times it (`None` when the bound is 0, that γ is outside
+/// `(gamma_min, gamma_max]`, or
 /// the X-equation is not admissible there — lost in another way, e.g. `X` no longer
 /// positive semidefinite, or the peak was missed). When the state-feedback part of the
 /// problem binds, as on lightly damped plants, that γ is within tolerance of γ_opt.
@@ -576,7 +577,10 @@ fn full_information_start(
 ) -> Result<FullInformationStart, HinfError> {
     let bound = full_information_bound(&prep.plant, &[])?.gamma;
     let near = bound * (1.0 + 0.5 * opts.rel_tol);
-    if bound.is_nan() || bound <= 0.0 || opts.gamma_max.is_some_and(|hi| near > hi) {
+    // only inside the user's range: below gamma_min the search must not go
+    let outside =
+        opts.gamma_min.is_some_and(|lo| near <= lo) || opts.gamma_max.is_some_and(|hi| near > hi);
+    if bound.is_nan() || bound <= 0.0 || outside {
         return Ok(FullInformationStart {
             bound: bound.max(0.0),
             evaluations: 0,
@@ -706,7 +710,7 @@ fn search(
                     } else {
                         range.start
                     },
-                    try_lo: range.try_lo.filter(|l| *l > lo),
+                    try_lo: range.try_lo.filter(|l| *l >= lo),
                     ..range
                 };
                 let budget = opts.max_iterations.saturating_sub(evaluations).max(1);
@@ -826,6 +830,22 @@ mod tests {
         assert!(d.0 < 0.99 * d.1 && d.2 <= 3, "{d:?}");
         // and the same γ_opt
         assert!((g.1 - d.1).abs() <= tol * g.1, "{g:?} {d:?}");
+    }
+
+    // Reference (the option's definition): the search never goes below a user gamma_min.
+    // On the benchmark (γ_opt ≈ 0.8111) gamma_min = 0.9 is achievable, so it is the γ
+    // returned (as MATLAB's hinfsyn with a γ range), not the lower γ just above the
+    // full-information bound.
+    #[test]
+    fn gamma_min_above_gamma_opt_is_returned() {
+        let sys = super::test_plants::benchmark_plant();
+        let opts = HinfsynOptions {
+            gamma_min: Some(0.9),
+            ..HinfsynOptions::default()
+        };
+        let r = hinfsyn(&sys, 1, 1, &opts).unwrap();
+        assert_eq!(r.gamma, 0.9, "{:?}", r.gamma_bracket);
+        assert!(r.closed_loop_norm <= 0.9 * (1.0 + opts.rel_tol));
     }
 
     /// One-state regular discrete plant: `x⁺ = 0.5x + w₁ + u`, `z = [x; u]`, `y = x + w₂`
