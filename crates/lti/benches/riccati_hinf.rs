@@ -51,6 +51,9 @@ mod closed_loop_34;
 use closed_loop_34::closed_loop_34;
 
 fn bench(c: &mut Criterion) {
+    // as the aeroctl CLI and Python module run (faer on the calling thread, see
+    // `lti::sequential_dense_kernels`)
+    lti::sequential_dense_kernels();
     let mut g = c.benchmark_group("dare_lqr");
     for &n in &[8usize, 17, 40] {
         let p = modal_plant(n);
