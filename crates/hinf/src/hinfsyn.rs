@@ -647,22 +647,33 @@ fn search(
         let bound = start.bound;
         let mut lo = range.lo.max(bound);
         let mut evaluations = start.evaluations;
-        let mut found = None;
-        // 2. The whole problem just above the bound: if accepted, γ_opt ∈ (bound, near].
-        if let Some((near, x)) = start.near {
-            evaluations += 1;
-            match full_step_with(near, Some(x))? {
-                Step::Accepted(t, _) => {
-                    found = Some(Bracket {
-                        lo: bound,
-                        hi: near,
-                        at_hi: t,
-                        evaluations,
-                    })
+        // The whole problem at `near`, just above a proven lower bound `bound`: accepted,
+        // γ_opt ∈ (bound, near]; rejected, `near` is the new lower end.
+        let mut just_above = |bound: f64,
+                              near: f64,
+                              x: Option<XEquation>,
+                              lo: &mut f64,
+                              evaluations: &mut usize|
+         -> Result<Option<Bracket<Found>>, HinfError> {
+            *evaluations += 1;
+            Ok(match full_step_with(near, x)? {
+                Step::Accepted(t, _) => Some(Bracket {
+                    lo: bound,
+                    hi: near,
+                    at_hi: t,
+                    evaluations: *evaluations,
+                }),
+                Step::Rejected(_) => {
+                    *lo = lo.max(near);
+                    None
                 }
-                Step::Rejected(_) => lo = lo.max(near),
-            }
-        }
+            })
+        };
+        // 2. Just above the full-information bound, where its X-equation is admissible.
+        let mut found = match start.near {
+            Some((near, x)) => just_above(bound, near, Some(x), &mut lo, &mut evaluations)?,
+            None => None,
+        };
         // 2b. Otherwise the output-estimation bound: the full-information bound of the dual
         //     plant, whose X-equation is this plant's filtering equation — also attained,
         //     so also a proof — and the whole problem just above it, when it is higher.
@@ -673,18 +684,7 @@ fn search(
             let near = estimation * (1.0 + 0.5 * tol);
             if estimation > lo && opts.gamma_max.is_none_or(|hi| near <= hi) {
                 lo = estimation;
-                evaluations += 1;
-                match full_step_with(near, None)? {
-                    Step::Accepted(t, _) => {
-                        found = Some(Bracket {
-                            lo: estimation,
-                            hi: near,
-                            at_hi: t,
-                            evaluations,
-                        })
-                    }
-                    Step::Rejected(_) => lo = near,
-                }
+                found = just_above(estimation, near, None, &mut lo, &mut evaluations)?;
             } else {
                 lo = lo.max(estimation);
             }
