@@ -116,121 +116,9 @@ pub fn full_information_levels(p: &GeneralizedPlant, thetas: &[f64]) -> Vec<Opti
     thetas.iter().map(|&t| popov.gamma_at(t)).collect()
 }
 
-/// Brent's maximization of `f` on `[lo, hi]` (which must bracket a local maximum), from the
-/// interior point `x0` with value `f0`: parabolic interpolation through the three best
-/// points when it is well inside the bracket and shrinks the step, golden section
-/// otherwise (Brent, *Algorithms for Minimization without Derivatives*, 1973, ch. 5),
-/// until the bracket is `1e-6` of its initial width — the peak is quadratic, so the value
-/// is then within ~1e-12 relative of the local maximum. Near a smooth peak the parabolic
-/// steps converge superlinearly: ~10 evaluations instead of golden section's ~30.
-/// Returns the best point seen.
-fn brent_max(f: &impl Fn(f64) -> Option<f64>, lo: f64, hi: f64, x0: f64, f0: f64) -> (f64, f64) {
-    const GOLD: f64 = 0.381_966_011_250_105_1; // (3 − √5)/2
-    let g = |t: f64| -f(t).unwrap_or(0.0); // minimize −f
-    let (mut a, mut b) = (lo, hi);
-    let tol = 1e-6 * (hi - lo);
-    let (mut x, mut w, mut v) = (x0, x0, x0);
-    let (mut fx, mut fw, mut fv) = (-f0, -f0, -f0);
-    let (mut d, mut e) = (0.0f64, 0.0f64);
-    for _ in 0..100 {
-        let m = 0.5 * (a + b);
-        if (x - m).abs() <= 2.0 * tol - 0.5 * (b - a) {
-            break;
-        }
-        let mut golden = true;
-        if e.abs() > tol {
-            let r = (x - w) * (fx - fv);
-            let mut q = (x - v) * (fx - fw);
-            let mut p = (x - v) * q - (x - w) * r;
-            q = 2.0 * (q - r);
-            if q > 0.0 {
-                p = -p;
-            } else {
-                q = -q;
-            }
-            let e_old = e;
-            e = d;
-            if p.abs() < (0.5 * q * e_old).abs() && p > q * (a - x) && p < q * (b - x) {
-                d = p / q;
-                let u = x + d;
-                if u - a < 2.0 * tol || b - u < 2.0 * tol {
-                    d = tol.copysign(m - x);
-                }
-                golden = false;
-            }
-        }
-        if golden {
-            e = if x >= m { a - x } else { b - x };
-            d = GOLD * e;
-        }
-        let u = if d.abs() >= tol {
-            x + d
-        } else {
-            x + tol.copysign(d)
-        };
-        let fu = g(u);
-        if fu <= fx {
-            if u >= x {
-                a = x;
-            } else {
-                b = x;
-            }
-            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
-        } else {
-            if u < x {
-                a = u;
-            } else {
-                b = u;
-            }
-            if fu <= fw || w == x {
-                (v, fv, w, fw) = (w, fw, u, fu);
-            } else if fu <= fv || v == x || v == w {
-                (v, fv) = (u, fu);
-            }
-        }
-    }
-    (x, -fx)
-}
-
-/// Local maximum of `f` near `t0` (value `v0`) inside `[0, π]`: walk uphill from `t0` in
-/// steps `h, 2h, 4h, …` (`h` about the half-width of the resonance there) until the value
-/// drops, then Brent's method on the last three points.
-fn local_max(f: &impl Fn(f64) -> Option<f64>, t0: f64, v0: f64, h: f64) -> (f64, f64) {
-    let pi = std::f64::consts::PI;
-    let at = |t: f64| f(t).unwrap_or(0.0);
-    let (tr, tl) = ((t0 + h).min(pi), (t0 - h).max(0.0));
-    let (vr, vl) = (at(tr), at(tl));
-    if vr <= v0 && vl <= v0 {
-        return brent_max(f, tl, tr, t0, v0);
-    }
-    let (dir, mut prev, mut cur, mut vcur) = if vr > vl {
-        (1.0, t0, tr, vr)
-    } else {
-        (-1.0, t0, tl, vl)
-    };
-    let mut step = h;
-    for _ in 0..40 {
-        step *= 2.0;
-        let next = (cur + dir * step).clamp(0.0, pi);
-        let vnext = at(next);
-        if vnext <= vcur || next == cur {
-            let (a, b) = if dir > 0.0 {
-                (prev, next)
-            } else {
-                (next, prev)
-            };
-            return brent_max(f, a, b, cur, vcur);
-        }
-        prev = cur;
-        cur = next;
-        vcur = vnext;
-    }
-    (cur, vcur)
-}
-
 /// The largest `γ(θ)` found: evaluated at `θ = 0, π`, at the angles of the plant's poles and
 /// of the `hints` (e.g. the X-equation's closed-loop poles at an admissible γ, among which
-/// the colliding pair sits), then maximized locally around the best three. Always an
+/// the colliding pair sits), then maximized locally around the best three ([`lti::local_peak`]). Always an
 /// attained value (a valid lower bound); it is the supremum when the peak is one of the
 /// local maxima refined — the γ search checks that by solving the X-equation just above.
 /// `hints` are `(angle, modulus)` of poles; the modulus sets the first step of the local
@@ -263,9 +151,10 @@ pub fn full_information_bound(
         gamma: values[order[0]],
         theta: cands[order[0]].0,
     };
-    let f = |t: f64| popov.gamma_at(t);
+    // a rank-deficient angle or a pole gives no bound there: 0
+    let f = |t: f64| Ok::<f64, std::convert::Infallible>(popov.gamma_at(t).unwrap_or(0.0));
     for &i in order.iter().take(3) {
-        let (t, v) = local_max(&f, cands[i].0, values[i], 0.5 * cands[i].1);
+        let Ok((t, v, _)) = lti::local_peak(f, cands[i].0, values[i], 0.5 * cands[i].1, pi);
         if v > best.gamma {
             best = FullInformationBound { gamma: v, theta: t };
         }

@@ -76,6 +76,7 @@ mod interconnect;
 mod lyapunov;
 mod minreal;
 mod norms;
+mod peak;
 mod polynomial;
 mod riccati;
 mod schur;
@@ -96,6 +97,7 @@ pub use interconnect::{append, feedback, lft_lower, lft_upper, parallel, series,
 pub use lyapunov::{dlyap, lyap};
 pub use norms::{h2_norm, hinf_norm, HinfNorm};
 pub use num_complex::Complex64;
+pub use peak::local_peak;
 pub use riccati::{RiccatiMethod, RiccatiOptions, RiccatiSolution};
 pub use simulate::{impulse, lsim, lsim_zoh, step, Simulation};
 pub use state_space::{SampleTime, StateSpace};
