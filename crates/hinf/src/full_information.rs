@@ -116,17 +116,12 @@ pub fn full_information_levels(p: &GeneralizedPlant, thetas: &[f64]) -> Vec<Opti
     thetas.iter().map(|&t| popov.gamma_at(t)).collect()
 }
 
-/// The largest `γ(θ)` found: evaluated at `θ = 0, π`, at the angles of the plant's poles and
-/// of the `hints` (e.g. the X-equation's closed-loop poles at an admissible γ, among which
-/// the colliding pair sits), then maximized locally around the best three ([`lti::local_peak`]). Always an
-/// attained value (a valid lower bound); it is the supremum when the peak is one of the
-/// local maxima refined — the γ search checks that by solving the X-equation just above.
-/// `hints` are `(angle, modulus)` of poles; the modulus sets the first step of the local
-/// search, `1 − |λ|` being the half-width of a resonance.
-pub fn full_information_bound(
-    p: &GeneralizedPlant,
-    hints: &[(f64, f64)],
-) -> Result<FullInformationBound, HinfError> {
+/// The largest `γ(θ)` found: evaluated at `θ = 0, π` and at the angles of the plant's
+/// poles, then maximized locally around the best three ([`lti::local_peak`], first step
+/// `1 − |λ|`, the half-width of a resonance). Always an attained value (a valid lower
+/// bound); it is the supremum when the peak is one of the local maxima refined — the γ
+/// search checks that by solving the X-equation just above.
+pub fn full_information_bound(p: &GeneralizedPlant) -> Result<FullInformationBound, HinfError> {
     let b = p.blocks();
     let popov = Popov::new(&b, p.nw());
     let pi = std::f64::consts::PI;
@@ -138,7 +133,6 @@ pub fn full_information_bound(
             .iter()
             .map(|l| (l.im.atan2(l.re).abs(), width(l.norm()))),
     );
-    cands.extend(hints.iter().map(|&(t, m)| (t.abs().min(pi), width(m))));
     cands.sort_by(|x, y| x.0.total_cmp(&y.0));
     cands.dedup_by(|x, y| (x.0 - y.0).abs() <= 1e-12);
     let values: Vec<f64> = cands

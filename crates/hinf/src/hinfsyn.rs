@@ -575,7 +575,7 @@ fn full_information_start(
     prep: &Prepared,
     opts: &HinfsynOptions,
 ) -> Result<FullInformationStart, HinfError> {
-    let bound = full_information_bound(&prep.plant, &[])?.gamma;
+    let bound = full_information_bound(&prep.plant)?.gamma;
     let near = bound * (1.0 + 0.5 * opts.rel_tol);
     // only inside the user's range: below gamma_min the search must not go
     let outside =
@@ -680,7 +680,7 @@ fn search(
         let mut estimation = 0.0;
         if found.is_none() {
             let dual = crate::discrete_riccati::dual(&prep.plant)?;
-            estimation = full_information_bound(&dual, &[])?.gamma;
+            estimation = full_information_bound(&dual)?.gamma;
             let near = estimation * (1.0 + 0.5 * tol);
             if estimation > lo && opts.gamma_max.is_none_or(|hi| near <= hi) {
                 lo = estimation;
@@ -795,7 +795,7 @@ mod tests {
         let opts = HinfsynOptions::default();
         let tol = opts.rel_tol;
         let prep = prepare(p, &opts).unwrap();
-        let bound = full_information_bound(&prep.plant, &[]).unwrap().gamma;
+        let bound = full_information_bound(&prep.plant).unwrap().gamma;
         let fast = search(p, &prep, &opts, false).unwrap();
         let full = search(p, &prep, &opts, true).unwrap();
         assert!(

@@ -44,7 +44,7 @@ fn x_equation_level(p: &GeneralizedPlant, mut lo: f64, mut hi: f64, rel: f64) ->
 #[test]
 fn bound_is_the_x_equation_level_on_the_benchmark() {
     let (_, p) = benchmark_plant();
-    let b = full_information_bound(&p, &[]).unwrap();
+    let b = full_information_bound(&p).unwrap();
     let level = x_equation_level(&p, 0.5, 1.0, 1e-9);
     assert!(
         (b.gamma / level - 1.0).abs() <= 2e-9,
@@ -63,7 +63,7 @@ fn bound_is_the_x_equation_level_on_the_benchmark() {
 #[test]
 fn bound_brackets_the_verified_gamma_of_the_search() {
     let (sys, p) = benchmark_plant();
-    let b = full_information_bound(&p, &[]).unwrap();
+    let b = full_information_bound(&p).unwrap();
     let r = hinfsyn(&sys, 1, 1, &HinfsynOptions::default()).unwrap();
     assert!(
         b.gamma <= r.closed_loop_norm * (1.0 + 1e-12),
@@ -80,7 +80,7 @@ fn bound_brackets_the_verified_gamma_of_the_search() {
 #[test]
 fn no_angle_of_a_dense_grid_exceeds_the_bound() {
     let (_, p) = benchmark_plant();
-    let b = full_information_bound(&p, &[]).unwrap();
+    let b = full_information_bound(&p).unwrap();
     let thetas: Vec<f64> = (0..=20_000)
         .map(|k| std::f64::consts::PI * k as f64 / 20_000.0)
         .collect();
@@ -99,6 +99,6 @@ fn bound_is_below_the_published_gamma_opt_of_sb10dd() {
     let v = vectors();
     let d = &v["vectors"]["T1"]["data"];
     let p = GeneralizedPlant::new(plant_from(d, SampleTime::Discrete(1.0)), 2, 2).unwrap();
-    let b = full_information_bound(&p, &[]).unwrap();
+    let b = full_information_bound(&p).unwrap();
     assert!(b.gamma > 0.0 && b.gamma <= 111.2932 * (1.0 + 1e-6), "{b:?}");
 }
