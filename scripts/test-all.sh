@@ -11,6 +11,13 @@ step() { printf '\n==> %s\n' "$*"; }
 step "cargo fmt --check"
 cargo fmt --all -- --check
 
+step "unused dependencies (cargo machete: every manifest under the root, python/ included)"
+# Installed on first use; `cargo machete` exits non-zero when a manifest lists a crate that no
+# source file names (a crate needed only for linking is listed in its manifest's
+# [package.metadata.cargo-machete] ignored, with the reason).
+command -v cargo-machete >/dev/null || cargo install --locked cargo-machete
+cargo machete
+
 step "cargo clippy (all targets, all features, warnings denied)"
 cargo clippy --workspace --all-targets --all-features -- -D warnings
 

@@ -46,6 +46,20 @@ def hinfsyn(
     rel_tol: float = 1e-6,
     design_margin: float = 0.0,
 ) -> Tuple[str, Matrices, Matrices]: ...
+def controller_read(
+    path: StrPath,
+) -> Tuple[Matrices, float, Optional[float], Optional[str], Optional[str]]: ...
+def controller_write(
+    path: StrPath,
+    a: F64,
+    b: F64,
+    c: F64,
+    d: F64,
+    dt: float,
+    gamma: Optional[float] = None,
+    method: Optional[str] = None,
+    interconnection: Optional[str] = None,
+) -> None: ...
 def arx(
     u: F64,
     y: F64,

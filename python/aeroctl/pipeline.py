@@ -188,30 +188,20 @@ class Controller(StateSpace):
     interconnection: Optional[str] = None
     report: Dict[str, Any] = field(default_factory=dict, repr=False)
 
-    def to_dict(self) -> Dict[str, Any]:
-        """The ``controller.json`` layout that ``aeroctl simulate --controller`` reads."""
-        d: Dict[str, Any] = {k: getattr(self, k).tolist() for k in ("A", "B", "C", "D")}
-        d["dt"] = self.dt
-        for k in ("gamma", "method", "interconnection"):
-            if getattr(self, k) is not None:
-                d[k] = getattr(self, k)
-        return d
-
     def save(self, path: Union[str, os.PathLike]) -> None:
-        """Write ``controller.json`` (readable by the CLI)."""
-        Path(path).write_text(json.dumps(self.to_dict(), indent=2))
+        """Write ``controller.json`` (lti's state-space file, written by the same Rust code as
+        ``aeroctl design --out``; readable by ``aeroctl simulate --controller``)."""
+        mats = (_matrix(k, getattr(self, k)) for k in ("A", "B", "C", "D"))
+        _core.controller_write(
+            os.fspath(path), *mats, float(self.dt), self.gamma, self.method, self.interconnection
+        )
 
     @classmethod
     def load(cls, path: Union[str, os.PathLike]) -> "Controller":
-        """Read a ``controller.json`` written by ``aeroctl design --out``."""
-        d = json.loads(Path(path).read_text())
-        return cls(
-            *(_matrix(k, d[k]) for k in ("A", "B", "C", "D")),
-            float(d["dt"]),
-            gamma=d.get("gamma"),
-            method=d.get("method"),
-            interconnection=d.get("interconnection"),
-        )
+        """Read a ``controller.json`` written by ``aeroctl design --out`` (by the CLI's reader:
+        unknown keys and malformed matrices raise :class:`InputError`)."""
+        mats, dt, gamma, method, interconnection = _core.controller_read(os.fspath(path))
+        return cls(*mats, dt, gamma=gamma, method=method, interconnection=interconnection)
 
 
 def _ss(mats: Tuple[np.ndarray, ...], dt: float) -> StateSpace:

@@ -14,7 +14,7 @@ use convert::{array1, count, json, matrices, option, state_space, Matrices};
 use errors::detached;
 use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
-use sweep_cli::{design as design_stage, identification, reproduce as repro, structural};
+use sweep_cli::{controller, design as design_stage, identification, reproduce as repro, structural};
 use sweep_cli::{sweep as sweep_stage, Scenario};
 
 fn load(case: &str, overrides: &[String]) -> PyResult<Scenario> {
@@ -208,6 +208,48 @@ fn hinfsyn<'py>(
     ))
 }
 
+/// Read a controller file (`aeroctl design --out`): the matrices, `dt` and the metadata
+/// `(gamma, method, interconnection)`, by the same reader as `aeroctl simulate --controller`.
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn controller_read<'py>(
+    py: Python<'py>,
+    path: std::path::PathBuf,
+) -> PyResult<(Matrices<'py>, f64, Option<f64>, Option<String>, Option<String>)> {
+    let (k, info) = controller::read(&path).map_err(errors::input)?;
+    Ok((
+        matrices(py, &k),
+        k.dt(),
+        info.gamma,
+        info.method,
+        info.interconnection,
+    ))
+}
+
+/// Write a controller file (the layout `aeroctl design --out` writes).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (path, a, b, c, d, dt, gamma=None, method=None, interconnection=None))]
+fn controller_write<'py>(
+    path: std::path::PathBuf,
+    a: PyReadonlyArray2<'py, f64>,
+    b: PyReadonlyArray2<'py, f64>,
+    c: PyReadonlyArray2<'py, f64>,
+    d: PyReadonlyArray2<'py, f64>,
+    dt: f64,
+    gamma: Option<f64>,
+    method: Option<String>,
+    interconnection: Option<String>,
+) -> PyResult<()> {
+    let k = state_space(&a, &b, &c, &d, dt)?;
+    let info = controller::ControllerInfo {
+        gamma,
+        method,
+        interconnection,
+    };
+    controller::write(&path, &k, info).map_err(errors::input)
+}
+
 /// `aeroctl arx --json` on arrays: the ARX order sweep `min_order..=max_order` and the selection.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
@@ -323,6 +365,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(identify, m)?)?;
     m.add_function(wrap_pyfunction!(design, m)?)?;
     m.add_function(wrap_pyfunction!(hinfsyn, m)?)?;
+    m.add_function(wrap_pyfunction!(controller_read, m)?)?;
+    m.add_function(wrap_pyfunction!(controller_write, m)?)?;
     m.add_function(wrap_pyfunction!(arx, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;

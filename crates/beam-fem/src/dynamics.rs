@@ -16,7 +16,8 @@ use crate::assembly::{Model, BAND};
 use crate::banded::{Banded, BandedLu};
 use crate::config::PistonTheory;
 use crate::integrator::{ResidualScale, SecondOrderSystem, TangentCoefficients};
-use crate::piston::{dp_index, element_tangents_on, has_avx, LANES};
+use crate::isa::Avx;
+use crate::piston::{dp_index, element_tangents_on, LANES};
 use crate::FemError;
 use faer::Mat;
 
@@ -50,8 +51,8 @@ pub(crate) struct Workspace {
     sm_alpha: f64,
     sm_denominator: f64,
     linear: bool,
-    /// The element kernels may use AVX (runtime detection; same results either way).
-    avx: bool,
+    /// Proof for the AVX element kernels, when the CPU has AVX (same results either way).
+    avx: Option<Avx>,
 }
 
 impl Workspace {
@@ -95,7 +96,7 @@ impl Workspace {
             sm_alpha: 0.0,
             sm_denominator: 1.0,
             linear: model.stretching == 0.0 && !nonlinear_aero,
-            avx: has_avx(),
+            avx: Avx::detect(),
         })
     }
 

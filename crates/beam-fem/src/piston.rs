@@ -23,6 +23,7 @@
 
 use crate::config::{AeroConfig, BeamConfig, PistonTheory};
 use crate::element::GaussTable;
+use crate::isa::Avx;
 use crate::FemError;
 use serde::Serialize;
 
@@ -318,18 +319,6 @@ pub(crate) fn element_tangents(
     }
 }
 
-/// True when the CPU runs 256-bit AVX instructions (detected once, then cached by std).
-pub(crate) fn has_avx() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 fn element_tangents_avx(
@@ -356,33 +345,31 @@ fn element_loads_avx(
     law.element_loads(t, u, v, e0, dp, fe)
 }
 
-/// [`element_tangents`], compiled for AVX when `avx` (from [`has_avx`]) says the CPU has it.
+/// [`element_tangents`], compiled for AVX when there is an [`Avx`] proof.
 #[inline]
 pub(crate) fn element_tangents_on(
-    avx: bool,
+    avx: Option<Avx>,
     t: &GaussTable,
     dp: &[f64; 7 * LANES],
     ck: f64,
     cc: f64,
     ke: &mut [[f64; 16]; LANES],
 ) {
-    #[cfg(target_arch = "x86_64")]
-    if avx {
-        // SAFETY: `avx` comes from runtime detection of the feature.
-        return unsafe { element_tangents_avx(t, dp, ck, cc, ke) };
+    match avx {
+        // SAFETY: an `Avx` is made only by `Avx::detect`, on a CPU that has AVX.
+        #[cfg(target_arch = "x86_64")]
+        Some(_) => unsafe { element_tangents_avx(t, dp, ck, cc, ke) },
+        _ => element_tangents(t, dp, ck, cc, ke),
     }
-    let _ = avx;
-    element_tangents(t, dp, ck, cc, ke)
 }
 
 impl SeventhPowerLaw {
-    /// [`SeventhPowerLaw::element_loads`], compiled for AVX when `avx` (from [`has_avx`])
-    /// says the CPU has it.
+    /// [`SeventhPowerLaw::element_loads`], compiled for AVX when there is an [`Avx`] proof.
     #[inline]
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn element_loads_on(
         &self,
-        avx: bool,
+        avx: Option<Avx>,
         t: &GaussTable,
         u: &[f64],
         v: &[f64],
@@ -390,13 +377,12 @@ impl SeventhPowerLaw {
         dp: &mut [f64; 7 * LANES],
         fe: &mut [[f64; LANES]; 4],
     ) -> bool {
-        #[cfg(target_arch = "x86_64")]
-        if avx {
-            // SAFETY: `avx` comes from runtime detection of the feature.
-            return unsafe { element_loads_avx(self, t, u, v, e0, dp, fe) };
+        match avx {
+            // SAFETY: an `Avx` is made only by `Avx::detect`, on a CPU that has AVX.
+            #[cfg(target_arch = "x86_64")]
+            Some(_) => unsafe { element_loads_avx(self, t, u, v, e0, dp, fe) },
+            _ => self.element_loads(t, u, v, e0, dp, fe),
         }
-        let _ = avx;
-        self.element_loads(t, u, v, e0, dp, fe)
     }
 }
 

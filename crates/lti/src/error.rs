@@ -103,6 +103,9 @@ pub enum LtiError {
     /// A dense factorization from faer failed.
     #[error("{what} failed: {detail}")]
     Decomposition { what: &'static str, detail: String },
+    /// A state-space file that cannot be read (syntax, ragged rows, names, unknown keys).
+    #[error("state-space file: {0}")]
+    FileFormat(String),
     /// An operation or option that is not supported for this input.
     #[error("{0}")]
     Unsupported(String),

@@ -22,6 +22,7 @@
 //! | norms $\|G\|_2$, $\|G\|_\infty$ (level-set / Hamiltonian) | [`h2_norm`], [`hinf_norm`] |
 //! | balanced truncation, Gramians, Hankel singular values | [`balanced_truncation`], [`gramians`], [`hankel_singular_values`] |
 //! | simulation | [`lsim`], [`lsim_zoh`], [`impulse`], [`step`] |
+//! | the JSON file of a system (plants, controllers) | [`StateSpaceFile`] |
 //!
 //! The DARE solved by [`dare`] is
 //! $$X = A^\top X A - (A^\top X B + S)(R + B^\top X B)^{-1}(B^\top X A + S^\top) + Q,$$
@@ -82,6 +83,7 @@ mod riccati;
 mod schur;
 mod simulate;
 mod state_space;
+mod state_space_file;
 mod transfer_function;
 mod zeros;
 
@@ -101,6 +103,7 @@ pub use peak::local_peak;
 pub use riccati::{RiccatiMethod, RiccatiOptions, RiccatiSolution};
 pub use simulate::{impulse, lsim, lsim_zoh, step, Simulation};
 pub use state_space::{SampleTime, StateSpace};
+pub use state_space_file::{NoMetadata, SignalNames, StateSpaceFile};
 pub use transfer_function::TransferFunction;
 
 /// Run faer's dense kernels on the calling thread (`faer::Par::Seq`) for the whole process.

@@ -2,8 +2,8 @@
 //!
 //! A controller is a discrete state-space system `x_{k+1} = A x_k + B y_k`, `u_k = C x_k + D y_k`
 //! with the sample time of the loop (paper §III.D: sampler + ZOH at `T_s`); the sign convention
-//! is hinf's `u = K y` (the lower LFT). The JSON file holds `A, B, C, D` as row lists, `dt`, and
-//! how it was designed (`gamma`, `method`, `interconnection`).
+//! is hinf's `u = K y` (the lower LFT). The file is lti's state-space file (`A, B, C, D` as row
+//! lists, `dt`) with how it was designed (`gamma`, `method`, `interconnection`) as metadata.
 
 use lti::StateSpace;
 use serde::{Deserialize, Serialize};
@@ -22,20 +22,9 @@ pub enum ControllerError {
     },
 }
 
-/// The controller JSON file (`aeroctl design` writes it, `aeroctl simulate --controller` reads it).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ControllerFile {
-    #[serde(rename = "A")]
-    pub a: Vec<Vec<f64>>,
-    #[serde(rename = "B")]
-    pub b: Vec<Vec<f64>>,
-    #[serde(rename = "C")]
-    pub c: Vec<Vec<f64>>,
-    #[serde(rename = "D")]
-    pub d: Vec<Vec<f64>>,
-    /// Sample time, s (> 0: discrete).
-    pub dt: f64,
+/// How a controller was designed: the metadata of its file (`null` when unknown).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ControllerInfo {
     /// The H∞ bound the design achieved, if any.
     #[serde(default)]
     pub gamma: Option<f64>,
@@ -45,45 +34,36 @@ pub struct ControllerFile {
     pub interconnection: Option<String>,
 }
 
-impl ControllerFile {
-    pub fn from_state_space(k: &StateSpace) -> Self {
-        let f = hinf::PlantFile::from_state_space(k);
-        Self {
-            a: f.a,
-            b: f.b,
-            c: f.c,
-            d: f.d,
-            dt: f.dt,
-            gamma: None,
-            method: None,
-            interconnection: None,
-        }
-    }
+/// The controller JSON file (`aeroctl design` writes it, `aeroctl simulate --controller` and
+/// Python's `Controller.load` read it): lti's state-space file with [`ControllerInfo`].
+pub type ControllerFile = lti::StateSpaceFile<ControllerInfo>;
 
-    /// The controller as a checked discrete state-space system (the same matrix-file rules as
-    /// `aeroctl hinfsyn --plant`).
-    pub fn to_state_space(&self) -> Result<StateSpace, ControllerError> {
-        let f = hinf::PlantFile {
-            a: self.a.clone(),
-            b: self.b.clone(),
-            c: self.c.clone(),
-            d: self.d.clone(),
-            dt: self.dt,
-        };
-        f.to_state_space().map_err(|e| ControllerError::File {
-            path: "controller".into(),
-            message: e.to_string(),
-        })
+fn file_error(path: &std::path::Path, e: impl std::fmt::Display) -> ControllerError {
+    ControllerError::File {
+        path: path.display().to_string(),
+        message: e.to_string(),
     }
+}
 
-    pub fn read(path: &std::path::Path) -> Result<Self, ControllerError> {
-        let err = |message: String| ControllerError::File {
-            path: path.display().to_string(),
-            message,
-        };
-        let text = std::fs::read_to_string(path).map_err(|e| err(e.to_string()))?;
-        serde_json::from_str(&text).map_err(|e| err(e.to_string()))
-    }
+/// Read a controller file: unknown keys are refused (a misspelt `gamma` is an error), the
+/// system is checked (shapes, finiteness, `dt`).
+pub fn read(path: &std::path::Path) -> Result<(StateSpace, ControllerInfo), ControllerError> {
+    let text = std::fs::read_to_string(path).map_err(|e| file_error(path, e))?;
+    let file = ControllerFile::from_json_strict(&text).map_err(|e| file_error(path, e))?;
+    let k = file.to_state_space().map_err(|e| file_error(path, e))?;
+    Ok((k, file.metadata))
+}
+
+/// Write the controller file of `k` (pretty JSON, as `aeroctl design --out` does).
+pub fn write(
+    path: &std::path::Path,
+    k: &StateSpace,
+    info: ControllerInfo,
+) -> Result<(), ControllerError> {
+    let text = ControllerFile::new(k, info)
+        .to_json_pretty()
+        .map_err(|e| file_error(path, e))?;
+    crate::output::write_atomic(path, text.as_bytes()).map_err(|e| file_error(path, e))
 }
 
 /// A SISO discrete controller running in the loop: `u_k = C x_k + D y_k`, `x_{k+1} = A x_k + B y_k`.
@@ -165,20 +145,24 @@ mod tests {
         }
     }
 
+    /// Reference: the controller file `aeroctl design` wrote before the file type moved to lti
+    /// (this text, byte for byte) reads back to the same system and metadata and is written
+    /// again identically; a misspelt key is refused.
     #[test]
     fn file_round_trip_and_mismatch() {
-        let f = ControllerFile {
-            a: vec![vec![0.5]],
-            b: vec![vec![1.0]],
-            c: vec![vec![2.0]],
-            d: vec![vec![0.0]],
-            dt: 0.005,
-            gamma: Some(1.2),
-            method: Some("riccati".into()),
-            interconnection: Some("weighted".into()),
-        };
-        let k = f.to_state_space().unwrap();
-        assert_eq!(ControllerFile::from_state_space(&k).a, f.a);
+        let old = "{\n  \"A\": [\n    [\n      0.5\n    ]\n  ],\n  \"B\": [\n    [\n      1.0\n    ]\n  ],\n  \"C\": [\n    [\n      2.0\n    ]\n  ],\n  \"D\": [\n    [\n      0.0\n    ]\n  ],\n  \"dt\": 0.005,\n  \"gamma\": 1.2,\n  \"method\": \"riccati\",\n  \"interconnection\": null\n}";
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("controller.json");
+        std::fs::write(&path, old).unwrap();
+        let (k, info) = read(&path).unwrap();
+        assert_eq!((k.a[(0, 0)], k.dt()), (0.5, 0.005));
+        assert_eq!(info.gamma, Some(1.2));
+        assert_eq!(info.interconnection, None);
+        write(&path, &k, info).unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), old);
+        std::fs::write(&path, old.replace("gamma", "gama")).unwrap();
+        let err = read(&path).unwrap_err();
+        assert!(err.to_string().contains("unknown key(s) gama"), "{err}");
         let err = RunningController::new(k, 0.001).err().unwrap();
         assert!(err.to_string().contains("sample time"), "{err}");
     }

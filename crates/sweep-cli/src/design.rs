@@ -10,40 +10,6 @@ use hinf::{HinfsynOptions, Method};
 use lti::StateSpace;
 use serde::{Deserialize, Serialize};
 
-/// `[synthesis]`: weights, interconnection and γ search.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SynthesisConfig {
-    /// `weighted` (default, DESIGN.md) or `paper-literal` (eq. tildeGzw_aug).
-    pub interconnection: Interconnection,
-    /// Output weight (§IV.A: `(7.75q − 7.75)/(q² − 0.99q + 0.98)`).
-    pub w_y: Weight,
-    /// Input weight (§IV.A: `1/(q + 0.01)`).
-    pub w_u: Weight,
-    pub method: Method,
-    /// Design at `(1 + δ) γ_opt`: 1 % keeps the controller well conditioned and is the
-    /// "near-optimal" controller of the end-to-end test.
-    pub design_margin: f64,
-    /// Relative tolerance of the γ bisection (hinfsyn's default 1e-6).
-    pub rel_tol: f64,
-    /// Use this model order instead of the selected one.
-    pub order: Option<usize>,
-}
-
-impl Default for SynthesisConfig {
-    fn default() -> Self {
-        Self {
-            interconnection: Interconnection::Weighted,
-            w_y: Weight::paper_wy(),
-            w_u: Weight::paper_wu(),
-            method: Method::Riccati,
-            design_margin: 0.01,
-            rel_tol: 1e-6,
-            order: None,
-        }
-    }
-}
-
 /// Errors of the synthesis stage.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]

@@ -10,39 +10,6 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
-/// `[identification]`: the random-input experiment and the order sweep.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct IdentificationConfig {
-    /// Seed of the input sequence; the validation record uses `seed + 1`.
-    pub seed: u64,
-    /// Standard deviation σ of the input force, N. The paper does not give it; 1e-4 N matches the
-    /// resultant of the harmonic disturbance (1e-3 N/m over 0.1 m), so the identification sees
-    /// the same deflection regime as the closed loop.
-    pub sigma: f64,
-    /// Identification record length, samples.
-    pub samples: usize,
-    /// Held-out validation record length, samples.
-    pub validation_samples: usize,
-    /// Orders swept: 1..=max_order (the paper's figures go to 15).
-    pub max_order: usize,
-    /// Order selection rule (paper: minimum one-step RMSE J among stable models).
-    pub selection: sysid::OrderSelection,
-}
-
-impl Default for IdentificationConfig {
-    fn default() -> Self {
-        Self {
-            seed: 1,
-            sigma: 1e-4,
-            samples: 4000,
-            validation_samples: 2000,
-            max_order: 15,
-            selection: sysid::OrderSelection::Paper,
-        }
-    }
-}
-
 /// One input/output record `(k, u_k, y_k)` with its sample time.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Record {

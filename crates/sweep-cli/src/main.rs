@@ -3,7 +3,7 @@
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
-use sweep_cli::controller::ControllerFile;
+use sweep_cli::controller::{self, ControllerFile, ControllerInfo};
 use sweep_cli::output::write_atomic;
 use sweep_cli::{design, identification, reproduce, structural, sweep, Scenario};
 
@@ -265,7 +265,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Simulate { common, controller } => {
             let scenario = common.scenario()?;
             let k = match &controller {
-                Some(path) => Some(ControllerFile::read(path)?.to_state_space()?),
+                Some(path) => Some(controller::read(path)?.0),
                 None => None,
             };
             let report = structural::simulate(&scenario, k.as_ref())?;
@@ -366,7 +366,7 @@ fn run(cli: Cli) -> Result<()> {
                 None => identification::identify(&scenario)?,
             };
             let report = design::design(&scenario, &id)?;
-            let file = ControllerFile {
+            let info = ControllerInfo {
                 gamma: Some(report.gamma),
                 method: Some(format!("{:?}", report.method).to_lowercase()),
                 interconnection: Some(
@@ -375,14 +375,10 @@ fn run(cli: Cli) -> Result<()> {
                         .unwrap_or_default()
                         .to_string(),
                 ),
-                ..ControllerFile::from_state_space(&report.controller)
             };
+            let file = ControllerFile::new(&report.controller, info);
             if let Some(dir) = &common.out {
-                write_file(
-                    dir,
-                    "controller.json",
-                    &serde_json::to_string_pretty(&file)?,
-                )?;
+                write_file(dir, "controller.json", &file.to_json_pretty()?)?;
             }
             if common.json {
                 return print_json(&serde_json::json!({ "design": report, "controller": file }));
@@ -424,17 +420,14 @@ fn run(cli: Cli) -> Result<()> {
             };
             let r = hinf::hinfsyn_from_json(&text, nmeas, ncon, &opts)
                 .with_context(|| format!("--plant {}", plant.display()))?;
-            let file = ControllerFile {
+            let info = ControllerInfo {
                 gamma: Some(r.gamma),
                 method: Some(format!("{:?}", r.method).to_lowercase()),
-                ..ControllerFile::from_state_space(&r.controller)
+                interconnection: None,
             };
+            let file = ControllerFile::new(&r.controller, info);
             if let Some(dir) = &out {
-                write_file(
-                    dir,
-                    "controller.json",
-                    &serde_json::to_string_pretty(&file)?,
-                )?;
+                write_file(dir, "controller.json", &file.to_json_pretty()?)?;
             }
             if json {
                 return print_json(&serde_json::json!({

@@ -4,8 +4,7 @@
 //! built-in paper cases), then `--set section.key=value` overrides — and validated as a whole
 //! before any work starts. Unknown keys are an error naming the full key path.
 
-use crate::design::SynthesisConfig;
-use crate::experiment::IdentificationConfig;
+use crate::config::{IdentificationConfig, SynthesisConfig};
 use beam_fem::{
     ActuatorConfig, AeroConfig, BeamConfig, DisturbanceConfig, IntegratorConfig, ModelConfig,
     SamplingConfig, SensorConfig, SimulationConfig,

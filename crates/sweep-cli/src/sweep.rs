@@ -12,7 +12,7 @@
 //! sweep is refused. A line cut short by a kill is dropped on resume (the file is truncated to
 //! its last complete line), so no row is lost, duplicated or truncated.
 
-use crate::{design, identification, reproduce::outcome, Scenario, ScenarioError};
+use crate::{design, identification, outcome, Scenario, ScenarioError};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashSet};
 use std::io::{BufRead, Seek, Write};

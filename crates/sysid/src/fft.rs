@@ -1,91 +1,17 @@
-//! Discrete Fourier transform and the single-sided amplitude spectrum (paper Fig. "FFT of the
-//! beam tip displacement", §IV.B.1: a dominant frequency near 70 Hz under aero load).
+//! The single-sided amplitude spectrum of a real record (paper Fig. "FFT of the beam tip
+//! displacement", §IV.B.1: a dominant frequency near 70 Hz under aero load).
 //!
 //! $$ X_m = \sum_{t=0}^{T-1} x_t e^{-2\pi i m t / T}, $$
-//! by iterative radix-2 Cooley–Tukey for `T = 2^k` and by Bluestein's chirp-z identity
-//! `m t = (m² + t² − (m − t)²) / 2` (a convolution, done with radix-2 FFTs) for other `T`,
-//! so every length costs `O(T log T)`.
+//! computed for `m = 0 … ⌊T/2⌋` by `realfft` (the real-input front of `rustfft`, `O(T log T)`
+//! for every length: mixed radix, Rader or Bluestein as the length needs).
 //!
 //! The single-sided amplitude spectrum of a real record is `A_0 = |X_0| / T`,
 //! `A_m = 2 |X_m| / T` for `0 < m < T/2`, `A_{T/2} = |X_{T/2}| / T` (even `T`), at the
 //! frequencies `f_m = m / (T T_s)` Hz: a sinusoid `A cos(2π f_m t)` on a bin shows amplitude `A`.
 
 use crate::SysidError;
-use num_complex::Complex64;
+use realfft::RealFftPlanner;
 use serde::{Deserialize, Serialize};
-use std::f64::consts::PI;
-
-/// In-place radix-2 FFT (`sign = −1`: forward, `+1`: unnormalized inverse). `x.len()` must
-/// be a power of two.
-fn radix2(x: &mut [Complex64], sign: f64) {
-    let n = x.len();
-    debug_assert!(n.is_power_of_two());
-    if n <= 1 {
-        return;
-    }
-    let bits = n.trailing_zeros();
-    for i in 0..n {
-        let j = i.reverse_bits() >> (usize::BITS - bits);
-        if j > i {
-            x.swap(i, j);
-        }
-    }
-    // Twiddles from sin/cos of each angle (no recurrence, so no accumulated rounding).
-    let twiddle: Vec<Complex64> = (0..n / 2)
-        .map(|k| Complex64::from_polar(1.0, sign * 2.0 * PI * k as f64 / n as f64))
-        .collect();
-    let mut len = 2;
-    while len <= n {
-        let stride = n / len;
-        for start in (0..n).step_by(len) {
-            for k in 0..len / 2 {
-                let w = twiddle[k * stride];
-                let a = x[start + k];
-                let b = x[start + k + len / 2] * w;
-                x[start + k] = a + b;
-                x[start + k + len / 2] = a - b;
-            }
-        }
-        len *= 2;
-    }
-}
-
-/// Forward DFT of a complex sequence of any length.
-pub fn dft(x: &[Complex64]) -> Vec<Complex64> {
-    let n = x.len();
-    if n.is_power_of_two() || n == 0 {
-        let mut out = x.to_vec();
-        radix2(&mut out, -1.0);
-        return out;
-    }
-    // Bluestein: X_m = c_m Σ_t (x_t c_t) conj(c_{m−t}),  c_t = exp(−iπ t² / n).
-    // t² is reduced mod 2n in integers first so the angle stays accurate for long records.
-    let chirp: Vec<Complex64> = (0..n)
-        .map(|t| {
-            let r = ((t as u128 * t as u128) % (2 * n as u128)) as f64;
-            Complex64::from_polar(1.0, -PI * r / n as f64)
-        })
-        .collect();
-    let m = (2 * n - 1).next_power_of_two();
-    let mut a = vec![Complex64::new(0.0, 0.0); m];
-    for t in 0..n {
-        a[t] = x[t] * chirp[t];
-    }
-    let mut b = vec![Complex64::new(0.0, 0.0); m];
-    b[0] = chirp[0].conj();
-    for t in 1..n {
-        b[t] = chirp[t].conj();
-        b[m - t] = chirp[t].conj();
-    }
-    radix2(&mut a, -1.0);
-    radix2(&mut b, -1.0);
-    for (ai, bi) in a.iter_mut().zip(&b) {
-        *ai *= bi;
-    }
-    radix2(&mut a, 1.0);
-    let scale = 1.0 / m as f64;
-    (0..n).map(|k| a[k] * scale * chirp[k]).collect()
-}
 
 /// Single-sided amplitude spectrum of a real, uniformly sampled signal.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -135,8 +61,16 @@ pub fn amplitude_spectrum(x: &[f64], dt: f64, remove_mean: bool) -> Result<Spect
     } else {
         0.0
     };
-    let input: Vec<Complex64> = x.iter().map(|v| Complex64::new(v - mean, 0.0)).collect();
-    let spectrum = dft(&input);
+    let mut input: Vec<f64> = x.iter().map(|v| v - mean).collect();
+    let r2c = RealFftPlanner::<f64>::new().plan_fft_forward(n);
+    // X_0 … X_{⌊n/2⌋}; the rest of a real record's spectrum is their conjugate mirror.
+    let mut spectrum = r2c.make_output_vec();
+    r2c.process(&mut input, &mut spectrum)
+        .map_err(|e| SysidError::InvalidOption {
+            name: "signal length",
+            value: n.to_string(),
+            allowed: format!("a length the FFT plan accepts ({e})"),
+        })?;
     let half = n / 2;
     let (mut frequency_hz, mut amplitude) =
         (Vec::with_capacity(half + 1), Vec::with_capacity(half + 1));
@@ -155,41 +89,40 @@ pub fn amplitude_spectrum(x: &[f64], dt: f64, remove_mean: bool) -> Result<Spect
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
-    /// Independent reference: the O(n²) definition.
-    fn naive(x: &[Complex64]) -> Vec<Complex64> {
+    /// Independent reference: the O(n²) definition of the single-sided amplitude spectrum,
+    /// with the angle `2π (m t mod n) / n` reduced in integers.
+    fn naive_amplitudes(x: &[f64]) -> Vec<f64> {
         let n = x.len();
-        (0..n)
+        (0..=n / 2)
             .map(|m| {
-                (0..n)
-                    .map(|t| {
-                        x[t] * Complex64::from_polar(
-                            1.0,
-                            -2.0 * PI * ((m * t) % n) as f64 / n as f64,
-                        )
-                    })
-                    .sum()
+                let (re, im) = x.iter().enumerate().fold((0.0, 0.0), |(re, im), (t, v)| {
+                    let angle = -2.0 * PI * ((m * t) % n) as f64 / n as f64;
+                    (re + v * angle.cos(), im + v * angle.sin())
+                });
+                let twice = m != 0 && !(n % 2 == 0 && m == n / 2);
+                f64::hypot(re, im) * if twice { 2.0 } else { 1.0 } / n as f64
             })
             .collect()
     }
 
+    /// Reference: the definition, for power-of-two, prime, composite and odd lengths (the old
+    /// hand-written radix-2 + Bluestein transform was checked the same way to 1e-12 Σ|x|).
     #[test]
-    fn fft_matches_the_definition_for_all_lengths() {
+    fn spectrum_matches_the_definition_for_all_lengths() {
         for n in [1, 2, 3, 5, 8, 12, 64, 97, 100, 1000] {
-            let x: Vec<Complex64> = (0..n)
-                .map(|t| {
-                    Complex64::new(
-                        (t as f64 * 0.37).sin() + 0.1 * t as f64,
-                        (t as f64 * 1.3).cos(),
-                    )
-                })
+            let x: Vec<f64> = (0..n)
+                .map(|t| (t as f64 * 0.37).sin() + 0.1 * t as f64 + (t as f64 * 1.3).cos())
                 .collect();
-            let fast = dft(&x);
-            let slow = naive(&x);
-            let scale: f64 = x.iter().map(|v| v.norm()).sum();
-            for (a, b) in fast.iter().zip(&slow) {
-                // Both are O(ε log n) / O(ε n)-accurate relative to Σ|x|.
-                assert!((a - b).norm() < 1e-12 * scale, "n = {n}: {a} vs {b}");
+            let s = amplitude_spectrum(&x, 0.5, false).unwrap();
+            let slow = naive_amplitudes(&x);
+            assert_eq!(s.amplitude.len(), n / 2 + 1);
+            // Both are O(ε log n) / O(ε n)-accurate relative to Σ|x| / n.
+            let scale: f64 = x.iter().map(|v| v.abs()).sum::<f64>() / n as f64;
+            for (m, (a, b)) in s.amplitude.iter().zip(&slow).enumerate() {
+                assert!((a - b).abs() < 1e-12 * scale, "n = {n}, m = {m}: {a} vs {b}");
+                assert_eq!(s.frequency_hz[m], m as f64 / (n as f64 * 0.5));
             }
         }
     }
@@ -217,12 +150,13 @@ mod tests {
 
     #[test]
     fn parseval_holds() {
-        // Reference: Σ|x_t|² = (1/n) Σ|X_m|².
-        let x: Vec<Complex64> = (0..777)
-            .map(|t| Complex64::new(((t * t) % 17) as f64 - 8.0, 0.0))
-            .collect();
-        let energy: f64 = x.iter().map(|v| v.norm_sqr()).sum();
-        let spectral: f64 = dft(&x).iter().map(|v| v.norm_sqr()).sum::<f64>() / 777.0;
+        // Reference: Σ x_t² = (1/n) Σ_m |X_m|² over the two-sided spectrum; with the
+        // single-sided amplitudes (n odd: no Nyquist bin) that is n (A_0² + Σ_{m>0} A_m² / 2).
+        let n = 777;
+        let x: Vec<f64> = (0..n).map(|t| ((t * t) % 17) as f64 - 8.0).collect();
+        let energy: f64 = x.iter().map(|v| v * v).sum();
+        let a = amplitude_spectrum(&x, 1.0, false).unwrap().amplitude;
+        let spectral = n as f64 * (a[0] * a[0] + a[1..].iter().map(|v| v * v / 2.0).sum::<f64>());
         assert!((energy - spectral).abs() < 1e-11 * energy);
     }
 

@@ -52,8 +52,10 @@
 pub mod data;
 mod error;
 pub mod fft;
+mod isa;
 mod least_squares;
 pub mod model;
+mod norm;
 pub mod poles;
 pub mod regressor;
 pub mod selection;

@@ -25,7 +25,8 @@
 //! applied to the triangular factor). Such an order is reported, never regularized.
 
 use crate::data::IoData;
-use crate::least_squares::{norm2, LsSolution, RankTest, Triangle};
+use crate::least_squares::{LsSolution, RankTest, Triangle};
+use crate::norm::norm2;
 use crate::model::ArxModel;
 use crate::poles::DiscretePole;
 use crate::regressor::ArxStructure;

@@ -30,7 +30,8 @@
 //! thread count and whichever SIMD instruction set the CPU offers (without hardware FMA the
 //! baseline build calls the correctly rounded library `fma`: slow, but the same bits).
 
-use crate::least_squares::norm2;
+use crate::isa::{Isa, Kind};
+use crate::norm::norm2;
 use faer::Par;
 
 /// Rows per block: `128 × 41` doubles (the sweep's widest case, 42 KB) fit the 48 KB L1 data
@@ -72,44 +73,12 @@ impl Upper {
     }
 }
 
-/// Instruction set the kernel is compiled for (same arithmetic in each, see the module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Isa {
-    /// Whatever the compilation target guarantees (SSE2 on x86-64; `mul_add` is then a library
-    /// call).
-    Baseline,
-    /// AVX2 with hardware FMA.
-    #[cfg(target_arch = "x86_64")]
-    Avx2,
-    /// AVX-512F with hardware FMA.
-    #[cfg(target_arch = "x86_64")]
-    Avx512,
-}
-
-impl Isa {
-    /// The widest one this CPU has.
-    pub fn detect() -> Self {
-        #[cfg(target_arch = "x86_64")]
-        {
-            let fma = std::arch::is_x86_feature_detected!("fma");
-            if fma && std::arch::is_x86_feature_detected!("avx512f") {
-                return Isa::Avx512;
-            }
-            if fma && std::arch::is_x86_feature_detected!("avx2") {
-                return Isa::Avx2;
-            }
-        }
-        Isa::Baseline
-    }
-}
-
 /// Triangular factor of the matrix whose columns are `columns` (all of the same length `N`).
 pub(crate) fn triangular_factor(columns: &[&[f64]], par: Par) -> Upper {
     triangular_factor_isa(columns, par, Isa::detect())
 }
 
-/// [`triangular_factor`] with the instruction set chosen (`isa` must be supported by the CPU:
-/// [`Isa::detect`] or a narrower one).
+/// [`triangular_factor`] with the instruction set chosen (an [`Isa`] of this CPU).
 pub(crate) fn triangular_factor_isa(columns: &[&[f64]], par: Par, isa: Isa) -> Upper {
     let rows = columns.first().map_or(0, |c| c.len());
     debug_assert!(columns.iter().all(|c| c.len() == rows));
@@ -204,12 +173,12 @@ fn absorb_block(isa: Isa, r: &mut [f64], m: usize, block: &mut [f64], ld: usize,
         unsafe fn avx2(r: &mut [f64], m: usize, block: &mut [f64], ld: usize, nb: usize) {
             absorb_block_impl(r, m, block, ld, nb)
         }
-        match isa {
-            // SAFETY: `Isa::Avx512` and `Isa::Avx2` come from `Isa::detect` (or a narrower
-            // choice), so the CPU has the feature.
-            Isa::Avx512 => return unsafe { avx512(r, m, block, ld, nb) },
-            Isa::Avx2 => return unsafe { avx2(r, m, block, ld, nb) },
-            Isa::Baseline => {}
+        match isa.kind() {
+            // SAFETY: an `Isa` of these kinds is made only after run-time detection of the
+            // features (crate::isa), so the CPU has them.
+            Kind::Avx512 => return unsafe { avx512(r, m, block, ld, nb) },
+            Kind::Avx2 => return unsafe { avx2(r, m, block, ld, nb) },
+            Kind::Baseline => {}
         }
     }
     absorb_block_impl(r, m, block, ld, nb)
@@ -430,12 +399,13 @@ mod tests {
         // order, every multiply-add fused: the wider vectors must not change a bit.
         let columns = gaussian_columns(3001, 41, 6);
         let cols = borrow(&columns);
-        let baseline = triangular_factor_isa(&cols, Par::Seq, Isa::Baseline);
-        let detected = Isa::detect();
-        assert_eq!(triangular_factor_isa(&cols, Par::Seq, detected), baseline);
-        #[cfg(target_arch = "x86_64")]
-        if detected == Isa::Avx512 {
-            assert_eq!(triangular_factor_isa(&cols, Par::Seq, Isa::Avx2), baseline);
+        let baseline = triangular_factor_isa(&cols, Par::Seq, Isa::baseline());
+        for isa in Isa::supported() {
+            assert_eq!(
+                triangular_factor_isa(&cols, Par::Seq, isa),
+                baseline,
+                "{isa:?}"
+            );
         }
     }
 }

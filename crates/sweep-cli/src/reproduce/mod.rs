@@ -9,12 +9,13 @@
 pub mod claims;
 mod flutter;
 mod harmonic;
-pub mod outcome;
 
 use crate::output::{csv_columns, write_atomic};
 use crate::Scenario;
 use claims::Claim;
-use outcome::Outcome;
+// Children reach the simulation outcome as `super::outcome` (a module below both this report
+// and the grid sweep).
+use crate::outcome::{self, Outcome};
 use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;

@@ -1,0 +1,77 @@
+//! The options of the pipeline's own stages, `[identification]` and `[synthesis]` of a
+//! scenario (the model's sections are beam-fem's config types). They live below both the
+//! [`Scenario`](crate::Scenario) that holds them and the stages that read them
+//! ([`crate::experiment`], [`crate::identification`], [`crate::design`]), so that no module
+//! imports one that imports it back.
+
+use hinf::interconnect::Interconnection;
+use hinf::weights::Weight;
+use hinf::Method;
+use serde::{Deserialize, Serialize};
+
+/// `[identification]`: the random-input experiment and the order sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IdentificationConfig {
+    /// Seed of the input sequence; the validation record uses `seed + 1`.
+    pub seed: u64,
+    /// Standard deviation σ of the input force, N. The paper does not give it; 1e-4 N matches the
+    /// resultant of the harmonic disturbance (1e-3 N/m over 0.1 m), so the identification sees
+    /// the same deflection regime as the closed loop.
+    pub sigma: f64,
+    /// Identification record length, samples.
+    pub samples: usize,
+    /// Held-out validation record length, samples.
+    pub validation_samples: usize,
+    /// Orders swept: 1..=max_order (the paper's figures go to 15).
+    pub max_order: usize,
+    /// Order selection rule (paper: minimum one-step RMSE J among stable models).
+    pub selection: sysid::OrderSelection,
+}
+
+impl Default for IdentificationConfig {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            sigma: 1e-4,
+            samples: 4000,
+            validation_samples: 2000,
+            max_order: 15,
+            selection: sysid::OrderSelection::Paper,
+        }
+    }
+}
+
+/// `[synthesis]`: weights, interconnection and γ search.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SynthesisConfig {
+    /// `weighted` (default, DESIGN.md) or `paper-literal` (eq. tildeGzw_aug).
+    pub interconnection: Interconnection,
+    /// Output weight (§IV.A: `(7.75q − 7.75)/(q² − 0.99q + 0.98)`).
+    pub w_y: Weight,
+    /// Input weight (§IV.A: `1/(q + 0.01)`).
+    pub w_u: Weight,
+    pub method: Method,
+    /// Design at `(1 + δ) γ_opt`: 1 % keeps the controller well conditioned and is the
+    /// "near-optimal" controller of the end-to-end test.
+    pub design_margin: f64,
+    /// Relative tolerance of the γ bisection (hinfsyn's default 1e-6).
+    pub rel_tol: f64,
+    /// Use this model order instead of the selected one.
+    pub order: Option<usize>,
+}
+
+impl Default for SynthesisConfig {
+    fn default() -> Self {
+        Self {
+            interconnection: Interconnection::Weighted,
+            w_y: Weight::paper_wy(),
+            w_u: Weight::paper_wu(),
+            method: Method::Riccati,
+            design_margin: 0.01,
+            rel_tol: 1e-6,
+            order: None,
+        }
+    }
+}
