@@ -105,20 +105,54 @@ fn flutter_reproduction_reports_the_limit_cycle_and_every_reading() {
         "open loop not a limit cycle: {ol}"
     );
     assert!(ol["amplitude"].as_f64().unwrap() > 1e-4, "{ol}");
-    let f = case["stages"]["identification"]["dominant_frequency_hz"].as_f64();
-    assert!(
-        f.is_some_and(|f| f > 1.0),
-        "dominant frequency not reported"
-    );
+    // Reference: the paper's FFT of the tip displacement under aero load (§IV.B.1, Fig.
+    // fft_aeroload): a dominant frequency near 70 Hz, a value given to two significant digits,
+    // so within ±5 Hz.
+    let f = case["stages"]["identification"]["dominant_frequency_hz"]
+        .as_f64()
+        .expect("dominant frequency not reported");
+    assert!((f - 70.0).abs() <= 5.0, "dominant frequency {f} Hz");
 
+    // Reference: the rule of §IV.B.3 as the report states it, "effectively suppressed" =
+    // closed-loop amplitude at most 10 % of the open loop's (a stable closed loop, OL/CL >= 10).
+    // Each alternative reading's report row must give the verdict its own numbers in
+    // results.json imply, and the suppression claim must list exactly those readings.
+    let readings = case["readings"].as_array().unwrap();
     let alternatives = case["stages"]["alternative_readings"].as_array().unwrap();
     assert_eq!(alternatives.len(), 4);
+    let mut suppressing = Vec::new();
     for a in alternatives {
         let label = a["label"].as_str().unwrap();
+        let prefix = format!("{label} [");
+        let reading = readings
+            .iter()
+            .find(|r| r["reading"].as_str().unwrap().starts_with(&prefix))
+            .unwrap_or_else(|| panic!("reading {label} not in results.json"));
+        let suppressed = reading["ratio"].as_f64().is_some_and(|r| r >= 10.0);
         let row = report
             .lines()
-            .find(|l| l.starts_with(&format!("| flutter | {label} [")))
+            .find(|l| l.starts_with(&format!("| flutter | {prefix}")))
             .unwrap_or_else(|| panic!("reading {label} not in the report"));
-        assert!(row.contains("suppressed"), "{row}");
+        assert_eq!(row.contains("**suppressed**"), suppressed, "{row}");
+        assert_eq!(row.contains("not suppressed"), !suppressed, "{row}");
+        if suppressed {
+            suppressing.push(label);
+        }
     }
+    let claim = json["claims"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["id"] == "flutter.suppression")
+        .unwrap();
+    let listed = if suppressing.is_empty() {
+        "none".to_string()
+    } else {
+        suppressing.join("; ")
+    };
+    let note = claim["note"].as_str().unwrap();
+    assert!(
+        note.ends_with(&format!("readings that suppress it: {listed}")),
+        "{note}"
+    );
 }

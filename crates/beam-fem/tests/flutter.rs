@@ -2,8 +2,12 @@
 
 use beam_fem::{flutter_analysis, ClampMethod, ModelConfig};
 
+/// The classical analysis of Dowell's reference: first-order piston theory as a stiffness
+/// `λ D/L³ A` only, no structural and no aerodynamic damping (set explicitly, so a change of
+/// the defaults cannot move these references).
 fn undamped(elements: usize, clamp: ClampMethod) -> ModelConfig {
     let mut cfg = ModelConfig::default();
+    cfg.aero.flutter_damping = false;
     cfg.beam.damping = 0.0;
     cfg.beam.elements = elements;
     cfg.beam.clamp = clamp;
@@ -20,6 +24,7 @@ fn grid() -> Vec<f64> {
 // elements): mesh-converged to 1e-5, so the 1 % tolerance is the literature value's precision.
 #[test]
 fn critical_lambda_is_dowells_135() {
+    let mut freqs = Vec::new();
     for (ne, clamp) in [
         (20, ClampMethod::Penalty),
         (20, ClampMethod::Eliminate),
@@ -30,12 +35,19 @@ fn critical_lambda_is_dowells_135() {
         assert!((lc - 135.3).abs() < 0.01 * 135.3, "{ne} {clamp:?}: {lc}");
         // Bisection refines beyond the grid spacing of 5.
         assert!(lc % 5.0 != 0.0);
+        // Modes 1 and 2 merge above the in-vacuo second frequency (67.12 Hz), at 71.78 Hz:
+        // measured with 20 elements (both clamps) and 40 elements, which agree to FREQ_TOL,
+        // so the value is mesh-converged to its 4 digits; pinned to them.
         let f = r.frequency_hz.unwrap();
-        // Modes 1 and 2 stiffen with λ and merge above the in-vacuo second frequency (67.1
-        // Hz, measured merge at 71.78 Hz), well below the third (187.9 Hz).
-        assert!(f > 67.1 && f < 187.9, "{f}");
+        assert!((f - 71.78).abs() < FREQ_TOL, "{ne} {clamp:?}: {f} Hz");
+        freqs.push(f);
     }
+    let spread = freqs.iter().fold(0.0_f64, |m, f| m.max((f - freqs[0]).abs()));
+    assert!(spread < FREQ_TOL, "mesh/clamp spread {spread} Hz: {freqs:?}");
 }
+
+/// Half a unit of the 4th digit of the flutter frequency (71.78 Hz).
+const FREQ_TOL: f64 = 0.005;
 
 // Reference: coalescence mechanism. Before λ_cr the two lowest eigenvalues are purely
 // imaginary and distinct (Im s₁ < Im s₂); just after, modes 1 and 2 share one frequency with

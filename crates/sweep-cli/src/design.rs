@@ -5,10 +5,9 @@
 use crate::identification::IdentificationReport;
 use crate::Scenario;
 use hinf::interconnect::{implemented_controller, paper_literal, weighted, Interconnection};
-use hinf::weights::Weight;
 use hinf::{HinfsynOptions, Method};
 use lti::StateSpace;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 /// Errors of the synthesis stage.
 #[derive(Debug, thiserror::Error)]
