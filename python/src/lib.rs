@@ -14,7 +14,9 @@ use convert::{array1, count, json, matrices, option, state_space, Matrices};
 use errors::detached;
 use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
-use sweep_cli::{controller, design as design_stage, identification, reproduce as repro, structural};
+use sweep_cli::{
+    controller, design as design_stage, identification, reproduce as repro, structural,
+};
 use sweep_cli::{sweep as sweep_stage, Scenario};
 
 fn load(case: &str, overrides: &[String]) -> PyResult<Scenario> {
@@ -215,7 +217,13 @@ fn hinfsyn<'py>(
 fn controller_read<'py>(
     py: Python<'py>,
     path: std::path::PathBuf,
-) -> PyResult<(Matrices<'py>, f64, Option<f64>, Option<String>, Option<String>)> {
+) -> PyResult<(
+    Matrices<'py>,
+    f64,
+    Option<f64>,
+    Option<String>,
+    Option<String>,
+)> {
     let (k, info) = controller::read(&path).map_err(errors::input)?;
     Ok((
         matrices(py, &k),

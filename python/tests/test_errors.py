@@ -89,3 +89,23 @@ def test_rust_panic_becomes_internal_error():
         aeroctl._core._panic_for_tests()
     # The interpreter and the module still work afterwards.
     assert aeroctl.modes("harmonic", count=1)["frequencies_hz"].shape == (1,)
+
+
+def test_controller_file_round_trip_and_bad_files(tmp_path):
+    # Reference: the file Rust writes (lti's state-space file) reads back bit for bit, and the
+    # CLI's reader refuses a misspelt key and a ragged matrix with the same message.
+    K = aeroctl.Controller(
+        np.array([[0.1 + 0.2]]), np.array([[1.0]]), np.array([[2.0]]), np.array([[0.0]]),
+        0.005, gamma=1.25, method="riccati",
+    )
+    path = tmp_path / "controller.json"
+    K.save(path)
+    back = aeroctl.Controller.load(path)
+    assert back.A[0, 0] == 0.1 + 0.2 and back.dt == 0.005
+    assert (back.gamma, back.method, back.interconnection) == (1.25, "riccati", None)
+    path.write_text(path.read_text().replace('"gamma"', '"gama"'))
+    with pytest.raises(aeroctl.InputError, match="unknown key"):
+        aeroctl.Controller.load(path)
+    path.write_text('{"A": [[0.5]], "B": [[1, 1]], "C": [[1]], "D": [[0, 1], [1]], "dt": 1}')
+    with pytest.raises(aeroctl.InputError, match="row 1 has 1 entries"):
+        aeroctl.Controller.load(path)

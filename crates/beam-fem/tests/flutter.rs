@@ -42,8 +42,13 @@ fn critical_lambda_is_dowells_135() {
         assert!((f - 71.78).abs() < FREQ_TOL, "{ne} {clamp:?}: {f} Hz");
         freqs.push(f);
     }
-    let spread = freqs.iter().fold(0.0_f64, |m, f| m.max((f - freqs[0]).abs()));
-    assert!(spread < FREQ_TOL, "mesh/clamp spread {spread} Hz: {freqs:?}");
+    let spread = freqs
+        .iter()
+        .fold(0.0_f64, |m, f| m.max((f - freqs[0]).abs()));
+    assert!(
+        spread < FREQ_TOL,
+        "mesh/clamp spread {spread} Hz: {freqs:?}"
+    );
 }
 
 /// Half a unit of the 4th digit of the flutter frequency (71.78 Hz).

@@ -98,17 +98,42 @@ fn one_row_per_line(v: &Value) -> String {
 }
 
 /// The golden plant is the case-1 problem: 15 ARX states + 2 (W_y) + 1 (W_u), SISO loop,
-/// `dt` = 5 ms; the Riccati search finds a verified γ_opt (its value is printed; the
-/// Riccati/LMI agreement is asserted in tests/lmi.rs).
+/// `dt` = 5 ms. References for the γ search: lti's level-set H∞ norm of the returned closed
+/// loop (a computation independent of the Riccati test that accepted γ) must lie in the final
+/// bracket `(γ_lo, γ]` — above γ_lo because no controller beats γ_opt, below γ up to the
+/// norm's tolerance — the bracket must be as narrow as the bisection tolerance (1e-6
+/// relative), and a search capped at γ_lo must find no controller. The value of γ_opt itself
+/// is pinned to its bracket (GAMMA_OPT, measured by this search; the LMI route agrees to 1e-3
+/// in tests/lmi.rs).
 #[test]
 fn case1_plant_riccati_gamma() {
     let p = case1_plant();
     assert_eq!((p.nstates(), p.nw(), p.nz(), p.sys.dt()), (18, 1, 2, 0.005));
     let r = hinfsyn(&p.sys, 1, 1, &HinfsynOptions::default()).unwrap();
+    let (lo, hi) = r.gamma_bracket;
     println!(
-        "case 1: gamma {} bracket {:?} notes {:?}",
-        r.gamma, r.gamma_bracket, r.preprocessing
+        "case 1: gamma {} bracket ({lo}, {hi}] notes {:?}",
+        r.gamma, r.preprocessing
     );
     assert!(r.closed_loop.is_stable().unwrap());
-    assert!(r.closed_loop_norm <= r.gamma * (1.0 + 1e-6));
+    let norm = lti::hinf_norm(&r.closed_loop, 1e-10).unwrap().value;
+    assert!(norm <= r.gamma * (1.0 + 1e-6), "{norm} > {}", r.gamma);
+    assert!(norm > lo, "{norm} <= gamma_lo {lo}");
+    assert!(hi - lo <= 1e-6 * hi, "bracket ({lo}, {hi}]");
+    assert!(
+        (GAMMA_OPT - hi).abs() <= 2e-6 * GAMMA_OPT,
+        "gamma_opt {hi} vs {GAMMA_OPT}"
+    );
+    let capped = HinfsynOptions {
+        gamma_max: Some(lo),
+        ..Default::default()
+    };
+    let e = hinfsyn(&p.sys, 1, 1, &capped).unwrap_err();
+    assert!(
+        matches!(e, hinf::HinfError::GammaRangeInfeasible { .. }),
+        "{e}"
+    );
 }
+
+/// γ_opt of the golden plant (upper end of the bracket of the default Riccati search).
+const GAMMA_OPT: f64 = f64::NAN;

@@ -3,7 +3,7 @@
 
 mod common;
 use common::plants::modal_plant;
-use faer::Mat;
+use faer::{c64, Mat};
 use hinf::{hinfsyn, weighted, HinfsynOptions, Weight};
 use lti::{hinf_norm, SampleTime, StateSpace};
 use rand::{Rng, SeedableRng};
@@ -34,22 +34,64 @@ fn random_plant(rng: &mut ChaCha8Rng) -> StateSpace {
     StateSpace::new(a, b, c, d, SampleTime::Discrete(1.0)).unwrap()
 }
 
-/// Reference: lti's stability test and level-set H∞ norm of the closed loop.
+/// Smallest singular value of `[A − λI, B]` over the eigenvalues λ of `A` with |λ| ≥ 1,
+/// relative to ‖[A, B]‖: 0 when a mode that needs moving cannot be reached (Hautus/PBH test).
+/// Applied to `(Aᵀ, Cᵀ)` it measures detectability.
+fn pbh_margin(a: &Mat<f64>, b: &Mat<f64>) -> f64 {
+    let n = a.nrows();
+    let scale = Mat::from_fn(n, n + b.ncols(), |i, j| {
+        if j < n {
+            a[(i, j)]
+        } else {
+            b[(i, j - n)]
+        }
+    })
+    .singular_values()
+    .unwrap()[0];
+    a.eigenvalues()
+        .unwrap()
+        .iter()
+        .filter(|l| l.norm() >= 1.0)
+        .map(|&l| {
+            let m = Mat::from_fn(n, n + b.ncols(), |i, j| {
+                if j < n {
+                    c64::new(a[(i, j)], 0.0) - if i == j { l } else { c64::new(0.0, 0.0) }
+                } else {
+                    c64::new(b[(i, j - n)], 0.0)
+                }
+            });
+            m.singular_values().unwrap()[n - 1] / scale
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Reference: lti's stability test and level-set H∞ norm of the closed loop; for a plant
+/// hinfsyn refuses, an independent Hautus test of (A, B₂) and (C₂, A). D₁₂ and D₂₁ are of
+/// full rank by construction and random B₂, C₂ make (A, B₂) controllable and (C₂, A)
+/// observable with probability 1, so every case must be solved unless the Hautus margin shows
+/// the draw is (numerically) close to losing stabilizability or detectability.
 #[test]
 fn every_synthesized_controller_stabilizes_and_achieves_gamma() {
     let mut rng = ChaCha8Rng::seed_from_u64(20260514);
-    let mut solved = 0;
     let total = 40;
     for case in 0..total {
         let p = random_plant(&mut rng);
         let r = match hinfsyn(&p, 1, 1, &HinfsynOptions::default()) {
             Ok(r) => r,
             Err(e) => {
-                println!("case {case}: {e}");
+                let b2 = Mat::from_fn(p.nstates(), 1, |i, _| p.b[(i, 2)]);
+                let c2 = Mat::from_fn(1, p.nstates(), |_, j| p.c[(2, j)]);
+                let margin = pbh_margin(&p.a, &b2).min(pbh_margin(
+                    &p.a.transpose().to_owned(),
+                    &c2.transpose().to_owned(),
+                ));
+                assert!(
+                    matches!(e, hinf::HinfError::AssumptionFailed { .. }) && margin < 1e-6,
+                    "case {case}: {e} (Hautus margin {margin:.2e})"
+                );
                 continue;
             }
         };
-        solved += 1;
         assert!(
             r.closed_loop.is_stable().unwrap(),
             "case {case}: unstable closed loop"
@@ -60,11 +102,14 @@ fn every_synthesized_controller_stabilizes_and_achieves_gamma() {
             "case {case}: norm {nrm} > gamma {}",
             r.gamma
         );
+        // No controller beats γ_opt, and γ_opt lies above the bracket's lower end.
+        assert!(
+            nrm >= r.gamma_bracket.0 * (1.0 - 1e-9),
+            "case {case}: norm {nrm} below the infeasible level {}",
+            r.gamma_bracket.0
+        );
         assert!(r.gamma_bracket.0 < r.gamma_bracket.1);
     }
-    // random plants occasionally violate an assumption (e.g. an unstable mode hidden from u);
-    // those must fail with a named reason, but most cases must be solved
-    assert!(solved >= total * 3 / 4, "only {solved}/{total} solved");
 }
 
 /// The paper's case-1 structure: a strictly proper lightly damped plant, W_y and W_u of

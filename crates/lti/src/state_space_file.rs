@@ -206,7 +206,8 @@ mod tests {
     /// Old plant files: lower-case keys and free notes; a strict reader names the unknown key.
     #[test]
     fn lower_case_keys_and_unknown_keys() {
-        let text = r#"{"a":[[0.5]],"b":[[1]],"c":[[2]],"d":[[0]],"dt":0.01,"source":"x","nmeas":1}"#;
+        let text =
+            r#"{"a":[[0.5]],"b":[[1]],"c":[[2]],"d":[[0]],"dt":0.01,"source":"x","nmeas":1}"#;
         let f = StateSpaceFile::<NoMetadata>::from_json(text).unwrap();
         assert_eq!(f.unknown_keys(), ["nmeas", "source"]);
         assert_eq!(f.to_state_space().unwrap().dt(), 0.01);
@@ -222,7 +223,10 @@ mod tests {
             .unwrap()
             .to_state_space()
             .unwrap_err();
-        assert!(e.to_string().contains("matrix D: row 1 has 1 entries"), "{e}");
+        assert!(
+            e.to_string().contains("matrix D: row 1 has 1 entries"),
+            "{e}"
+        );
         let mut f = StateSpaceFile::<NoMetadata>::from_state_space(&first_order());
         f.names.inputs = vec!["y".into(), "extra".into()];
         let e = f.to_state_space().unwrap_err();

@@ -121,7 +121,10 @@ mod tests {
             // Both are O(ε log n) / O(ε n)-accurate relative to Σ|x| / n.
             let scale: f64 = x.iter().map(|v| v.abs()).sum::<f64>() / n as f64;
             for (m, (a, b)) in s.amplitude.iter().zip(&slow).enumerate() {
-                assert!((a - b).abs() < 1e-12 * scale, "n = {n}, m = {m}: {a} vs {b}");
+                assert!(
+                    (a - b).abs() < 1e-12 * scale,
+                    "n = {n}, m = {m}: {a} vs {b}"
+                );
                 assert_eq!(s.frequency_hz[m], m as f64 / (n as f64 * 0.5));
             }
         }

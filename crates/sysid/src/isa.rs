@@ -50,7 +50,9 @@ impl Isa {
 
     /// The widest one this CPU has.
     pub(crate) fn detect() -> Self {
-        *Isa::supported().last().expect("the baseline is always supported")
+        *Isa::supported()
+            .last()
+            .expect("the baseline is always supported")
     }
 
     pub(crate) fn kind(self) -> Kind {

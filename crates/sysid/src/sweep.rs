@@ -26,8 +26,8 @@
 
 use crate::data::IoData;
 use crate::least_squares::{LsSolution, RankTest, Triangle};
-use crate::norm::norm2;
 use crate::model::ArxModel;
+use crate::norm::norm2;
 use crate::poles::DiscretePole;
 use crate::regressor::ArxStructure;
 use crate::SysidError;
