@@ -15,8 +15,12 @@ step "unused dependencies (cargo machete: every manifest under the root, python/
 # Installed on first use; `cargo machete` exits non-zero when a manifest lists a crate that no
 # source file names (a crate needed only for linking is listed in its manifest's
 # [package.metadata.cargo-machete] ignored, with the reason).
-command -v cargo-machete >/dev/null || cargo install --locked cargo-machete
+# Pinned: cargo-machete 0.10.1 uses a library feature (Path::is_empty) that rustc 1.95 stable
+# lacks; 0.9.1 builds.
+command -v cargo-machete >/dev/null || cargo install --locked cargo-machete@0.9.1
 cargo machete
+# machete reads only [dependencies]; the dev-dependencies are checked by name use.
+python3 scripts/unused-dev-deps.py
 
 step "cargo clippy (all targets, all features, warnings denied)"
 cargo clippy --workspace --all-targets --all-features -- -D warnings
