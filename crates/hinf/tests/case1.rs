@@ -135,5 +135,9 @@ fn case1_plant_riccati_gamma() {
     );
 }
 
-/// γ_opt of the golden plant (upper end of the bracket of the default Riccati search).
-const GAMMA_OPT: f64 = f64::NAN;
+/// γ_opt of the golden plant: the upper end of the bracket `(1.1200167866701696,
+/// 1.1200178177245044]` that `aeroctl reproduce` (harmonic case, design "selected order,
+/// weighted", the same ARX model and weights) reports; the LMI route finds 1.2e-4–2.2e-4
+/// above it (tests/lmi.rs). Any bisection from another start ends within its 1e-6 tolerance,
+/// hence the 2e-6 allowed above.
+const GAMMA_OPT: f64 = 1.1200178177245044;
