@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 extern "C" {
-    /// OpenBLAS's thread-count setter (the library is linked through `openblas-src`).
+    /// OpenBLAS's thread-count setter (the system library, linked by build.rs).
     fn openblas_set_num_threads(num_threads: std::os::raw::c_int);
 }
 
