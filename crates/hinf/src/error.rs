@@ -53,6 +53,16 @@ pub enum HinfError {
     /// The LMI solver did not produce a usable solution.
     #[error("LMI solver: {status} ({detail})")]
     Lmi { status: String, detail: String },
+    /// The plants of a multi-model problem do not form one problem.
+    #[error("plant set: {reason}")]
+    PlantSet { reason: String },
+    /// No start of the fixed-order search stabilized every plant.
+    #[error("no stabilizing controller of order {order} found after {starts} starts (best closed-loop spectral radius {best_spectral_radius:.6}, need < 1)")]
+    NoStabilizingController {
+        order: usize,
+        starts: usize,
+        best_spectral_radius: f64,
+    },
     /// Reading a plant file failed.
     #[error("plant file: {reason}")]
     PlantFile { reason: String },

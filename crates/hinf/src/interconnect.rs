@@ -7,6 +7,7 @@
 //!   loop: the designed `G_c` sees `y_f = W_y y` and drives `u = W_u u_c`, so
 //!   `T_zw = G + G W_u (I − G_c W_y G W_u)⁻¹ G_c W_y G` and the implemented controller is
 //!   `K = W_u G_c W_y` ([`implemented_controller`]).
+//! * [`sensitivity`]: the disturbance at the output (`y = G u + w`), `T_zw = [W_y S; W_u K S]`.
 //! * [`augw`]: MATLAB-style mixed sensitivity `P = [W₁, −W₁G; 0, W₂; 0, W₃G; I, −G]`
 //!   (`z = [W₁ e; W₂ u; W₃ G u]`, `y = e = w − G u`).
 #![allow(non_snake_case)]
@@ -25,6 +26,8 @@ pub enum Interconnection {
     #[default]
     Weighted,
     PaperLiteral,
+    /// [`sensitivity`]: output disturbance, `T_zw = [W_y S; W_u K S]`.
+    Sensitivity,
 }
 
 fn check_siso_square(g: &StateSpace, wy: &StateSpace, wu: &StateSpace) -> Result<(), HinfError> {
@@ -77,6 +80,42 @@ pub fn weighted(
     ]);
     let WyDg = &wy.d * &g.d;
     let D = blocks(&[&[&WyDg, &WyDg], &[&zeros(m, m), &wu.d], &[&g.d, &g.d]]);
+    GeneralizedPlant::new(StateSpace::new(A, B, C, D, g.sample_time)?, p, m)
+}
+
+/// `sensitivity` interconnection: the disturbance at the output, `y = G u + w`,
+/// `z = [W_y y; W_u u]`, `u = K y`, so that `T_zw = [W_y S; W_u K S]` with
+/// `S = (I − G K)⁻¹` — the classic S/KS mixed sensitivity in this crate's `u = K y` sign
+/// convention. A weight `W_y` with a floor `1/M` bounds the peak sensitivity `‖S‖∞ ≤ γ M`;
+/// its peak at the disturbance frequency forces the attenuation there. Inputs `[w; u]`,
+/// outputs `[W_y y; W_u u; y]`.
+pub fn sensitivity(
+    g: &StateSpace,
+    wy: &StateSpace,
+    wu: &StateSpace,
+) -> Result<GeneralizedPlant, HinfError> {
+    check_siso_square(g, wy, wu)?;
+    let (ng, ny, nu) = (g.nstates(), wy.nstates(), wu.nstates());
+    let (p, m) = (g.noutputs(), g.ninputs());
+    // states [x_G; x_Wy; x_Wu]
+    let A = blocks(&[
+        &[&g.a, &zeros(ng, ny), &zeros(ng, nu)],
+        &[&(&wy.b * &g.c), &wy.a, &zeros(ny, nu)],
+        &[&zeros(nu, ng), &zeros(nu, ny), &wu.a],
+    ]);
+    let Bw = blocks(&[&[&zeros(ng, p)], &[&wy.b], &[&zeros(nu, p)]]);
+    let Bu = blocks(&[&[&g.b], &[&(&wy.b * &g.d)], &[&wu.b]]);
+    let B = blocks(&[&[&Bw, &Bu]]);
+    let C = blocks(&[
+        &[&(&wy.d * &g.c), &wy.c, &zeros(p, nu)],
+        &[&zeros(m, ng), &zeros(m, ny), &wu.c],
+        &[&g.c, &zeros(p, ny), &zeros(p, nu)],
+    ]);
+    let D = blocks(&[
+        &[&wy.d, &(&wy.d * &g.d)],
+        &[&zeros(m, p), &wu.d],
+        &[&eye(p), &g.d],
+    ]);
     GeneralizedPlant::new(StateSpace::new(A, B, C, D, g.sample_time)?, p, m)
 }
 

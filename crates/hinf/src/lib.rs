@@ -16,6 +16,7 @@
 //! * `lmi` (feature `sdp`) — H∞, H2 and mixed H2/H∞ LMIs with Clarabel.
 //! * [`weighted`], [`paper_literal`], [`augw`] — generalized plants from `G` and weights
 //!   ([`Weight`]: discrete in `q` as the paper writes them, or continuous + c2d).
+//! * [`hinfstruct()`] — fixed-order, multi-model H∞ (HIFOO's nonsmooth BFGS, [`fixed_order`]).
 //! * [`reduce_controller`] — balanced truncation with the closed-loop effect.
 //!
 //! ```
@@ -39,6 +40,7 @@ extern crate self as hinf;
 pub mod assumptions;
 pub mod balance;
 pub mod discrete_riccati;
+pub mod fixed_order;
 pub mod full_information;
 pub mod h2syn;
 pub mod hinfsyn;
@@ -52,9 +54,12 @@ pub mod regularize;
 pub mod weights;
 
 pub use error::HinfError;
+pub use fixed_order::{hinfstruct, hinfstruct_from, HinfstructOptions, HinfstructResult};
 pub use h2syn::{h2syn, H2synResult};
 pub use hinfsyn::{hinfsyn, HinfsynOptions, HinfsynResult, Method, Regularization};
-pub use interconnect::{augw, implemented_controller, paper_literal, weighted, Interconnection};
+pub use interconnect::{
+    augw, implemented_controller, paper_literal, sensitivity, weighted, Interconnection,
+};
 pub use plant::{GeneralizedPlant, PlantBlocks};
 pub use plant_file::{hinfsyn_from_json, PlantFile};
 pub use reduction::{reduce_controller, ReducedController};

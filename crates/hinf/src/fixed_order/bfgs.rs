@@ -1,0 +1,251 @@
+//! BFGS for nonsmooth functions (Lewis & Overton, "Nonsmooth optimization via quasi-Newton
+//! methods", Math. Program. 2013 — the method inside HIFOO and HANSO).
+//!
+//! Plain BFGS with an inverse-Hessian update and a weak Wolfe line search: a step `t`
+//! along `d` (slope `s = gᵀd < 0`) is accepted when
+//! $$ f(x + t d) < f(x) + c_1 t s \quad\text{(Armijo)},\qquad
+//!    \nabla f(x + t d)^\top d > c_2 s \quad\text{(weak Wolfe)}, $$
+//! found by doubling until Armijo fails and bisecting between the last point that satisfied
+//! it and the first that did not (`c₁ = 10⁻⁴`, `c₂ = 0.9`, Lewis–Overton's values). Weak
+//! Wolfe, unlike strong Wolfe, can be satisfied at a kink, and keeps `sᵀy > 0`, so the update
+//! is always defined. On a nonsmooth function the iterates approach the kink, the inverse
+//! Hessian becomes ill conditioned along the nonsmooth directions, and the method still
+//! converges (linearly, in practice). `f = +∞` (an unstable closed loop) is an Armijo failure.
+//!
+//! Stopping (HANSO's): the smallest vector in the convex hull of the gradients at the
+//! last ≤ [`HULL_SIZE`] iterates within `sample_radius` of the current one
+//! ([`super::min_norm`]) below `opt_tol · max(1, |f|)`; or `f` at or below `target` (the
+//! stabilization phase stops as soon as every loop is stable); or the line search found no
+//! decrease; or no relative decrease above `f_tol` in [`STALL`] iterations; or the
+//! iteration limit.
+
+use super::min_norm::min_norm_in_hull;
+
+/// Gradients kept for the optimality measure (HANSO uses 2·(number of parameters), capped).
+pub const HULL_SIZE: usize = 20;
+/// Iterations without relative decrease above `f_tol` after which the run stops.
+pub const STALL: usize = 15;
+const C1: f64 = 1e-4;
+const C2: f64 = 0.9;
+const MAX_BISECT: usize = 40;
+const MAX_EXPAND: usize = 30;
+
+/// Settings of one run.
+#[derive(Debug, Clone, Copy)]
+pub struct Settings {
+    pub max_iterations: usize,
+    pub opt_tol: f64,
+    pub f_tol: f64,
+    pub sample_radius: f64,
+    /// Stop as soon as `f ≤ target`.
+    pub target: f64,
+}
+
+/// Why a run stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stop {
+    Optimal,
+    Target,
+    LineSearch,
+    Stalled,
+    Iterations,
+}
+
+/// The end of a run.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    pub x: Vec<f64>,
+    pub f: f64,
+    pub iterations: usize,
+    pub evaluations: usize,
+    /// `‖min-norm element of the hull of nearby gradients‖`.
+    pub optimality: f64,
+    pub stop: Stop,
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Minimize `f` from `x0` (where `f` must be finite). `eval(x)` returns `(f, ∇f)`; `∇f` is
+/// only read where `f` is finite.
+pub fn minimize<E>(
+    mut eval: impl FnMut(&[f64]) -> Result<(f64, Vec<f64>), E>,
+    x0: Vec<f64>,
+    s: &Settings,
+) -> Result<Outcome, E> {
+    let n = x0.len();
+    let mut x = x0;
+    let (mut f, mut g) = eval(&x)?;
+    let mut evaluations = 1;
+    // inverse Hessian, row-major
+    let mut h = vec![0.0; n * n];
+    let identity = |h: &mut Vec<f64>, c: f64| {
+        h.iter_mut().for_each(|v| *v = 0.0);
+        (0..n).for_each(|i| h[i * n + i] = c);
+    };
+    identity(&mut h, 1.0);
+    let mut hull: Vec<(Vec<f64>, Vec<f64>)> = vec![(x.clone(), g.clone())];
+    let mut history: Vec<f64> = vec![f];
+    let mut optimality = f64::INFINITY;
+    let mut iterations = 0;
+    let stop = loop {
+        if f <= s.target {
+            break Stop::Target;
+        }
+        // optimality measure on the gradients near x
+        let near: Vec<Vec<f64>> = hull
+            .iter()
+            .filter(|(y, _)| {
+                let d2: f64 = y.iter().zip(&x).map(|(a, b)| (a - b) * (a - b)).sum();
+                d2.sqrt() <= s.sample_radius * (1.0 + dot(&x, &x).sqrt())
+            })
+            .map(|(_, g)| g.clone())
+            .collect();
+        optimality = min_norm_in_hull(&near).0;
+        if optimality <= s.opt_tol * f.abs().max(1.0) {
+            break Stop::Optimal;
+        }
+        if iterations >= s.max_iterations {
+            break Stop::Iterations;
+        }
+        if history.len() > STALL {
+            let old = history[history.len() - 1 - STALL];
+            if old - f <= s.f_tol * f.abs().max(f64::MIN_POSITIVE) {
+                break Stop::Stalled;
+            }
+        }
+        let mut d: Vec<f64> = (0..n).map(|i| -dot(&h[i * n..(i + 1) * n], &g)).collect();
+        let mut slope = dot(&g, &d);
+        if !(slope < 0.0) {
+            // the inverse Hessian lost definiteness to rounding: restart from steepest descent
+            identity(&mut h, 1.0);
+            d = g.iter().map(|v| -v).collect();
+            slope = dot(&g, &d);
+            if !(slope < 0.0) {
+                break Stop::Optimal;
+            }
+        }
+        // weak Wolfe line search
+        let (mut lo, mut hi, mut t) = (0.0f64, f64::INFINITY, 1.0f64);
+        let mut accepted: Option<(f64, f64, Vec<f64>)> = None;
+        let mut best_armijo: Option<(f64, f64, Vec<f64>)> = None;
+        let mut expansions = 0;
+        for _ in 0..MAX_BISECT + MAX_EXPAND {
+            let xt: Vec<f64> = x.iter().zip(&d).map(|(a, b)| a + t * b).collect();
+            let (ft, gt) = eval(&xt)?;
+            evaluations += 1;
+            if !(ft < f + C1 * t * slope) {
+                hi = t;
+            } else if dot(&gt, &d) < C2 * slope {
+                lo = t;
+                best_armijo = Some((t, ft, gt));
+            } else {
+                accepted = Some((t, ft, gt));
+                break;
+            }
+            if hi.is_finite() {
+                t = 0.5 * (lo + hi);
+                if hi - lo <= 1e-14 * hi {
+                    break;
+                }
+            } else {
+                expansions += 1;
+                if expansions > MAX_EXPAND {
+                    break;
+                }
+                t = 2.0 * lo;
+            }
+        }
+        let Some((t, ft, gt)) = accepted.or(best_armijo) else {
+            break Stop::LineSearch;
+        };
+        iterations += 1;
+        let step: Vec<f64> = d.iter().map(|v| t * v).collect();
+        let y: Vec<f64> = gt.iter().zip(&g).map(|(a, b)| a - b).collect();
+        let sy = dot(&step, &y);
+        if sy > 0.0 {
+            if iterations == 1 {
+                // scale the first inverse Hessian as Nocedal–Wright (6.20)
+                identity(&mut h, sy / dot(&y, &y));
+            }
+            // H ← (I − ρ s yᵀ) H (I − ρ y sᵀ) + ρ s sᵀ
+            let rho = 1.0 / sy;
+            let hy: Vec<f64> = (0..n).map(|i| dot(&h[i * n..(i + 1) * n], &y)).collect();
+            let yhy = dot(&y, &hy);
+            for i in 0..n {
+                for j in 0..n {
+                    h[i * n + j] += -rho * (step[i] * hy[j] + hy[i] * step[j])
+                        + (rho * rho * yhy + rho) * step[i] * step[j];
+                }
+            }
+        }
+        x.iter_mut().zip(&step).for_each(|(a, b)| *a += b);
+        (f, g) = (ft, gt);
+        history.push(f);
+        hull.push((x.clone(), g.clone()));
+        if hull.len() > HULL_SIZE {
+            hull.remove(0);
+        }
+    };
+    Ok(Outcome {
+        x,
+        f,
+        iterations,
+        evaluations,
+        optimality,
+        stop,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settings() -> Settings {
+        Settings {
+            max_iterations: 500,
+            opt_tol: 1e-8,
+            f_tol: 1e-14,
+            sample_radius: 1e-4,
+            target: f64::NEG_INFINITY,
+        }
+    }
+
+    // Reference (analytic): Rosenbrock's minimum 0 at (1, 1), from (−1.2, 1).
+    #[test]
+    fn smooth_rosenbrock() {
+        let f = |x: &[f64]| {
+            let (a, b) = (x[0], x[1]);
+            Ok::<_, ()>((
+                (1.0 - a).powi(2) + 100.0 * (b - a * a).powi(2),
+                vec![-2.0 * (1.0 - a) - 400.0 * a * (b - a * a), 200.0 * (b - a * a)],
+            ))
+        };
+        let o = minimize(f, vec![-1.2, 1.0], &settings()).unwrap();
+        assert!((o.x[0] - 1.0).abs() <= 1e-6 && (o.x[1] - 1.0).abs() <= 1e-6, "{o:?}");
+    }
+
+    // Reference (analytic): f(x) = max(|x₁|, 2|x₂|) + 0.1 x₁ has its minimum 0 at the kink
+    // x = 0 (the subdifferential there contains 0). The stop certifies 0 in the hull of the
+    // gradients within the sample radius δ, so f − f* ≤ L·δ (Lipschitz constant L ≤ 2.2):
+    // with δ = 1e-8 the minimum must be reached to 1e-6.
+    #[test]
+    fn nonsmooth_max_of_linear_functions() {
+        let f = |x: &[f64]| {
+            let (a, b) = (x[0].abs(), 2.0 * x[1].abs());
+            let g = if a >= b {
+                vec![x[0].signum() + 0.1, 0.0]
+            } else {
+                vec![0.1, 2.0 * x[1].signum()]
+            };
+            Ok::<_, ()>((a.max(b) + 0.1 * x[0], g))
+        };
+        let s = Settings {
+            sample_radius: 1e-8,
+            ..settings()
+        };
+        let o = minimize(f, vec![0.7, -0.3], &s).unwrap();
+        assert!(o.f <= 1e-6 && o.f >= 0.0, "{o:?}");
+    }
+}

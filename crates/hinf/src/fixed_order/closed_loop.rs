@@ -1,0 +1,346 @@
+//! The closed loop of one plant as an affine function of the controller parameters, and the
+//! derivatives of its two objectives.
+//!
+//! With `D₂₂` moved into the controller ([`super::controller`]) and `K̂ = [D_K C_K; B_K A_K]`,
+//! $$ A_{cl} = \begin{bmatrix} A & 0\\ 0 & 0\end{bmatrix} + \hat B_2 \hat K \hat C_2,\quad
+//!    B_{cl} = \begin{bmatrix} B_1\\ 0\end{bmatrix} + \hat B_2 \hat K \hat D_{21},\quad
+//!    C_{cl} = [C_1\ 0] + \hat D_{12} \hat K \hat C_2,\quad
+//!    D_{cl} = D_{11} + \hat D_{12} \hat K \hat D_{21}, $$
+//! `B̂₂ = [B₂ 0; 0 I]`, `Ĉ₂ = [C₂ 0; 0 I]`, `D̂₁₂ = [D₁₂ 0]`, `D̂₂₁ = [D₂₁; 0]`.
+//!
+//! **H∞ norm.** Where the peak `σ = σ_max T(z₀)`, `z₀ = e^{jω₀ dt}`, is a simple singular
+//! value with singular vectors `T v = σ u` attained at a single frequency, with
+//! `M = z₀ I − A_cl`,
+//! $$ dT = (\hat D_{12} + C_{cl} M^{-1} \hat B_2)\, d\hat K\, (\hat D_{21} + \hat C_2 M^{-1} B_{cl}),\qquad
+//!    \frac{\partial \sigma}{\partial \hat K_{ij}} = \operatorname{Re}(\alpha_i \beta_j),$$
+//! `α = uᴴ D̂₁₂ + rᴴ B̂₂` with `Mᴴ r = C_clᵀ u`, `β = D̂₂₁ v + Ĉ₂ q` with `M q = B_cl v`
+//! (Boyd–Balakrishnan; the gradient HIFOO and Apkarian–Noll use). Elsewhere the norm is
+//! not differentiable and this is one element of its Clarke subdifferential.
+//!
+//! **Spectral radius** (the stabilization phase). For a simple eigenvalue `λ` of `A_cl` with
+//! right and left eigenvectors `A_cl x = λ x`, `wᵀ A_cl = λ wᵀ`,
+//! $$ \frac{\partial |\lambda|}{\partial \hat K_{ij}} = \operatorname{Re}\Big(\frac{\bar\lambda}{|\lambda|}
+//!    \frac{(w^\top \hat B_2)_i (\hat C_2 x)_j}{w^\top x}\Big). $$
+#![allow(non_snake_case)]
+
+use super::controller::Shape;
+use crate::plant::GeneralizedPlant;
+use crate::HinfError;
+use faer::linalg::solvers::Solve;
+use faer::{c64, Mat};
+use lti::{hinf_norm, LtiError, SampleTime, StateSpace};
+
+/// One plant's loop, ready to be closed by any `K̂` of `shape`.
+#[derive(Debug, Clone)]
+pub struct AffineLoop {
+    a: Mat<f64>,
+    b1: Mat<f64>,
+    b2: Mat<f64>,
+    c1: Mat<f64>,
+    c2: Mat<f64>,
+    d11: Mat<f64>,
+    d12: Mat<f64>,
+    d21: Mat<f64>,
+    shape: Shape,
+    sample_time: SampleTime,
+}
+
+/// The closed-loop matrices `(A_cl, B_cl, C_cl, D_cl)`.
+pub struct ClosedLoop {
+    pub a: Mat<f64>,
+    pub b: Mat<f64>,
+    pub c: Mat<f64>,
+    pub d: Mat<f64>,
+}
+
+/// `‖T_zw‖∞` and where it peaks.
+#[derive(Debug, Clone, Copy)]
+pub struct Peak {
+    pub value: f64,
+    pub omega: f64,
+}
+
+impl AffineLoop {
+    /// The loop of `plant` without its `D₂₂` (see the module docs).
+    pub fn new(plant: &GeneralizedPlant, shape: Shape) -> Self {
+        let b = plant.blocks();
+        Self {
+            a: b.a,
+            b1: b.b1,
+            b2: b.b2,
+            c1: b.c1,
+            c2: b.c2,
+            d11: b.d11,
+            d12: b.d12,
+            d21: b.d21,
+            shape,
+            sample_time: plant.sys.sample_time,
+        }
+    }
+
+    /// The closed loop for `K̂`.
+    pub fn close(&self, kh: &Mat<f64>) -> ClosedLoop {
+        let (n, k) = (self.a.nrows(), self.shape.order);
+        let (nu, ny) = (self.shape.ncon, self.shape.nmeas);
+        let khr = kh.as_ref();
+        let dk = khr.submatrix(0, 0, nu, ny);
+        let ck = khr.submatrix(0, ny, nu, k);
+        let bk = khr.submatrix(nu, 0, k, ny);
+        let ak = khr.submatrix(nu, ny, k, k);
+        let (nw, nz) = (self.b1.ncols(), self.c1.nrows());
+        let b2dk = &self.b2 * dk;
+        let d12dk = &self.d12 * dk;
+        let mut a = Mat::zeros(n + k, n + k);
+        a.as_mut()
+            .submatrix_mut(0, 0, n, n)
+            .copy_from(&self.a + &b2dk * &self.c2);
+        a.as_mut().submatrix_mut(0, n, n, k).copy_from(&self.b2 * ck);
+        a.as_mut().submatrix_mut(n, 0, k, n).copy_from(bk * &self.c2);
+        a.as_mut().submatrix_mut(n, n, k, k).copy_from(ak);
+        let mut b = Mat::zeros(n + k, nw);
+        b.as_mut()
+            .submatrix_mut(0, 0, n, nw)
+            .copy_from(&self.b1 + &b2dk * &self.d21);
+        b.as_mut().submatrix_mut(n, 0, k, nw).copy_from(bk * &self.d21);
+        let mut c = Mat::zeros(nz, n + k);
+        c.as_mut()
+            .submatrix_mut(0, 0, nz, n)
+            .copy_from(&self.c1 + &d12dk * &self.c2);
+        c.as_mut().submatrix_mut(0, n, nz, k).copy_from(&self.d12 * ck);
+        let d = &self.d11 + &d12dk * &self.d21;
+        ClosedLoop { a, b, c, d }
+    }
+
+    /// `‖T_zw‖∞` to relative accuracy `rel_tol` (lti's level-set algorithm), `None` when the
+    /// closed loop is not stable.
+    pub fn hinf(&self, cl: &ClosedLoop, rel_tol: f64) -> Result<Option<Peak>, HinfError> {
+        let sys = StateSpace::new(
+            cl.a.clone(),
+            cl.b.clone(),
+            cl.c.clone(),
+            cl.d.clone(),
+            self.sample_time,
+        )?;
+        match hinf_norm(&sys, rel_tol) {
+            Ok(h) => Ok(Some(Peak {
+                value: h.value,
+                omega: h.peak_frequency,
+            })),
+            Err(LtiError::Unstable { .. }) => Ok(None),
+            Err(e) => Err(e.into()),
+        }
+    }
+
+    /// `∂σ_max T(e^{jω dt}) / ∂K̂` at `ω = peak.omega`, row-major (module docs).
+    pub fn hinf_gradient(&self, cl: &ClosedLoop, omega: f64) -> Result<Vec<f64>, HinfError> {
+        let nk = cl.a.nrows();
+        let (n, k) = (self.a.nrows(), self.shape.order);
+        let (nu, ny) = (self.shape.ncon, self.shape.nmeas);
+        let z = match self.sample_time {
+            SampleTime::Discrete(dt) => c64::from_polar(1.0, omega * dt),
+            SampleTime::Continuous => c64::new(0.0, omega),
+        };
+        let m = Mat::<c64>::from_fn(nk, nk, |i, j| {
+            let v = c64::new(-cl.a[(i, j)], 0.0);
+            if i == j {
+                v + z
+            } else {
+                v
+            }
+        });
+        let lu = m.partial_piv_lu();
+        let bc = Mat::<c64>::from_fn(nk, cl.b.ncols(), |i, j| c64::new(cl.b[(i, j)], 0.0));
+        let x = lu.solve(&bc);
+        let t = Mat::<c64>::from_fn(cl.c.nrows(), cl.b.ncols(), |i, j| {
+            let mut s = c64::new(cl.d[(i, j)], 0.0);
+            for l in 0..nk {
+                s += x[(l, j)] * cl.c[(i, l)];
+            }
+            s
+        });
+        if !t.is_all_finite() {
+            return Err(HinfError::EigenFailure);
+        }
+        let svd = t.svd().map_err(|_| HinfError::EigenFailure)?;
+        let (u, v) = (svd.U().col(0).to_owned(), svd.V().col(0).to_owned());
+        // q = M⁻¹ B_cl v = X v;  r = M⁻ᴴ C_clᵀ u
+        let q: Vec<c64> = (0..nk)
+            .map(|i| (0..v.nrows()).map(|j| x[(i, j)] * v[j]).sum())
+            .collect();
+        let ctu = Mat::<c64>::from_fn(nk, 1, |i, _| {
+            (0..u.nrows()).map(|l| u[l] * cl.c[(l, i)]).sum()
+        });
+        let r = lu.solve_adjoint(&ctu);
+        let alpha: Vec<c64> = (0..nu + k)
+            .map(|i| {
+                if i < nu {
+                    let a: c64 = (0..u.nrows()).map(|l| u[l].conj() * self.d12[(l, i)]).sum();
+                    let b: c64 = (0..n).map(|s| r[(s, 0)].conj() * self.b2[(s, i)]).sum();
+                    a + b
+                } else {
+                    r[(n + i - nu, 0)].conj()
+                }
+            })
+            .collect();
+        let beta: Vec<c64> = (0..ny + k)
+            .map(|j| {
+                if j < ny {
+                    let a: c64 = (0..v.nrows()).map(|l| v[l] * self.d21[(j, l)]).sum();
+                    let b: c64 = (0..n).map(|s| q[s] * self.c2[(j, s)]).sum();
+                    a + b
+                } else {
+                    q[n + j - ny]
+                }
+            })
+            .collect();
+        Ok(outer_re(&alpha, &beta))
+    }
+
+    /// Spectral radius of `A_cl` and its gradient (module docs).
+    pub fn spectral_radius(&self, cl: &ClosedLoop) -> Result<(f64, Vec<f64>), HinfError> {
+        let (n, k) = (self.a.nrows(), self.shape.order);
+        let (nu, ny) = (self.shape.ncon, self.shape.nmeas);
+        let nk = cl.a.nrows();
+        if !cl.a.is_all_finite() {
+            return Ok((f64::INFINITY, vec![0.0; self.shape.len()]));
+        }
+        let right = cl.a.eigen().map_err(|_| HinfError::EigenFailure)?;
+        let s = right.S().column_vector();
+        let (mut imax, mut rmax) = (0, -1.0);
+        for i in 0..nk {
+            // ties keep the first (deterministic); a conjugate pair gives the same |λ|
+            if s[i].norm() > rmax {
+                (imax, rmax) = (i, s[i].norm());
+            }
+        }
+        let lam = s[imax];
+        if rmax == 0.0 {
+            return Ok((0.0, vec![0.0; self.shape.len()]));
+        }
+        let left = cl
+            .a
+            .transpose()
+            .to_owned()
+            .eigen()
+            .map_err(|_| HinfError::EigenFailure)?;
+        let sl = left.S().column_vector();
+        let jl = (0..nk)
+            .min_by(|&i, &j| (sl[i] - lam).norm().total_cmp(&(sl[j] - lam).norm()))
+            .unwrap_or(0);
+        let xr = right.U().col(imax);
+        let wl = left.U().col(jl);
+        let wx: c64 = (0..nk).map(|i| wl[i] * xr[i]).sum();
+        let scale = lam.conj() / (rmax * wx);
+        let alpha: Vec<c64> = (0..nu + k)
+            .map(|i| {
+                if i < nu {
+                    (0..n).map(|s| wl[s] * self.b2[(s, i)]).sum::<c64>() * scale
+                } else {
+                    wl[n + i - nu] * scale
+                }
+            })
+            .collect();
+        let beta: Vec<c64> = (0..ny + k)
+            .map(|j| {
+                if j < ny {
+                    (0..n).map(|s| xr[s] * self.c2[(j, s)]).sum()
+                } else {
+                    xr[n + j - ny]
+                }
+            })
+            .collect();
+        let g = outer_re(&alpha, &beta);
+        if g.iter().all(|v| v.is_finite()) {
+            Ok((rmax, g))
+        } else {
+            // a defective eigenvalue (wᵀx = 0): no gradient; BFGS treats the point as a kink
+            Ok((rmax, vec![0.0; self.shape.len()]))
+        }
+    }
+}
+
+/// `Re(α_i β_j)`, row-major.
+fn outer_re(alpha: &[c64], beta: &[c64]) -> Vec<f64> {
+    let mut g = Vec::with_capacity(alpha.len() * beta.len());
+    for a in alpha {
+        for b in beta {
+            g.push((a * b).re);
+        }
+    }
+    g
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fixed_order::controller::Shape;
+    use lti::TransferFunction;
+
+    fn plant() -> GeneralizedPlant {
+        let t = SampleTime::Discrete(0.05);
+        let g = TransferFunction::siso(vec![0.3, 0.1], vec![1.0, -1.5, 0.8], t)
+            .unwrap()
+            .to_ss()
+            .unwrap();
+        let wy = StateSpace::static_gain(Mat::from_fn(1, 1, |_, _| 2.0), t).unwrap();
+        let wu = StateSpace::static_gain(Mat::from_fn(1, 1, |_, _| 0.5), t).unwrap();
+        crate::weighted(&g, &wy, &wu).unwrap()
+    }
+
+    // Reference: lti's general lower LFT (`GeneralizedPlant::close_loop`) — the affine
+    // closed loop must have the same frequency response (1e-12 relative).
+    #[test]
+    fn affine_loop_matches_the_lft() {
+        let p = plant();
+        let s = Shape { order: 2, nmeas: 1, ncon: 1 };
+        let x = [0.1, 0.2, -0.3, 0.4, 0.3, 0.1, -0.2, -0.1, 0.5];
+        let k = s.controller(&x, p.sys.sample_time).unwrap();
+        let lp = AffineLoop::new(&p, s);
+        let cl = lp.close(&s.khat(&x));
+        let sys = StateSpace::new(cl.a, cl.b, cl.c, cl.d, p.sys.sample_time).unwrap();
+        let reference = p.close_loop(&k).unwrap();
+        for w in [0.0, 3.0, 20.0, 60.0] {
+            let (g1, g2) = (
+                sys.eval(sys.frequency_point(w)).unwrap(),
+                reference.eval(reference.frequency_point(w)).unwrap(),
+            );
+            for i in 0..g1.nrows() {
+                for j in 0..g1.ncols() {
+                    assert!((g1[(i, j)] - g2[(i, j)]).norm() <= 1e-12 * (1.0 + g2[(i, j)].norm()));
+                }
+            }
+        }
+    }
+
+    // Reference: central finite differences of the same functions. Step 1e-6 on O(1)
+    // parameters: truncation ~1e-12·f''', rounding ~1e-16/1e-6 ≈ 1e-10, so 1e-6 relative
+    // agreement (of the gradient's norm) is a strict test of the formulas.
+    #[test]
+    fn gradients_match_finite_differences() {
+        let p = plant();
+        let s = Shape { order: 1, nmeas: 1, ncon: 1 };
+        let x = [-0.4, 0.3, 0.5, 0.2];
+        let lp = AffineLoop::new(&p, s);
+        let hinf = |x: &[f64]| {
+            let cl = lp.close(&s.khat(x));
+            let pk = lp.hinf(&cl, 1e-13).unwrap().unwrap();
+            (pk, cl)
+        };
+        let (pk, cl) = hinf(&x);
+        let g = lp.hinf_gradient(&cl, pk.omega).unwrap();
+        let (_, gr) = lp.spectral_radius(&cl).unwrap();
+        let rho = |x: &[f64]| lp.spectral_radius(&lp.close(&s.khat(x))).unwrap().0;
+        let h = 1e-6;
+        let gnorm = g.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let rnorm = gr.iter().map(|v| v * v).sum::<f64>().sqrt();
+        for i in 0..x.len() {
+            let (mut xp, mut xm) = (x, x);
+            xp[i] += h;
+            xm[i] -= h;
+            let fd = (hinf(&xp).0.value - hinf(&xm).0.value) / (2.0 * h);
+            assert!((fd - g[i]).abs() <= 1e-6 * gnorm, "H∞ {i}: {fd} vs {}", g[i]);
+            let fd = (rho(&xp) - rho(&xm)) / (2.0 * h);
+            assert!((fd - gr[i]).abs() <= 1e-6 * rnorm, "ρ {i}: {fd} vs {}", gr[i]);
+        }
+    }
+}

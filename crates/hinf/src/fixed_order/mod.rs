@@ -1,0 +1,532 @@
+//! Fixed-order, multi-model H∞ synthesis (`hinfstruct`): one discrete controller of chosen
+//! order `k ≥ 0` for a set of generalized plants,
+//! $$ \min_{K \text{ of order } k}\ \max_{i = 1\ldots N} \|F_l(P_i, K)\|_\infty
+//!    \quad\text{subject to every } F_l(P_i, K) \text{ stable}, $$
+//! by the method of HIFOO (Burke, Henrion, Lewis & Overton, "HIFOO — a MATLAB package for
+//! fixed-order controller design and H∞ optimization", IFAC ROCOND 2006; Gumussoy et al.
+//! 2009 for the multi-model version):
+//!
+//! 1. **Starts** ([`starts`]): every plant's full-order [`crate::hinfsyn()`] controller
+//!    reduced to order `k` by balanced truncation, controllers given by the caller, and
+//!    seeded random controllers; all in balanced coordinates.
+//! 2. **Stabilization** (only from a start that does not stabilize every plant): minimize
+//!    the largest closed-loop spectral radius `max_i ρ(A_cl,i)` until it is below
+//!    `1 − min_stability_margin`.
+//! 3. **H∞ phase**: minimize `f(K) = max_i ‖F_l(P_i, K)‖∞` (`+∞` where a loop is unstable) by
+//!    BFGS with a weak Wolfe line search ([`bfgs`], Lewis–Overton 2013), with the exact
+//!    gradient of the active plant's norm from the singular vectors at its peak frequency
+//!    ([`closed_loop`]). The run stops on HANSO's optimality measure: the norm of the
+//!    smallest vector in the convex hull of the gradients at nearby iterates
+//!    ([`min_norm`]), reported with the result.
+//!
+//! Starts run in parallel on rayon's current pool; each is sequential and deterministic,
+//! results are collected in start order and the best is chosen with ties to the first, so
+//! the controller has the same bits for any number of threads. The winner is verified on
+//! every plant independently of the optimizer: the loop is closed by lti's general LFT (with
+//! the plant's `D₂₂`), its poles must lie inside the unit circle and its norm is recomputed
+//! by `lti::hinf_norm` at relative accuracy 1e-10.
+//!
+//! Continuous plants are solved through the Cayley map `s = ω₀ (z − 1)/(z + 1)` (Tustin with
+//! `dt = 2/ω₀`, one `ω₀` for all plants), which maps the imaginary axis onto the unit circle and
+//! so preserves the stability and the H∞ norm of every closed loop; the controller is mapped
+//! back by the inverse map and verified on the continuous plants.
+//!
+//! ```
+//! use hinf::{hinfstruct, weighted, HinfstructOptions};
+//! use lti::{Mat, SampleTime, StateSpace, TransferFunction};
+//! let t = SampleTime::Discrete(0.05);
+//! let wy = StateSpace::static_gain(Mat::from_fn(1, 1, |_, _| 2.0), t).unwrap();
+//! let wu = StateSpace::static_gain(Mat::from_fn(1, 1, |_, _| 0.5), t).unwrap();
+//! // two plants: a resonance whose gain differs by 30 %
+//! let plants: Vec<_> = [0.3, 0.4]
+//!     .iter()
+//!     .map(|&b| {
+//!         let g = TransferFunction::siso(vec![b, 0.1], vec![1.0, -1.5, 0.8], t).unwrap();
+//!         weighted(&g.to_ss().unwrap(), &wy, &wu).unwrap()
+//!     })
+//!     .collect();
+//! let r = hinfstruct(&plants, 1, &HinfstructOptions::default()).unwrap();
+//! assert_eq!(r.controller.nstates(), 1);
+//! assert!(r.plants.iter().all(|p| p.spectral_radius < 1.0 && p.closed_loop_norm <= r.gamma));
+//! ```
+#![allow(non_snake_case)]
+
+pub mod bfgs;
+pub mod closed_loop;
+pub mod controller;
+pub mod min_norm;
+pub mod starts;
+
+use crate::plant::GeneralizedPlant;
+use crate::HinfError;
+use bfgs::{minimize, Settings, Stop};
+use closed_loop::AffineLoop;
+use controller::{shift_feedthrough, Shape};
+use lti::{c2d, d2c, hinf_norm, Discretization, StateSpace};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+pub use starts::StartKind;
+
+/// Options of [`hinfstruct()`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct HinfstructOptions {
+    /// Seeded random starts (default 3, HIFOO's default number of random starts).
+    pub random_starts: usize,
+    /// Seed of the random starts (default 0).
+    pub seed: u64,
+    /// Start from each plant's full-order H∞ controller reduced to the order (default on).
+    pub reduced_starts: bool,
+    /// BFGS iterations per phase and start (default 500: HIFOO's default is 1000 for both
+    /// phases together; the harmonic design converges in fewer than 200).
+    pub max_iterations: usize,
+    /// Stop when the optimality measure is below `opt_tol · max(1, f)` (default 1e-6,
+    /// HANSO's `normtol`).
+    pub opt_tol: f64,
+    /// Stop after 15 iterations with a relative decrease of `f` below this (default 1e-10).
+    pub f_tol: f64,
+    /// Relative radius of the iterates whose gradients enter the optimality measure
+    /// (default 1e-4, HANSO's `evaldist`).
+    pub sample_radius: f64,
+    /// Relative accuracy of the H∞ norms inside the optimization (default 1e-9; the
+    /// result is verified at 1e-10).
+    pub norm_tol: f64,
+    /// Every closed loop must have spectral radius ≤ `1 − min_stability_margin`
+    /// (default 1e-6: strictly stable, not marginally).
+    pub min_stability_margin: f64,
+}
+
+impl Default for HinfstructOptions {
+    fn default() -> Self {
+        Self {
+            random_starts: 3,
+            seed: 0,
+            reduced_starts: true,
+            max_iterations: 500,
+            opt_tol: 1e-6,
+            f_tol: 1e-10,
+            sample_radius: 1e-4,
+            norm_tol: 1e-9,
+            min_stability_margin: 1e-6,
+        }
+    }
+}
+
+impl HinfstructOptions {
+    /// Reject out-of-range options, naming the option and the allowed range.
+    pub fn validate(&self) -> Result<(), HinfError> {
+        let bad = |name: &str, value: String, allowed: &str| {
+            Err(HinfError::InvalidOption {
+                name: name.into(),
+                value,
+                allowed: allowed.into(),
+            })
+        };
+        if self.max_iterations == 0 {
+            return bad("max_iterations", "0".into(), ">= 1");
+        }
+        for (name, v, lo, hi) in [
+            ("opt_tol", self.opt_tol, 0.0, 1.0),
+            ("f_tol", self.f_tol, 0.0, 1.0),
+            ("sample_radius", self.sample_radius, 0.0, 1.0),
+            ("min_stability_margin", self.min_stability_margin, 0.0, 0.5),
+        ] {
+            if !(v.is_finite() && v >= lo && v < hi) {
+                return bad(name, v.to_string(), &format!("in [{lo}, {hi})"));
+            }
+        }
+        if !(self.norm_tol.is_finite() && (1e-14..=1e-3).contains(&self.norm_tol)) {
+            return bad("norm_tol", self.norm_tol.to_string(), "in [1e-14, 1e-3]");
+        }
+        Ok(())
+    }
+}
+
+/// The verified closed loop of one plant.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PlantResult {
+    /// `‖F_l(P_i, K)‖∞` (lti's level-set algorithm, relative accuracy 1e-10).
+    pub closed_loop_norm: f64,
+    /// Where it peaks (rad/s).
+    pub peak_frequency: f64,
+    /// Largest closed-loop pole modulus (continuous plants: `exp` of the spectral abscissa,
+    /// so that `< 1` means stable in both cases).
+    pub spectral_radius: f64,
+    /// `1 − spectral_radius`.
+    pub stability_margin: f64,
+}
+
+/// What one start gave.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StartReport {
+    pub kind: StartKind,
+    /// `max_i ‖F_l(P_i, K)‖∞` at the end of the run (`∞` if it never stabilized every plant).
+    pub gamma: f64,
+    /// Largest closed-loop spectral radius at the end of the stabilization phase.
+    pub spectral_radius: f64,
+    pub iterations: usize,
+    pub evaluations: usize,
+    pub optimality: f64,
+    /// Why the H∞ phase stopped (or why the start failed).
+    pub stop: String,
+}
+
+/// Result of [`hinfstruct()`].
+#[derive(Debug, Clone)]
+pub struct HinfstructResult {
+    /// `u = K y`, order `k`, the plants' sample time.
+    pub controller: StateSpace,
+    /// `max_i ‖F_l(P_i, K)‖∞`, verified.
+    pub gamma: f64,
+    /// Each plant's verified closed loop, in the order given.
+    pub plants: Vec<PlantResult>,
+    /// Index into `starts` of the start that won.
+    pub winning_start: usize,
+    pub starts: Vec<StartReport>,
+    /// BFGS iterations of the winner (both phases).
+    pub iterations: usize,
+    /// HANSO's optimality measure at the winner's last iterate (absolute; compare with γ).
+    pub optimality: f64,
+    /// Starts that could not be built, and why.
+    pub notes: Vec<String>,
+}
+
+/// Check that the plants form one problem: discrete, the same sample time, partition and
+/// signal sizes, and the same `D₂₂` (the loop transformation of [`controller`] is shared).
+fn check_plants(plants: &[GeneralizedPlant]) -> Result<(), HinfError> {
+    let Some(p0) = plants.first() else {
+        return Err(HinfError::PlantSet {
+            reason: "no plant given: need at least one".into(),
+        });
+    };
+    let d22 = p0.blocks().d22;
+    for (i, p) in plants.iter().enumerate().skip(1) {
+        let mismatch = |what: &str, a: String, b: String| {
+            Err(HinfError::PlantSet {
+                reason: format!("plant {i} has {what} {a} but plant 0 has {b}"),
+            })
+        };
+        if p.sys.sample_time != p0.sys.sample_time {
+            return mismatch(
+                "sample time",
+                format!("{:?}", p.sys.sample_time),
+                format!("{:?}", p0.sys.sample_time),
+            );
+        }
+        for (what, a, b) in [
+            ("nmeas =", p.nmeas, p0.nmeas),
+            ("ncon =", p.ncon, p0.ncon),
+            ("nw (exogenous inputs) =", p.nw(), p0.nw()),
+            ("nz (performance outputs) =", p.nz(), p0.nz()),
+        ] {
+            if a != b {
+                return mismatch(what, a.to_string(), b.to_string());
+            }
+        }
+        let dd = &p.blocks().d22 - &d22;
+        if dd.norm_max() > 0.0 {
+            return mismatch(
+                "a different D22 (max difference",
+                format!("{:e})", dd.norm_max()),
+                "another; a common D22 is needed (e.g. strictly proper models)".into(),
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The two objectives over all loops; `(f, ∇f)` of the active (first maximal) plant.
+struct Objective<'a> {
+    loops: &'a [AffineLoop],
+    shape: Shape,
+    norm_tol: f64,
+    min_margin: f64,
+}
+
+impl Objective<'_> {
+    fn spectral_radius(&self, x: &[f64]) -> Result<(f64, Vec<f64>), HinfError> {
+        let kh = self.shape.khat(x);
+        let mut best = (f64::NEG_INFINITY, Vec::new());
+        for lp in self.loops {
+            let (r, g) = lp.spectral_radius(&lp.close(&kh))?;
+            if r > best.0 {
+                best = (r, g);
+            }
+        }
+        Ok(best)
+    }
+
+    fn hinf(&self, x: &[f64]) -> Result<(f64, Vec<f64>), HinfError> {
+        let kh = self.shape.khat(x);
+        let mut best: Option<(f64, f64, usize, closed_loop::ClosedLoop)> = None;
+        for (i, lp) in self.loops.iter().enumerate() {
+            let cl = lp.close(&kh);
+            if !cl.a.is_all_finite() {
+                return Ok((f64::INFINITY, Vec::new()));
+            }
+            if self.min_margin > 0.0 && cl.a.nrows() > 0 {
+                let rho = crate::linalg::spectral_radius(&cl.a).ok_or(HinfError::EigenFailure)?;
+                if rho > 1.0 - self.min_margin {
+                    return Ok((f64::INFINITY, Vec::new()));
+                }
+            }
+            let Some(pk) = lp.hinf(&cl, self.norm_tol)? else {
+                return Ok((f64::INFINITY, Vec::new()));
+            };
+            if best.as_ref().is_none_or(|b| pk.value > b.0) {
+                best = Some((pk.value, pk.omega, i, cl));
+            }
+        }
+        let (f, omega, i, cl) = best.expect("at least one plant");
+        Ok((f, self.loops[i].hinf_gradient(&cl, omega)?))
+    }
+}
+
+/// One start, both phases.
+fn run_start(
+    obj: &Objective<'_>,
+    x0: Vec<f64>,
+    opts: &HinfstructOptions,
+) -> Result<(bfgs::Outcome, f64, usize), HinfError> {
+    let base = Settings {
+        max_iterations: opts.max_iterations,
+        opt_tol: opts.opt_tol,
+        f_tol: opts.f_tol,
+        sample_radius: opts.sample_radius,
+        target: f64::NEG_INFINITY,
+    };
+    let target = 1.0 - opts.min_stability_margin.max(1e-9);
+    let (rho0, _) = obj.spectral_radius(&x0)?;
+    let (x, rho, iters) = if rho0 < target {
+        (x0, rho0, 0)
+    } else {
+        let s = Settings {
+            target: 1.0 - 2.0 * opts.min_stability_margin.max(1e-9),
+            f_tol: 0.0,
+            ..base
+        };
+        let o = minimize(|x| obj.spectral_radius(x), x0, &s)?;
+        (o.x, o.f, o.iterations)
+    };
+    if !(rho < target) {
+        return Ok((
+            bfgs::Outcome {
+                x,
+                f: f64::INFINITY,
+                iterations: iters,
+                evaluations: 0,
+                optimality: f64::NAN,
+                stop: Stop::Target,
+            },
+            rho,
+            iters,
+        ));
+    }
+    let o = minimize(|x| obj.hinf(x), x, &base)?;
+    Ok((o, rho, iters))
+}
+
+/// The controller of parameters `x` for the plants (with their `D₂₂`).
+fn controller_of(
+    shape: Shape,
+    x: &[f64],
+    plants: &[GeneralizedPlant],
+) -> Result<StateSpace, HinfError> {
+    let kt = shape.controller(x, plants[0].sys.sample_time)?;
+    shift_feedthrough(&kt, &plants[0].blocks().d22, 1.0)
+}
+
+/// `ω₀` of the Cayley map: the geometric mean of the nonzero pole magnitudes (1 rad/s when
+/// there is none), so that the poles land away from `z = ±1`.
+fn cayley_frequency(sys: &StateSpace) -> Result<f64, HinfError> {
+    let logs: Vec<f64> = sys
+        .poles()?
+        .iter()
+        .map(|p| p.norm())
+        .filter(|m| *m > 0.0 && m.is_finite())
+        .map(f64::ln)
+        .collect();
+    Ok(if logs.is_empty() {
+        1.0
+    } else {
+        (logs.iter().sum::<f64>() / logs.len() as f64).exp()
+    })
+}
+
+/// Close `k` on every plant by lti's LFT and verify stability and the norm.
+pub fn verify(plants: &[GeneralizedPlant], k: &StateSpace) -> Result<Vec<PlantResult>, HinfError> {
+    plants
+        .iter()
+        .map(|p| {
+            let cl = p.close_loop(k)?;
+            // discrete: spectral radius; continuous: spectral abscissa, reported as e^{α}
+            // (the radius of the Cayley image is not needed to judge stability)
+            let rho = if cl.nstates() == 0 {
+                0.0
+            } else if cl.is_discrete() {
+                cl.stability_measure()?
+            } else {
+                cl.stability_measure()?.exp()
+            };
+            if !(rho < 1.0) {
+                return Ok(PlantResult {
+                    closed_loop_norm: f64::INFINITY,
+                    peak_frequency: f64::NAN,
+                    spectral_radius: rho,
+                    stability_margin: 1.0 - rho,
+                });
+            }
+            let h = hinf_norm(&cl, 1e-10)?;
+            Ok(PlantResult {
+                closed_loop_norm: h.value,
+                peak_frequency: h.peak_frequency,
+                spectral_radius: rho,
+                stability_margin: 1.0 - rho,
+            })
+        })
+        .collect()
+}
+
+/// Fixed-order multi-model H∞ synthesis from the built-in starts (module docs).
+pub fn hinfstruct(
+    plants: &[GeneralizedPlant],
+    order: usize,
+    opts: &HinfstructOptions,
+) -> Result<HinfstructResult, HinfError> {
+    hinfstruct_from(plants, order, &[], opts)
+}
+
+/// [`hinfstruct()`] with extra starting controllers `given` (each `ncon × nmeas`, any order:
+/// truncated or padded to `order`), tried before the built-in starts.
+pub fn hinfstruct_from(
+    plants: &[GeneralizedPlant],
+    order: usize,
+    given: &[StateSpace],
+    opts: &HinfstructOptions,
+) -> Result<HinfstructResult, HinfError> {
+    opts.validate()?;
+    check_plants(plants)?;
+    if !plants[0].sys.is_discrete() {
+        let w0 = cayley_frequency(&plants[0].sys)?;
+        let to_d = |s: &StateSpace| c2d(s, 2.0 / w0, Discretization::Tustin { prewarp: None });
+        let dplants = plants
+            .iter()
+            .map(|p| GeneralizedPlant::new(to_d(&p.sys)?, p.nmeas, p.ncon))
+            .collect::<Result<Vec<_>, _>>()?;
+        let dgiven = given.iter().map(to_d).collect::<Result<Vec<_>, _>>()?;
+        let mut r = hinfstruct_from(&dplants, order, &dgiven, opts)?;
+        r.controller = d2c(&r.controller, Discretization::Tustin { prewarp: None })?;
+        r.plants = verify(plants, &r.controller)?;
+        if r.plants.iter().any(|p| !p.closed_loop_norm.is_finite()) {
+            return Err(HinfError::NoStabilizingController {
+                order,
+                starts: r.starts.len(),
+                best_spectral_radius: f64::NAN,
+            });
+        }
+        r.gamma = r.plants.iter().map(|p| p.closed_loop_norm).fold(0.0, f64::max);
+        r.notes.push(format!(
+            "continuous plants solved through the Cayley map with w0 = {w0:.6e} rad/s"
+        ));
+        return Ok(r);
+    }
+    let shape = Shape {
+        order,
+        nmeas: plants[0].nmeas,
+        ncon: plants[0].ncon,
+    };
+    let mut notes = Vec::new();
+    let starts = starts::starts(
+        plants,
+        shape,
+        given,
+        opts.reduced_starts,
+        opts.random_starts,
+        opts.seed,
+        &mut notes,
+    )?;
+    if starts.is_empty() {
+        return Err(HinfError::InvalidOption {
+            name: "random_starts".into(),
+            value: opts.random_starts.to_string(),
+            allowed: "at least one start: >= 1 when no other start can be built".into(),
+        });
+    }
+    let loops: Vec<AffineLoop> = plants.iter().map(|p| AffineLoop::new(p, shape)).collect();
+    let obj = Objective {
+        loops: &loops,
+        shape,
+        norm_tol: opts.norm_tol,
+        min_margin: opts.min_stability_margin,
+    };
+    let runs: Vec<Result<(bfgs::Outcome, f64, usize), HinfError>> = starts
+        .par_iter()
+        .map(|s| run_start(&obj, s.params.clone(), opts))
+        .collect();
+    let mut reports = Vec::with_capacity(runs.len());
+    let mut best_rho = f64::INFINITY;
+    for (s, r) in starts.iter().zip(&runs) {
+        reports.push(match r {
+            Ok((o, rho, it)) => {
+                best_rho = best_rho.min(*rho);
+                StartReport {
+                    kind: s.kind,
+                    gamma: o.f,
+                    spectral_radius: *rho,
+                    iterations: o.iterations + if o.f.is_finite() { *it } else { 0 },
+                    evaluations: o.evaluations,
+                    optimality: o.optimality,
+                    stop: if o.f.is_finite() {
+                        format!("{:?}", o.stop).to_lowercase()
+                    } else {
+                        "not stabilized".into()
+                    },
+                }
+            }
+            Err(e) => StartReport {
+                kind: s.kind,
+                gamma: f64::INFINITY,
+                spectral_radius: f64::NAN,
+                iterations: 0,
+                evaluations: 0,
+                optimality: f64::NAN,
+                stop: format!("failed: {e}"),
+            },
+        });
+    }
+    // candidates best first, ties to the earlier start (deterministic)
+    let mut order_idx: Vec<usize> = (0..runs.len())
+        .filter(|&i| reports[i].gamma.is_finite())
+        .collect();
+    order_idx.sort_by(|&i, &j| reports[i].gamma.total_cmp(&reports[j].gamma).then(i.cmp(&j)));
+    for i in order_idx {
+        let Ok((o, _, _)) = &runs[i] else { continue };
+        let k = controller_of(shape, &o.x, plants)?;
+        let checked = verify(plants, &k)?;
+        if checked.iter().all(|p| p.closed_loop_norm.is_finite()) {
+            let gamma = checked.iter().map(|p| p.closed_loop_norm).fold(0.0, f64::max);
+            return Ok(HinfstructResult {
+                controller: k,
+                gamma,
+                plants: checked,
+                winning_start: i,
+                iterations: reports[i].iterations,
+                optimality: o.optimality,
+                starts: reports,
+                notes,
+            });
+        }
+        notes.push(format!(
+            "start {i} ({}) failed the independent stability check",
+            starts[i].kind
+        ));
+    }
+    Err(HinfError::NoStabilizingController {
+        order,
+        starts: starts.len(),
+        best_spectral_radius: best_rho,
+    })
+}
+
+#[cfg(test)]
+mod tests;
