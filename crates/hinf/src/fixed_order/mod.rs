@@ -282,6 +282,9 @@ impl Objective<'_> {
     }
 }
 
+/// Restarts of the H∞ phase after a failed line search.
+const RESTARTS: usize = 5;
+
 /// One start, both phases.
 fn run_start(
     obj: &Objective<'_>,
@@ -322,7 +325,24 @@ fn run_start(
             iters,
         ));
     }
-    let o = minimize(|x| obj.hinf(x), x, &base)?;
+    // BFGS restarted from its last point with a fresh inverse Hessian while a run ends in a
+    // failed line search and the restart still gains (the inverse Hessian built near one kink
+    // can be useless near the next; HANSO restarts likewise), at most RESTARTS times
+    let mut o = minimize(|x| obj.hinf(x), x, &base)?;
+    for _ in 0..RESTARTS {
+        if o.stop != Stop::LineSearch {
+            break;
+        }
+        let r = minimize(|x| obj.hinf(x), o.x.clone(), &base)?;
+        let gained = o.f - r.f > opts.f_tol * o.f;
+        let (iterations, evaluations) = (o.iterations + r.iterations, o.evaluations + r.evaluations);
+        o = if r.f <= o.f { r } else { o };
+        o.iterations = iterations;
+        o.evaluations = evaluations;
+        if !gained {
+            break;
+        }
+    }
     Ok((o, rho, iters))
 }
 
