@@ -46,6 +46,17 @@ def hinfsyn(
     rel_tol: float = 1e-6,
     design_margin: float = 0.0,
 ) -> Tuple[str, Matrices, Matrices]: ...
+def hinfstruct(
+    plants: List[Tuple[F64, F64, F64, F64]],
+    dt: float,
+    nmeas: int,
+    ncon: int,
+    order: int,
+    random_starts: int = 3,
+    seed: int = 0,
+    reduced_starts: bool = True,
+    max_iterations: int = 500,
+) -> Tuple[str, Matrices]: ...
 def arx(
     u: F64,
     y: F64,

@@ -34,6 +34,7 @@ __all__ = [
     "identify",
     "design",
     "hinfsyn",
+    "hinfstruct",
     "arx",
     "reproduce",
     "sweep",
@@ -488,6 +489,69 @@ def hinfsyn(
         closed_loop_norm=r["closed_loop_norm"],
         iterations=r["iterations"],
         preprocessing=r["preprocessing"],
+    )
+
+
+@dataclass
+class HinfstructResult:
+    """Fixed-order, multi-model H∞ design (``hinf::hinfstruct``): unpacks as
+    ``K, gamma = result``. ``plants`` holds each plant's verified ``closed_loop_norm``,
+    ``peak_frequency``, ``spectral_radius`` and ``stability_margin``."""
+
+    controller: Controller
+    gamma: float
+    plants: List[Dict[str, Any]]
+    winning_start: int
+    starts: List[Dict[str, Any]]
+    iterations: int
+    optimality: float
+    notes: List[str]
+
+    def __iter__(self) -> Iterator[Any]:
+        return iter((self.controller, self.gamma))
+
+
+def hinfstruct(
+    plants: Sequence[Any],
+    order: int,
+    nmeas: int = 1,
+    ncon: int = 1,
+    dt: Optional[float] = None,
+    random_starts: int = 3,
+    seed: int = 0,
+    reduced_starts: bool = True,
+    max_iterations: int = 500,
+) -> HinfstructResult:
+    """One controller of ``order`` states minimizing ``max_i ||F_l(P_i, K)||_inf`` over the
+    generalized plants ``plants`` (each a :class:`StateSpace` or an ``(A, B, C, D)`` tuple; all
+    with the same ``dt``, ``nmeas``, ``ncon`` and signal sizes), every closed loop stable
+    (HIFOO's nonsmooth BFGS; ``order=0`` is static output feedback)."""
+    mats = []
+    for i, p in enumerate(plants):
+        if isinstance(p, StateSpace):
+            abcd = (p.A, p.B, p.C, p.D)
+            if dt is None:
+                dt = p.dt
+        else:
+            abcd = tuple(p)
+        if len(abcd) != 4:
+            raise ValueError(f"plants[{i}] must be a StateSpace or an (A, B, C, D) tuple")
+        mats.append(tuple(_matrix(n, m) for n, m in zip("ABCD", abcd)))
+    if dt is None:
+        raise ValueError("dt is required when the plants are given as (A, B, C, D) tuples")
+    text, kmats = _core.hinfstruct(
+        mats, float(dt), nmeas, ncon, order, random_starts, seed, reduced_starts, max_iterations
+    )
+    r = json.loads(text)
+    return HinfstructResult(
+        controller=Controller(*kmats, float(dt), gamma=r["gamma"], method="fixed-order"),
+        gamma=r["gamma"],
+        plants=r["plants"],
+        winning_start=r["winning_start"],
+        starts=r["starts"],
+        iterations=r["iterations"],
+        optimality=r["optimality"],
+        notes=r["notes"],
     )
 
 

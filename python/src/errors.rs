@@ -82,7 +82,7 @@ pub fn sysid(e: sysid::SysidError) -> PyErr {
 pub fn hinf(e: hinf::HinfError) -> PyErr {
     use hinf::HinfError as H;
     match e {
-        H::Lti(_) | H::Partition { .. } | H::InvalidOption { .. } => input(e),
+        H::Lti(_) | H::Partition { .. } | H::InvalidOption { .. } | H::PlantSet { .. } => input(e),
         _ => SynthesisError::new_err(e.to_string()),
     }
 }

@@ -301,6 +301,60 @@ fn sweep(
     })
 }
 
+/// `hinf::hinfstruct` on plants `[(A, B, C, D), …]` sharing `dt`, `nmeas`, `ncon`:
+/// `(summary JSON, controller)`.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (plants, dt, nmeas, ncon, order, random_starts=3, seed=0, reduced_starts=true, max_iterations=500))]
+fn hinfstruct<'py>(
+    py: Python<'py>,
+    plants: Vec<(
+        PyReadonlyArray2<'py, f64>,
+        PyReadonlyArray2<'py, f64>,
+        PyReadonlyArray2<'py, f64>,
+        PyReadonlyArray2<'py, f64>,
+    )>,
+    dt: f64,
+    nmeas: i64,
+    ncon: i64,
+    order: i64,
+    random_starts: i64,
+    seed: u64,
+    reduced_starts: bool,
+    max_iterations: i64,
+) -> PyResult<(String, Matrices<'py>)> {
+    let nmeas = count("nmeas", nmeas, 1)?;
+    let ncon = count("ncon", ncon, 1)?;
+    let order = count("order", order, 0)?;
+    let plants = plants
+        .iter()
+        .map(|(a, b, c, d)| {
+            let sys = state_space(a, b, c, d, dt)?;
+            hinf::GeneralizedPlant::new(sys, nmeas, ncon).map_err(errors::hinf)
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let opts = hinf::HinfstructOptions {
+        random_starts: count("random_starts", random_starts, 0)?,
+        seed,
+        reduced_starts,
+        max_iterations: count("max_iterations", max_iterations, 1)?,
+        ..Default::default()
+    };
+    let r = detached(py, || {
+        hinf::hinfstruct(&plants, order, &opts).map_err(errors::hinf)
+    })?;
+    let summary = serde_json::json!({
+        "gamma": r.gamma,
+        "plants": r.plants,
+        "winning_start": r.winning_start,
+        "starts": r.starts,
+        "iterations": r.iterations,
+        "optimality": r.optimality,
+        "notes": r.notes,
+    });
+    Ok((json(&summary)?, matrices(py, &r.controller)))
+}
+
 /// Panics on purpose, so that the tests can check a Rust panic arrives as `InternalError`.
 #[pyfunction]
 fn _panic_for_tests(py: Python<'_>) -> PyResult<()> {
@@ -323,6 +377,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(identify, m)?)?;
     m.add_function(wrap_pyfunction!(design, m)?)?;
     m.add_function(wrap_pyfunction!(hinfsyn, m)?)?;
+    m.add_function(wrap_pyfunction!(hinfstruct, m)?)?;
     m.add_function(wrap_pyfunction!(arx, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;

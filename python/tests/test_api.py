@@ -78,3 +78,30 @@ def test_to_control_when_installed():
 def test_all_names_exist():
     for name in aeroctl.__all__:
         assert hasattr(aeroctl, name), name
+
+
+def _scalar_plant(a, r):
+    """x+ = a x + w + u, z = [x; r u], y = x (the analytic problem of hinf's fixed_order tests)."""
+    return ([[a]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]], [[0.0, 0.0], [0.0, r], [0.0, 0.0]])
+
+
+def test_hinfstruct_static_feedback_analytic_optimum():
+    # Reference (analytic): f(k) = sqrt(1 + r^2 k^2) / (1 - |a + k|) is minimal at
+    # k* = -1/(r^2 (1 - a)) = -0.1, f* = sqrt(2)/0.2 for a = 0.9, r = 10.
+    r = aeroctl.hinfstruct([_scalar_plant(0.9, 10.0)], order=0, dt=0.1)
+    K, gamma = r
+    assert gamma == pytest.approx(2**0.5 / 0.2, rel=1e-8)
+    assert K.D[0, 0] == pytest.approx(-0.1, abs=1e-4)
+    assert K.A.shape == (0, 0) and r.plants[0]["spectral_radius"] < 1.0
+    # two plants, nonsmooth optimum at the kink k = 0, f = 10 (analytic)
+    r = aeroctl.hinfstruct([_scalar_plant(0.9, 10.0), _scalar_plant(-0.9, 10.0)], order=0, dt=0.1)
+    assert r.gamma == pytest.approx(10.0, rel=1e-4)
+
+
+def test_hinfstruct_rejects_mismatched_plants():
+    p = _scalar_plant(0.9, 10.0)
+    q = ([[0.5]], [[1.0, 1.0]], [[1.0], [1.0]], [[0.0, 0.0], [0.0, 0.0]])
+    with pytest.raises(aeroctl.InputError, match="nz"):
+        aeroctl.hinfstruct([p, q], order=1, dt=0.1)
+    with pytest.raises(ValueError, match="dt"):
+        aeroctl.hinfstruct([p], order=0)

@@ -4,11 +4,28 @@
 
 use crate::identification::IdentificationReport;
 use crate::Scenario;
-use hinf::interconnect::{implemented_controller, paper_literal, weighted, Interconnection};
+use hinf::interconnect::{
+    implemented_controller, paper_literal, sensitivity, weighted, Interconnection,
+};
 use hinf::weights::Weight;
-use hinf::{HinfsynOptions, Method};
+use hinf::{HinfsynOptions, HinfstructOptions, Method};
 use lti::StateSpace;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// `synthesis.method`: hinf's full-order methods, or the fixed-order multi-model search.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum SynthesisMethod {
+    /// Riccati γ-iteration (`hinf::hinfsyn`, default).
+    #[default]
+    Riccati,
+    /// LMIs (`hinf::hinfsyn` with `method = lmi`, feature `sdp`).
+    Lmi,
+    /// `hinf::hinfstruct`: a controller of order `synthesis.controller_order`, minimizing the
+    /// largest closed-loop H∞ norm over the design models of `synthesis.robust_over`.
+    FixedOrder,
+}
 
 /// `[synthesis]`: weights, interconnection and γ search.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -20,7 +37,16 @@ pub struct SynthesisConfig {
     pub w_y: Weight,
     /// Input weight (§IV.A: `1/(q + 0.01)`).
     pub w_u: Weight,
-    pub method: Method,
+    pub method: SynthesisMethod,
+    /// Controller order of `method = "fixed-order"` (default 4: the harmonic robust design's
+    /// order, below the limit of 6).
+    pub controller_order: usize,
+    /// One design model per value of one scenario key, e.g.
+    /// `{ "actuator.location" = [0.5, 0.7, 0.9, 1.0] }` (fixed-order only; empty: the
+    /// scenario's own model).
+    pub robust_over: BTreeMap<String, Vec<toml::Value>>,
+    /// Options of the fixed-order search (`hinf::HinfstructOptions`).
+    pub fixed_order: HinfstructOptions,
     /// Design at `(1 + δ) γ_opt`: 1 % keeps the controller well conditioned and is the
     /// "near-optimal" controller of the end-to-end test.
     pub design_margin: f64,
@@ -36,7 +62,10 @@ impl Default for SynthesisConfig {
             interconnection: Interconnection::Weighted,
             w_y: Weight::paper_wy(),
             w_u: Weight::paper_wu(),
-            method: Method::Riccati,
+            method: SynthesisMethod::Riccati,
+            controller_order: 4,
+            robust_over: BTreeMap::new(),
+            fixed_order: HinfstructOptions::default(),
             design_margin: 0.01,
             rel_tol: 1e-6,
             order: None,
@@ -52,6 +81,12 @@ pub enum DesignError {
     MissingOrder { order: usize, available: String },
     #[error(transparent)]
     Sysid(#[from] sysid::SysidError),
+    #[error("design model for {key} = {value}: {message}")]
+    RobustModel {
+        key: String,
+        value: String,
+        message: String,
+    },
     #[error(transparent)]
     Hinf(#[from] hinf::HinfError),
 }
@@ -61,7 +96,7 @@ pub enum DesignError {
 pub struct DesignReport {
     pub model_order: usize,
     pub interconnection: Interconnection,
-    pub method: Method,
+    pub method: SynthesisMethod,
     /// γ the controller was built at, `(1 + δ) γ_opt`.
     pub gamma: f64,
     /// `(lo, hi]` bracket of γ_opt from the bisection.
@@ -72,10 +107,87 @@ pub struct DesignReport {
     pub preprocessing: Vec<String>,
     /// States of the implemented controller.
     pub controller_order: usize,
+    /// The fixed-order search (`method = "fixed-order"`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fixed_order: Option<FixedOrderReport>,
     #[serde(skip)]
     pub controller: StateSpace,
     #[serde(skip)]
     pub model: StateSpace,
+}
+
+/// One design model of a fixed-order design and its verified closed loop.
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignModel {
+    /// `key = value` of `synthesis.robust_over` (empty for the scenario's own model).
+    pub setting: String,
+    pub model_order: usize,
+    #[serde(flatten)]
+    pub closed_loop: hinf::fixed_order::PlantResult,
+}
+
+/// What `hinf::hinfstruct` reported.
+#[derive(Debug, Clone, Serialize)]
+pub struct FixedOrderReport {
+    pub models: Vec<DesignModel>,
+    pub winning_start: String,
+    pub starts: Vec<hinf::fixed_order::StartReport>,
+    pub optimality: f64,
+    pub notes: Vec<String>,
+}
+
+/// `synthesis.robust_over` checked against the scenario: one key, at least two values, each
+/// giving a valid scenario. Errors name the key.
+pub fn validate_robust_over(scenario: &Scenario) -> Result<(), crate::ScenarioError> {
+    robust_scenarios(scenario).map(|_| ())
+}
+
+/// The scenarios of the design models: one per value of `synthesis.robust_over`, or the
+/// scenario itself when it is empty.
+pub fn robust_scenarios(
+    scenario: &Scenario,
+) -> Result<Vec<(String, Scenario)>, crate::ScenarioError> {
+    let ro = &scenario.synthesis.robust_over;
+    let key_err = |message: String| crate::ScenarioError::Key {
+        path: "synthesis.robust_over".into(),
+        message,
+    };
+    if ro.is_empty() {
+        return Ok(vec![(String::new(), scenario.clone())]);
+    }
+    if scenario.synthesis.method != SynthesisMethod::FixedOrder {
+        return Err(key_err(
+            "needs synthesis.method = \"fixed-order\" (a full-order design has one model)".into(),
+        ));
+    }
+    if ro.len() != 1 {
+        return Err(key_err(format!(
+            "{} keys given ({}): expected exactly one scenario key",
+            ro.len(),
+            ro.keys().cloned().collect::<Vec<_>>().join(", ")
+        )));
+    }
+    let (key, values) = ro.iter().next().expect("one key");
+    if key.starts_with("synthesis.") {
+        return Err(key_err(format!(
+            "key {key}: a synthesis option cannot vary between design models"
+        )));
+    }
+    if values.len() < 2 {
+        return Err(key_err(format!(
+            "key {key} has {} value(s): expected at least two (one design model per value)",
+            values.len()
+        )));
+    }
+    values
+        .iter()
+        .map(|v| {
+            let s = scenario.with_value(key, v.clone()).map_err(|e| {
+                key_err(format!("key {key} = {v}: {e}"))
+            })?;
+            Ok((format!("{key} = {v}"), s))
+        })
+        .collect()
 }
 
 /// Design the controller for the identified model.
@@ -101,19 +213,24 @@ pub fn design(
     let g = fit.model.to_state_space()?;
     let wy = syn.w_y.to_ss(g.sample_time)?;
     let wu = syn.w_u.to_ss(g.sample_time)?;
-    let plant = match syn.interconnection {
-        Interconnection::Weighted => weighted(&g, &wy, &wu)?,
-        Interconnection::PaperLiteral => paper_literal(&g, &wy, &wu)?,
-    };
+    let build = |g: &StateSpace| generalized_plant(scenario, g);
+    let plant = build(&g)?;
+    if syn.method == SynthesisMethod::FixedOrder {
+        return design_fixed_order(scenario, order, g, plant, &build, &wy, &wu);
+    }
     let opts = HinfsynOptions {
-        method: syn.method,
+        method: if syn.method == SynthesisMethod::Lmi {
+            Method::Lmi
+        } else {
+            Method::Riccati
+        },
         rel_tol: syn.rel_tol,
         design_margin: syn.design_margin,
         ..Default::default()
     };
     let result = hinf::hinfsyn(&plant.sys, 1, 1, &opts)?;
     let controller = match syn.interconnection {
-        Interconnection::Weighted => result.controller.clone(),
+        Interconnection::Weighted | Interconnection::Sensitivity => result.controller.clone(),
         Interconnection::PaperLiteral => implemented_controller(&result.controller, &wy, &wu)?,
     };
     Ok(DesignReport {
@@ -126,6 +243,108 @@ pub fn design(
         iterations: result.iterations,
         preprocessing: result.preprocessing.clone(),
         controller_order: controller.nstates(),
+        fixed_order: None,
+        controller,
+        model: g,
+    })
+}
+
+/// The generalized plants of the design models `settings` ([`robust_scenarios`]), each
+/// identified as its scenario configures, at model order `order`, in parallel.
+pub fn design_models(
+    settings: &[(String, Scenario)],
+    order: usize,
+    build: &(dyn Fn(&StateSpace) -> Result<hinf::GeneralizedPlant, hinf::HinfError> + Sync),
+) -> Result<Vec<hinf::GeneralizedPlant>, DesignError> {
+    use rayon::prelude::*;
+    settings
+        .par_iter()
+        .map(|(setting, s)| {
+            let fail = |message: String| DesignError::RobustModel {
+                key: setting.clone(),
+                value: String::new(),
+                message,
+            };
+            let id = crate::identification::identify(s).map_err(|e| fail(e.to_string()))?;
+            let fit = id
+                .sweep
+                .fit(order)
+                .ok_or_else(|| fail(format!("model order {order} was not identified")))?;
+            Ok(build(&fit.model.to_state_space()?)?)
+        })
+        .collect()
+}
+
+/// The generalized plant of `g` for the scenario's interconnection and weights.
+pub fn generalized_plant(
+    scenario: &Scenario,
+    g: &StateSpace,
+) -> Result<hinf::GeneralizedPlant, hinf::HinfError> {
+    let syn = &scenario.synthesis;
+    let wy = syn.w_y.to_ss(g.sample_time)?;
+    let wu = syn.w_u.to_ss(g.sample_time)?;
+    match syn.interconnection {
+        Interconnection::Weighted => weighted(g, &wy, &wu),
+        Interconnection::PaperLiteral => paper_literal(g, &wy, &wu),
+        Interconnection::Sensitivity => sensitivity(g, &wy, &wu),
+    }
+}
+
+/// `method = "fixed-order"`: one design model per `robust_over` value (each identified as the
+/// scenario configures, at the same model order as the scenario's own), one controller.
+fn design_fixed_order(
+    scenario: &Scenario,
+    order: usize,
+    g: StateSpace,
+    plant: hinf::GeneralizedPlant,
+    build: &(dyn Fn(&StateSpace) -> Result<hinf::GeneralizedPlant, hinf::HinfError> + Sync),
+    wy: &StateSpace,
+    wu: &StateSpace,
+) -> Result<DesignReport, DesignError> {
+    let syn = &scenario.synthesis;
+    let settings = robust_scenarios(scenario).map_err(|e| DesignError::RobustModel {
+        key: "synthesis.robust_over".into(),
+        value: String::new(),
+        message: e.to_string(),
+    })?;
+    let plants = if settings.len() == 1 {
+        vec![plant]
+    } else {
+        design_models(&settings, order, build)?
+    };
+    let orders = vec![order; plants.len()];
+    let r = hinf::hinfstruct(&plants, syn.controller_order, &syn.fixed_order)?;
+    let controller = match syn.interconnection {
+        Interconnection::Weighted | Interconnection::Sensitivity => r.controller.clone(),
+        Interconnection::PaperLiteral => implemented_controller(&r.controller, wy, wu)?,
+    };
+    let models = settings
+        .iter()
+        .zip(&r.plants)
+        .zip(&orders)
+        .map(|(((setting, _), p), &model_order)| DesignModel {
+            setting: setting.clone(),
+            model_order,
+            closed_loop: *p,
+        })
+        .collect();
+    Ok(DesignReport {
+        model_order: order,
+        interconnection: syn.interconnection,
+        method: syn.method,
+        gamma: r.gamma,
+        gamma_opt_bracket: (0.0, r.gamma),
+        closed_loop_norm: r.gamma,
+        iterations: r.iterations,
+        preprocessing: r.notes.clone(),
+        controller_order: controller.nstates(),
+        fixed_order: Some(FixedOrderReport {
+            models,
+            winning_start: r.starts[r.winning_start].kind.to_string(),
+            starts: r.starts.clone(),
+            optimality: r.optimality,
+            notes: r.notes,
+        }),
         controller,
         model: g,
     })

@@ -368,7 +368,12 @@ fn run(cli: Cli) -> Result<()> {
             let report = design::design(&scenario, &id)?;
             let file = ControllerFile {
                 gamma: Some(report.gamma),
-                method: Some(format!("{:?}", report.method).to_lowercase()),
+                method: Some(
+                    serde_json::to_value(report.method)?
+                        .as_str()
+                        .unwrap_or_default()
+                        .to_string(),
+                ),
                 interconnection: Some(
                     serde_json::to_value(report.interconnection)?
                         .as_str()
@@ -399,6 +404,20 @@ fn run(cli: Cli) -> Result<()> {
                 report.closed_loop_norm
             );
             println!("controller order {}", report.controller_order);
+            if let Some(fo) = &report.fixed_order {
+                println!(
+                    "fixed-order search: winning start {}, optimality measure {:.2e}",
+                    fo.winning_start, fo.optimality
+                );
+                for m in &fo.models {
+                    println!(
+                        "  {:<28} ||T_zw||_inf = {:.6}, closed-loop spectral radius {:.6}",
+                        if m.setting.is_empty() { "scenario model" } else { &m.setting },
+                        m.closed_loop.closed_loop_norm,
+                        m.closed_loop.spectral_radius
+                    );
+                }
+            }
         }
         Command::Hinfsyn {
             plant,

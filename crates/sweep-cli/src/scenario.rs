@@ -150,6 +150,16 @@ impl Scenario {
                 });
             }
         }
+        self.synthesis
+            .fixed_order
+            .validate()
+            .map_err(|e| ScenarioError::Key {
+                path: "synthesis.fixed_order".into(),
+                message: e.to_string(),
+            })?;
+        if !self.synthesis.robust_over.is_empty() {
+            crate::design::validate_robust_over(self)?;
+        }
         for (path, n) in [
             ("identification.samples", id.samples),
             ("identification.validation_samples", id.validation_samples),
@@ -167,6 +177,55 @@ impl Scenario {
             }
         }
         Ok(())
+    }
+
+    /// This scenario with one existing key (`section.key`) set to `value`, validated.
+    /// Errors: the key does not exist, or the new scenario is not valid.
+    pub fn with_value(&self, key: &str, value: toml::Value) -> Result<Scenario, ScenarioError> {
+        let mut table: toml::Table = toml::from_str(&self.to_toml()).map_err(|e| {
+            ScenarioError::Syntax {
+                source_name: "resolved scenario".into(),
+                message: e.to_string(),
+            }
+        })?;
+        let parts: Vec<&str> = key.split('.').collect();
+        let (last, sections) = parts.split_last().ok_or_else(|| ScenarioError::Key {
+            path: key.into(),
+            message: "empty key".into(),
+        })?;
+        let mut node = &mut table;
+        for s in sections {
+            node = match node.get_mut(*s) {
+                Some(toml::Value::Table(t)) => t,
+                _ => {
+                    return Err(ScenarioError::Key {
+                        path: key.into(),
+                        message: format!("no scenario section '{s}'"),
+                    })
+                }
+            };
+        }
+        match node.get(*last) {
+            Some(toml::Value::Table(_)) => {
+                return Err(ScenarioError::Key {
+                    path: key.into(),
+                    message: "is a section, not a value".into(),
+                })
+            }
+            // a key left at its default (an absent optional) may be set too, if the type accepts it
+            _ => {
+                node.insert(last.to_string(), value);
+            }
+        }
+        let mut scenario: Scenario = serde_path_to_error::deserialize(toml::Value::Table(table))
+            .map_err(|e| ScenarioError::Key {
+                path: e.path().to_string(),
+                message: e.inner().message().to_string(),
+            })?;
+        // a design model is one model
+        scenario.synthesis.robust_over.clear();
+        scenario.validate()?;
+        Ok(scenario)
     }
 
     /// The fully resolved scenario as TOML (every key, defaults included).
@@ -280,6 +339,38 @@ mod tests {
     fn synthesis_order_must_be_identified() {
         let err = Scenario::load("harmonic", &["synthesis.order=30".into()]).unwrap_err();
         assert!(err.to_string().contains("synthesis.order"), "{err}");
+    }
+
+    #[test]
+    fn robust_over_is_validated_with_the_key_named() {
+        let fo = "synthesis.method=fixed-order".to_string();
+        let s = Scenario::load(
+            "harmonic",
+            &[fo.clone(), "synthesis.robust_over={\"actuator.location\"=[0.5, 1.0]}".into()],
+        )
+        .unwrap();
+        let models = crate::design::robust_scenarios(&s).unwrap();
+        assert_eq!(models.len(), 2);
+        assert_eq!(models[0].1.actuator.location, 0.5);
+        for (value, needle) in [
+            ("{\"actuator.locaton\"=[0.5, 1.0]}", "actuator.locaton"),
+            ("{\"actuator.location\"=[0.5]}", "has 1 value"),
+            ("{\"actuator.location\"=[0.5, 1.3]}", "1.3"),
+        ] {
+            let e = Scenario::load(
+                "harmonic",
+                &[fo.clone(), format!("synthesis.robust_over={value}")],
+            )
+            .unwrap_err()
+            .to_string();
+            assert!(e.contains("synthesis.robust_over") && e.contains(needle), "{e}");
+        }
+        let e = Scenario::load(
+            "harmonic",
+            &["synthesis.robust_over={\"actuator.location\"=[0.5, 1.0]}".into()],
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("fixed-order"), "{e}");
     }
 
     #[test]

@@ -376,6 +376,17 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         ));
     }
     figures.push(Figure::weights_bode("harmonic_weights_bode.csv", &scenario));
+    // Beyond the paper: one fixed-order controller for every actuator location (issue 14).
+    super::robust::run(
+        overrides,
+        &scenario,
+        ol,
+        primary.as_ref(),
+        &mut claims,
+        &mut figures,
+        &mut stages,
+        &mut times,
+    )?;
     stages.insert(
         "simulations".into(),
         serde_json::to_value(&out).unwrap_or_default(),

@@ -10,6 +10,7 @@ pub mod claims;
 mod flutter;
 mod harmonic;
 pub mod outcome;
+pub mod robust;
 
 use crate::output::{csv_columns, write_atomic};
 use crate::Scenario;
