@@ -8,7 +8,10 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use hinf::{hinfstruct, GeneralizedPlant, HinfstructOptions, PlantFile};
 
 fn plants() -> Vec<GeneralizedPlant> {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/data/harmonic-4-plants.json");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/benches/data/harmonic-4-plants.json"
+    );
     let text = std::fs::read_to_string(path).unwrap();
     let files: Vec<PlantFile> = serde_json::from_str(&text).unwrap();
     files

@@ -12,7 +12,11 @@ use sweep_cli::{identification, Scenario};
 fn main() -> anyhow::Result<()> {
     lti::sequential_dense_kernels();
     let out = std::env::args().nth(1).unwrap_or_else(|| {
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../hinf/benches/data/harmonic-4-plants.json").into()
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../hinf/benches/data/harmonic-4-plants.json"
+        )
+        .into()
     });
     let base = Scenario::load("harmonic", &[])?;
     let s = Scenario::load(

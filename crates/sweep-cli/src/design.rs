@@ -8,7 +8,7 @@ use hinf::interconnect::{
     implemented_controller, paper_literal, sensitivity, weighted, Interconnection,
 };
 use hinf::weights::Weight;
-use hinf::{HinfsynOptions, HinfstructOptions, Method};
+use hinf::{HinfstructOptions, HinfsynOptions, Method};
 use lti::StateSpace;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -182,9 +182,9 @@ pub fn robust_scenarios(
     values
         .iter()
         .map(|v| {
-            let s = scenario.with_value(key, v.clone()).map_err(|e| {
-                key_err(format!("key {key} = {v}: {e}"))
-            })?;
+            let s = scenario
+                .with_value(key, v.clone())
+                .map_err(|e| key_err(format!("key {key} = {v}: {e}")))?;
             Ok((format!("{key} = {v}"), s))
         })
         .collect()

@@ -412,7 +412,11 @@ fn run(cli: Cli) -> Result<()> {
                 for m in &fo.models {
                     println!(
                         "  {:<28} ||T_zw||_inf = {:.6}, closed-loop spectral radius {:.6}",
-                        if m.setting.is_empty() { "scenario model" } else { &m.setting },
+                        if m.setting.is_empty() {
+                            "scenario model"
+                        } else {
+                            &m.setting
+                        },
                         m.closed_loop.closed_loop_norm,
                         m.closed_loop.spectral_radius
                     );

@@ -182,12 +182,11 @@ impl Scenario {
     /// This scenario with one existing key (`section.key`) set to `value`, validated.
     /// Errors: the key does not exist, or the new scenario is not valid.
     pub fn with_value(&self, key: &str, value: toml::Value) -> Result<Scenario, ScenarioError> {
-        let mut table: toml::Table = toml::from_str(&self.to_toml()).map_err(|e| {
-            ScenarioError::Syntax {
+        let mut table: toml::Table =
+            toml::from_str(&self.to_toml()).map_err(|e| ScenarioError::Syntax {
                 source_name: "resolved scenario".into(),
                 message: e.to_string(),
-            }
-        })?;
+            })?;
         let parts: Vec<&str> = key.split('.').collect();
         let (last, sections) = parts.split_last().ok_or_else(|| ScenarioError::Key {
             path: key.into(),
@@ -346,7 +345,10 @@ mod tests {
         let fo = "synthesis.method=fixed-order".to_string();
         let s = Scenario::load(
             "harmonic",
-            &[fo.clone(), "synthesis.robust_over={\"actuator.location\"=[0.5, 1.0]}".into()],
+            &[
+                fo.clone(),
+                "synthesis.robust_over={\"actuator.location\"=[0.5, 1.0]}".into(),
+            ],
         )
         .unwrap();
         let models = crate::design::robust_scenarios(&s).unwrap();
@@ -363,7 +365,10 @@ mod tests {
             )
             .unwrap_err()
             .to_string();
-            assert!(e.contains("synthesis.robust_over") && e.contains(needle), "{e}");
+            assert!(
+                e.contains("synthesis.robust_over") && e.contains(needle),
+                "{e}"
+            );
         }
         let e = Scenario::load(
             "harmonic",

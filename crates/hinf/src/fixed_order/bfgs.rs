@@ -219,11 +219,17 @@ mod tests {
             let (a, b) = (x[0], x[1]);
             Ok::<_, ()>((
                 (1.0 - a).powi(2) + 100.0 * (b - a * a).powi(2),
-                vec![-2.0 * (1.0 - a) - 400.0 * a * (b - a * a), 200.0 * (b - a * a)],
+                vec![
+                    -2.0 * (1.0 - a) - 400.0 * a * (b - a * a),
+                    200.0 * (b - a * a),
+                ],
             ))
         };
         let o = minimize(f, vec![-1.2, 1.0], &settings()).unwrap();
-        assert!((o.x[0] - 1.0).abs() <= 1e-6 && (o.x[1] - 1.0).abs() <= 1e-6, "{o:?}");
+        assert!(
+            (o.x[0] - 1.0).abs() <= 1e-6 && (o.x[1] - 1.0).abs() <= 1e-6,
+            "{o:?}"
+        );
     }
 
     // Reference (analytic): f(x) = max(|x₁|, 2|x₂|) + 0.1 x₁ has its minimum 0 at the kink

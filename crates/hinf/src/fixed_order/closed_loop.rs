@@ -94,19 +94,27 @@ impl AffineLoop {
         a.as_mut()
             .submatrix_mut(0, 0, n, n)
             .copy_from(&self.a + &b2dk * &self.c2);
-        a.as_mut().submatrix_mut(0, n, n, k).copy_from(&self.b2 * ck);
-        a.as_mut().submatrix_mut(n, 0, k, n).copy_from(bk * &self.c2);
+        a.as_mut()
+            .submatrix_mut(0, n, n, k)
+            .copy_from(&self.b2 * ck);
+        a.as_mut()
+            .submatrix_mut(n, 0, k, n)
+            .copy_from(bk * &self.c2);
         a.as_mut().submatrix_mut(n, n, k, k).copy_from(ak);
         let mut b = Mat::zeros(n + k, nw);
         b.as_mut()
             .submatrix_mut(0, 0, n, nw)
             .copy_from(&self.b1 + &b2dk * &self.d21);
-        b.as_mut().submatrix_mut(n, 0, k, nw).copy_from(bk * &self.d21);
+        b.as_mut()
+            .submatrix_mut(n, 0, k, nw)
+            .copy_from(bk * &self.d21);
         let mut c = Mat::zeros(nz, n + k);
         c.as_mut()
             .submatrix_mut(0, 0, nz, n)
             .copy_from(&self.c1 + &d12dk * &self.c2);
-        c.as_mut().submatrix_mut(0, n, nz, k).copy_from(&self.d12 * ck);
+        c.as_mut()
+            .submatrix_mut(0, n, nz, k)
+            .copy_from(&self.d12 * ck);
         let d = &self.d11 + &d12dk * &self.d21;
         ClosedLoop { a, b, c, d }
     }
@@ -217,12 +225,11 @@ impl AffineLoop {
         if rmax == 0.0 {
             return Ok((0.0, vec![0.0; self.shape.len()]));
         }
-        let left = cl
-            .a
-            .transpose()
-            .to_owned()
-            .eigen()
-            .map_err(|_| HinfError::EigenFailure)?;
+        let left =
+            cl.a.transpose()
+                .to_owned()
+                .eigen()
+                .map_err(|_| HinfError::EigenFailure)?;
         let sl = left.S().column_vector();
         let jl = (0..nk)
             .min_by(|&i, &j| (sl[i] - lam).norm().total_cmp(&(sl[j] - lam).norm()))
@@ -292,7 +299,11 @@ mod tests {
     #[test]
     fn affine_loop_matches_the_lft() {
         let p = plant();
-        let s = Shape { order: 2, nmeas: 1, ncon: 1 };
+        let s = Shape {
+            order: 2,
+            nmeas: 1,
+            ncon: 1,
+        };
         let x = [0.1, 0.2, -0.3, 0.4, 0.3, 0.1, -0.2, -0.1, 0.5];
         let k = s.controller(&x, p.sys.sample_time).unwrap();
         let lp = AffineLoop::new(&p, s);
@@ -318,7 +329,11 @@ mod tests {
     #[test]
     fn gradients_match_finite_differences() {
         let p = plant();
-        let s = Shape { order: 1, nmeas: 1, ncon: 1 };
+        let s = Shape {
+            order: 1,
+            nmeas: 1,
+            ncon: 1,
+        };
         let x = [-0.4, 0.3, 0.5, 0.2];
         let lp = AffineLoop::new(&p, s);
         let hinf = |x: &[f64]| {
@@ -338,9 +353,17 @@ mod tests {
             xp[i] += h;
             xm[i] -= h;
             let fd = (hinf(&xp).0.value - hinf(&xm).0.value) / (2.0 * h);
-            assert!((fd - g[i]).abs() <= 1e-6 * gnorm, "H∞ {i}: {fd} vs {}", g[i]);
+            assert!(
+                (fd - g[i]).abs() <= 1e-6 * gnorm,
+                "H∞ {i}: {fd} vs {}",
+                g[i]
+            );
             let fd = (rho(&xp) - rho(&xm)) / (2.0 * h);
-            assert!((fd - gr[i]).abs() <= 1e-6 * rnorm, "ρ {i}: {fd} vs {}", gr[i]);
+            assert!(
+                (fd - gr[i]).abs() <= 1e-6 * rnorm,
+                "ρ {i}: {fd} vs {}",
+                gr[i]
+            );
         }
     }
 }

@@ -89,7 +89,11 @@ impl Shape {
 /// `C = E C_K`, `D = E D_K`.
 ///
 /// Errors: [`HinfError::IllPosedLoop`] when `I + s D_K D₂₂` is singular.
-pub fn shift_feedthrough(k: &StateSpace, d22: &Mat<f64>, sign: f64) -> Result<StateSpace, HinfError> {
+pub fn shift_feedthrough(
+    k: &StateSpace,
+    d22: &Mat<f64>,
+    sign: f64,
+) -> Result<StateSpace, HinfError> {
     if d22.norm_max() == 0.0 {
         return Ok(k.clone());
     }
@@ -111,12 +115,17 @@ mod tests {
     // shifting by +D₂₂ then −D₂₂ restores the controller (to rounding, 1e-13).
     #[test]
     fn parameters_round_trip_and_shift_inverts() {
-        let s = Shape { order: 2, nmeas: 1, ncon: 2 };
+        let s = Shape {
+            order: 2,
+            nmeas: 1,
+            ncon: 2,
+        };
         let x: Vec<f64> = (0..s.len()).map(|i| 0.1 * i as f64 - 0.4).collect();
         let k = s.controller(&x, SampleTime::Discrete(0.1)).unwrap();
         assert_eq!(s.params(&k), x);
         let d22 = Mat::from_fn(1, 2, |_, j| 0.3 + j as f64);
-        let back = shift_feedthrough(&shift_feedthrough(&k, &d22, 1.0).unwrap(), &d22, -1.0).unwrap();
+        let back =
+            shift_feedthrough(&shift_feedthrough(&k, &d22, 1.0).unwrap(), &d22, -1.0).unwrap();
         for (p, q) in s.params(&back).iter().zip(&x) {
             assert!((p - q).abs() <= 1e-13, "{p} vs {q}");
         }

@@ -67,7 +67,10 @@ mod tests {
     #[test]
     fn analytic_hulls() {
         let (d, lam) = min_norm_in_hull(&[vec![1.0, 1.0], vec![1.0, -1.0]]);
-        assert!((d - 1.0).abs() <= 1e-12 && (lam[0] - 0.5).abs() <= 1e-12, "{d} {lam:?}");
+        assert!(
+            (d - 1.0).abs() <= 1e-12 && (lam[0] - 0.5).abs() <= 1e-12,
+            "{d} {lam:?}"
+        );
         let (d, _) = min_norm_in_hull(&[vec![1.0, 0.0], vec![-1.0, 1.0], vec![-1.0, -1.0]]);
         assert!(d <= 1e-7, "{d}");
         // a point nearest to a vertex: (2, 0), (3, 1) → (2, 0)

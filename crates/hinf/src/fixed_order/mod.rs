@@ -335,7 +335,8 @@ fn run_start(
         }
         let r = minimize(|x| obj.hinf(x), o.x.clone(), &base)?;
         let gained = o.f - r.f > opts.f_tol * o.f;
-        let (iterations, evaluations) = (o.iterations + r.iterations, o.evaluations + r.evaluations);
+        let (iterations, evaluations) =
+            (o.iterations + r.iterations, o.evaluations + r.evaluations);
         o = if r.f <= o.f { r } else { o };
         o.iterations = iterations;
         o.evaluations = evaluations;
@@ -444,7 +445,11 @@ pub fn hinfstruct_from(
                 best_spectral_radius: f64::NAN,
             });
         }
-        r.gamma = r.plants.iter().map(|p| p.closed_loop_norm).fold(0.0, f64::max);
+        r.gamma = r
+            .plants
+            .iter()
+            .map(|p| p.closed_loop_norm)
+            .fold(0.0, f64::max);
         r.notes.push(format!(
             "continuous plants solved through the Cayley map with w0 = {w0:.6e} rad/s"
         ));
@@ -518,13 +523,21 @@ pub fn hinfstruct_from(
     let mut order_idx: Vec<usize> = (0..runs.len())
         .filter(|&i| reports[i].gamma.is_finite())
         .collect();
-    order_idx.sort_by(|&i, &j| reports[i].gamma.total_cmp(&reports[j].gamma).then(i.cmp(&j)));
+    order_idx.sort_by(|&i, &j| {
+        reports[i]
+            .gamma
+            .total_cmp(&reports[j].gamma)
+            .then(i.cmp(&j))
+    });
     for i in order_idx {
         let Ok((o, _, _)) = &runs[i] else { continue };
         let k = controller_of(shape, &o.x, plants)?;
         let checked = verify(plants, &k)?;
         if checked.iter().all(|p| p.closed_loop_norm.is_finite()) {
-            let gamma = checked.iter().map(|p| p.closed_loop_norm).fold(0.0, f64::max);
+            let gamma = checked
+                .iter()
+                .map(|p| p.closed_loop_norm)
+                .fold(0.0, f64::max);
             return Ok(HinfstructResult {
                 controller: k,
                 gamma,

@@ -77,8 +77,20 @@ fn to_order(k: &StateSpace, order: usize, rng: &mut ChaCha8Rng) -> Option<StateS
         (false, false) if i == j => 0.5,
         _ => 0.0,
     });
-    let b = Mat::from_fn(order, k.ninputs(), |i, j| if i < n { k.b[(i, j)] } else { eps * u() });
-    let c = Mat::from_fn(k.noutputs(), order, |i, j| if j < n { k.c[(i, j)] } else { eps * u() });
+    let b = Mat::from_fn(order, k.ninputs(), |i, j| {
+        if i < n {
+            k.b[(i, j)]
+        } else {
+            eps * u()
+        }
+    });
+    let c = Mat::from_fn(k.noutputs(), order, |i, j| {
+        if j < n {
+            k.c[(i, j)]
+        } else {
+            eps * u()
+        }
+    });
     StateSpace::new(a, b, c, k.d.clone(), k.sample_time).ok()
 }
 

@@ -30,8 +30,16 @@ fn static_feedback_smooth_analytic_optimum() {
     let p = scalar_plant(0.9, 10.0);
     let r = hinfstruct(&[p], 0, &HinfstructOptions::default()).unwrap();
     let fstar = 2f64.sqrt() / 0.2;
-    assert!((r.gamma - fstar).abs() <= 1e-8 * fstar, "{} vs {fstar}", r.gamma);
-    assert!((r.controller.d[(0, 0)] + 0.1).abs() <= 1e-4, "{:?}", r.controller.d);
+    assert!(
+        (r.gamma - fstar).abs() <= 1e-8 * fstar,
+        "{} vs {fstar}",
+        r.gamma
+    );
+    assert!(
+        (r.controller.d[(0, 0)] + 0.1).abs() <= 1e-4,
+        "{:?}",
+        r.controller.d
+    );
 }
 
 // Reference (analytic): plants a = 0.9 and a = −0.9 with r = 10 and one static gain. For
@@ -96,7 +104,10 @@ fn mismatched_plants_are_rejected() {
     .unwrap();
     let q = GeneralizedPlant::new(sys, 1, 1).unwrap();
     let e = hinfstruct(&[p, q], 0, &HinfstructOptions::default()).unwrap_err();
-    assert!(e.to_string().contains("nz (performance outputs) = 1"), "{e}");
+    assert!(
+        e.to_string().contains("nz (performance outputs) = 1"),
+        "{e}"
+    );
     let e = hinfstruct(&[], 0, &HinfstructOptions::default()).unwrap_err();
     assert!(e.to_string().contains("no plant"), "{e}");
 }

@@ -53,9 +53,9 @@ pub fn output_weight(theta0: f64) -> Weight {
 /// The overrides of the robust design (on top of the harmonic scenario).
 pub fn overrides(theta0: f64) -> Vec<String> {
     let wy = match output_weight(theta0) {
-        Weight::Discrete { num, den } => format!(
-            "synthesis.w_y={{ kind = \"discrete\", num = {num:?}, den = {den:?} }}"
-        ),
+        Weight::Discrete { num, den } => {
+            format!("synthesis.w_y={{ kind = \"discrete\", num = {num:?}, den = {den:?} }}")
+        }
         _ => unreachable!("output_weight is discrete"),
     };
     vec![
@@ -174,7 +174,9 @@ pub fn run(
             jobs.push((format!("tip {x}"), sc.clone(), Some(t.clone())));
         }
     }
-    let out = timed(times, "robust: nonlinear FEM simulations", || run_all(&jobs));
+    let out = timed(times, "robust: nonlinear FEM simulations", || {
+        run_all(&jobs)
+    });
     let find = |l: String| out.iter().find(|o| o.label == l);
     let mut rows = Vec::new();
     for (i, &x) in EVAL_LOCATIONS.iter().enumerate() {
@@ -191,7 +193,10 @@ pub fn run(
             tip_stable: t.is_some_and(|o| o.stable),
             peak_sensitivity: margins.map(|m| m.0),
             disk_margin: margins.map(|m| m.1),
-            tip_peak_sensitivity: m.zip(tip).and_then(|(g, t)| loop_margins(g, t)).map(|m| m.0),
+            tip_peak_sensitivity: m
+                .zip(tip)
+                .and_then(|(g, t)| loop_margins(g, t))
+                .map(|m| m.0),
         });
     }
     let dr = d.as_ref().expect("designed");
@@ -223,12 +228,22 @@ pub fn run(
         "robust.stable_everywhere",
         "the robust controller is stable on the nonlinear FEM at x_c = 0.5 … 1.0 m",
         "future work (§V)",
-        list(&|r| if r.robust_stable { "stable".into() } else { "unstable".into() }),
+        list(&|r| {
+            if r.robust_stable {
+                "stable".into()
+            } else {
+                "unstable".into()
+            }
+        }),
         "",
         Verdict::from_bool(rows.iter().all(|r| r.robust_stable)),
         format!(
             "tip-only design: {}",
-            list(&|r| if r.tip_stable { "stable".into() } else { "unstable".into() })
+            list(&|r| if r.tip_stable {
+                "stable".into()
+            } else {
+                "unstable".into()
+            })
         ),
     ));
     claims.push(Claim::new(
@@ -237,10 +252,10 @@ pub fn run(
         "future work (§V)",
         list(&|r| fmt_opt(r.robust_attenuation, 1)),
         "",
-        Verdict::from_bool(
-            rows.iter()
-                .all(|r| r.robust_attenuation.is_some_and(|a| a >= TARGET_ATTENUATION)),
-        ),
+        Verdict::from_bool(rows.iter().all(|r| {
+            r.robust_attenuation
+                .is_some_and(|a| a >= TARGET_ATTENUATION)
+        })),
         format!(
             "tip-only design: {}",
             list(&|r| fmt_opt(r.tip_attenuation, 1))
@@ -252,10 +267,10 @@ pub fn run(
         "future work (§V)",
         list(&|r| fmt_opt(r.peak_sensitivity, 2)),
         "",
-        Verdict::from_bool(
-            rows.iter()
-                .all(|r| r.peak_sensitivity.is_some_and(|s| s <= TARGET_PEAK_SENSITIVITY)),
-        ),
+        Verdict::from_bool(rows.iter().all(|r| {
+            r.peak_sensitivity
+                .is_some_and(|s| s <= TARGET_PEAK_SENSITIVITY)
+        })),
         format!(
             "disk margin alpha: {}; tip-only design ||S||_inf: {}",
             list(&|r| fmt_opt(r.disk_margin, 3)),
