@@ -117,12 +117,12 @@ pub fn minimize<E>(
         }
         let mut d: Vec<f64> = (0..n).map(|i| -dot(&h[i * n..(i + 1) * n], &g)).collect();
         let mut slope = dot(&g, &d);
-        if !(slope < 0.0) {
+        if slope.is_nan() || slope >= 0.0 {
             // the inverse Hessian lost definiteness to rounding: restart from steepest descent
             identity(&mut h, 1.0);
             d = g.iter().map(|v| -v).collect();
             slope = dot(&g, &d);
-            if !(slope < 0.0) {
+            if slope.is_nan() || slope >= 0.0 {
                 break Stop::Optimal;
             }
         }
@@ -135,7 +135,9 @@ pub fn minimize<E>(
             let xt: Vec<f64> = x.iter().zip(&d).map(|(a, b)| a + t * b).collect();
             let (ft, gt) = eval(&xt)?;
             evaluations += 1;
-            if !(ft < f + C1 * t * slope) {
+            // NaN or +∞ (an unstable loop) fails Armijo too
+            let armijo = ft < f + C1 * t * slope;
+            if !armijo {
                 hi = t;
             } else if dot(&gt, &d) < C2 * slope {
                 lo = t;

@@ -77,7 +77,7 @@ impl Shape {
             Mat::from_fn(k, k, |i, j| at(nu + i, ny + j)),
             Mat::from_fn(k, ny, |i, j| at(nu + i, j)),
             Mat::from_fn(nu, k, |i, j| at(i, ny + j)),
-            Mat::from_fn(nu, ny, |i, j| at(i, j)),
+            Mat::from_fn(nu, ny, at),
             t,
         )?)
     }

@@ -39,7 +39,7 @@ pub fn min_norm_in_hull(g: &[Vec<f64>]) -> (f64, Vec<f64>) {
             .max_by(|&i, &j| grad[i].total_cmp(&grad[j]))
             .unwrap_or(s);
         let gap = grad[v] - grad[s];
-        if !(gap > 1e-15 * scale) || s == v {
+        if gap.is_nan() || gap <= 1e-15 * scale || s == v {
             break;
         }
         let curv = q[s][s] - 2.0 * q[s][v] + q[v][v];

@@ -311,7 +311,7 @@ fn run_start(
         let o = minimize(|x| obj.spectral_radius(x), x0, &s)?;
         (o.x, o.f, o.iterations)
     };
-    if !(rho < target) {
+    if rho.is_nan() || rho >= target {
         return Ok((
             bfgs::Outcome {
                 x,
@@ -389,7 +389,7 @@ pub fn verify(plants: &[GeneralizedPlant], k: &StateSpace) -> Result<Vec<PlantRe
             } else {
                 cl.stability_measure()?.exp()
             };
-            if !(rho < 1.0) {
+            if rho.is_nan() || rho >= 1.0 {
                 return Ok(PlantResult {
                     closed_loop_norm: f64::INFINITY,
                     peak_frequency: f64::NAN,
