@@ -60,6 +60,17 @@ def controller_write(
     method: Optional[str] = None,
     interconnection: Optional[str] = None,
 ) -> None: ...
+def hinfstruct(
+    plants: List[Tuple[F64, F64, F64, F64]],
+    dt: float,
+    nmeas: int,
+    ncon: int,
+    order: int,
+    random_starts: int = 3,
+    seed: int = 0,
+    reduced_starts: bool = True,
+    max_iterations: int = 500,
+) -> Tuple[str, Matrices]: ...
 def arx(
     u: F64,
     y: F64,

@@ -6,8 +6,9 @@
 
 use hinf::interconnect::Interconnection;
 use hinf::weights::Weight;
-use hinf::Method;
+use hinf::HinfstructOptions;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
 /// `[identification]`: the random-input experiment and the order sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -42,6 +43,20 @@ impl Default for IdentificationConfig {
     }
 }
 
+/// `synthesis.method`: hinf's full-order methods, or the fixed-order multi-model search.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum SynthesisMethod {
+    /// Riccati γ-iteration (`hinf::hinfsyn`, default).
+    #[default]
+    Riccati,
+    /// LMIs (`hinf::hinfsyn` with `method = lmi`, feature `sdp`).
+    Lmi,
+    /// `hinf::hinfstruct`: a controller of order `synthesis.controller_order`, minimizing the
+    /// largest closed-loop H∞ norm over the design models of `synthesis.robust_over`.
+    FixedOrder,
+}
+
 /// `[synthesis]`: weights, interconnection and γ search.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -52,7 +67,16 @@ pub struct SynthesisConfig {
     pub w_y: Weight,
     /// Input weight (§IV.A: `1/(q + 0.01)`).
     pub w_u: Weight,
-    pub method: Method,
+    pub method: SynthesisMethod,
+    /// Controller order of `method = "fixed-order"` (default 4: the harmonic robust design's
+    /// order, below the limit of 6).
+    pub controller_order: usize,
+    /// One design model per value of one scenario key, e.g.
+    /// `{ "actuator.location" = [0.5, 0.7, 0.9, 1.0] }` (fixed-order only; empty: the
+    /// scenario's own model).
+    pub robust_over: BTreeMap<String, Vec<toml::Value>>,
+    /// Options of the fixed-order search (`hinf::HinfstructOptions`).
+    pub fixed_order: HinfstructOptions,
     /// Design at `(1 + δ) γ_opt`: 1 % keeps the controller well conditioned and is the
     /// "near-optimal" controller of the end-to-end test.
     pub design_margin: f64,
@@ -68,7 +92,10 @@ impl Default for SynthesisConfig {
             interconnection: Interconnection::Weighted,
             w_y: Weight::paper_wy(),
             w_u: Weight::paper_wu(),
-            method: Method::Riccati,
+            method: SynthesisMethod::Riccati,
+            controller_order: 4,
+            robust_over: BTreeMap::new(),
+            fixed_order: HinfstructOptions::default(),
             design_margin: 0.01,
             rel_tol: 1e-6,
             order: None,

@@ -9,6 +9,7 @@
 pub mod claims;
 mod flutter;
 mod harmonic;
+pub mod robust;
 
 use crate::output::{csv_columns, write_atomic};
 use crate::Scenario;
