@@ -257,9 +257,9 @@ fn reproduce(
     let which: repro::Case = case.parse().map_err(errors::scenario)?;
     detached(py, || {
         let r = repro::reproduce(which, &overrides).map_err(errors::scenario)?;
-        repro::write(&r, &out_dir).map_err(|e| {
-            pyo3::exceptions::PyOSError::new_err(format!("{}: {e}", out_dir.display()))
-        })?;
+        // The error names the file that could not be written.
+        repro::write(&r, &out_dir)
+            .map_err(|e| pyo3::exceptions::PyOSError::new_err(e.to_string()))?;
         json(&r)
     })
 }

@@ -302,10 +302,32 @@ pub(crate) fn in_range(
     if value.is_finite() && value >= lo && value <= hi {
         Ok(())
     } else {
+        // An unbounded side prints as an inequality, not as a 309-digit f64::MAX.
+        let interval = if hi >= f64::MAX {
+            format!("a finite number >= {lo}")
+        } else {
+            format!("[{lo}, {hi}]")
+        };
         Err(FemError::InvalidParameter {
             name: name.to_string(),
             value: value.to_string(),
-            allowed: format!("[{lo}, {hi}] {unit}").trim_end().to_string(),
+            allowed: format!("{interval} {unit}").trim_end().to_string(),
+        })
+    }
+}
+
+/// A point load or measurement location on the beam, `x ∈ (0, L]`: at the clamp `x = 0` the
+/// Hermite shape functions vanish, so an actuator there does nothing and a sensor reads 0.
+fn on_beam(name: &str, value: f64, length: f64) -> Result<(), FemError> {
+    if value.is_finite() && value > 0.0 && value <= length {
+        Ok(())
+    } else {
+        Err(FemError::InvalidParameter {
+            name: name.to_string(),
+            value: value.to_string(),
+            allowed: format!(
+                "(0, {length}] m, i.e. on the beam past the clamp at x = 0 (beam.length = {length} m)"
+            ),
         })
     }
 }
@@ -423,6 +445,19 @@ impl AeroConfig {
     }
 }
 
+impl SimulationConfig {
+    pub fn validate(&self) -> Result<(), FemError> {
+        if self.samples == 0 {
+            return Err(FemError::InvalidParameter {
+                name: "simulation.samples".into(),
+                value: "0".into(),
+                allowed: "an integer >= 1".into(),
+            });
+        }
+        finite("simulation.initial_impulse", self.initial_impulse)
+    }
+}
+
 impl ModelConfig {
     /// Validate every section; the first problem found is returned.
     pub fn validate(&self) -> Result<(), FemError> {
@@ -442,8 +477,8 @@ impl ModelConfig {
         finite("disturbance.amplitude", d.amplitude)?;
         finite("disturbance.omega_per_sample", d.omega_per_sample)?;
         finite("disturbance.scale", d.scale)?;
-        in_range("actuator.location", self.actuator.location, 0.0, l, "m")?;
-        in_range("sensor.location", self.sensor.location, 0.0, l, "m")?;
+        on_beam("actuator.location", self.actuator.location, l)?;
+        on_beam("sensor.location", self.sensor.location, l)?;
         positive("sampling.dt", self.sampling.dt, "s")?;
         if self.sampling.substeps == 0 {
             return Err(FemError::InvalidParameter {

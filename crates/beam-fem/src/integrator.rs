@@ -175,7 +175,9 @@ impl AlphaIntegrator {
             vf: z.clone(),
             am: z.clone(),
             r: z,
-            residuals: Vec::with_capacity(max_iter + 1),
+            // Room for a typical step's iterations; a step that needs more grows the history,
+            // so a huge `newton_max_iter` never turns into a huge allocation up front.
+            residuals: Vec::with_capacity(max_iter.saturating_add(1).min(64)),
             force_average: 0.0,
             steps: 0,
             newton_iterations: 0,

@@ -23,7 +23,70 @@ pub enum Weight {
     Gain { value: f64 },
 }
 
+/// Leading zeros stripped: the coefficients from the highest nonzero power down.
+fn trimmed(c: &[f64]) -> &[f64] {
+    let first = c.iter().position(|&x| x != 0.0).unwrap_or(c.len());
+    &c[first..]
+}
+
 impl Weight {
+    /// Check the coefficients before any realization, naming the scenario key `key`
+    /// (e.g. `synthesis.w_y`) and its field: both polynomials present and finite, a nonzero
+    /// denominator, a nonzero weight (a zero `W` removes its channel from `z`, and the "optimal"
+    /// controller is then `K = 0` with γ = 0), and properness (deg num ≤ deg den).
+    pub fn validate(&self, key: &str) -> Result<(), HinfError> {
+        let bad = |field: &str, value: String, allowed: &str| {
+            Err(HinfError::InvalidOption {
+                name: format!("{key}.{field}"),
+                value,
+                allowed: allowed.into(),
+            })
+        };
+        let (num, den) = match self {
+            Weight::Gain { value } => {
+                if !(value.is_finite() && *value != 0.0) {
+                    return bad(
+                        "value",
+                        value.to_string(),
+                        "a finite nonzero gain (a zero weight makes the design trivial: K = 0, γ = 0)",
+                    );
+                }
+                return Ok(());
+            }
+            Weight::Discrete { num, den } | Weight::Continuous { num, den, .. } => (num, den),
+        };
+        for (field, c) in [("num", num), ("den", den)] {
+            if c.iter().any(|x| !x.is_finite()) {
+                return bad(field, format!("{c:?}"), "finite coefficients");
+            }
+        }
+        if trimmed(den).is_empty() {
+            return bad(
+                "den",
+                format!("{den:?}"),
+                "a nonzero polynomial (coefficients in descending powers, e.g. [1.0, 0.01])",
+            );
+        }
+        if trimmed(num).is_empty() {
+            return bad(
+                "num",
+                format!("{num:?}"),
+                "a nonzero polynomial (a zero weight makes the design trivial: K = 0, γ = 0)",
+            );
+        }
+        let (dn, dd) = (trimmed(num).len() - 1, trimmed(den).len() - 1);
+        if dn > dd {
+            return bad(
+                "num",
+                format!("{num:?}"),
+                &format!(
+                    "degree <= the denominator's degree {dd} (a proper weight), got degree {dn}"
+                ),
+            );
+        }
+        Ok(())
+    }
+
     /// Realization with sample time `t` (a `Discrete` weight requires discrete `t`;
     /// a `Continuous` weight is discretized when `t` is discrete and kept otherwise).
     pub fn to_ss(&self, t: SampleTime) -> Result<StateSpace, HinfError> {

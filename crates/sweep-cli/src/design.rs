@@ -3,7 +3,7 @@
 //! option) and the discrete H∞ controller from `hinf`.
 
 use crate::identification::IdentificationReport;
-use crate::Scenario;
+use crate::{Scenario, ScenarioError};
 use hinf::interconnect::{implemented_controller, paper_literal, weighted, Interconnection};
 use hinf::weights::Weight;
 use hinf::{HinfsynOptions, Method};
@@ -44,6 +44,35 @@ impl Default for SynthesisConfig {
     }
 }
 
+impl SynthesisConfig {
+    /// Check `[synthesis]` at scenario load, before any stage runs: both weights (coefficients,
+    /// and a realization at the loop's sample time `dt`), the γ-search options under their
+    /// scenario keys. Cross-key rules with `[identification]` are in `Scenario::validate`.
+    pub fn validate(&self, dt: f64) -> Result<(), ScenarioError> {
+        for (key, w) in [("synthesis.w_y", &self.w_y), ("synthesis.w_u", &self.w_u)] {
+            w.validate(key).map_err(|e| ScenarioError::from_option(e, ""))?;
+            w.to_ss(lti::SampleTime::Discrete(dt))
+                .map_err(|e| ScenarioError::Key {
+                    path: key.into(),
+                    message: format!("cannot be realized at sampling.dt = {dt} s: {e}"),
+                })?;
+        }
+        self.hinfsyn_options()
+            .validate()
+            .map_err(|e| ScenarioError::from_option(e, "synthesis."))
+    }
+
+    /// The γ-search options this section sets.
+    pub fn hinfsyn_options(&self) -> HinfsynOptions {
+        HinfsynOptions {
+            method: self.method,
+            rel_tol: self.rel_tol,
+            design_margin: self.design_margin,
+            ..Default::default()
+        }
+    }
+}
+
 /// Errors of the synthesis stage.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -54,6 +83,8 @@ pub enum DesignError {
     Sysid(#[from] sysid::SysidError),
     #[error(transparent)]
     Hinf(#[from] hinf::HinfError),
+    #[error(transparent)]
+    Resources(#[from] crate::resources::ResourceError),
 }
 
 /// The designed controller and how it came about.
@@ -83,6 +114,7 @@ pub fn design(
     scenario: &Scenario,
     identification: &IdentificationReport,
 ) -> Result<DesignReport, DesignError> {
+    crate::resources::design(scenario).check(&crate::resources::Limits::machine())?;
     let syn = &scenario.synthesis;
     let order = syn.order.unwrap_or(identification.selection.order);
     let fit = identification
@@ -105,13 +137,7 @@ pub fn design(
         Interconnection::Weighted => weighted(&g, &wy, &wu)?,
         Interconnection::PaperLiteral => paper_literal(&g, &wy, &wu)?,
     };
-    let opts = HinfsynOptions {
-        method: syn.method,
-        rel_tol: syn.rel_tol,
-        design_margin: syn.design_margin,
-        ..Default::default()
-    };
-    let result = hinf::hinfsyn(&plant.sys, 1, 1, &opts)?;
+    let result = hinf::hinfsyn(&plant.sys, 1, 1, &syn.hinfsyn_options())?;
     let controller = match syn.interconnection {
         Interconnection::Weighted => result.controller.clone(),
         Interconnection::PaperLiteral => implemented_controller(&result.controller, &wy, &wu)?,

@@ -3,7 +3,7 @@
 //! the tip displacement `y_k` is recorded. In the flutter case the aerodynamic load stays on (the
 //! scenario's `aero.enabled`). A second, independent record (seed + 1) is the validation data.
 
-use crate::Scenario;
+use crate::{Scenario, ScenarioError};
 use beam_fem::{FemError, Simulator};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -40,6 +40,48 @@ impl Default for IdentificationConfig {
             max_order: 15,
             selection: sysid::OrderSelection::Paper,
         }
+    }
+}
+
+impl IdentificationConfig {
+    /// Check `[identification]` on its own and against its record lengths, before the
+    /// experiment runs (so a bad `max_order` never costs a simulation).
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        if !(self.sigma.is_finite() && self.sigma > 0.0) {
+            return Err(ScenarioError::Key {
+                path: "identification.sigma".into(),
+                message: format!(
+                    "{} is not allowed: expected a finite number > 0 (N)",
+                    self.sigma
+                ),
+            });
+        }
+        if self.max_order == 0 {
+            return Err(ScenarioError::Key {
+                path: "identification.max_order".into(),
+                message: "0 is not allowed: expected an integer >= 1".into(),
+            });
+        }
+        // Order n has N = T - n rows and 2n unknowns; a determined fit needs N >= 2n + 1,
+        // i.e. T >= 3n + 1 (checked arithmetic: a huge max_order must not wrap around).
+        let need = self.max_order.checked_mul(3).and_then(|m| m.checked_add(1));
+        for (path, n) in [
+            ("identification.samples", self.samples),
+            ("identification.validation_samples", self.validation_samples),
+        ] {
+            let short = need.is_none_or(|need| n < need);
+            if short {
+                let need = need.map_or_else(|| "3 max_order + 1".to_string(), |v| v.to_string());
+                return Err(ScenarioError::Key {
+                    path: path.into(),
+                    message: format!(
+                        "{n} is too short for identification.max_order = {}: expected >= {need}",
+                        self.max_order
+                    ),
+                });
+            }
+        }
+        Ok(())
     }
 }
 

@@ -17,6 +17,8 @@ pub enum IdentificationError {
     Sysid(#[from] sysid::SysidError),
     #[error("identification file {path}: {message}")]
     File { path: String, message: String },
+    #[error(transparent)]
+    Resources(#[from] crate::resources::ResourceError),
 }
 
 /// Everything the identification stage produced. It round-trips through JSON (`aeroctl
@@ -97,6 +99,7 @@ pub fn parse_report(
 
 /// Run the experiment and the sweep on a scenario.
 pub fn identify(scenario: &Scenario) -> Result<IdentificationReport, IdentificationError> {
+    crate::resources::identify(scenario).check(&crate::resources::Limits::machine())?;
     let id = &scenario.identification;
     let estimation = random_input_record(scenario, id.seed, id.sigma, id.samples)?;
     let validation = random_input_record(

@@ -10,8 +10,10 @@ pub mod experiment;
 pub mod identification;
 pub mod output;
 pub mod reproduce;
+pub mod resources;
 pub mod scenario;
 pub mod structural;
 pub mod sweep;
+pub mod sweep_arguments;
 
 pub use scenario::{Scenario, ScenarioError};

@@ -4,8 +4,9 @@ use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use sweep_cli::controller::ControllerFile;
-use sweep_cli::output::write_atomic;
-use sweep_cli::{design, identification, reproduce, structural, sweep, Scenario};
+use sweep_cli::output::OutputSet;
+use sweep_cli::resources::{self, Limits};
+use sweep_cli::{design, identification, reproduce, structural, sweep, sweep_arguments, Scenario};
 
 #[derive(Parser)]
 #[command(
@@ -31,14 +32,23 @@ struct Common {
     /// Print machine-readable JSON on stdout instead of a table.
     #[arg(long)]
     json: bool,
-    /// Folder for output files.
+    /// Folder for output files (written as a set: all of them or none).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Run past the default work budget (sizes whose estimated work exceeds it are refused;
+    /// estimated memory beyond what the machine has is always refused).
+    #[arg(long)]
+    yes: bool,
 }
 
 impl Common {
     fn scenario(&self) -> Result<Scenario> {
         Ok(Scenario::load(&self.case, &self.overrides)?)
+    }
+
+    /// Check `estimate` against the machine's memory and the work budget (unless --yes).
+    fn afford(&self, estimate: &resources::Estimate) -> Result<()> {
+        Ok(estimate.check(&Limits::command_line(self.yes))?)
     }
 }
 
@@ -57,7 +67,7 @@ enum Command {
         #[command(flatten)]
         common: Common,
         /// Largest λ of the trace.
-        #[arg(long, default_value_t = 400.0)]
+        #[arg(long, default_value_t = 400.0, allow_negative_numbers = true)]
         lambda_max: f64,
         /// Number of λ points in the trace.
         #[arg(long, default_value_t = 81)]
@@ -86,10 +96,10 @@ enum Command {
         #[arg(long, default_value = "1..15")]
         orders: String,
         /// Sample time of the data, s.
-        #[arg(long, default_value_t = 5e-3)]
+        #[arg(long, default_value_t = 5e-3, allow_negative_numbers = true)]
         dt: f64,
         /// Fraction of the record held out (at the end) for free-run validation; 0 = none.
-        #[arg(long, default_value_t = 0.0)]
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
         validation_fraction: f64,
         /// Order selection rule: paper, min-one-step, min-validation, aic.
         #[arg(long, default_value = "paper")]
@@ -97,6 +107,9 @@ enum Command {
         /// Print JSON instead of the table.
         #[arg(long)]
         json: bool,
+        /// Run past the default work budget.
+        #[arg(long)]
+        yes: bool,
     },
     /// Identify the model, then synthesize the H∞ controller; writes controller.json to --out.
     Design {
@@ -120,7 +133,7 @@ enum Command {
         #[arg(long, default_value = "riccati")]
         method: String,
         /// Relative tolerance of the γ bisection.
-        #[arg(long, default_value_t = 1e-6)]
+        #[arg(long, default_value_t = 1e-6, allow_negative_numbers = true)]
         rel_tol: f64,
         /// Print JSON (controller A, B, C, D, dt and gamma) instead of a summary.
         #[arg(long)]
@@ -128,6 +141,9 @@ enum Command {
         /// Folder for controller.json.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Run past the default work budget.
+        #[arg(long)]
+        yes: bool,
     },
     /// Sweep any scenario keys over a grid, in parallel and resumable; one JSON line per case
     /// appended to --out (default results/sweep.jsonl) in case order.
@@ -169,6 +185,9 @@ enum Command {
         json: bool,
         #[arg(long, default_value = "results")]
         out: PathBuf,
+        /// Run past the default work budget.
+        #[arg(long)]
+        yes: bool,
     },
     /// Print the fully resolved scenario (every key) as TOML.
     ShowScenario {
@@ -182,11 +201,14 @@ fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {
     Ok(())
 }
 
-fn write_file(dir: &Path, name: &str, contents: &str) -> Result<PathBuf> {
-    let path = dir.join(name);
-    write_atomic(&path, contents.as_bytes())
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(path)
+/// Write `files` (name, contents) into `dir` as one set: all of them or none.
+fn write_files(dir: &Path, files: &[(&str, &str)]) -> Result<()> {
+    let mut set = OutputSet::new(dir)?;
+    for (name, contents) in files {
+        set.add(name, contents.as_bytes())?;
+    }
+    set.commit()?;
+    Ok(())
 }
 
 /// Parse `N`, `A..B` or `A..=B` (both inclusive, as the paper's order axis).
@@ -216,9 +238,21 @@ fn run(cli: Cli) -> Result<()> {
             if count == 0 {
                 anyhow::bail!("--count = 0 is not allowed: expected an integer >= 1");
             }
-            let report = structural::modes(&common.scenario()?, count)?;
+            let scenario = common.scenario()?;
+            common.afford(&resources::modes(&scenario))?;
+            let report = structural::modes(&scenario, count).map_err(|e| match e {
+                // The library's "mode count" is this command's --count.
+                beam_fem::FemError::InvalidParameter {
+                    name,
+                    value,
+                    allowed,
+                } if name == "mode count" => anyhow::anyhow!(
+                    "--count = {value} is not allowed: expected {allowed}"
+                ),
+                other => other.into(),
+            })?;
             if let Some(dir) = &common.out {
-                write_file(dir, "modes.json", &serde_json::to_string_pretty(&report)?)?;
+                write_files(dir, &[("modes.json", &serde_json::to_string_pretty(&report)?)])?;
             }
             if common.json {
                 return print_json(&report);
@@ -246,9 +280,14 @@ fn run(cli: Cli) -> Result<()> {
             lambda_max,
             points,
         } => {
-            let result = structural::flutter(&common.scenario()?, lambda_max, points)?;
+            let scenario = common.scenario()?;
+            common.afford(&resources::flutter(&scenario, points))?;
+            let result = structural::flutter(&scenario, lambda_max, points)?;
             if let Some(dir) = &common.out {
-                write_file(dir, "flutter.json", &serde_json::to_string_pretty(&result)?)?;
+                write_files(
+                    dir,
+                    &[("flutter.json", &serde_json::to_string_pretty(&result)?)],
+                )?;
             }
             if common.json {
                 return print_json(&result);
@@ -268,9 +307,13 @@ fn run(cli: Cli) -> Result<()> {
                 Some(path) => Some(ControllerFile::read(path)?.to_state_space()?),
                 None => None,
             };
+            common.afford(&resources::simulate(
+                &scenario,
+                k.as_ref().map_or(0, |k| k.nstates()),
+            ))?;
             let report = structural::simulate(&scenario, k.as_ref())?;
             if let Some(dir) = &common.out {
-                write_file(dir, "simulate.csv", &report.series.to_csv())?;
+                write_files(dir, &[("simulate.csv", &report.series.to_csv())])?;
             }
             if common.json {
                 return print_json(&report);
@@ -296,14 +339,19 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Identify { common } => {
             let scenario = common.scenario()?;
+            common.afford(&resources::identify(&scenario))?;
             let report = identification::identify(&scenario)?;
             if let Some(dir) = &common.out {
-                write_file(dir, "identification.csv", &report.estimation.to_csv())?;
-                write_file(dir, "validation.csv", &report.validation.to_csv())?;
-                write_file(
+                write_files(
                     dir,
-                    "identification.json",
-                    &serde_json::to_string_pretty(&report)?,
+                    &[
+                        ("identification.csv", &report.estimation.to_csv()),
+                        ("validation.csv", &report.validation.to_csv()),
+                        (
+                            "identification.json",
+                            &serde_json::to_string_pretty(&report)?,
+                        ),
+                    ],
                 )?;
             }
             if common.json {
@@ -324,8 +372,18 @@ fn run(cli: Cli) -> Result<()> {
             validation_fraction,
             select,
             json,
+            yes,
         } => {
             let (min_order, max_order) = parse_orders(&orders)?;
+            if !(dt.is_finite() && dt > 0.0) {
+                anyhow::bail!("--dt = {dt} is not allowed: expected a finite number > 0 (s)");
+            }
+            if !(validation_fraction.is_finite() && (0.0..1.0).contains(&validation_fraction)) {
+                anyhow::bail!(
+                    "--validation-fraction = {validation_fraction} is not allowed: expected a \
+                     number in [0, 1) (the held-out share at the end of the record)"
+                );
+            }
             let rule: sysid::OrderSelection =
                 serde_json::from_value(serde_json::Value::String(select.clone())).map_err(|_| {
                     anyhow::anyhow!(
@@ -337,13 +395,16 @@ fn run(cli: Cli) -> Result<()> {
             let (est, val) = if validation_fraction > 0.0 {
                 let (a, b) = all.split(1.0 - validation_fraction)?;
                 (a, Some(b))
-            } else if validation_fraction == 0.0 {
-                (all, None)
             } else {
-                anyhow::bail!(
-                    "--validation-fraction = {validation_fraction} is not allowed: expected [0, 1)"
-                );
+                (all, None)
             };
+            resources::arx_sweep(
+                "--orders",
+                est.len(),
+                val.as_ref().map_or(0, |v| v.len()),
+                max_order,
+            )
+            .check(&Limits::command_line(yes))?;
             let options = sysid::SweepOptions {
                 min_order,
                 max_order,
@@ -361,6 +422,7 @@ fn run(cli: Cli) -> Result<()> {
             identification: saved,
         } => {
             let scenario = common.scenario()?;
+            common.afford(&resources::design_command(&scenario, saved.is_some()))?;
             let id = match &saved {
                 Some(path) => identification::read_report(path, &scenario)?,
                 None => identification::identify(&scenario)?,
@@ -378,10 +440,9 @@ fn run(cli: Cli) -> Result<()> {
                 ..ControllerFile::from_state_space(&report.controller)
             };
             if let Some(dir) = &common.out {
-                write_file(
+                write_files(
                     dir,
-                    "controller.json",
-                    &serde_json::to_string_pretty(&file)?,
+                    &[("controller.json", &serde_json::to_string_pretty(&file)?)],
                 )?;
             }
             if common.json {
@@ -408,6 +469,7 @@ fn run(cli: Cli) -> Result<()> {
             rel_tol,
             json,
             out,
+            yes,
         } => {
             let method: hinf::Method = serde_json::from_value(serde_json::Value::String(
                 method.clone(),
@@ -417,11 +479,30 @@ fn run(cli: Cli) -> Result<()> {
             })?;
             let text = std::fs::read_to_string(&plant)
                 .with_context(|| format!("--plant {}", plant.display()))?;
+            // The state count sizes the γ search (a file that does not parse is reported by
+            // hinfsyn_from_json below, with its reason).
+            let states = hinf::PlantFile::from_json(&text)
+                .map(|f| f.a.len())
+                .unwrap_or(0);
+            resources::gamma_search("--plant (states)", states.to_string(), states)
+                .check(&Limits::command_line(yes))?;
             let opts = hinf::HinfsynOptions {
                 method,
                 rel_tol,
                 ..Default::default()
             };
+            // Option errors under the command line's names (`rel_tol` is `--rel-tol` here).
+            opts.validate().map_err(|e| match e {
+                hinf::HinfError::InvalidOption {
+                    name,
+                    value,
+                    allowed,
+                } => anyhow::anyhow!(
+                    "--{} = {value} is not allowed: expected {allowed}",
+                    name.replace('_', "-")
+                ),
+                other => other.into(),
+            })?;
             let r = hinf::hinfsyn_from_json(&text, nmeas, ncon, &opts)
                 .with_context(|| format!("--plant {}", plant.display()))?;
             let file = ControllerFile {
@@ -430,10 +511,9 @@ fn run(cli: Cli) -> Result<()> {
                 ..ControllerFile::from_state_space(&r.controller)
             };
             if let Some(dir) = &out {
-                write_file(
+                write_files(
                     dir,
-                    "controller.json",
-                    &serde_json::to_string_pretty(&file)?,
+                    &[("controller.json", &serde_json::to_string_pretty(&file)?)],
                 )?;
             }
             if json {
@@ -466,6 +546,7 @@ fn run(cli: Cli) -> Result<()> {
             out,
         } => {
             use std::io::IsTerminal;
+            sweep_arguments::check(&overrides, &grid)?;
             let opts = sweep::SweepOptions {
                 case: &case,
                 overrides: &overrides,
@@ -488,11 +569,22 @@ fn run(cli: Cli) -> Result<()> {
             overrides,
             json,
             out,
+            yes,
         } => {
             let case: reproduce::Case = case.parse().map_err(anyhow::Error::msg)?;
+            let load = |name: &str, runs: bool| -> Result<Option<Scenario>> {
+                Ok(if runs {
+                    Some(Scenario::load(name, &overrides)?)
+                } else {
+                    None
+                })
+            };
+            let harmonic = load("harmonic", case != reproduce::Case::Flutter)?;
+            let flutter = load("flutter", case != reproduce::Case::Harmonic)?;
+            resources::reproduce(harmonic.as_ref(), flutter.as_ref())
+                .check(&Limits::command_line(yes))?;
             let r = reproduce::reproduce(case, &overrides)?;
-            reproduce::write(&r, &out)
-                .with_context(|| format!("cannot write {}", out.display()))?;
+            reproduce::write(&r, &out)?;
             if json {
                 return print_json(&r);
             }
@@ -520,6 +612,32 @@ fn run(cli: Cli) -> Result<()> {
     Ok(())
 }
 
+/// SIGINT and SIGTERM end the run without leaving a partial output set: both are blocked in
+/// every thread (threads inherit the mask) and taken by one thread with `sigwait`, which
+/// removes this process's staging folders (waiting for a commit in progress) and exits with
+/// the shell's `128 + signal` status.
+#[cfg(unix)]
+fn remove_partial_output_on_signals() {
+    // SAFETY: plain POSIX calls on a local, initialized sigset_t, before any thread is spawned.
+    let set = unsafe {
+        let mut set: libc::sigset_t = std::mem::zeroed();
+        libc::sigemptyset(&mut set);
+        libc::sigaddset(&mut set, libc::SIGINT);
+        libc::sigaddset(&mut set, libc::SIGTERM);
+        libc::pthread_sigmask(libc::SIG_BLOCK, &set, std::ptr::null_mut());
+        set
+    };
+    std::thread::spawn(move || {
+        let mut sig: libc::c_int = 0;
+        // SAFETY: `set` is a valid signal set and `sig` a valid out-pointer.
+        if unsafe { libc::sigwait(&set, &mut sig) } == 0 {
+            sweep_cli::output::remove_live_staging();
+            eprintln!("error: interrupted by signal {sig}; no partial output was left");
+            std::process::exit(128 + sig);
+        }
+    });
+}
+
 fn main() {
     // Parallel work here is per job (rayon over sweep cases and simulations); faer's own
     // threading of small products only adds overhead (see `lti::sequential_dense_kernels`).
@@ -528,7 +646,19 @@ fn main() {
     std::panic::set_hook(Box::new(|info| {
         eprintln!("error: internal error: {info}");
     }));
-    let cli = Cli::parse();
+    #[cfg(unix)]
+    remove_partial_output_on_signals();
+    // Usage errors are one line too (clap's own rendering adds tips and the usage block).
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => e.exit(), // --help, --version
+        Err(e) => {
+            let text = e.render().to_string();
+            let first = text.lines().next().unwrap_or("error: invalid arguments");
+            eprintln!("{first} (see --help)");
+            std::process::exit(2);
+        }
+    };
     match std::panic::catch_unwind(|| run(cli)) {
         Ok(Ok(())) => {}
         Ok(Err(e)) => {

@@ -28,9 +28,19 @@ pub enum ScenarioError {
     UnknownCase(String),
     #[error("cannot read scenario file {path}: {message}")]
     Io { path: String, message: String },
-    #[error("scenario {source_name} is not valid TOML: {message}")]
+    #[error("scenario {source_name} is not valid TOML at line {line}, column {column}: {message}")]
     Syntax {
         source_name: String,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    #[error("scenario {source_name}, line {line}, column {column}: key {path}: {message}")]
+    FileKey {
+        source_name: String,
+        line: usize,
+        column: usize,
+        path: String,
         message: String,
     },
     #[error("override '{0}' is not of the form section.key=value")]
@@ -39,6 +49,26 @@ pub enum ScenarioError {
     Key { path: String, message: String },
     #[error(transparent)]
     Invalid(#[from] beam_fem::FemError),
+}
+
+impl ScenarioError {
+    /// A `hinf` option error under its scenario key (`prefix` + the option's name).
+    pub(crate) fn from_option(e: hinf::HinfError, prefix: &str) -> Self {
+        match e {
+            hinf::HinfError::InvalidOption {
+                name,
+                value,
+                allowed,
+            } => ScenarioError::Key {
+                path: format!("{prefix}{name}"),
+                message: format!("{value} is not allowed: expected {allowed}"),
+            },
+            other => ScenarioError::Key {
+                path: "synthesis".into(),
+                message: other.to_string(),
+            },
+        }
+    }
 }
 
 /// A complete, resolved scenario (see the README for every key).
@@ -74,12 +104,39 @@ impl Scenario {
                 (case.to_string(), text)
             }
         };
+        // The file on its own first, so that its syntax and type errors point at a line and
+        // column; then the overrides on the parsed table.
+        let located = |span: Option<std::ops::Range<usize>>| {
+            let at = span.map_or(0, |r| r.start.min(text.len()));
+            let before = &text[..at];
+            let line = before.matches('\n').count() + 1;
+            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            (line, column)
+        };
         let mut table: toml::Table =
             text.parse()
-                .map_err(|e: toml::de::Error| ScenarioError::Syntax {
-                    source_name: source_name.clone(),
-                    message: e.message().to_string(),
+                .map_err(|e: toml::de::Error| {
+                    let (line, column) = located(e.span());
+                    ScenarioError::Syntax {
+                        source_name: source_name.clone(),
+                        line,
+                        column,
+                        message: e.message().trim_end().to_string(),
+                    }
                 })?;
+        // (The text parsed above, so only a type or key error can come out of this.)
+        let file_only = toml::de::Deserializer::parse(&text)
+            .map(serde_path_to_error::deserialize::<_, Scenario>);
+        if let Ok(Err(e)) = file_only {
+            let (line, column) = located(e.inner().span());
+            return Err(ScenarioError::FileKey {
+                source_name,
+                line,
+                column,
+                path: e.path().to_string(),
+                message: e.inner().message().trim_end().to_string(),
+            });
+        }
         for o in overrides {
             apply_override(&mut table, o)?;
         }
@@ -105,62 +162,20 @@ impl Scenario {
         }
     }
 
-    /// Validate every stage's options together.
+    /// Validate every section (each config type checks itself), then the rules that join
+    /// sections; the first problem found is returned, before any stage runs.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         self.model().validate()?;
-        if self.simulation.samples == 0 {
-            return Err(ScenarioError::Key {
-                path: "simulation.samples".into(),
-                message: "0 is not allowed: expected an integer >= 1".into(),
-            });
-        }
-        if !self.simulation.initial_impulse.is_finite() {
-            return Err(ScenarioError::Key {
-                path: "simulation.initial_impulse".into(),
-                message: format!(
-                    "{} is not allowed: expected a finite number (N s)",
-                    self.simulation.initial_impulse
-                ),
-            });
-        }
+        self.simulation.validate()?;
+        self.identification.validate()?;
+        self.synthesis.validate(self.sampling.dt)?;
         let id = &self.identification;
-        if !(id.sigma.is_finite() && id.sigma > 0.0) {
-            return Err(ScenarioError::Key {
-                path: "identification.sigma".into(),
-                message: format!(
-                    "{} is not allowed: expected a finite number > 0 (N)",
-                    id.sigma
-                ),
-            });
-        }
-        if id.max_order == 0 {
-            return Err(ScenarioError::Key {
-                path: "identification.max_order".into(),
-                message: "0 is not allowed: expected an integer >= 1".into(),
-            });
-        }
         if let Some(n) = self.synthesis.order {
             if n == 0 || n > id.max_order {
                 return Err(ScenarioError::Key {
                     path: "synthesis.order".into(),
                     message: format!(
                         "{n} is not allowed: expected 1 ..= identification.max_order = {}",
-                        id.max_order
-                    ),
-                });
-            }
-        }
-        for (path, n) in [
-            ("identification.samples", id.samples),
-            ("identification.validation_samples", id.validation_samples),
-        ] {
-            // Each order n needs at least 2n + 1 equations beyond its n initial samples.
-            let need = 3 * id.max_order + 1;
-            if n < need {
-                return Err(ScenarioError::Key {
-                    path: path.into(),
-                    message: format!(
-                        "{n} is too short for identification.max_order = {}: expected >= {need}",
                         id.max_order
                     ),
                 });

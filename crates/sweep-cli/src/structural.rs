@@ -3,6 +3,7 @@
 
 use crate::amplitude::{amplitude_stats, AmplitudeStats};
 use crate::controller::RunningController;
+use crate::resources::{self, Limits};
 use crate::Scenario;
 use beam_fem::{FemError, Model, Simulator};
 use serde::Serialize;
@@ -21,6 +22,7 @@ pub struct ModesReport {
 }
 
 pub fn modes(scenario: &Scenario, count: usize) -> Result<ModesReport, FemError> {
+    resources::modes(scenario).check(&Limits::machine())?;
     let mut cfg = scenario.model();
     // Natural frequencies are a structural property: without aerodynamic loading.
     cfg.aero.enabled = false;
@@ -62,6 +64,7 @@ pub fn flutter(
             allowed: "an integer >= 2".into(),
         });
     }
+    resources::flutter(scenario, points).check(&Limits::machine())?;
     let lambdas: Vec<f64> = (0..points)
         .map(|i| lambda_max * i as f64 / (points - 1) as f64)
         .collect();
@@ -112,6 +115,8 @@ pub fn simulate(
     scenario: &Scenario,
     controller: Option<&lti::StateSpace>,
 ) -> Result<SimulationReport, SimulationError> {
+    resources::simulate(scenario, controller.map_or(0, |k| k.nstates()))
+        .check(&Limits::machine())?;
     let cfg = scenario.model();
     let dt = cfg.sampling.dt;
     let mut running = controller
@@ -160,4 +165,6 @@ pub enum SimulationError {
     Fem(#[from] FemError),
     #[error(transparent)]
     Controller(#[from] crate::controller::ControllerError),
+    #[error(transparent)]
+    Resources(#[from] crate::resources::ResourceError),
 }

@@ -11,7 +11,7 @@ mod flutter;
 mod harmonic;
 pub mod outcome;
 
-use crate::output::{csv_columns, write_atomic};
+use crate::output::{csv_columns, OutputError, OutputSet};
 use crate::Scenario;
 use claims::Claim;
 use outcome::Outcome;
@@ -369,14 +369,17 @@ pub fn report_markdown(r: &Reproduction) -> String {
     s
 }
 
-/// Write `report.md`, `results.json` and the figure CSVs into `dir` (each atomically).
-pub fn write(r: &Reproduction, dir: &Path) -> std::io::Result<()> {
+/// Write `report.md`, `results.json` and the figure CSVs into `dir` as one set: all of them
+/// appear together or none does (see [`OutputSet`]).
+pub fn write(r: &Reproduction, dir: &Path) -> Result<(), OutputError> {
+    let mut set = OutputSet::new(dir)?;
     for c in &r.cases {
         for f in &c.figures {
-            write_atomic(&dir.join(&f.file), f.csv.as_bytes())?;
+            set.add(&f.file, f.csv.as_bytes())?;
         }
     }
-    let json = serde_json::to_string_pretty(r).map_err(std::io::Error::other)?;
-    write_atomic(&dir.join("results.json"), json.as_bytes())?;
-    write_atomic(&dir.join("report.md"), report_markdown(r).as_bytes())
+    let json = serde_json::to_string_pretty(r).expect("a reproduction serializes to JSON");
+    set.add("results.json", json.as_bytes())?;
+    set.add("report.md", report_markdown(r).as_bytes())?;
+    set.commit().map(|_| ())
 }

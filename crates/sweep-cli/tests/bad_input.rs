@@ -1,0 +1,304 @@
+//! Issue 16's cases, each as a test: a clean error within 1 s naming the key, no panic, no
+//! abort, no file left behind. (The sweep-file cases — lock, resume, grid expansion — are
+//! tested with the sweep in `tests/sweep.rs`.)
+
+use std::path::Path;
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+/// The issue's bound on a refusal: it must come before any work, not after a long run.
+const PROMPT: Duration = Duration::from_secs(1);
+
+fn aeroctl(args: &[&str]) -> (Output, Duration) {
+    let t = Instant::now();
+    let o = Command::new(env!("CARGO_BIN_EXE_aeroctl"))
+        .args(args)
+        .output()
+        .expect("aeroctl runs");
+    (o, t.elapsed())
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn listing(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// Run `args` with `--out` in a fresh folder; assert a prompt one-line error containing every
+/// string of `needles`, exit code 1 or 2 (never 101 = panic or a signal), nothing written.
+fn refused(args: &[&str], needles: &[&str]) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let mut full = args.to_vec();
+    let takes_out = !matches!(args[0], "show-scenario" | "arx" | "sweep");
+    if takes_out {
+        full.extend(["--out", out.to_str().unwrap()]);
+    }
+    let (o, took) = aeroctl(&full);
+    let err = stderr(&o);
+    assert!(
+        matches!(o.status.code(), Some(1) | Some(2)),
+        "{args:?}: status {:?}, {err}",
+        o.status
+    );
+    assert!(took < PROMPT, "{args:?} took {took:?}: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    assert!(err.starts_with("error"), "{args:?}: {err}");
+    assert!(!err.contains("internal error"), "{args:?}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: expected {n:?} in: {err}");
+    }
+    assert!(listing(dir.path()).is_empty(), "{args:?} left {:?}", listing(dir.path()));
+    err
+}
+
+/// Sizes have upper bounds derived from the model (memory the machine has, the work budget),
+/// checked before any allocation; values are the issue's.
+#[test]
+fn sizes_are_refused_before_any_allocation() {
+    // Work: the dense modal problem on 6002 DOFs is minutes, past the 120 s budget.
+    refused(&["modes", "--set", "beam.elements=3000"], &["beam.elements = 3000", "--yes"]);
+    // Memory: the model alone is terabytes.
+    refused(
+        &["modes", "--set", "beam.elements=1000000000000"],
+        &["beam.elements", "memory"],
+    );
+    refused(
+        &["simulate", "--set", "simulation.samples=1000000000000000"],
+        &["simulation.samples", "memory"],
+    );
+    refused(
+        &["identify", "--set", "identification.samples=100000000000000"],
+        &["identification.samples"],
+    );
+    refused(
+        &[
+            "identify",
+            "--set",
+            "identification.validation_samples=100000000000000",
+            "--set",
+            "identification.samples=100000000000000",
+        ],
+        &["identification."],
+    );
+    refused(
+        &["simulate", "--set", "integrator.newton_max_iter=1000000000000000"],
+        &["integrator.newton_max_iter", "--yes"],
+    );
+    refused(
+        &["simulate", "--set", "sampling.substeps=1000000000000"],
+        &["sampling.substeps", "--yes"],
+    );
+    refused(
+        &["flutter", "--case", "flutter", "--points", "1000000000000"],
+        &["--points"],
+    );
+    // max_order is checked at load, against the record lengths, before the experiment.
+    let e = refused(
+        &["identify", "--set", "identification.max_order=1000000"],
+        &["identification.max_order = 1000000"],
+    );
+    assert!(!e.contains("12297829382473034412"), "{e}");
+    // ... and a record long enough for it is refused on the sweep's cost.
+    refused(
+        &[
+            "identify",
+            "--set",
+            "identification.max_order=100000",
+            "--set",
+            "identification.samples=400000",
+            "--set",
+            "identification.validation_samples=400000",
+        ],
+        &["identification."],
+    );
+    // The largest values TOML can hold: no overflow anywhere.
+    refused(
+        &["simulate", "--set", "simulation.samples=9223372036854775807"],
+        &["simulation.samples"],
+    );
+    refused(
+        &["identify", "--set", "identification.max_order=9223372036854775807"],
+        &["identification.max_order"],
+    );
+}
+
+/// `--yes` lifts the work budget (not the memory limit): the run is then attempted.
+#[test]
+fn yes_lifts_the_work_budget_only() {
+    let (o, _) = aeroctl(&["modes", "--json", "--yes", "--set", "beam.elements=40"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    refused(
+        &["modes", "--yes", "--set", "beam.elements=1000000000000"],
+        &["beam.elements", "memory"],
+    );
+}
+
+/// Every section is validated at load, `[synthesis]` included, before any stage runs (each
+/// refusal is prompt: `design` would otherwise run the experiment first).
+#[test]
+fn whole_scenario_is_validated_at_load() {
+    refused(&["design", "--set", "synthesis.w_y.num=[]"], &["synthesis.w_y.num"]);
+    refused(&["design", "--set", "synthesis.w_u.num=[0.0]"], &["synthesis.w_u.num"]);
+    refused(
+        &["design", "--set", "synthesis.w_y.den=[0.0, 0.0]"],
+        &["synthesis.w_y.den"],
+    );
+    refused(&["design", "--set", "synthesis.w_u.den=[]"], &["synthesis.w_u.den"]);
+    refused(
+        &["design", "--set", "synthesis.w_y.num=[1.0, 2.0, 3.0, 4.0]"],
+        &["synthesis.w_y.num", "degree"],
+    );
+    refused(&["design", "--set", "synthesis.rel_tol=-1"], &["synthesis.rel_tol"]);
+    refused(
+        &["design", "--set", "synthesis.design_margin=nan"],
+        &["synthesis.design_margin"],
+    );
+    refused(&["identify", "--set", "synthesis.rel_tol=5"], &["synthesis.rel_tol"]);
+    refused(&["design", "--set", "synthesis.order=99"], &["synthesis.order"]);
+    refused(&["simulate", "--set", "actuator.location=0"], &["actuator.location"]);
+    refused(&["simulate", "--set", "sensor.location=0"], &["sensor.location"]);
+    refused(
+        &["simulate", "--set", "disturbance.start=0.8", "--set", "disturbance.end=0.7"],
+        &["disturbance.start"],
+    );
+    refused(
+        &["simulate", "--set", "actuator.location=0.9", "--set", "beam.length=0.5"],
+        &["actuator.location"],
+    );
+}
+
+/// Ranges print as intervals, not as f64::MAX's 309 digits.
+#[test]
+fn unbounded_ranges_print_as_inequalities() {
+    for (args, key) in [
+        (&["modes", "--set", "beam.damping=-1"][..], "beam.damping"),
+        (&["flutter", "--case", "flutter", "--set", "aero.lambda=-5"][..], "aero.lambda"),
+        (&["modes", "--set", "beam.stretching=-5"][..], "beam.stretching"),
+    ] {
+        let e = refused(args, &[key, ">= 0"]);
+        assert!(!e.contains("1797693") && !e.contains("e308"), "{e}");
+    }
+}
+
+/// Negative option values are values (a range error naming the option), and a bad fraction is
+/// reported as given.
+#[test]
+fn option_values_are_reported_as_given() {
+    refused(&["flutter", "--lambda-max", "-1"], &["--lambda-max = -1"]);
+    let dir = tempfile::tempdir().unwrap();
+    let plant = dir.path().join("p.json");
+    std::fs::write(
+        &plant,
+        r#"{"A": [[0.5]], "B": [[1, 1]], "C": [[1], [1]], "D": [[0, 1], [1, 0]], "dt": 0.1}"#,
+    )
+    .unwrap();
+    refused(
+        &["hinfsyn", "--plant", plant.to_str().unwrap(), "--rel-tol", "-1"],
+        &["--rel-tol", "-1"],
+    );
+    let data = dir.path().join("d.csv");
+    std::fs::write(&data, "u,y\n1,0\n0,1\n1,0\n0,1\n1,1\n0,0\n1,0\n0,1\n").unwrap();
+    refused(
+        &["arx", "--data", data.to_str().unwrap(), "--validation-fraction", "1.5"],
+        &["--validation-fraction = 1.5"],
+    );
+    refused(
+        &["arx", "--data", data.to_str().unwrap(), "--dt", "-1"],
+        &["--dt = -1"],
+    );
+    // A usage error from the parser itself is one line too.
+    refused(&["modes", "--count", "-1"], &["--count"]);
+    refused(&["modes", "--bogus"], &["--bogus"]);
+}
+
+/// TOML errors carry line, column and key.
+#[test]
+fn toml_errors_have_line_column_and_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let syntax = dir.path().join("syntax.toml");
+    std::fs::write(&syntax, "[beam]\nlength = 1.0\nelements = = 3\n").unwrap();
+    refused(&["modes", "--case", syntax.to_str().unwrap()], &["line 3", "column"]);
+    let typed = dir.path().join("typed.toml");
+    std::fs::write(&typed, "[beam]\nlength = 1.0\n\nelements = \"six\"\n").unwrap();
+    refused(
+        &["modes", "--case", typed.to_str().unwrap()],
+        &["line 4", "column", "beam.elements"],
+    );
+    let unknown = dir.path().join("unknown.toml");
+    std::fs::write(&unknown, "[beam]\nlenght = 1.0\n").unwrap();
+    refused(
+        &["modes", "--case", unknown.to_str().unwrap()],
+        &["line 2", "beam.lenght"],
+    );
+}
+
+/// A sweep's arguments: one axis per key, and no `--set` of a key the grid also sets.
+#[test]
+fn sweep_arguments_do_not_contradict() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s.jsonl");
+    let o = out.to_str().unwrap();
+    refused(
+        &[
+            "sweep", "--stage", "simulate", "--grid", "actuator.location=0.5,1.0", "--grid",
+            "actuator.location=0.7", "--out", o,
+        ],
+        &["actuator.location", "twice"],
+    );
+    refused(
+        &[
+            "sweep", "--stage", "simulate", "--set", "actuator.location=0.5", "--grid",
+            "actuator.location=0.7,1.0", "--out", o,
+        ],
+        &["actuator.location", "--set"],
+    );
+}
+
+/// Output sets: a failed write names the file; stale temporaries of a dead run are swept by
+/// the next; a SIGTERM mid-run leaves no partial set and no temporary.
+#[test]
+fn output_sets_are_all_or_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    // `--out` under a regular file: the error names the file it could not write.
+    let blocker = dir.path().join("plain");
+    std::fs::write(&blocker, "x").unwrap();
+    let out = blocker.join("sub");
+    let (o, _) = aeroctl(&["modes", "--out", out.to_str().unwrap()]);
+    let e = stderr(&o);
+    assert!(!o.status.success());
+    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+    assert!(e.contains("plain"), "{e}");
+
+    // Leftovers of a dead process (PID 0x7ffffffe is never live) are swept by the next run.
+    let results = dir.path().join("results");
+    std::fs::create_dir(&results).unwrap();
+    std::fs::create_dir(results.join(".aeroctl-tmp-2147483646")).unwrap();
+    std::fs::write(results.join(".aeroctl-tmp-2147483646/modes.json"), "{").unwrap();
+    std::fs::write(results.join(".report.md.tmp-2147483646"), "partial").unwrap();
+    let (o, _) = aeroctl(&["modes", "--out", results.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(listing(&results), ["modes.json"]);
+
+    // SIGTERM while `identify` runs: no output folder, no temporary, exit 128 + 15.
+    let killed = dir.path().join("killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_aeroctl"))
+        .args(["identify", "--out", killed.to_str().unwrap()])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    // SAFETY: signalling our own child by its PID.
+    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) };
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(143), "{status:?}");
+    assert!(!killed.exists());
+    assert_eq!(listing(dir.path()), ["plain", "results"]);
+}

@@ -1,0 +1,31 @@
+//! Property: any `aeroctl` invocation from the random generator (`tests/fuzz/invocation.rs`)
+//! exits 0 or with one stderr line naming a key, option or file — never a panic, an abort, a
+//! run past the budget, or a partial output left behind. 48 seeded cases here (about 10 s);
+//! `examples/fuzz_cli.rs` runs 10⁴ (BENCHMARKS.md, "Bad-input fuzzing").
+
+#[path = "fuzz/invocation.rs"]
+mod invocation;
+
+use proptest::prelude::*;
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 48,
+        failure_persistence: None,
+        rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha,
+        ..ProptestConfig::default()
+    })]
+
+    #[test]
+    fn random_invocations_exit_cleanly(seed in any::<u64>()) {
+        let dir = tempfile::tempdir().unwrap();
+        let args = invocation::invocation(seed, dir.path());
+        let exe = std::path::Path::new(env!("CARGO_BIN_EXE_aeroctl"));
+        let verdict = invocation::run(exe, &args, dir.path());
+        prop_assert!(
+            matches!(verdict, invocation::Verdict::Ok | invocation::Verdict::CleanError),
+            "seed {seed}: aeroctl {}: {verdict:?}",
+            args.join(" ")
+        );
+    }
+}
