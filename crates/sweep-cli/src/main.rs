@@ -59,7 +59,7 @@ enum Command {
         #[command(flatten)]
         common: Common,
         /// Number of modes.
-        #[arg(long, default_value_t = 5)]
+        #[arg(long, default_value_t = 5, allow_negative_numbers = true)]
         count: usize,
     },
     /// Linear flutter boundary: critical λ, flutter frequency, eigenvalue trace vs λ.
@@ -70,7 +70,7 @@ enum Command {
         #[arg(long, default_value_t = 400.0, allow_negative_numbers = true)]
         lambda_max: f64,
         /// Number of λ points in the trace.
-        #[arg(long, default_value_t = 81)]
+        #[arg(long, default_value_t = 81, allow_negative_numbers = true)]
         points: usize,
     },
     /// Sampled-data simulation of the nonlinear FEM, open loop or closed with --controller;
@@ -125,9 +125,9 @@ enum Command {
     Hinfsyn {
         #[arg(long)]
         plant: PathBuf,
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
         nmeas: usize,
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
         ncon: usize,
         /// riccati or lmi.
         #[arg(long, default_value = "riccati")]
@@ -400,6 +400,7 @@ fn run(cli: Cli) -> Result<()> {
             };
             resources::arx_sweep(
                 "--orders",
+                "--data rows",
                 est.len(),
                 val.as_ref().map_or(0, |v| v.len()),
                 max_order,

@@ -334,12 +334,19 @@ pub fn flutter(s: &Scenario, points: usize) -> Estimate {
     e
 }
 
-/// The ARX order sweep `1..=max_order` on `rows` estimation samples (+ `validation` held out).
-pub fn arx_sweep(key: &str, rows: usize, validation: usize, max_order: usize) -> Estimate {
+/// The ARX order sweep `1..=max_order` (set by `order_key`) on `rows` estimation samples
+/// (+ `validation` held out; both set by `samples_key`).
+pub fn arx_sweep(
+    order_key: &str,
+    samples_key: &str,
+    rows: usize,
+    validation: usize,
+    max_order: usize,
+) -> Estimate {
     let mut e = Estimate::default();
     let cols = 2.0 * f(max_order) + 1.0;
     e.push(
-        format!("{key} × samples"),
+        format!("{order_key} × {samples_key}"),
         format!("{max_order} × {}", rows + validation),
         // The regressor and its factor, plus the validation runs' outputs.
         2.0 * f(rows) * cols * 8.0 + f(validation) * 16.0,
@@ -363,6 +370,7 @@ pub fn identify(s: &Scenario) -> Estimate {
     e.add(
         &arx_sweep(
             "identification.max_order",
+            "identification.samples + validation_samples",
             id.samples,
             id.validation_samples,
             id.max_order,

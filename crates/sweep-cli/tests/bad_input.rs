@@ -170,7 +170,10 @@ fn whole_scenario_is_validated_at_load() {
         &["disturbance.start"],
     );
     refused(
-        &["simulate", "--set", "actuator.location=0.9", "--set", "beam.length=0.5"],
+        &[
+            "simulate", "--set", "actuator.location=0.9", "--set", "beam.length=0.5", "--set",
+            "disturbance.start=0.1", "--set", "disturbance.end=0.2",
+        ],
         &["actuator.location"],
     );
 }
