@@ -366,6 +366,31 @@ impl BeamConfig {
             });
         }
         positive("beam.penalty_scale", self.penalty_scale, "")?;
+        // Each value may be finite and the model still not representable: the element
+        // stiffness D/h³ and mass m·h (h = L/N_e) must be normal doubles, or the assembled
+        // matrices are inf or 0 and the first factorization fails without naming a key.
+        let h = self.length / self.elements as f64;
+        let d = self.bending_stiffness();
+        let scales = [
+            d,
+            self.mass_per_length(),
+            d / h.powi(3),
+            self.mass_per_length() * h,
+        ];
+        if !scales.iter().all(|x| x.is_normal() && *x > 0.0) {
+            return Err(FemError::InvalidParameter {
+                name: "beam.length, beam.thickness, beam.youngs_modulus, beam.density".into(),
+                value: format!(
+                    "{}, {}, {}, {} (with beam.elements = {})",
+                    self.length, self.thickness, self.youngs_modulus, self.density, self.elements
+                ),
+                allowed: format!(
+                    "values whose element stiffness D/h^3 = {:e} and mass m h = {:e} are finite \
+                     and nonzero in double precision",
+                    scales[2], scales[3]
+                ),
+            });
+        }
         if let Stretching::Coefficient(c) = self.stretching {
             in_range("beam.stretching", c, 0.0, f64::MAX, "N/m")?;
         }
@@ -430,15 +455,19 @@ impl AeroConfig {
                 positive("aero.a_inf", a, "m/s")?;
             }
             _ => {
+                let show = |v: Option<f64>| v.map_or("unset".to_string(), |x| x.to_string());
                 return Err(FemError::InvalidParameter {
-                    name: "aero".into(),
+                    name: "aero.lambda, aero.mu, aero.p_inf, aero.a_inf".into(),
                     value: format!(
-                        "lambda={:?}, mu={:?}, p_inf={:?}, a_inf={:?}",
-                        self.lambda, self.mu, self.p_inf, self.a_inf
+                        "{}, {}, {}, {}",
+                        show(self.lambda),
+                        show(self.mu),
+                        show(self.p_inf),
+                        show(self.a_inf)
                     ),
                     allowed: "either (lambda, mu) or (p_inf, a_inf), not both and not neither"
                         .into(),
-                })
+                });
             }
         }
         Ok(())

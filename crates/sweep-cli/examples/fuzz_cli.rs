@@ -50,10 +50,10 @@ fn main() {
                 };
                 *tally.lock().unwrap().entry(name).or_default() += 1;
                 if !matches!(verdict, Verdict::Ok | Verdict::CleanError) {
-                    failures
-                        .lock()
-                        .unwrap()
-                        .push(format!("seed {seed}: aeroctl {}: {verdict:?}", argv.join(" ")));
+                    failures.lock().unwrap().push(format!(
+                        "seed {seed}: aeroctl {}: {verdict:?}",
+                        argv.join(" ")
+                    ));
                 }
             });
         }

@@ -50,7 +50,8 @@ impl SynthesisConfig {
     /// scenario keys. Cross-key rules with `[identification]` are in `Scenario::validate`.
     pub fn validate(&self, dt: f64) -> Result<(), ScenarioError> {
         for (key, w) in [("synthesis.w_y", &self.w_y), ("synthesis.w_u", &self.w_u)] {
-            w.validate(key).map_err(|e| ScenarioError::from_option(e, ""))?;
+            w.validate(key)
+                .map_err(|e| ScenarioError::from_option(e, ""))?;
             w.to_ss(lti::SampleTime::Discrete(dt))
                 .map_err(|e| ScenarioError::Key {
                     path: key.into(),

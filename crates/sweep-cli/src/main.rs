@@ -246,13 +246,16 @@ fn run(cli: Cli) -> Result<()> {
                     name,
                     value,
                     allowed,
-                } if name == "mode count" => anyhow::anyhow!(
-                    "--count = {value} is not allowed: expected {allowed}"
-                ),
+                } if name == "mode count" => {
+                    anyhow::anyhow!("--count = {value} is not allowed: expected {allowed}")
+                }
                 other => other.into(),
             })?;
             if let Some(dir) = &common.out {
-                write_files(dir, &[("modes.json", &serde_json::to_string_pretty(&report)?)])?;
+                write_files(
+                    dir,
+                    &[("modes.json", &serde_json::to_string_pretty(&report)?)],
+                )?;
             }
             if common.json {
                 return print_json(&report);
@@ -411,7 +414,9 @@ fn run(cli: Cli) -> Result<()> {
                 max_order,
                 ..Default::default()
             };
-            let result = sysid::sweep(&est, val.as_ref(), &options)?;
+            let result = sysid::sweep(&est, val.as_ref(), &options).with_context(|| {
+                format!("--orders {orders}, --validation-fraction = {validation_fraction}")
+            })?;
             let selection = sysid::select_order(&result, rule)?;
             if json {
                 return print_json(&serde_json::json!({ "sweep": result, "selection": selection }));
@@ -428,7 +433,14 @@ fn run(cli: Cli) -> Result<()> {
                 Some(path) => identification::read_report(path, &scenario)?,
                 None => identification::identify(&scenario)?,
             };
-            let report = design::design(&scenario, &id)?;
+            let syn = &scenario.synthesis;
+            let report = design::design(&scenario, &id).with_context(|| {
+                format!(
+                    "synthesis (synthesis.method = {}, synthesis.interconnection = {})",
+                    serde_json::to_value(syn.method).unwrap_or_default(),
+                    serde_json::to_value(syn.interconnection).unwrap_or_default()
+                )
+            })?;
             let file = ControllerFile {
                 gamma: Some(report.gamma),
                 method: Some(format!("{:?}", report.method).to_lowercase()),
@@ -548,6 +560,8 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             use std::io::IsTerminal;
             sweep_arguments::check(&overrides, &grid)?;
+            sweep_arguments::estimate(&case, &overrides, &grid, stage)
+                .check(&Limits::command_line(yes))?;
             let opts = sweep::SweepOptions {
                 case: &case,
                 overrides: &overrides,

@@ -80,7 +80,10 @@ pub fn sweep_stale(folder: &Path) {
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .collect();
     for name in &names {
-        if let Some(pid) = name.strip_prefix(JOURNAL_PREFIX).and_then(|p| p.parse().ok()) {
+        if let Some(pid) = name
+            .strip_prefix(JOURNAL_PREFIX)
+            .and_then(|p| p.parse().ok())
+        {
             if alive(pid) {
                 continue;
             }

@@ -213,7 +213,13 @@ impl Estimate {
         self.parts.iter().map(|p| p.seconds).sum()
     }
 
-    pub fn push(&mut self, key: impl Into<String>, value: impl Into<String>, bytes: f64, seconds: f64) {
+    pub fn push(
+        &mut self,
+        key: impl Into<String>,
+        value: impl Into<String>,
+        bytes: f64,
+        seconds: f64,
+    ) {
         self.parts.push(Part {
             key: key.into(),
             value: value.into(),
@@ -280,7 +286,12 @@ fn f(n: usize) -> f64 {
 pub fn model(s: &Scenario) -> Estimate {
     let mut e = Estimate::default();
     let ne = s.beam.elements;
-    e.push("beam.elements", ne.to_string(), f(ne) * BYTES_PER_ELEMENT, 0.0);
+    e.push(
+        "beam.elements",
+        ne.to_string(),
+        f(ne) * BYTES_PER_ELEMENT,
+        0.0,
+    );
     e
 }
 
@@ -324,7 +335,12 @@ pub fn flutter(s: &Scenario, points: usize) -> Estimate {
     let n2 = 4.0 * (f(s.beam.elements) + 1.0);
     let modes = f(beam_fem::flutter::FLUTTER_TRACE_MODES);
     // Dense K, M, K⁻¹M, the 2n × 2n matrix and the eigen-solver's complex workspace.
-    e.push("beam.elements", s.beam.elements.to_string(), 8.0 * n2 * n2 * 8.0, 0.0);
+    e.push(
+        "beam.elements",
+        s.beam.elements.to_string(),
+        8.0 * n2 * n2 * 8.0,
+        0.0,
+    );
     e.push(
         "--points × beam.elements",
         format!("{points} × {}", s.beam.elements),
@@ -399,7 +415,9 @@ fn weight_states(w: &hinf::weights::Weight) -> usize {
     use hinf::weights::Weight;
     match w {
         Weight::Gain { .. } => 0,
-        Weight::Discrete { den, .. } | Weight::Continuous { den, .. } => den.len().saturating_sub(1),
+        Weight::Discrete { den, .. } | Weight::Continuous { den, .. } => {
+            den.len().saturating_sub(1)
+        }
     }
 }
 
@@ -475,7 +493,11 @@ mod tests {
         let h = Scenario::load("harmonic", &[]).unwrap();
         let f = Scenario::load("flutter", &[]).unwrap();
         let e = reproduce(Some(&h), Some(&f));
-        assert!(e.seconds() < DEFAULT_WORK_BUDGET_SECONDS / 2.0, "{}", e.seconds());
+        assert!(
+            e.seconds() < DEFAULT_WORK_BUDGET_SECONDS / 2.0,
+            "{}",
+            e.seconds()
+        );
         let lim = Limits {
             memory_bytes: Some(1e9),
             seconds: Some(DEFAULT_WORK_BUDGET_SECONDS),
@@ -494,14 +516,16 @@ mod tests {
         };
         let s = Scenario::load("harmonic", &["beam.elements=3000".into()]).unwrap();
         let err = modes(&s).check(&lim).unwrap_err().to_string();
-        assert!(err.contains("beam.elements = 3000") && err.contains("--yes"), "{err}");
-        let s = Scenario::load(
-            "harmonic",
-            &[format!("simulation.samples={}", i64::MAX)],
-        )
-        .unwrap();
+        assert!(
+            err.contains("beam.elements = 3000") && err.contains("--yes"),
+            "{err}"
+        );
+        let s = Scenario::load("harmonic", &[format!("simulation.samples={}", i64::MAX)]).unwrap();
         let err = simulate(&s, 0).check(&lim).unwrap_err().to_string();
-        assert!(err.contains("simulation.samples") && err.contains("memory"), "{err}");
+        assert!(
+            err.contains("simulation.samples") && err.contains("memory"),
+            "{err}"
+        );
         assert!(!err.contains("e308"), "{err}");
     }
 

@@ -113,17 +113,15 @@ impl Scenario {
             let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
             (line, column)
         };
-        let mut table: toml::Table =
-            text.parse()
-                .map_err(|e: toml::de::Error| {
-                    let (line, column) = located(e.span());
-                    ScenarioError::Syntax {
-                        source_name: source_name.clone(),
-                        line,
-                        column,
-                        message: e.message().trim_end().to_string(),
-                    }
-                })?;
+        let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            let (line, column) = located(e.span());
+            ScenarioError::Syntax {
+                source_name: source_name.clone(),
+                line,
+                column,
+                message: e.message().trim_end().to_string(),
+            }
+        })?;
         // (The text parsed above, so only a type or key error can come out of this.)
         let file_only = toml::de::Deserializer::parse(&text)
             .map(serde_path_to_error::deserialize::<_, Scenario>);

@@ -66,7 +66,8 @@ pub fn flutter(
     }
     resources::flutter(scenario, points).check(&Limits::machine())?;
     let lambdas: Vec<f64> = (0..points)
-        .map(|i| lambda_max * i as f64 / (points - 1) as f64)
+        // The fraction first: λ_max · i could overflow for a huge (finite) λ_max.
+        .map(|i| lambda_max * (i as f64 / (points - 1) as f64))
         .collect();
     beam_fem::flutter_analysis(&scenario.model(), &lambdas)
 }

@@ -55,7 +55,11 @@ fn refused(args: &[&str], needles: &[&str]) -> String {
     for n in needles {
         assert!(err.contains(n), "{args:?}: expected {n:?} in: {err}");
     }
-    assert!(listing(dir.path()).is_empty(), "{args:?} left {:?}", listing(dir.path()));
+    assert!(
+        listing(dir.path()).is_empty(),
+        "{args:?} left {:?}",
+        listing(dir.path())
+    );
     err
 }
 
@@ -64,7 +68,10 @@ fn refused(args: &[&str], needles: &[&str]) -> String {
 #[test]
 fn sizes_are_refused_before_any_allocation() {
     // Work: the dense modal problem on 6002 DOFs is minutes, past the 120 s budget.
-    refused(&["modes", "--set", "beam.elements=3000"], &["beam.elements = 3000", "--yes"]);
+    refused(
+        &["modes", "--set", "beam.elements=3000"],
+        &["beam.elements = 3000", "--yes"],
+    );
     // Memory: the model alone is terabytes.
     refused(
         &["modes", "--set", "beam.elements=1000000000000"],
@@ -75,7 +82,11 @@ fn sizes_are_refused_before_any_allocation() {
         &["simulation.samples", "memory"],
     );
     refused(
-        &["identify", "--set", "identification.samples=100000000000000"],
+        &[
+            "identify",
+            "--set",
+            "identification.samples=100000000000000",
+        ],
         &["identification.samples"],
     );
     refused(
@@ -89,7 +100,11 @@ fn sizes_are_refused_before_any_allocation() {
         &["identification."],
     );
     refused(
-        &["simulate", "--set", "integrator.newton_max_iter=1000000000000000"],
+        &[
+            "simulate",
+            "--set",
+            "integrator.newton_max_iter=1000000000000000",
+        ],
         &["integrator.newton_max_iter", "--yes"],
     );
     refused(
@@ -121,11 +136,19 @@ fn sizes_are_refused_before_any_allocation() {
     );
     // The largest values TOML can hold: no overflow anywhere.
     refused(
-        &["simulate", "--set", "simulation.samples=9223372036854775807"],
+        &[
+            "simulate",
+            "--set",
+            "simulation.samples=9223372036854775807",
+        ],
         &["simulation.samples"],
     );
     refused(
-        &["identify", "--set", "identification.max_order=9223372036854775807"],
+        &[
+            "identify",
+            "--set",
+            "identification.max_order=9223372036854775807",
+        ],
         &["identification.max_order"],
     );
 }
@@ -145,34 +168,71 @@ fn yes_lifts_the_work_budget_only() {
 /// refusal is prompt: `design` would otherwise run the experiment first).
 #[test]
 fn whole_scenario_is_validated_at_load() {
-    refused(&["design", "--set", "synthesis.w_y.num=[]"], &["synthesis.w_y.num"]);
-    refused(&["design", "--set", "synthesis.w_u.num=[0.0]"], &["synthesis.w_u.num"]);
+    refused(
+        &["design", "--set", "synthesis.w_y.num=[]"],
+        &["synthesis.w_y.num"],
+    );
+    refused(
+        &["design", "--set", "synthesis.w_u.num=[0.0]"],
+        &["synthesis.w_u.num"],
+    );
     refused(
         &["design", "--set", "synthesis.w_y.den=[0.0, 0.0]"],
         &["synthesis.w_y.den"],
     );
-    refused(&["design", "--set", "synthesis.w_u.den=[]"], &["synthesis.w_u.den"]);
+    refused(
+        &["design", "--set", "synthesis.w_u.den=[]"],
+        &["synthesis.w_u.den"],
+    );
     refused(
         &["design", "--set", "synthesis.w_y.num=[1.0, 2.0, 3.0, 4.0]"],
         &["synthesis.w_y.num", "degree"],
     );
-    refused(&["design", "--set", "synthesis.rel_tol=-1"], &["synthesis.rel_tol"]);
+    refused(
+        &["design", "--set", "synthesis.rel_tol=-1"],
+        &["synthesis.rel_tol"],
+    );
     refused(
         &["design", "--set", "synthesis.design_margin=nan"],
         &["synthesis.design_margin"],
     );
-    refused(&["identify", "--set", "synthesis.rel_tol=5"], &["synthesis.rel_tol"]);
-    refused(&["design", "--set", "synthesis.order=99"], &["synthesis.order"]);
-    refused(&["simulate", "--set", "actuator.location=0"], &["actuator.location"]);
-    refused(&["simulate", "--set", "sensor.location=0"], &["sensor.location"]);
     refused(
-        &["simulate", "--set", "disturbance.start=0.8", "--set", "disturbance.end=0.7"],
+        &["identify", "--set", "synthesis.rel_tol=5"],
+        &["synthesis.rel_tol"],
+    );
+    refused(
+        &["design", "--set", "synthesis.order=99"],
+        &["synthesis.order"],
+    );
+    refused(
+        &["simulate", "--set", "actuator.location=0"],
+        &["actuator.location"],
+    );
+    refused(
+        &["simulate", "--set", "sensor.location=0"],
+        &["sensor.location"],
+    );
+    refused(
+        &[
+            "simulate",
+            "--set",
+            "disturbance.start=0.8",
+            "--set",
+            "disturbance.end=0.7",
+        ],
         &["disturbance.start"],
     );
     refused(
         &[
-            "simulate", "--set", "actuator.location=0.9", "--set", "beam.length=0.5", "--set",
-            "disturbance.start=0.1", "--set", "disturbance.end=0.2",
+            "simulate",
+            "--set",
+            "actuator.location=0.9",
+            "--set",
+            "beam.length=0.5",
+            "--set",
+            "disturbance.start=0.1",
+            "--set",
+            "disturbance.end=0.2",
         ],
         &["actuator.location"],
     );
@@ -183,8 +243,14 @@ fn whole_scenario_is_validated_at_load() {
 fn unbounded_ranges_print_as_inequalities() {
     for (args, key) in [
         (&["modes", "--set", "beam.damping=-1"][..], "beam.damping"),
-        (&["flutter", "--case", "flutter", "--set", "aero.lambda=-5"][..], "aero.lambda"),
-        (&["modes", "--set", "beam.stretching=-5"][..], "beam.stretching"),
+        (
+            &["flutter", "--case", "flutter", "--set", "aero.lambda=-5"][..],
+            "aero.lambda",
+        ),
+        (
+            &["modes", "--set", "beam.stretching=-5"][..],
+            "beam.stretching",
+        ),
     ] {
         let e = refused(args, &[key, ">= 0"]);
         assert!(!e.contains("1797693") && !e.contains("e308"), "{e}");
@@ -204,13 +270,25 @@ fn option_values_are_reported_as_given() {
     )
     .unwrap();
     refused(
-        &["hinfsyn", "--plant", plant.to_str().unwrap(), "--rel-tol", "-1"],
+        &[
+            "hinfsyn",
+            "--plant",
+            plant.to_str().unwrap(),
+            "--rel-tol",
+            "-1",
+        ],
         &["--rel-tol", "-1"],
     );
     let data = dir.path().join("d.csv");
     std::fs::write(&data, "u,y\n1,0\n0,1\n1,0\n0,1\n1,1\n0,0\n1,0\n0,1\n").unwrap();
     refused(
-        &["arx", "--data", data.to_str().unwrap(), "--validation-fraction", "1.5"],
+        &[
+            "arx",
+            "--data",
+            data.to_str().unwrap(),
+            "--validation-fraction",
+            "1.5",
+        ],
         &["--validation-fraction = 1.5"],
     );
     refused(
@@ -228,7 +306,10 @@ fn toml_errors_have_line_column_and_key() {
     let dir = tempfile::tempdir().unwrap();
     let syntax = dir.path().join("syntax.toml");
     std::fs::write(&syntax, "[beam]\nlength = 1.0\nelements = = 3\n").unwrap();
-    refused(&["modes", "--case", syntax.to_str().unwrap()], &["line 3", "column"]);
+    refused(
+        &["modes", "--case", syntax.to_str().unwrap()],
+        &["line 3", "column"],
+    );
     let typed = dir.path().join("typed.toml");
     std::fs::write(&typed, "[beam]\nlength = 1.0\n\nelements = \"six\"\n").unwrap();
     refused(
@@ -251,15 +332,29 @@ fn sweep_arguments_do_not_contradict() {
     let o = out.to_str().unwrap();
     refused(
         &[
-            "sweep", "--stage", "simulate", "--grid", "actuator.location=0.5,1.0", "--grid",
-            "actuator.location=0.7", "--out", o,
+            "sweep",
+            "--stage",
+            "simulate",
+            "--grid",
+            "actuator.location=0.5,1.0",
+            "--grid",
+            "actuator.location=0.7",
+            "--out",
+            o,
         ],
         &["actuator.location", "twice"],
     );
     refused(
         &[
-            "sweep", "--stage", "simulate", "--set", "actuator.location=0.5", "--grid",
-            "actuator.location=0.7,1.0", "--out", o,
+            "sweep",
+            "--stage",
+            "simulate",
+            "--set",
+            "actuator.location=0.5",
+            "--grid",
+            "actuator.location=0.7,1.0",
+            "--out",
+            o,
         ],
         &["actuator.location", "--set"],
     );

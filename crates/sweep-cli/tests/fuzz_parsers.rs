@@ -10,8 +10,31 @@ use sweep_cli::scenario::BUILTIN;
 use sweep_cli::Scenario;
 
 const TOKENS: &[&str] = &[
-    "=", "[", "]", "{", "}", ",", "\"", "\n", "#", ".", "-", "nan", "inf", "1e308", "-1", "0",
-    "18446744073709551616", "true", "[beam]", "[[x]]", "elements", "= []", "\u{0}", "é", "\\",
+    "=",
+    "[",
+    "]",
+    "{",
+    "}",
+    ",",
+    "\"",
+    "\n",
+    "#",
+    ".",
+    "-",
+    "nan",
+    "inf",
+    "1e308",
+    "-1",
+    "0",
+    "18446744073709551616",
+    "true",
+    "[beam]",
+    "[[x]]",
+    "elements",
+    "= []",
+    "\u{0}",
+    "é",
+    "\\",
 ];
 
 /// A mutation of `text`: `edits` of (position, kind, token) applied in turn.
@@ -28,13 +51,22 @@ fn mutate(text: &str, edits: &[(usize, u8, usize)]) -> String {
             }
             2 => {
                 // Delete from here to the end of the line.
-                let end = s[at..].iter().position(|&c| c == '\n').map_or(s.len(), |e| at + e);
+                let end = s[at..]
+                    .iter()
+                    .position(|&c| c == '\n')
+                    .map_or(s.len(), |e| at + e);
                 s.drain(at..end);
             }
             _ => {
                 // Duplicate the line that contains `at`.
-                let start = s[..at].iter().rposition(|&c| c == '\n').map_or(0, |b| b + 1);
-                let end = s[at..].iter().position(|&c| c == '\n').map_or(s.len(), |e| at + e);
+                let start = s[..at]
+                    .iter()
+                    .rposition(|&c| c == '\n')
+                    .map_or(0, |b| b + 1);
+                let end = s[at..]
+                    .iter()
+                    .position(|&c| c == '\n')
+                    .map_or(s.len(), |e| at + e);
                 let line: Vec<char> = s[start..end].to_vec();
                 s.splice(end..end, std::iter::once('\n').chain(line));
             }

@@ -18,12 +18,31 @@ pub const BUDGET: Duration = Duration::from_secs(20);
 
 /// Scenario keys with a generator of plausible values (small, so valid runs are quick).
 const KEYS: &[(&str, &[&str])] = &[
-    ("beam.elements", &["4", "8", "0", "-3", "3000", "1000000000000", "9223372036854775807", "2.5", "x"]),
-    ("beam.length", &["1", "0", "-1", "nan", "inf", "1e308", "\"a\""]),
+    (
+        "beam.elements",
+        &[
+            "4",
+            "8",
+            "0",
+            "-3",
+            "3000",
+            "1000000000000",
+            "9223372036854775807",
+            "2.5",
+            "x",
+        ],
+    ),
+    (
+        "beam.length",
+        &["1", "0", "-1", "nan", "inf", "1e308", "\"a\""],
+    ),
     ("beam.thickness", &["0.002", "0", "-0.002", "nan"]),
     ("beam.damping", &["0.05", "-1", "inf"]),
     ("beam.poisson", &["0.3", "0.5", "-1", "2"]),
-    ("beam.stretching", &["stretching", "none", "-5", "1e5", "bogus"]),
+    (
+        "beam.stretching",
+        &["stretching", "none", "-5", "1e5", "bogus"],
+    ),
     ("beam.clamp", &["penalty", "eliminate", "glue"]),
     ("beam.penalty_scale", &["1e4", "0", "-1"]),
     ("aero.enabled", &["true", "false", "3"]),
@@ -40,10 +59,16 @@ const KEYS: &[(&str, &[&str])] = &[
     ("sampling.substeps", &["2", "5", "0", "1000000000000"]),
     ("integrator.rho_inf", &["0.9", "1.5", "-0.1"]),
     ("integrator.newton_tol", &["1e-10", "0", "-1"]),
-    ("integrator.newton_max_iter", &["20", "0", "1000000000000000"]),
+    (
+        "integrator.newton_max_iter",
+        &["20", "0", "1000000000000000"],
+    ),
     ("simulation.samples", &["50", "0", "1000000000000000", "-1"]),
     ("simulation.initial_impulse", &["0", "1e-5", "nan"]),
-    ("identification.samples", &["200", "10", "0", "100000000000000"]),
+    (
+        "identification.samples",
+        &["200", "10", "0", "100000000000000"],
+    ),
     ("identification.validation_samples", &["100", "5", "0"]),
     ("identification.max_order", &["3", "0", "40", "1000000"]),
     ("identification.sigma", &["1e-4", "0", "-1"]),
@@ -53,9 +78,18 @@ const KEYS: &[(&str, &[&str])] = &[
     ("synthesis.rel_tol", &["1e-6", "0", "-1", "5"]),
     ("synthesis.design_margin", &["0.01", "-1", "nan"]),
     ("synthesis.method", &["riccati", "lmi", "magic"]),
-    ("synthesis.interconnection", &["weighted", "paper-literal", "x"]),
-    ("synthesis.w_y.num", &["[7.75, -7.75]", "[]", "[0.0]", "[1, 2, 3, 4]", "[nan]"]),
-    ("synthesis.w_y.den", &["[1.0, -0.99, 0.98]", "[0.0, 0.0]", "[]", "[1.0]"]),
+    (
+        "synthesis.interconnection",
+        &["weighted", "paper-literal", "x"],
+    ),
+    (
+        "synthesis.w_y.num",
+        &["[7.75, -7.75]", "[]", "[0.0]", "[1, 2, 3, 4]", "[nan]"],
+    ),
+    (
+        "synthesis.w_y.den",
+        &["[1.0, -0.99, 0.98]", "[0.0, 0.0]", "[]", "[1.0]"],
+    ),
     ("synthesis.w_u.den", &["[1.0, 0.01]", "[0]", "[1, 2]"]),
     ("synthesis.w_u.kind", &["discrete", "gain", "continuous"]),
     ("beam.lenght", &["2"]),
@@ -63,7 +97,21 @@ const KEYS: &[(&str, &[&str])] = &[
 ];
 
 /// Option values for the commands' own options.
-const NUMBERS: &[&str] = &["1", "0", "-1", "2", "5", "1.5", "-0.5", "1e-6", "nan", "inf", "1e308", "abc", "1000000000000"];
+const NUMBERS: &[&str] = &[
+    "1",
+    "0",
+    "-1",
+    "2",
+    "5",
+    "1.5",
+    "-0.5",
+    "1e-6",
+    "nan",
+    "inf",
+    "1e308",
+    "abc",
+    "1000000000000",
+];
 
 fn pick<'a>(rng: &mut ChaCha8Rng, xs: &[&'a str]) -> &'a str {
     xs[rng.random_range(0..xs.len())]
@@ -141,10 +189,14 @@ pub fn invocation(seed: u64, dir: &Path) -> Vec<String> {
         "hinfsyn" => {
             let plant = dir.join("plant.json");
             let text = match rng.random_range(0..4) {
-                0 => r#"{"A": [[0.5]], "B": [[1, 1]], "C": [[1], [1]], "D": [[0, 1], [1, 0]], "dt": 0.1}"#,
+                0 => {
+                    r#"{"A": [[0.5]], "B": [[1, 1]], "C": [[1], [1]], "D": [[0, 1], [1, 0]], "dt": 0.1}"#
+                }
                 1 => r#"{"A": [[0.5, 1]], "B": [[1]], "C": [[1]], "D": [[0]], "dt": 0.1}"#,
                 2 => r#"{"A": [[nan]]}"#,
-                _ => r#"{"A": [[0.9]], "B": [[1, 1]], "C": [[1], [1]], "D": [[0, 0], [0, 0]], "dt": -1}"#,
+                _ => {
+                    r#"{"A": [[0.9]], "B": [[1, 1]], "C": [[1], [1]], "D": [[0, 0], [0, 0]], "dt": -1}"#
+                }
             };
             std::fs::write(&plant, text).expect("scratch plant file");
             args.extend([s("--plant"), plant.display().to_string()]);
@@ -165,7 +217,13 @@ pub fn invocation(seed: u64, dir: &Path) -> Vec<String> {
     }
     args.extend(SMALL.iter().map(|a| s(a)));
     if rng.random_bool(0.2) {
-        args.extend([s("--case"), s(pick(&mut rng, &["flutter", "harmonic", "nosuch", "missing.toml"]))]);
+        args.extend([
+            s("--case"),
+            s(pick(
+                &mut rng,
+                &["flutter", "harmonic", "nosuch", "missing.toml"],
+            )),
+        ]);
         if args.last().is_some_and(|c| c == "flutter") {
             // The flutter case at T_s = 1 ms: keep its records as short as the others.
             args.extend(["--set", "simulation.samples=60"].map(s));
@@ -248,9 +306,9 @@ fn names_something(line: &str, args: &[String]) -> bool {
     let key = words.iter().any(|w| {
         let parts: Vec<&str> = w.split('.').collect();
         parts.len() >= 2
-            && parts.iter().all(|p| {
-                !p.is_empty() && p.chars().all(|c| c.is_ascii_lowercase() || c == '_')
-            })
+            && parts
+                .iter()
+                .all(|p| !p.is_empty() && p.chars().all(|c| c.is_ascii_lowercase() || c == '_'))
     });
     let option = words.iter().any(|w| w.starts_with("--") && w.len() > 2);
     let file = args
@@ -258,6 +316,8 @@ fn names_something(line: &str, args: &[String]) -> bool {
         .filter(|a| a.contains('/') || a.ends_with(".toml"))
         .any(|a| line.contains(a.as_str()));
     let case = line.contains("unknown case");
+    // "scenario key NAME: unknown field": a section name is a key too.
+    let key = key || line.contains("scenario key ");
     key || option || file || case
 }
 
@@ -314,10 +374,15 @@ pub fn run(exe: &Path, args: &[String], dir: &Path) -> Verdict {
 /// A temporary file or folder of aeroctl's left in `dir` or its `out` folder.
 fn stray_files(dir: &Path) -> Option<String> {
     for d in [dir.to_path_buf(), dir.join("out")] {
-        let Ok(entries) = std::fs::read_dir(&d) else { continue };
+        let Ok(entries) = std::fs::read_dir(&d) else {
+            continue;
+        };
         for e in entries.flatten() {
             let name = e.file_name().to_string_lossy().into_owned();
-            if name.contains("aeroctl-tmp-") || name.contains("aeroctl-commit-") || name.contains(".tmp-") {
+            if name.contains("aeroctl-tmp-")
+                || name.contains("aeroctl-commit-")
+                || name.contains(".tmp-")
+            {
                 return Some(d.join(name).display().to_string());
             }
         }
