@@ -201,6 +201,27 @@ fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {
     Ok(())
 }
 
+/// A scenario enum's name as written in the TOML (`"paper"` → `paper`).
+fn name_of<T: serde::Serialize>(v: &T) -> String {
+    match serde_json::to_value(v) {
+        Ok(serde_json::Value::String(s)) => s,
+        other => other.map(|v| v.to_string()).unwrap_or_default(),
+    }
+}
+
+/// The identification stage, its errors under the keys that steer it (a failed order
+/// selection names `identification.selection` and the orders swept).
+fn identify(scenario: &Scenario) -> Result<identification::IdentificationReport> {
+    let id = &scenario.identification;
+    identification::identify(scenario).with_context(|| {
+        format!(
+            "identification (identification.selection = {}, identification.max_order = {})",
+            name_of(&id.selection),
+            id.max_order
+        )
+    })
+}
+
 /// Write `files` (name, contents) into `dir` as one set: all of them or none.
 fn write_files(dir: &Path, files: &[(&str, &str)]) -> Result<()> {
     let mut set = OutputSet::new(dir)?;
@@ -343,7 +364,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Identify { common } => {
             let scenario = common.scenario()?;
             common.afford(&resources::identify(&scenario))?;
-            let report = identification::identify(&scenario)?;
+            let report = identify(&scenario)?;
             if let Some(dir) = &common.out {
                 write_files(
                     dir,
@@ -431,14 +452,14 @@ fn run(cli: Cli) -> Result<()> {
             common.afford(&resources::design_command(&scenario, saved.is_some()))?;
             let id = match &saved {
                 Some(path) => identification::read_report(path, &scenario)?,
-                None => identification::identify(&scenario)?,
+                None => identify(&scenario)?,
             };
             let syn = &scenario.synthesis;
             let report = design::design(&scenario, &id).with_context(|| {
                 format!(
                     "synthesis (synthesis.method = {}, synthesis.interconnection = {})",
-                    serde_json::to_value(syn.method).unwrap_or_default(),
-                    serde_json::to_value(syn.interconnection).unwrap_or_default()
+                    name_of(&syn.method),
+                    name_of(&syn.interconnection)
                 )
             })?;
             let file = ControllerFile {
