@@ -11,8 +11,8 @@
 //! - **memory**: the machine's available memory (`MemAvailable` of `/proc/meminfo`); past it a
 //!   run would abort on a failed allocation, so it is always refused;
 //! - **work**: a default budget of [`DEFAULT_WORK_BUDGET_SECONDS`] estimated single-core
-//!   seconds, four times the default `aeroctl reproduce` estimate (about 30 s); `--yes` on the
-//!   command line lifts it.
+//!   seconds, about 2.4 times the estimate for the default `aeroctl reproduce --case all`
+//!   (≈ 50 s; it measures 15 s idle); `--yes` on the command line lifts it.
 //!
 //! The refusal names the key (the part with the largest share), its value, the estimate and
 //! how to go past it.
