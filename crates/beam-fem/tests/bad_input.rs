@@ -35,6 +35,9 @@ fn every_bad_input_names_its_parameter() {
         ("beam.damping", Box::new(|c| c.beam.damping = -0.1)),
         ("actuator.location", Box::new(|c| c.actuator.location = 1.2)),
         ("sensor.location", Box::new(|c| c.sensor.location = -0.1)),
+        // At the clamp the shape functions vanish: no control authority, a zero measurement.
+        ("actuator.location", Box::new(|c| c.actuator.location = 0.0)),
+        ("sensor.location", Box::new(|c| c.sensor.location = 0.0)),
         ("disturbance.start", Box::new(|c| c.disturbance.start = 0.9)),
         (
             "disturbance.amplitude",
