@@ -12,8 +12,10 @@ pub mod identification;
 pub mod outcome;
 pub mod output;
 pub mod reproduce;
+pub mod resources;
 pub mod scenario;
 pub mod structural;
 pub mod sweep;
+pub mod sweep_arguments;
 
 pub use scenario::{Scenario, ScenarioError};
