@@ -37,26 +37,13 @@ __all__ = [
     "arx",
     "reproduce",
     "sweep",
+    "grid_cases",
+    "run_case",
+    "read_rows",
 ]
 
 
 # --------------------------------------------------------------------------- scenarios
-
-
-def _override_value(value: Any) -> str:
-    """A Python value in the ``--set key=value`` syntax (TOML literals, bare words, ``none``)."""
-    if value is None:
-        return "none"
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, (int, float, np.integer, np.floating)):
-        return repr(float(value)) if isinstance(value, (float, np.floating)) else str(int(value))
-    if isinstance(value, str):
-        return value
-    raise InputError(
-        f"override value {value!r} of type {type(value).__name__} is not allowed: "
-        "expected a number, a bool, a string or None"
-    )
 
 
 class Scenario:
@@ -87,7 +74,7 @@ class Scenario:
     def with_(self, **overrides: Any) -> "Scenario":
         """A copy with ``section.key = value`` overrides; ``beam__elements=40`` means
         ``beam.elements=40`` (keyword names cannot hold dots) and ``None`` removes a key."""
-        extra = [f"{k.replace('__', '.')}={_override_value(v)}" for k, v in overrides.items()]
+        extra = [_core.override_spec(k.replace("__", "."), v) for k, v in overrides.items()]
         return Scenario(self.case, self.overrides + tuple(extra))
 
     def to_toml(self) -> str:
@@ -504,41 +491,114 @@ def reproduce(
     return json.loads(_core.reproduce(case, list(overrides), os.fspath(out_dir)))
 
 
-def _grid_specs(grid: Union[Mapping[str, Any], Sequence[str]]) -> List[str]:
+GridLike = Union[Mapping[str, Any], Sequence[str]]
+
+
+def _grid(grid: GridLike) -> List[str]:
+    """``--grid`` specs: a mapping's axes are formatted by Rust (``_core.grid_spec``), strings
+    pass through; both are parsed only by the Rust grid parser."""
     if isinstance(grid, Mapping):
-        specs = []
-        for key, values in grid.items():
-            if isinstance(values, (str, range)) or not hasattr(values, "__iter__"):
-                values = [values] if not isinstance(values, range) else list(values)
-            specs.append(f"{key}={','.join(_override_value(v) for v in values)}")
-        return specs
-    return list(grid)
+        return [_core.grid_spec(str(key), values) for key, values in grid.items()]
+    if isinstance(grid, str):
+        return [grid]
+    return [str(g) for g in grid]
+
+
+def _overrides(overrides: Union[Mapping[str, Any], Sequence[str]]) -> List[str]:
+    if isinstance(overrides, Mapping):
+        return [_core.override_spec(str(k), v) for k, v in overrides.items()]
+    if isinstance(overrides, str):
+        return [overrides]
+    return [str(o) for o in overrides]
+
+
+def grid_cases(
+    grid: GridLike,
+    scenario: ScenarioLike = "harmonic",
+    stage: str = "pipeline",
+    max_cases: int = 1000,
+    yes: bool = False,
+) -> "_core.SweepPlan":
+    """The cases of a sweep, enumerated by Rust exactly as ``aeroctl sweep`` does: a sequence
+    (``len(plan)``, ``plan[i]`` = case ``i``'s grid overrides, first axis slowest) with the
+    sweep's stable ``id`` and ``header``. The grid is sized before it is expanded: more than
+    ``max_cases`` cases raise unless ``yes``; a case is decoded from its index on demand."""
+    s = _scenario(scenario)
+    return _core.SweepPlan(s.case, list(s.overrides), _grid(grid), stage, max_cases, yes)
+
+
+def run_case(
+    scenario: ScenarioLike = "harmonic",
+    overrides: Union[Mapping[str, Any], Sequence[str]] = (),
+    stage: str = "pipeline",
+    index: int = 0,
+) -> Dict[str, Any]:
+    """One sweep case: the row ``aeroctl sweep`` writes for ``scenario`` + ``overrides`` at
+    ``stage`` (keys ``index``, ``overrides``, ``selected_order``, ``gamma``,
+    ``open_loop_amplitude``, ``closed_loop_amplitude``, ``attenuation``, ``closed_loop_stable``,
+    ``error``), computed by the same Rust function with the GIL released. A case that fails on
+    valid input returns a row with ``error``; a bad scenario raises :class:`ScenarioError`."""
+    s = _scenario(scenario)
+    return json.loads(_core.run_case(s.case, list(s.overrides), _overrides(overrides), stage, index))
+
+
+def read_rows(path: Union[str, os.PathLike]) -> List[Dict[str, Any]]:
+    """The rows of a sweep file (its first line, the header, left out)."""
+    lines = [json.loads(line) for line in Path(path).read_text().splitlines() if line.strip()]
+    return lines[1:]
+
+
+def _rows_table(rows: List[Dict[str, Any]]) -> Any:
+    try:
+        import pandas  # optional dependency
+    except ImportError:
+        return rows
+    return pandas.DataFrame(rows)
 
 
 def sweep(
-    grid: Union[Mapping[str, Any], Sequence[str]],
+    grid: GridLike,
     jobs: Optional[int] = None,
     scenario: ScenarioLike = "harmonic",
     stage: str = "pipeline",
     out: Optional[Union[str, os.PathLike]] = None,
     max_cases: int = 1000,
+    yes: bool = False,
+    executor: str = "rayon",
+    client: Any = None,
+    chunk: Optional[int] = None,
+    **dask_options: Any,
 ) -> Any:
     """Run every case of the product ``grid`` (``{"actuator.location": [0.5, 0.7]}`` or
-    ``["actuator.location=0.5,0.7"]``) on ``jobs`` threads (``aeroctl sweep``).
+    ``["actuator.location=0.5,0.7"]``), like ``aeroctl sweep``.
+
+    ``executor="rayon"`` runs the cases on ``jobs`` threads of this process (default: all
+    cores). ``executor="dask"`` sends them in tasks of ``chunk`` cases to the Dask
+    ``distributed.Client`` ``client`` (a ``LocalCluster`` of ``jobs`` worker processes when
+    None; see :func:`aeroctl.cluster.sweep` for ``dask_options``: ``scheduler``, ``retries``,
+    ``timeout``, ``parquet``, ``progress``). Both write the same file, row for row.
 
     Returns the rows (keys as in the README: ``index``, ``overrides``, ``selected_order``,
     ``gamma``, ``open_loop_amplitude``, ...) as a pandas DataFrame when pandas is installed,
     else a list of dicts. With ``out`` the JSON-lines file is kept (and resumed if re-run).
     """
     s = _scenario(scenario)
-    jobs = (os.cpu_count() or 1) if jobs is None else jobs
+    if executor not in ("rayon", "dask"):
+        raise InputError(f"executor = {executor!r} is not allowed: expected 'rayon' or 'dask'")
+    if executor == "rayon" and (client is not None or chunk is not None or dask_options):
+        extra = sorted(set(dask_options) | {k for k, v in (("client", client), ("chunk", chunk)) if v is not None})
+        raise InputError(f"{', '.join(extra)} apply only to executor='dask'")
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(out) if out is not None else Path(tmp) / "sweep.jsonl"
-        _core.sweep(s.case, list(s.overrides), _grid_specs(grid), stage, jobs, max_cases, os.fspath(path))
-        lines = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
-    rows = [r for r in lines if "index" in r]
-    try:
-        import pandas  # optional dependency
-    except ImportError:
-        return rows
-    return pandas.DataFrame(rows)
+        if executor == "dask":
+            from . import cluster
+
+            plan = _core.SweepPlan(s.case, list(s.overrides), _grid(grid), stage, max_cases, yes)
+            cluster.sweep(plan, path, client=client, chunk=chunk, local_workers=jobs, **dask_options)
+        else:
+            jobs = (os.cpu_count() or 1) if jobs is None else jobs
+            _core.sweep_rayon(
+                s.case, list(s.overrides), _grid(grid), stage, jobs, max_cases, os.fspath(path), yes
+            )
+        rows = read_rows(path)
+    return _rows_table(rows)

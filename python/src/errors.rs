@@ -105,6 +105,18 @@ pub fn identification(e: sweep_cli::identification::IdentificationError) -> PyEr
     }
 }
 
+/// Sweep errors: the output file (locked, unreadable) is an `OSError` (`BlockingIOError` when
+/// another writer holds it); a bad grid, case or foreign file is the caller's input.
+pub fn sweep(e: sweep_cli::sweep::SweepError) -> PyErr {
+    use sweep_cli::sweep::SweepError as S;
+    match e {
+        S::Locked { .. } => pyo3::exceptions::PyBlockingIOError::new_err(e.to_string()),
+        S::Io { .. } => pyo3::exceptions::PyOSError::new_err(e.to_string()),
+        S::Row { .. } => pyo3::exceptions::PyRuntimeError::new_err(e.to_string()),
+        _ => scenario(e),
+    }
+}
+
 pub fn design(e: sweep_cli::design::DesignError) -> PyErr {
     use sweep_cli::design::DesignError as D;
     match e {
@@ -123,13 +135,9 @@ where
 {
     py.detach(|| {
         catch_unwind(AssertUnwindSafe(work)).unwrap_or_else(|payload| {
-            let what = payload
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| payload.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_else(|| "unknown panic payload".into());
             Err(InternalError::new_err(format!(
-                "internal error (Rust panic): {what}"
+                "internal error (Rust panic): {}",
+                sweep_cli::sweep::panic_message(&*payload)
             )))
         })
     })

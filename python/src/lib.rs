@@ -9,6 +9,8 @@
 
 mod convert;
 mod errors;
+mod overrides;
+mod sweep;
 
 use convert::{array1, count, json, matrices, option, state_space, Matrices};
 use errors::detached;
@@ -264,11 +266,12 @@ fn reproduce(
     })
 }
 
-/// `aeroctl sweep`: runs (or resumes) the grid into the JSON-lines file `out`; returns
-/// `(cases run now, cases skipped)`.
+/// `aeroctl sweep`: runs (or resumes) the grid into the JSON-lines file `out` on `jobs` rayon
+/// threads; returns `(cases run now, cases skipped, repair note or None)`.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-fn sweep(
+#[pyo3(signature = (case, overrides, grid, stage, jobs, max_cases, out, yes=false))]
+fn sweep_rayon(
     py: Python<'_>,
     case: &str,
     overrides: Vec<String>,
@@ -277,8 +280,9 @@ fn sweep(
     jobs: i64,
     max_cases: i64,
     out: std::path::PathBuf,
-) -> PyResult<(usize, usize)> {
-    let opts_stage: sweep_stage::Stage = option("stage", stage, "pipeline, identify or simulate")?;
+    yes: bool,
+) -> PyResult<(usize, usize, Option<String>)> {
+    let opts_stage: sweep_stage::Stage = option("stage", stage, "simulate, identify or pipeline")?;
     let jobs = count("jobs", jobs, 1)?;
     let max_cases = count("max_cases", max_cases, 1)?;
     detached(py, || {
@@ -289,15 +293,11 @@ fn sweep(
             stage: opts_stage,
             jobs,
             max_cases,
-            yes: false,
+            yes,
             progress: false,
         };
-        sweep_stage::run_sweep(&opts, &out).map_err(|e| match e {
-            sweep_stage::SweepError::Io { .. } => {
-                pyo3::exceptions::PyOSError::new_err(e.to_string())
-            }
-            _ => errors::scenario(e),
-        })
+        let s = sweep_stage::run_sweep(&opts, &out).map_err(errors::sweep)?;
+        Ok((s.ran, s.skipped, s.resume.repair_note(&out)))
     })
 }
 
@@ -325,7 +325,12 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(hinfsyn, m)?)?;
     m.add_function(wrap_pyfunction!(arx, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_rayon, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::run_case, m)?)?;
+    m.add_function(wrap_pyfunction!(overrides::override_spec, m)?)?;
+    m.add_function(wrap_pyfunction!(overrides::grid_spec, m)?)?;
+    m.add_class::<sweep::PySweepPlan>()?;
+    m.add_class::<sweep::PySweepFile>()?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     Ok(())
 }

@@ -477,9 +477,14 @@ fn run(cli: Cli) -> Result<()> {
                 yes,
                 progress: std::io::stderr().is_terminal(),
             };
-            let (ran, skipped) = sweep::run_sweep(&opts, &out)?;
+            let summary = sweep::run_sweep(&opts, &out)?;
+            if let Some(note) = summary.resume.repair_note(&out) {
+                eprintln!("note: {note}");
+            }
             println!(
-                "{ran} cases run, {skipped} already in {} (skipped)",
+                "{} cases run, {} already in {} (skipped)",
+                summary.ran,
+                summary.skipped,
                 out.display()
             );
         }

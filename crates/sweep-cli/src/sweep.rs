@@ -1,22 +1,28 @@
 //! Parallel, resumable sweeps over any scenario keys (`aeroctl sweep`).
 //!
-//! A grid is a list of axes `key = v1, v2, …` (or `a..b` for integers); its cases are the
-//! Cartesian product, each a list of `--set` overrides on the base scenario. Every case is
-//! validated before any runs. Cases run in parallel with rayon (`jobs` threads), each sequential
-//! inside, and each case's row depends only on its own inputs, so the rows are the same whatever
-//! the thread count. Rows are written as JSON lines in case order: a finished case is held until
-//! every case before it has been written, so the file is byte-identical for any `jobs`.
+//! A sweep is a base scenario, overrides applied to every case, a product [`Grid`] of axes
+//! `key = v1, v2, …` (or `a..b` for integers), and the [`Stage`] each case computes. A case is a
+//! pure function `(scenario, overrides, stage) → row` ([`run_case`]); executors only schedule
+//! it. The rayon executor here ([`run_sweep`]) runs `jobs` threads that each take the next case
+//! in index order; the Python package's Dask executor builds the same [`Sweep`] (same case list,
+//! same [`Sweep::id`]) and writes through the same [`SweepFile`], so a row is the same bits
+//! whichever executor ran it.
 //!
-//! Resuming: the first line of the file records the sweep (base case, overrides, grid, stage);
-//! re-running the same command skips the cases already in the file, and a file from a different
-//! sweep is refused. A line cut short by a kill is dropped on resume (the file is truncated to
-//! its last complete line), so no row is lost, duplicated or truncated.
+//! The grid's size is checked against `max_cases` before anything is expanded, and every case is
+//! validated (its scenario loaded) before any runs. Rows are written in case order (a finished
+//! case waits until every case before it is written), so the file is byte-identical for any
+//! `jobs`; resuming, locking and repair are [`file`]'s.
+
+pub mod file;
+pub mod grid;
 
 use crate::{design, identification, reproduce::outcome, Scenario, ScenarioError};
+pub use file::{Resume, SweepFile};
+pub use grid::{Axis, Grid};
 use serde::{Deserialize, Serialize};
-use std::collections::{BTreeMap, HashSet};
-use std::io::{BufRead, Seek, Write};
+use std::hash::Hasher;
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 /// What each case computes.
@@ -31,12 +37,27 @@ pub enum Stage {
     Pipeline,
 }
 
+impl std::str::FromStr for Stage {
+    type Err = SweepError;
+    fn from_str(s: &str) -> Result<Self, SweepError> {
+        <Stage as clap::ValueEnum>::from_str(s, false).map_err(|_| SweepError::Stage(s.into()))
+    }
+}
+
 /// Errors of a sweep.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum SweepError {
-    #[error("--grid {0}: expected key=v1,v2,... or key=a..b")]
+    #[error("--grid {0}: expected key=v1,v2,... or key=a..b (integers, a <= b)")]
     Axis(String),
+    #[error("--grid {0} is given twice: each key may be one axis only")]
+    DuplicateAxis(String),
+    #[error("--set {0} is also a --grid axis: the grid would override it in every case; drop one")]
+    SetAndGrid(String),
+    #[error("stage '{0}' is not allowed: expected simulate, identify or pipeline")]
+    Stage(String),
+    #[error("the grid {axes} has more cases than this machine can count ({max}); split it", max = usize::MAX)]
+    Unindexable { axes: String },
     #[error("case {index} ({overrides}): {source}")]
     Case {
         index: usize,
@@ -49,6 +70,22 @@ pub enum SweepError {
     TooMany { cases: usize, max: usize },
     #[error("{path} holds a different sweep ({found}); use another --out file or delete it")]
     DifferentSweep { path: String, found: String },
+    #[error(
+        "{path} is being written by another sweep (it holds the file's lock): wait for it to \
+         finish, or use another --out file"
+    )]
+    Locked { path: String },
+    #[error(
+        "{path}, line {line}: {message}; this is not a file this sweep wrote: use another \
+         --out file or move it away"
+    )]
+    Corrupt {
+        path: String,
+        line: usize,
+        message: String,
+    },
+    #[error("{path}: a row was refused: {message}")]
+    Row { path: String, message: String },
     #[error("{path}: {message}")]
     Io { path: String, message: String },
     #[error("--jobs = 0 is not allowed: expected an integer >= 1")]
@@ -79,70 +116,167 @@ pub struct Row {
     pub error: Option<String>,
 }
 
-/// Parse one `--grid` axis into `key=value` overrides.
-pub fn parse_axis(spec: &str) -> Result<Vec<String>, SweepError> {
-    let bad = || SweepError::Axis(spec.to_string());
-    let (key, values) = spec.split_once('=').ok_or_else(bad)?;
-    let key = key.trim();
-    if key.is_empty() {
-        return Err(bad());
-    }
-    let values: Vec<String> = match values.split_once("..") {
-        Some((a, b)) if !values.contains(',') => {
-            let a: i64 = a.trim().parse().map_err(|_| bad())?;
-            let b: i64 = b
-                .trim()
-                .trim_start_matches('=')
-                .parse()
-                .map_err(|_| bad())?;
-            if a > b {
-                return Err(bad());
-            }
-            (a..=b).map(|v| v.to_string()).collect()
+impl Row {
+    /// The row of case `index` before anything is computed.
+    pub fn empty(index: usize, overrides: Vec<String>) -> Self {
+        Row {
+            index,
+            overrides,
+            selected_order: None,
+            gamma: None,
+            open_loop_amplitude: None,
+            closed_loop_amplitude: None,
+            attenuation: None,
+            closed_loop_stable: None,
+            error: None,
         }
-        _ => values.split(',').map(|v| v.trim().to_string()).collect(),
-    };
-    if values.iter().any(String::is_empty) {
-        return Err(bad());
     }
-    Ok(values.into_iter().map(|v| format!("{key}={v}")).collect())
 }
 
-/// The Cartesian product of the axes, first axis slowest.
-pub fn expand(axes: &[Vec<String>]) -> Vec<Vec<String>> {
-    axes.iter().fold(vec![vec![]], |acc, axis| {
-        acc.iter()
-            .flat_map(|prefix| {
-                axis.iter().map(move |v| {
-                    let mut c = prefix.clone();
-                    c.push(v.clone());
-                    c
-                })
-            })
-            .collect()
+/// A sweep, fully described: what both executors enumerate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    header: SweepHeader,
+    grid: Grid,
+}
+
+impl Sweep {
+    /// Parse and size the grid of `case` + `overrides` + `grid` at `stage`. A grid of more than
+    /// `max_cases` cases is refused unless `yes`; its size is computed, never expanded.
+    pub fn new(
+        case: &str,
+        overrides: &[String],
+        grid: &[String],
+        stage: Stage,
+        max_cases: usize,
+        yes: bool,
+    ) -> Result<Self, SweepError> {
+        let parsed = Grid::parse(grid)?;
+        for o in overrides {
+            let key = o.split_once('=').map_or(o.as_str(), |(k, _)| k).trim();
+            if parsed.axes().iter().any(|a| a.key() == key) {
+                return Err(SweepError::SetAndGrid(o.clone()));
+            }
+        }
+        if parsed.len() > max_cases && !yes {
+            return Err(SweepError::TooMany {
+                cases: parsed.len(),
+                max: max_cases,
+            });
+        }
+        Ok(Sweep {
+            header: SweepHeader {
+                case: case.to_string(),
+                overrides: overrides.to_vec(),
+                grid: grid.to_vec(),
+                stage,
+                cases: parsed.len(),
+            },
+            grid: parsed,
+        })
+    }
+
+    /// The first line of the sweep's file.
+    pub fn header(&self) -> &SweepHeader {
+        &self.header
+    }
+
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    /// The number of cases.
+    pub fn len(&self) -> usize {
+        self.grid.len()
+    }
+
+    /// Never true: a grid has at least one case.
+    pub fn is_empty(&self) -> bool {
+        self.grid.is_empty()
+    }
+
+    /// A short stable name of the sweep: 64-bit FNV-1a of its header's JSON, as 16 hex digits.
+    /// Two sweeps with the same header (same file) have the same id on every machine.
+    pub fn id(&self) -> String {
+        let mut h = fnv::FnvHasher::default();
+        h.write(
+            serde_json::to_string(&self.header)
+                .expect("a header serializes")
+                .as_bytes(),
+        );
+        format!("{:016x}", h.finish())
+    }
+
+    /// The grid overrides of case `index` (without the sweep's common overrides).
+    pub fn case_overrides(&self, index: usize) -> Vec<String> {
+        self.grid.case(index)
+    }
+
+    /// The scenario of case `index`: the base case, the common overrides, then the case's.
+    pub fn scenario(&self, index: usize) -> Result<Scenario, SweepError> {
+        let case = self.grid.case(index);
+        let all: Vec<String> = self.header.overrides.iter().chain(&case).cloned().collect();
+        Scenario::load(&self.header.case, &all).map_err(|source| SweepError::Case {
+            index,
+            overrides: case.join(" "),
+            source,
+        })
+    }
+
+    /// Load every case's scenario (in parallel on the current rayon pool); the error of the
+    /// lowest failing index, so the message does not depend on the thread count.
+    pub fn validate(&self) -> Result<(), SweepError> {
+        use rayon::prelude::*;
+        match (0..self.len())
+            .into_par_iter()
+            .find_map_first(|i| self.scenario(i).err())
+        {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+
+    /// The row of case `index` (its scenario is loaded again: cases are validated up front).
+    pub fn run(&self, index: usize) -> Result<Row, SweepError> {
+        let scenario = self.scenario(index)?;
+        Ok(run_case(
+            index,
+            &scenario,
+            self.case_overrides(index),
+            self.header.stage,
+        ))
+    }
+
+    /// Open (create, lock, verify, repair) this sweep's file at `path`.
+    pub fn open(&self, path: &Path) -> Result<SweepFile, SweepError> {
+        SweepFile::open(path, &self.header, &self.grid)
+    }
+}
+
+/// Run one case; never fails: an error of a stage, or a panic (a bug), becomes the row's
+/// `error`, so one bad case never loses a sweep.
+pub fn run_case(index: usize, scenario: &Scenario, overrides: Vec<String>, stage: Stage) -> Row {
+    let row = Row::empty(index, overrides);
+    let fallback = row.clone();
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        compute_row(row, scenario, stage)
+    }))
+    .unwrap_or_else(|panic| Row {
+        error: Some(format!("internal error: {}", panic_message(&*panic))),
+        ..fallback
     })
 }
 
-fn io_err(path: &Path, e: impl std::fmt::Display) -> SweepError {
-    SweepError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
+/// The message of a caught panic (`panic!` gives a `&str` or a `String` payload).
+pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic payload".into())
 }
 
-/// Run one case (never fails: an error becomes the row's `error`).
-pub fn run_case(index: usize, scenario: &Scenario, overrides: Vec<String>, stage: Stage) -> Row {
-    let mut row = Row {
-        index,
-        overrides,
-        selected_order: None,
-        gamma: None,
-        open_loop_amplitude: None,
-        closed_loop_amplitude: None,
-        attenuation: None,
-        closed_loop_stable: None,
-        error: None,
-    };
+fn compute_row(mut row: Row, scenario: &Scenario, stage: Stage) -> Row {
     if stage == Stage::Simulate {
         let ol = outcome::run("open loop", scenario, None);
         row.open_loop_amplitude = ol.amplitude;
@@ -181,79 +315,6 @@ pub fn run_case(index: usize, scenario: &Scenario, overrides: Vec<String>, stage
     row
 }
 
-/// Read an existing results file: check its header, return the finished case indices and the
-/// byte length of its complete lines (a cut-off last line is not counted).
-fn resume_state(path: &Path, header: &SweepHeader) -> Result<(HashSet<usize>, u64), SweepError> {
-    let file = match std::fs::File::open(path) {
-        Ok(f) => f,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok((HashSet::new(), 0)),
-        Err(e) => return Err(io_err(path, e)),
-    };
-    let mut reader = std::io::BufReader::new(file);
-    let mut done = HashSet::new();
-    let mut complete = 0u64;
-    let mut line = String::new();
-    let mut first = true;
-    loop {
-        line.clear();
-        let n = reader.read_line(&mut line).map_err(|e| io_err(path, e))?;
-        if n == 0 || !line.ends_with('\n') {
-            break;
-        }
-        if first {
-            let found: SweepHeader =
-                serde_json::from_str(line.trim_end()).map_err(|_| SweepError::DifferentSweep {
-                    path: path.display().to_string(),
-                    found: "not an aeroctl sweep file".into(),
-                })?;
-            if &found != header {
-                return Err(SweepError::DifferentSweep {
-                    path: path.display().to_string(),
-                    found: format!(
-                        "case {}, grid {:?}, overrides {:?}, stage {:?}",
-                        found.case, found.grid, found.overrides, found.stage
-                    ),
-                });
-            }
-            first = false;
-        } else {
-            match serde_json::from_str::<Row>(line.trim_end()) {
-                Ok(r) => {
-                    done.insert(r.index);
-                }
-                Err(_) => break,
-            }
-        }
-        complete += n as u64;
-    }
-    Ok((done, complete))
-}
-
-/// Rows are written in case order; finished rows wait here until their turn.
-struct OrderedWriter {
-    file: std::fs::File,
-    pending: BTreeMap<usize, String>,
-    /// Cases to write, in order (the ones not already in the file).
-    order: Vec<usize>,
-    next: usize,
-}
-
-impl OrderedWriter {
-    fn push(&mut self, index: usize, line: String) -> std::io::Result<()> {
-        self.pending.insert(index, line);
-        while let Some(&want) = self.order.get(self.next) {
-            let Some(line) = self.pending.remove(&want) else {
-                break;
-            };
-            // One write per line, so a kill leaves at most one partial line at the end.
-            self.file.write_all(line.as_bytes())?;
-            self.file.flush()?;
-            self.next += 1;
-        }
-        Ok(())
-    }
-}
-
 /// Options of a sweep.
 pub struct SweepOptions<'a> {
     pub case: &'a str,
@@ -266,73 +327,47 @@ pub struct SweepOptions<'a> {
     pub progress: bool,
 }
 
-/// Run (or resume) a sweep into `out`; returns how many cases ran now and how many were skipped.
-pub fn run_sweep(opts: &SweepOptions, out: &Path) -> Result<(usize, usize), SweepError> {
+/// What a sweep run did.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SweepSummary {
+    /// Cases run now.
+    pub ran: usize,
+    /// Cases already in the file (skipped).
+    pub skipped: usize,
+    /// What resuming found and repaired.
+    pub resume: Resume,
+}
+
+/// Run (or resume) a sweep into `out` on `jobs` threads.
+///
+/// Each thread takes the next case in index order from a shared counter, so the cases finish
+/// roughly in order and at most `jobs` rows wait in memory for an earlier one — a sweep of any
+/// size streams to disk, and a kill loses at most the cases in flight.
+pub fn run_sweep(opts: &SweepOptions, out: &Path) -> Result<SweepSummary, SweepError> {
     if opts.jobs == 0 {
         return Err(SweepError::Jobs);
     }
-    let axes = opts
-        .grid
-        .iter()
-        .map(|g| parse_axis(g))
-        .collect::<Result<Vec<_>, _>>()?;
-    let cases = expand(&axes);
-    if cases.len() > opts.max_cases && !opts.yes {
-        return Err(SweepError::TooMany {
-            cases: cases.len(),
-            max: opts.max_cases,
-        });
-    }
-    // Validate every case before any work.
-    let scenarios = cases
-        .iter()
-        .enumerate()
-        .map(|(index, c)| {
-            let all: Vec<String> = opts.overrides.iter().chain(c).cloned().collect();
-            Scenario::load(opts.case, &all).map_err(|source| SweepError::Case {
-                index,
-                overrides: c.join(" "),
-                source,
-            })
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let header = SweepHeader {
-        case: opts.case.to_string(),
-        overrides: opts.overrides.to_vec(),
-        grid: opts.grid.to_vec(),
-        stage: opts.stage,
-        cases: cases.len(),
-    };
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
-    }
-    let (done, complete) = resume_state(out, &header)?;
-    let mut file = std::fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .read(true)
-        .write(true)
-        .open(out)
-        .map_err(|e| io_err(out, e))?;
-    // Drop a line cut short by an interrupted run, then append.
-    file.set_len(complete).map_err(|e| io_err(out, e))?;
-    file.seek(std::io::SeekFrom::End(0))
-        .map_err(|e| io_err(out, e))?;
-    if complete == 0 {
-        let line = serde_json::to_string(&header).expect("header serializes") + "\n";
-        file.write_all(line.as_bytes())
-            .map_err(|e| io_err(out, e))?;
-    }
-    let todo: Vec<usize> = (0..cases.len()).filter(|i| !done.contains(i)).collect();
-    let skipped = cases.len() - todo.len();
-    let writer = Mutex::new(OrderedWriter {
-        file,
-        pending: BTreeMap::new(),
-        order: todo.clone(),
-        next: 0,
-    });
+    let sweep = Sweep::new(
+        opts.case,
+        opts.overrides,
+        opts.grid,
+        opts.stage,
+        opts.max_cases,
+        opts.yes,
+    )?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs)
+        .build()
+        .map_err(|e| SweepError::Io {
+            path: out.display().to_string(),
+            message: format!("cannot start {} threads: {e}", opts.jobs),
+        })?;
+    pool.install(|| sweep.validate())?;
+    let file = sweep.open(out)?;
+    let resume = file.resume().clone();
+    let first = file.next();
     let bar = if opts.progress {
-        indicatif::ProgressBar::new(todo.len() as u64)
+        indicatif::ProgressBar::new((sweep.len() - first) as u64)
     } else {
         indicatif::ProgressBar::hidden()
     };
@@ -342,28 +377,36 @@ pub fn run_sweep(opts: &SweepOptions, out: &Path) -> Result<(usize, usize), Swee
         )
         .expect("valid template"),
     );
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.jobs)
-        .build()
-        .map_err(|e| io_err(out, e))?;
-    let write_error: Mutex<Option<std::io::Error>> = Mutex::new(None);
-    pool.install(|| {
-        use rayon::prelude::*;
-        todo.par_iter().for_each(|&i| {
-            let row = run_case(i, &scenarios[i], cases[i].clone(), opts.stage);
-            let line = serde_json::to_string(&row).expect("row serializes") + "\n";
-            let mut w = writer.lock().expect("writer lock");
-            if let Err(e) = w.push(i, line) {
-                write_error.lock().expect("error lock").get_or_insert(e);
+    let file = Mutex::new(file);
+    let next = AtomicUsize::new(first);
+    let failed = AtomicBool::new(false);
+    let error: Mutex<Option<SweepError>> = Mutex::new(None);
+    pool.broadcast(|_| {
+        while !failed.load(Ordering::Relaxed) {
+            let i = next.fetch_add(1, Ordering::Relaxed);
+            if i >= sweep.len() {
+                break;
+            }
+            let pushed = sweep
+                .run(i)
+                .and_then(|row| file.lock().expect("file lock").push(&row));
+            if let Err(e) = pushed {
+                failed.store(true, Ordering::Relaxed);
+                error.lock().expect("error lock").get_or_insert(e);
             }
             bar.inc(1);
-        });
+        }
     });
     bar.finish_and_clear();
-    if let Some(e) = write_error.into_inner().expect("error lock") {
-        return Err(io_err(out, e));
+    if let Some(e) = error.into_inner().expect("error lock") {
+        return Err(e);
     }
-    Ok((todo.len(), skipped))
+    let written = file.into_inner().expect("file lock").finish()?;
+    Ok(SweepSummary {
+        ran: written - first,
+        skipped: first,
+        resume,
+    })
 }
 
 #[cfg(test)]
@@ -371,17 +414,62 @@ mod tests {
     use super::*;
 
     #[test]
-    fn axes_expand_in_order() {
-        let a = parse_axis("beam.elements=10..12").unwrap();
-        assert_eq!(
-            a,
-            ["beam.elements=10", "beam.elements=11", "beam.elements=12"]
+    fn the_grid_is_sized_before_it_is_expanded() {
+        let grid = ["identification.seed=1..1000000000000".to_string()];
+        let e = Sweep::new("harmonic", &[], &grid, Stage::Simulate, 1000, false).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                SweepError::TooMany {
+                    cases: 1_000_000_000_000,
+                    max: 1000
+                }
+            ),
+            "{e}"
         );
-        let b = parse_axis("actuator.location=0.5, 0.7").unwrap();
-        let c = expand(&[a, b]);
-        assert_eq!(c.len(), 6);
-        assert_eq!(c[1], ["beam.elements=10", "actuator.location=0.7"]);
-        assert!(parse_axis("nokey").is_err());
-        assert!(parse_axis("k=3..1").is_err());
+        // With --yes it is accepted without allocating: a case is decoded from its index.
+        let s = Sweep::new("harmonic", &[], &grid, Stage::Simulate, 1000, true).unwrap();
+        assert_eq!(
+            s.case_overrides(999_999_999_999),
+            ["identification.seed=1000000000000"]
+        );
+    }
+
+    #[test]
+    fn a_set_key_that_is_also_an_axis_is_refused() {
+        let e = Sweep::new(
+            "harmonic",
+            &["actuator.location=0.5".into()],
+            &["actuator.location=0.6,0.7".into()],
+            Stage::Simulate,
+            10,
+            false,
+        )
+        .unwrap_err();
+        assert!(matches!(e, SweepError::SetAndGrid(_)), "{e}");
+    }
+
+    /// The id is a function of the header only (FNV-1a of its JSON): same sweep, same id.
+    #[test]
+    fn the_sweep_id_names_the_header() {
+        let s = |stage| Sweep::new("harmonic", &[], &["a.b=1,2".into()], stage, 10, false).unwrap();
+        assert_eq!(s(Stage::Simulate).id(), s(Stage::Simulate).id());
+        assert_ne!(s(Stage::Simulate).id(), s(Stage::Identify).id());
+        assert_eq!(s(Stage::Simulate).id().len(), 16);
+    }
+
+    #[test]
+    fn a_bad_case_is_reported_by_its_lowest_index() {
+        let s = Sweep::new(
+            "harmonic",
+            &[],
+            &["actuator.location=0.5,2.0,3.0".into()],
+            Stage::Simulate,
+            10,
+            false,
+        )
+        .unwrap();
+        let e = s.validate().unwrap_err().to_string();
+        assert!(e.starts_with("case 1 (actuator.location=2.0)"), "{e}");
     }
 }

@@ -91,3 +91,198 @@ fn large_grids_need_yes() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--yes"));
     assert!(!out.exists());
 }
+
+/// A small, fast sweep for the race and kill tests: 8 cases of 120 samples.
+fn small_cmd(out: &std::path::Path, stage: &str) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_aeroctl"));
+    c.args([
+        "sweep",
+        "--stage",
+        stage,
+        "--set",
+        "simulation.samples=120",
+        "--grid",
+        "actuator.location=0.3,0.4,0.5,0.6,0.7,0.8,0.9,1.0",
+        "--jobs",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    c
+}
+
+fn complete_lines(bytes: &[u8]) -> Vec<&[u8]> {
+    let mut lines: Vec<&[u8]> = bytes.split_inclusive(|&b| b == b'\n').collect();
+    if lines.last().is_some_and(|l| !l.ends_with(b"\n")) {
+        lines.pop();
+    }
+    lines
+}
+
+/// The file is the reference cut after some line, plus perhaps the start of the next line.
+fn assert_prefix_of(file: &[u8], reference: &[u8]) {
+    assert!(
+        reference.starts_with(file),
+        "not a prefix of the uninterrupted file:\n{}",
+        String::from_utf8_lossy(file)
+    );
+}
+
+/// Two different sweeps started at the same moment on one new file (issue 16: the header was
+/// spliced with a row in 2 of 90 trials): one runs, the other is refused — by the lock while the
+/// first writes, or as a different sweep once it is done — and the file is the winner's.
+#[test]
+fn two_different_sweeps_racing_for_one_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut references = Vec::new();
+    for stage in ["simulate", "identify"] {
+        let path = dir.path().join(format!("ref-{stage}.jsonl"));
+        assert!(small_cmd(&path, stage).status().unwrap().success());
+        references.push(std::fs::read(&path).unwrap());
+    }
+    for trial in 0..6 {
+        let out = dir.path().join(format!("race{trial}.jsonl"));
+        let a = small_cmd(&out, "simulate").spawn().unwrap();
+        let b = small_cmd(&out, "identify").spawn().unwrap();
+        let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
+        let winners: Vec<usize> = [&a, &b]
+            .iter()
+            .enumerate()
+            .filter(|(_, o)| o.status.success())
+            .map(|(i, _)| i)
+            .collect();
+        assert_eq!(winners.len(), 1, "trial {trial}: exactly one sweep may run");
+        let loser = if winners[0] == 0 { &b } else { &a };
+        let err = String::from_utf8_lossy(&loser.stderr);
+        assert!(
+            err.contains("being written by another sweep") || err.contains("different sweep"),
+            "{err}"
+        );
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert_eq!(std::fs::read(&out).unwrap(), references[winners[0]]);
+    }
+}
+
+/// The same sweep started twice at once: each row is in the file exactly once, in case order.
+#[test]
+fn the_same_sweep_racing_itself() {
+    let dir = tempfile::tempdir().unwrap();
+    let reference = dir.path().join("ref.jsonl");
+    assert!(small_cmd(&reference, "simulate")
+        .status()
+        .unwrap()
+        .success());
+    let expected = std::fs::read(&reference).unwrap();
+    for trial in 0..6 {
+        let out = dir.path().join(format!("twice{trial}.jsonl"));
+        let a = small_cmd(&out, "simulate").spawn().unwrap();
+        let b = small_cmd(&out, "simulate").spawn().unwrap();
+        for o in [a.wait_with_output().unwrap(), b.wait_with_output().unwrap()] {
+            if !o.status.success() {
+                let err = String::from_utf8_lossy(&o.stderr);
+                assert!(err.contains("being written by another sweep"), "{err}");
+            }
+        }
+        // A refused copy is rerun, as a user would: it finds the file complete.
+        assert!(small_cmd(&out, "simulate").status().unwrap().success());
+        assert_eq!(std::fs::read(&out).unwrap(), expected, "trial {trial}");
+    }
+}
+
+/// SIGKILL at seeded random moments, including while a rerun repairs the previous kill's file:
+/// after every kill the file is a prefix of the uninterrupted one, and the final rerun gives it
+/// exactly (every row once, in case order).
+#[test]
+fn kills_at_random_points_never_lose_or_duplicate_a_row() {
+    use rand::{Rng, SeedableRng};
+    let dir = tempfile::tempdir().unwrap();
+    let reference = dir.path().join("ref.jsonl");
+    let t0 = Instant::now();
+    assert!(small_cmd(&reference, "simulate")
+        .status()
+        .unwrap()
+        .success());
+    let full_ms = t0.elapsed().as_millis().max(20) as u64;
+    let expected = std::fs::read(&reference).unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(18);
+    let mut kills_mid_file = 0;
+    for trial in 0..4 {
+        let out = dir.path().join(format!("killed{trial}.jsonl"));
+        for _ in 0..5 {
+            let mut child = small_cmd(&out, "simulate").spawn().unwrap();
+            std::thread::sleep(Duration::from_millis(rng.random_range(0..full_ms)));
+            child.kill().unwrap();
+            child.wait().unwrap();
+            let now = std::fs::read(&out).unwrap_or_default();
+            assert_prefix_of(&now, &expected);
+            let lines = complete_lines(&now).len();
+            if lines > 1 && lines < 9 {
+                kills_mid_file += 1;
+            }
+        }
+        assert!(small_cmd(&out, "simulate").status().unwrap().success());
+        assert_eq!(std::fs::read(&out).unwrap(), expected, "trial {trial}");
+    }
+    // The kills must have landed inside the run, not only before or after it.
+    assert!(
+        kills_mid_file >= 3,
+        "only {kills_mid_file} kills with rows on file"
+    );
+}
+
+/// A file with a duplicated row and one out of order (as an unlocked older version could leave
+/// it) is repaired on resume, with a note; a file holding a foreign row is refused untouched.
+#[test]
+fn resume_repairs_disorder_and_refuses_foreign_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let reference = dir.path().join("ref.jsonl");
+    assert!(small_cmd(&reference, "simulate")
+        .status()
+        .unwrap()
+        .success());
+    let expected = std::fs::read(&reference).unwrap();
+    let lines = complete_lines(&expected);
+    let damaged: Vec<u8> = [lines[0], lines[1], lines[2], lines[2], lines[4], lines[3]].concat();
+    let out = dir.path().join("damaged.jsonl");
+    std::fs::write(&out, &damaged).unwrap();
+    let o = small_cmd(&out, "simulate").output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let note = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        note.contains("repaired") && note.contains("dropped 3"),
+        "{note}"
+    );
+    assert_eq!(std::fs::read(&out).unwrap(), expected);
+
+    let foreign = String::from_utf8_lossy(lines[2])
+        .replace("actuator.location=0.4", "actuator.location=0.45");
+    let bad: Vec<u8> = [lines[0], lines[1], foreign.as_bytes()].concat();
+    std::fs::write(&out, &bad).unwrap();
+    let o = small_cmd(&out, "simulate").output().unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("line 3") && err.contains("overrides"), "{err}");
+    assert_eq!(std::fs::read(&out).unwrap(), bad);
+}
+
+/// Issue 16: `--grid identification.seed=1..1000000000000` aborted on a 24 TB allocation. The
+/// size is computed, not expanded: a clean refusal in well under a second, no file.
+#[test]
+fn a_trillion_case_grid_asks_for_yes_without_allocating() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s.jsonl");
+    let t0 = Instant::now();
+    let o = Command::new(env!("CARGO_BIN_EXE_aeroctl"))
+        .args(["sweep", "--grid", "identification.seed=1..1000000000000"])
+        .args(["--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(t0.elapsed() < Duration::from_secs(1), "{:?}", t0.elapsed());
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("1000000000000 cases") && err.contains("--yes"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
