@@ -26,7 +26,9 @@ export AEROCTL_CLI="$CARGO_TARGET_DIR/release/aeroctl"
 
 echo "== python: build and install the wheel"
 maturin build --quiet --release -m "$here/Cargo.toml" -o "$tmp/wheels"
-python -m pip install --quiet "$tmp"/wheels/aeroctl-*.whl
+# The dask extra (pinned range in pyproject.toml) for tests/test_dask.py, parquet for its Parquet test.
+wheel="$(ls "$tmp"/wheels/aeroctl-*.whl)"
+python -m pip install --quiet "$wheel[dask,parquet]"
 
 echo "== python: pytest"
 # Run from the tests folder so `import aeroctl` is the installed wheel, not the source tree.

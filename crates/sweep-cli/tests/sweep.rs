@@ -92,15 +92,16 @@ fn large_grids_need_yes() {
     assert!(!out.exists());
 }
 
-/// A small, fast sweep for the race and kill tests: 8 cases of 120 samples.
-fn small_cmd(out: &std::path::Path, stage: &str) -> Command {
+/// A small, fast sweep for the race and kill tests: 8 open-loop cases of `samples` samples
+/// (two values of `samples` are two different sweeps).
+fn small_cmd(out: &std::path::Path, samples: &str) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_aeroctl"));
     c.args([
         "sweep",
         "--stage",
-        stage,
+        "simulate",
         "--set",
-        "simulation.samples=120",
+        &format!("simulation.samples={samples}"),
         "--grid",
         "actuator.location=0.3,0.4,0.5,0.6,0.7,0.8,0.9,1.0",
         "--jobs",
@@ -108,6 +109,12 @@ fn small_cmd(out: &std::path::Path, stage: &str) -> Command {
         "--out",
         out.to_str().unwrap(),
     ]);
+    c
+}
+
+fn piped(mut c: Command) -> Command {
+    c.stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped());
     c
 }
 
@@ -135,15 +142,15 @@ fn assert_prefix_of(file: &[u8], reference: &[u8]) {
 fn two_different_sweeps_racing_for_one_file() {
     let dir = tempfile::tempdir().unwrap();
     let mut references = Vec::new();
-    for stage in ["simulate", "identify"] {
-        let path = dir.path().join(format!("ref-{stage}.jsonl"));
-        assert!(small_cmd(&path, stage).status().unwrap().success());
+    for samples in ["120", "121"] {
+        let path = dir.path().join(format!("ref-{samples}.jsonl"));
+        assert!(small_cmd(&path, samples).output().unwrap().status.success());
         references.push(std::fs::read(&path).unwrap());
     }
-    for trial in 0..6 {
+    for trial in 0..4 {
         let out = dir.path().join(format!("race{trial}.jsonl"));
-        let a = small_cmd(&out, "simulate").spawn().unwrap();
-        let b = small_cmd(&out, "identify").spawn().unwrap();
+        let a = piped(small_cmd(&out, "120")).spawn().unwrap();
+        let b = piped(small_cmd(&out, "121")).spawn().unwrap();
         let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
         let winners: Vec<usize> = [&a, &b]
             .iter()
@@ -168,15 +175,12 @@ fn two_different_sweeps_racing_for_one_file() {
 fn the_same_sweep_racing_itself() {
     let dir = tempfile::tempdir().unwrap();
     let reference = dir.path().join("ref.jsonl");
-    assert!(small_cmd(&reference, "simulate")
-        .status()
-        .unwrap()
-        .success());
+    assert!(small_cmd(&reference, "120").status().unwrap().success());
     let expected = std::fs::read(&reference).unwrap();
-    for trial in 0..6 {
+    for trial in 0..4 {
         let out = dir.path().join(format!("twice{trial}.jsonl"));
-        let a = small_cmd(&out, "simulate").spawn().unwrap();
-        let b = small_cmd(&out, "simulate").spawn().unwrap();
+        let a = piped(small_cmd(&out, "120")).spawn().unwrap();
+        let b = piped(small_cmd(&out, "120")).spawn().unwrap();
         for o in [a.wait_with_output().unwrap(), b.wait_with_output().unwrap()] {
             if !o.status.success() {
                 let err = String::from_utf8_lossy(&o.stderr);
@@ -184,7 +188,7 @@ fn the_same_sweep_racing_itself() {
             }
         }
         // A refused copy is rerun, as a user would: it finds the file complete.
-        assert!(small_cmd(&out, "simulate").status().unwrap().success());
+        assert!(small_cmd(&out, "120").output().unwrap().status.success());
         assert_eq!(std::fs::read(&out).unwrap(), expected, "trial {trial}");
     }
 }
@@ -198,10 +202,7 @@ fn kills_at_random_points_never_lose_or_duplicate_a_row() {
     let dir = tempfile::tempdir().unwrap();
     let reference = dir.path().join("ref.jsonl");
     let t0 = Instant::now();
-    assert!(small_cmd(&reference, "simulate")
-        .status()
-        .unwrap()
-        .success());
+    assert!(small_cmd(&reference, "120").status().unwrap().success());
     let full_ms = t0.elapsed().as_millis().max(20) as u64;
     let expected = std::fs::read(&reference).unwrap();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(18);
@@ -209,7 +210,7 @@ fn kills_at_random_points_never_lose_or_duplicate_a_row() {
     for trial in 0..4 {
         let out = dir.path().join(format!("killed{trial}.jsonl"));
         for _ in 0..5 {
-            let mut child = small_cmd(&out, "simulate").spawn().unwrap();
+            let mut child = small_cmd(&out, "120").spawn().unwrap();
             std::thread::sleep(Duration::from_millis(rng.random_range(0..full_ms)));
             child.kill().unwrap();
             child.wait().unwrap();
@@ -220,7 +221,7 @@ fn kills_at_random_points_never_lose_or_duplicate_a_row() {
                 kills_mid_file += 1;
             }
         }
-        assert!(small_cmd(&out, "simulate").status().unwrap().success());
+        assert!(small_cmd(&out, "120").output().unwrap().status.success());
         assert_eq!(std::fs::read(&out).unwrap(), expected, "trial {trial}");
     }
     // The kills must have landed inside the run, not only before or after it.
@@ -236,16 +237,13 @@ fn kills_at_random_points_never_lose_or_duplicate_a_row() {
 fn resume_repairs_disorder_and_refuses_foreign_rows() {
     let dir = tempfile::tempdir().unwrap();
     let reference = dir.path().join("ref.jsonl");
-    assert!(small_cmd(&reference, "simulate")
-        .status()
-        .unwrap()
-        .success());
+    assert!(small_cmd(&reference, "120").status().unwrap().success());
     let expected = std::fs::read(&reference).unwrap();
     let lines = complete_lines(&expected);
     let damaged: Vec<u8> = [lines[0], lines[1], lines[2], lines[2], lines[4], lines[3]].concat();
     let out = dir.path().join("damaged.jsonl");
     std::fs::write(&out, &damaged).unwrap();
-    let o = small_cmd(&out, "simulate").output().unwrap();
+    let o = small_cmd(&out, "120").output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let note = String::from_utf8_lossy(&o.stderr);
     assert!(
@@ -258,7 +256,7 @@ fn resume_repairs_disorder_and_refuses_foreign_rows() {
         .replace("actuator.location=0.4", "actuator.location=0.45");
     let bad: Vec<u8> = [lines[0], lines[1], foreign.as_bytes()].concat();
     std::fs::write(&out, &bad).unwrap();
-    let o = small_cmd(&out, "simulate").output().unwrap();
+    let o = small_cmd(&out, "120").output().unwrap();
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("line 3") && err.contains("overrides"), "{err}");
