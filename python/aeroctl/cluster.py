@@ -109,7 +109,7 @@ def _connect(scheduler: Optional[str], local_workers: Optional[int], timeout: fl
     if n < 1:
         raise InputError(f"local_workers = {n} is not allowed: expected an integer >= 1")
     cluster = distributed.LocalCluster(
-        n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
+        n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=":0"
     )
     return distributed.Client(cluster, timeout=timeout), cluster
 

@@ -81,7 +81,7 @@ def main() -> None:
 
     def start_cluster():
         c = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                     host="127.0.0.1", dashboard_address=None)
+                                     host="127.0.0.1", dashboard_address=":0")
         cl = distributed.Client(c)
         cl.close()
         c.close()
@@ -91,7 +91,7 @@ def main() -> None:
 
     rows = []
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None) as c, \
+                                  host="127.0.0.1", dashboard_address=":0") as c, \
             distributed.Client(c) as client:
         client.run(lambda: __import__("aeroctl"))  # import the wheel on the workers once
         for chunk in [int(x) for x in args.chunks.split(",")]:

@@ -18,7 +18,7 @@ fn literal(key: &str, value: &Bound<'_, PyAny>) -> PyResult<String> {
         return Ok(b.to_string());
     }
     if let Ok(s) = value.cast::<PyString>() {
-        return Ok(s.to_str()?.to_string());
+        return s.extract::<String>();
     }
     // int, numpy integers (anything with __index__ that is not a float)
     if !value.is_instance_of::<PyFloat>() && value.hasattr("__index__")? {

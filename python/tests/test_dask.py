@@ -45,7 +45,7 @@ def reference(cli, tmp_path_factory):
 def _local_cluster():
     return distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, protocol="tcp", host="127.0.0.1",
-        dashboard_address=None,
+        dashboard_address=":0",
     )
 
 
@@ -221,16 +221,18 @@ def test_a_second_writer_is_refused_while_one_holds_the_file(tmp_path):
             aeroctl.sweep(GRID, scenario=SC, stage="simulate", out=out, jobs=1)
 
 
-def test_a_failing_case_is_a_row_with_error(client, tmp_path):
-    # Valid scenarios whose identification cannot select an order: each row carries the error.
-    grid = ["identification.seed=1,2"]
-    over = OVER + ["identification.samples=40", "identification.validation_samples=20"]
-    rows = aeroctl.sweep(grid, scenario=aeroctl.Scenario("harmonic", over), stage="identify",
-                         out=tmp_path / "s.jsonl", executor="dask", client=client)
-    if not isinstance(rows, list):
-        rows = rows.to_dict("records")
-    assert len(rows) == 2
-    assert all(isinstance(r["error"], str) and r["error"] for r in rows), rows
+def test_a_failing_case_is_a_row_with_error(client, cli, tmp_path):
+    # A valid scenario whose simulation fails (Newton diverges under a 1e15 load): its row
+    # carries the error, the other case is computed, the sweep completes — as in the CLI.
+    grid = ["disturbance.scale=1,1e15"]
+    out = tmp_path / "s.jsonl"
+    aeroctl.sweep(grid, scenario=SC, stage="simulate", out=out, executor="dask", client=client)
+    _, rows = _rows(out.read_bytes())
+    assert rows[0]["error"] is None and rows[0]["open_loop_amplitude"] > 0
+    assert "Newton" in rows[1]["error"] and rows[1]["open_loop_amplitude"] is None
+    ref = tmp_path / "ref.jsonl"
+    cli(["sweep", "--stage", "simulate", "--set", OVER[0], "--grid", grid[0], "--out", ref])
+    assert out.read_bytes() == ref.read_bytes()
 
 
 def test_parquet_holds_the_rows(client, reference, tmp_path):

@@ -58,11 +58,12 @@ pub enum SweepError {
     Stage(String),
     #[error("the grid {axes} has more cases than this machine can count ({max}); split it", max = usize::MAX)]
     Unindexable { axes: String },
-    #[error("case {index} ({overrides}): {source}")]
+    // Not a `source`: the message already holds it, and anyhow's `{:#}` would print it twice.
+    #[error("case {index} ({overrides}): {error}")]
     Case {
         index: usize,
         overrides: String,
-        source: ScenarioError,
+        error: ScenarioError,
     },
     #[error(
         "the grid expands to {cases} cases, more than --max-cases = {max}: pass --yes to run it"
@@ -216,10 +217,10 @@ impl Sweep {
     pub fn scenario(&self, index: usize) -> Result<Scenario, SweepError> {
         let case = self.grid.case(index);
         let all: Vec<String> = self.header.overrides.iter().chain(&case).cloned().collect();
-        Scenario::load(&self.header.case, &all).map_err(|source| SweepError::Case {
+        Scenario::load(&self.header.case, &all).map_err(|error| SweepError::Case {
             index,
             overrides: case.join(" "),
-            source,
+            error,
         })
     }
 
