@@ -11,18 +11,18 @@ const GRID: [&str; 4] = [
     "disturbance.scale=1,2",
 ];
 
-fn sweep_cmd(out: &std::path::Path, jobs: &str) -> Command {
+/// `aeroctl sweep --stage simulate` of `samples`-sample cases over `grid` on `jobs` threads.
+fn open_loop_sweep(out: &std::path::Path, samples: &str, grid: &[&str], jobs: &str) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_aeroctl"));
-    c.args([
-        "sweep",
-        "--stage",
-        "simulate",
-        "--set",
-        "simulation.samples=400",
-    ])
-    .args(GRID)
-    .args(["--jobs", jobs, "--out", out.to_str().unwrap()]);
+    c.args(["sweep", "--stage", "simulate", "--set"])
+        .arg(format!("simulation.samples={samples}"))
+        .args(grid)
+        .args(["--jobs", jobs, "--out", out.to_str().unwrap()]);
     c
+}
+
+fn sweep_cmd(out: &std::path::Path, jobs: &str) -> Command {
+    open_loop_sweep(out, "400", &GRID, jobs)
 }
 
 fn run(out: &std::path::Path, jobs: &str) {
@@ -95,21 +95,7 @@ fn large_grids_need_yes() {
 /// A small, fast sweep for the race and kill tests: 8 open-loop cases of `samples` samples
 /// (two values of `samples` are two different sweeps).
 fn small_cmd(out: &std::path::Path, samples: &str) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_aeroctl"));
-    c.args([
-        "sweep",
-        "--stage",
-        "simulate",
-        "--set",
-        &format!("simulation.samples={samples}"),
-        "--grid",
-        "actuator.location=0.3,0.4,0.5,0.6,0.7,0.8,0.9,1.0",
-        "--jobs",
-        "2",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    c
+    open_loop_sweep(out, samples, &GRID[..2], "2")
 }
 
 fn piped(mut c: Command) -> Command {
