@@ -126,7 +126,7 @@ mod tests {
     #[test]
     fn peak_to_peak_of_known_signal() {
         let y: Vec<f64> = (0..100)
-            .map(|k| if k % 2 == 0 { 1.0 } else { -3.0 })
+            .map(|k: usize| if k.is_multiple_of(2) { 1.0 } else { -3.0 })
             .collect();
         let s = amplitude_stats(&y, 0.0, 1.0);
         assert_eq!(s.half_peak_to_peak, 2.0);
