@@ -23,7 +23,9 @@ fn literal(key: &str, value: &Bound<'_, PyAny>) -> PyResult<String> {
     // int, numpy integers (anything with __index__ that is not a float)
     if !value.is_instance_of::<PyFloat>() && value.hasattr("__index__")? {
         let i: i128 = value.extract().map_err(|_| {
-            errors::input(format!("{key} = {value}: the integer does not fit in 128 bits"))
+            errors::input(format!(
+                "{key} = {value}: the integer does not fit in 128 bits"
+            ))
         })?;
         return Ok(i.to_string());
     }
