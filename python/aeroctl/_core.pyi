@@ -45,6 +45,7 @@ def hinfsyn(
     method: str = "riccati",
     rel_tol: float = 1e-6,
     design_margin: float = 0.0,
+    regularization: str = "auto",
 ) -> Tuple[str, Matrices, Matrices]: ...
 def arx(
     u: F64,

@@ -458,6 +458,12 @@ class HinfsynResult:
     closed_loop_norm: float
     iterations: int
     preprocessing: List[str]
+    #: which path solved the problem: "direct", "shift", "epsilon=VALUE" or "lmi"
+    route: str = "direct"
+    #: gamma_opt of the plant as given (the epsilon route's extrapolation to epsilon -> 0)
+    gamma_unregularized: float = float("nan")
+    #: proven lower bound of gamma_opt (full-information / output-estimation bounds)
+    gamma_lower_bound: float = float("nan")
 
     def __iter__(self) -> Iterator[Any]:
         return iter((self.controller, self.closed_loop, self.gamma))
@@ -474,11 +480,18 @@ def hinfsyn(
     method: str = "riccati",
     rel_tol: float = 1e-6,
     design_margin: float = 0.0,
+    regularization: str = "auto",
 ) -> HinfsynResult:
     """Discrete H∞ synthesis on the generalized plant ``(A, B, C, D, dt)`` whose last ``nmeas``
-    outputs are measurements and last ``ncon`` inputs controls (``aeroctl hinfsyn``)."""
+    outputs are measurements and last ``ncon`` inputs controls (``aeroctl hinfsyn``).
+
+    ``method``: ``"riccati"`` or ``"lmi"``. ``regularization`` (singular plants, ``D12`` or
+    ``D21`` rank deficient): ``"auto"`` (exact shift, else an epsilon series verified on the
+    plant as given, else the LMI), ``"none"``, ``"shift"`` or ``"epsilon=VALUE"``."""
     mats = [_matrix(n, m) for n, m in zip("ABCD", (A, B, C, D))]
-    text, kmats, clmats = _core.hinfsyn(*mats, float(dt), nmeas, ncon, method, rel_tol, design_margin)
+    text, kmats, clmats = _core.hinfsyn(
+        *mats, float(dt), nmeas, ncon, method, rel_tol, design_margin, regularization
+    )
     r = json.loads(text)
     return HinfsynResult(
         controller=Controller(*kmats, float(dt), gamma=r["gamma"], method=r["method"]),
@@ -488,6 +501,9 @@ def hinfsyn(
         closed_loop_norm=r["closed_loop_norm"],
         iterations=r["iterations"],
         preprocessing=r["preprocessing"],
+        route=r["route"],
+        gamma_unregularized=r["gamma_unregularized"],
+        gamma_lower_bound=r["gamma_lower_bound"],
     )
 
 

@@ -167,7 +167,7 @@ fn design<'py>(
 /// `hinf::hinfsyn` on a plant `(A, B, C, D, dt)`: `(summary JSON, controller, closed loop)`.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-#[pyo3(signature = (a, b, c, d, dt, nmeas, ncon, method="riccati", rel_tol=1e-6, design_margin=0.0))]
+#[pyo3(signature = (a, b, c, d, dt, nmeas, ncon, method="riccati", rel_tol=1e-6, design_margin=0.0, regularization="auto"))]
 fn hinfsyn<'py>(
     py: Python<'py>,
     a: PyReadonlyArray2<'py, f64>,
@@ -180,12 +180,16 @@ fn hinfsyn<'py>(
     method: &str,
     rel_tol: f64,
     design_margin: f64,
+    regularization: &str,
 ) -> PyResult<(String, Matrices<'py>, Matrices<'py>)> {
     let plant = state_space(&a, &b, &c, &d, dt)?;
     let nmeas = count("nmeas", nmeas, 1)?;
     let ncon = count("ncon", ncon, 1)?;
     let opts = hinf::HinfsynOptions {
         method: option("method", method, "riccati or lmi")?,
+        regularization: regularization
+            .parse()
+            .map_err(|e: hinf::HinfError| errors::input(e.to_string()))?,
         rel_tol,
         design_margin,
         ..Default::default()
@@ -200,6 +204,9 @@ fn hinfsyn<'py>(
         "iterations": r.iterations,
         "method": r.method,
         "preprocessing": r.preprocessing,
+        "route": r.route,
+        "gamma_unregularized": r.gamma_unregularized,
+        "gamma_lower_bound": r.gamma_lower_bound,
     });
     Ok((
         json(&summary)?,

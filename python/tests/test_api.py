@@ -78,3 +78,18 @@ def test_to_control_when_installed():
 def test_all_names_exist():
     for name in aeroctl.__all__:
         assert hasattr(aeroctl, name), name
+
+
+def test_hinfsyn_solves_a_singular_plant_by_every_route():
+    # D12 = D21 = 0 with D11 = 0.5 in the deficient row and column (the exact shift does not
+    # apply). Reference (analytic, Caratheodory-Fejer; crates/hinf/tests/regularization.rs):
+    # gamma_opt = 0.5 + 1/sqrt(2); epsilon series to 1e-5, Clarabel's LMI to 1e-3.
+    gopt = 0.5 + 0.5 ** 0.5
+    args = ([[0.5]], [[1.0, 1.0]], [[1.0], [1.0]], [[0.5, 0.0], [0.0, 0.0]], 1, 1, 0.1)
+    r = aeroctl.hinfsyn(*args)
+    assert r.route.startswith("epsilon=") and gopt * (1 - 1e-9) <= r.gamma <= gopt * (1 + 1e-5)
+    assert r.gamma_lower_bound <= gopt
+    r = aeroctl.hinfsyn(*args, method="lmi")
+    assert r.route == "lmi" and gopt * (1 - 1e-9) <= r.gamma <= gopt * (1 + 1e-3)
+    r = aeroctl.hinfsyn(*args, regularization="epsilon=1e-3")
+    assert r.route == "epsilon=1e-3" and r.gamma >= gopt * (1 - 1e-9)

@@ -65,11 +65,17 @@ def test_bad_arrays():
 
 
 def test_synthesis_failure_is_synthesis_error():
-    # B2 = 0: the control input cannot move the unstable state (A = 2), no stabilizing controller.
-    with pytest.raises(aeroctl.SynthesisError) as e:
+    # B2 = 0: the control input cannot move the unstable state (A = 2), no stabilizing controller;
+    # the error names the assumption and the mode.
+    with pytest.raises(aeroctl.SynthesisError, match=r"\(A, B2\) stabilizable.*2\.000000"):
         aeroctl.hinfsyn([[2.0]], [[1.0, 0.0]], [[1.0], [0.0], [1.0]],
                         [[0.0, 0.0], [0.0, 1.0], [1.0, 0.0]], 1, 1, 0.01)
-    assert str(e.value)
+
+
+def test_bad_regularization_is_input_error():
+    with pytest.raises(aeroctl.InputError, match="regularization"):
+        aeroctl.hinfsyn([[0.5]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]],
+                        [[0.0, 0.0], [0.0, 1.0], [1.0, 0.0]], 1, 1, 0.01, regularization="magic")
 
 
 def test_wrong_controller_is_input_error():

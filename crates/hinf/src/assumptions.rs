@@ -87,7 +87,7 @@ pub fn check_rank_conditions(p: &GeneralizedPlant) -> Result<(), HinfError> {
             return Err(HinfError::AssumptionFailed {
                 assumption: assumption.into(),
                 detail: format!(
-                    "rank = {r} < {what} = {need} (singular problem: use regularization = shift | epsilon, or method = lmi)"
+                    "rank = {r} < {what} = {need} (singular problem: use regularization = auto, shift or epsilon=VALUE, or method = lmi)"
                 ),
             });
         }
@@ -95,8 +95,11 @@ pub fn check_rank_conditions(p: &GeneralizedPlant) -> Result<(), HinfError> {
     Ok(())
 }
 
-/// Run all checks; the first failure is returned, naming the assumption.
-pub fn check_assumptions(p: &GeneralizedPlant) -> Result<(), HinfError> {
+/// (A1) alone: `(A, B₂)` stabilizable and `(C₂, A)` detectable, by the PBH test at each
+/// eigenvalue of `A` on or outside the stability boundary; a failure names the assumption
+/// and the mode. One eigenvalue decomposition and an SVD per unstable mode: cheap enough to
+/// run before every synthesis.
+pub fn check_stabilizable_detectable(p: &GeneralizedPlant) -> Result<(), HinfError> {
     let b = p.blocks();
     let discrete = p.sys.is_discrete();
     let ev = eigenvalues(&b.a).ok_or(HinfError::EigenFailure)?;
@@ -112,8 +115,8 @@ pub fn check_assumptions(p: &GeneralizedPlant) -> Result<(), HinfError> {
             return Err(HinfError::AssumptionFailed {
                 assumption: "(A, B2) stabilizable".into(),
                 detail: format!(
-                    "the mode at {:.6}{:+.6}i is not controllable from u",
-                    l.re, l.im
+                    "the mode at {:.6}{:+.6}i (|lambda| = {:.6}, real part {:.6}) is not controllable from u",
+                    l.re, l.im, l.norm(), l.re
                 ),
             });
         }
@@ -123,17 +126,24 @@ pub fn check_assumptions(p: &GeneralizedPlant) -> Result<(), HinfError> {
             return Err(HinfError::AssumptionFailed {
                 assumption: "(C2, A) detectable".into(),
                 detail: format!(
-                    "the mode at {:.6}{:+.6}i is not observable from y",
-                    l.re, l.im
+                    "the mode at {:.6}{:+.6}i (|lambda| = {:.6}, real part {:.6}) is not observable from y",
+                    l.re, l.im, l.norm(), l.re
                 ),
             });
         }
     }
+    Ok(())
+}
+
+/// Run all checks; the first failure is returned, naming the assumption.
+pub fn check_assumptions(p: &GeneralizedPlant) -> Result<(), HinfError> {
+    check_stabilizable_detectable(p)?;
+    let b = p.blocks();
     if rank(&b.d12, REL_TOL) < p.ncon {
         return Err(HinfError::AssumptionFailed {
             assumption: "D12 has full column rank".into(),
             detail: format!(
-                "rank(D12) = {} < ncon = {} (singular problem: use regularization = shift | epsilon, or method = lmi)",
+                "rank(D12) = {} < ncon = {} (singular problem: use regularization = auto, shift or epsilon=VALUE, or method = lmi)",
                 rank(&b.d12, REL_TOL),
                 p.ncon
             ),
@@ -143,7 +153,7 @@ pub fn check_assumptions(p: &GeneralizedPlant) -> Result<(), HinfError> {
         return Err(HinfError::AssumptionFailed {
             assumption: "D21 has full row rank".into(),
             detail: format!(
-                "rank(D21) = {} < nmeas = {} (singular problem: use regularization = shift | epsilon, or method = lmi)",
+                "rank(D21) = {} < nmeas = {} (singular problem: use regularization = auto, shift or epsilon=VALUE, or method = lmi)",
                 rank(&b.d21, REL_TOL),
                 p.nmeas
             ),

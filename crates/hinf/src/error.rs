@@ -53,6 +53,9 @@ pub enum HinfError {
     /// The LMI solver did not produce a usable solution.
     #[error("LMI solver: {status} ({detail})")]
     Lmi { status: String, detail: String },
+    /// `Regularization::Auto` found no verified controller of a singular problem on any path.
+    #[error("singular problem not solved (D12 or D21 rank deficient); tried: {attempts}")]
+    SingularUnsolved { attempts: String },
     /// Reading a plant file failed.
     #[error("plant file: {reason}")]
     PlantFile { reason: String },

@@ -155,3 +155,13 @@ pub fn full_information_bound(p: &GeneralizedPlant) -> Result<FullInformationBou
     }
     Ok(best)
 }
+
+/// A proven lower bound of γ_opt of any (discrete) plant, regular or singular: the larger
+/// of its [`full_information_bound`] and that of its dual (the output-estimation bound).
+/// Every closed loop is `T_zw = G₁ + G₂Q` for some `Q`, and its dual likewise, so no
+/// controller goes below either bound at any θ.
+pub fn proven_lower_bound(p: &GeneralizedPlant) -> Result<f64, HinfError> {
+    let fi = full_information_bound(p)?.gamma;
+    let oe = full_information_bound(&crate::discrete_riccati::dual(p)?)?.gamma;
+    Ok(fi.max(oe).max(0.0))
+}

@@ -129,20 +129,45 @@ pub fn shift_regularize(
 
 /// ε-regularization: `z ← [z; ε u]`, `w ← [w; v]` with `y ← y + ε v`.
 pub fn epsilon_regularize(p: &GeneralizedPlant, eps: f64) -> Result<GeneralizedPlant, HinfError> {
-    if !(eps.is_finite() && eps > 0.0) {
-        return Err(HinfError::InvalidOption {
-            name: "regularization epsilon".into(),
-            value: eps.to_string(),
-            allowed: "finite and > 0".into(),
-        });
+    epsilon_regularize_parts(p, Some(eps), Some(eps))
+}
+
+/// ε-regularization of either side: `z ← [z; ε₁₂ u]` when `e12` is set, `w ← [w; v]` with
+/// `y ← y + ε₂₁ v` when `e21` is set. Any controller's closed loop on the plant as given is
+/// a sub-block of its closed loop here (`v = 0`, the new rows of `z` dropped), so its norm
+/// is at most the regularized one: γ(ε) ≥ γ_opt, decreasing as ε decreases.
+pub fn epsilon_regularize_parts(
+    p: &GeneralizedPlant,
+    e12: Option<f64>,
+    e21: Option<f64>,
+) -> Result<GeneralizedPlant, HinfError> {
+    for e in [e12, e21].into_iter().flatten() {
+        if !(e.is_finite() && e > 0.0) {
+            return Err(HinfError::InvalidOption {
+                name: "regularization epsilon".into(),
+                value: e.to_string(),
+                allowed: "finite and > 0".into(),
+            });
+        }
     }
     let b = p.blocks();
     let (n, m1, m2, p1, p2) = (p.nstates(), p.nw(), p.ncon, p.nz(), p.nmeas);
-    let B1 = crate::linalg::hcat(&b.b1, &zeros(n, p2));
-    let C1 = vcat(&b.c1, &zeros(m2, n));
-    let D11 = blocks(&[&[&b.d11, &zeros(p1, p2)], &[&zeros(m2, m1), &zeros(m2, p2)]]);
-    let D12 = vcat(&b.d12, &scale(&eye(m2), eps));
-    let D21 = crate::linalg::hcat(&b.d21, &scale(&eye(p2), eps));
+    // rows added to z (m2 or 0) and columns added to w (p2 or 0)
+    let (rz, cw) = (
+        if e12.is_some() { m2 } else { 0 },
+        if e21.is_some() { p2 } else { 0 },
+    );
+    let B1 = crate::linalg::hcat(&b.b1, &zeros(n, cw));
+    let C1 = vcat(&b.c1, &zeros(rz, n));
+    let D11 = blocks(&[&[&b.d11, &zeros(p1, cw)], &[&zeros(rz, m1), &zeros(rz, cw)]]);
+    let D12 = match e12 {
+        Some(e) => vcat(&b.d12, &scale(&eye(m2), e)),
+        None => b.d12.clone(),
+    };
+    let D21 = match e21 {
+        Some(e) => crate::linalg::hcat(&b.d21, &scale(&eye(p2), e)),
+        None => b.d21.clone(),
+    };
     let nb = crate::plant::PlantBlocks {
         a: b.a,
         b1: B1,
@@ -155,4 +180,19 @@ pub fn epsilon_regularize(p: &GeneralizedPlant, eps: f64) -> Result<GeneralizedP
         d22: b.d22,
     };
     GeneralizedPlant::from_blocks(&nb, p.sys.sample_time)
+}
+
+/// Gain scales of the two channels the ε-regularization adds to, `(s₁₂, s₂₁)`: `ε₁₂ u` is
+/// compared with what `u` does to `z`, `s₁₂ = max(‖D₁₂‖_F, ‖C₁‖_F‖B₂‖_F)`, and `ε₂₁ v`
+/// with what `w` does to `y`, `s₂₁ = max(‖D₂₁‖_F, ‖C₂‖_F‖B₁‖_F)`, so that a relative ε means
+/// the same on any plant scaling. `None` for a side that is already regular (it gets no ε).
+pub fn epsilon_scales(p: &GeneralizedPlant) -> (Option<f64>, Option<f64>) {
+    let b = p.blocks();
+    let s12 = b.d12.norm_l2().max(b.c1.norm_l2() * b.b2.norm_l2());
+    let s21 = b.d21.norm_l2().max(b.c2.norm_l2() * b.b1.norm_l2());
+    let pos = |s: f64| if s.is_finite() && s > 0.0 { s } else { 1.0 };
+    (
+        (rank(&b.d12, RANK_TOL) < p.ncon).then(|| pos(s12)),
+        (rank(&b.d21, RANK_TOL) < p.nmeas).then(|| pos(s21)),
+    )
 }

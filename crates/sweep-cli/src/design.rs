@@ -6,7 +6,7 @@ use crate::identification::IdentificationReport;
 use crate::Scenario;
 use hinf::interconnect::{implemented_controller, paper_literal, weighted, Interconnection};
 use hinf::weights::Weight;
-use hinf::{HinfsynOptions, Method};
+use hinf::{HinfsynOptions, Method, Regularization, Route};
 use lti::StateSpace;
 use serde::{Deserialize, Serialize};
 
@@ -20,7 +20,11 @@ pub struct SynthesisConfig {
     pub w_y: Weight,
     /// Input weight (§IV.A: `1/(q + 0.01)`).
     pub w_u: Weight,
+    /// `riccati` (default) or `lmi`.
     pub method: Method,
+    /// Singular problems (the paper's plant has `D12 = D21 = 0`): `auto` (default: exact
+    /// shift, else an ε-series, else the LMI), `none`/`off`, `shift`, `epsilon=VALUE`.
+    pub regularization: Regularization,
     /// Design at `(1 + δ) γ_opt`: 1 % keeps the controller well conditioned and is the
     /// "near-optimal" controller of the end-to-end test.
     pub design_margin: f64,
@@ -37,6 +41,7 @@ impl Default for SynthesisConfig {
             w_y: Weight::paper_wy(),
             w_u: Weight::paper_wu(),
             method: Method::Riccati,
+            regularization: Regularization::Auto,
             design_margin: 0.01,
             rel_tol: 1e-6,
             order: None,
@@ -70,6 +75,8 @@ pub struct DesignReport {
     pub closed_loop_norm: f64,
     pub iterations: usize,
     pub preprocessing: Vec<String>,
+    /// Which path solved the (singular) problem.
+    pub route: Route,
     /// States of the implemented controller.
     pub controller_order: usize,
     #[serde(skip)]
@@ -107,6 +114,7 @@ pub fn design(
     };
     let opts = HinfsynOptions {
         method: syn.method,
+        regularization: syn.regularization,
         rel_tol: syn.rel_tol,
         design_margin: syn.design_margin,
         ..Default::default()
@@ -125,6 +133,7 @@ pub fn design(
         closed_loop_norm: result.closed_loop_norm,
         iterations: result.iterations,
         preprocessing: result.preprocessing.clone(),
+        route: result.route,
         controller_order: controller.nstates(),
         controller,
         model: g,

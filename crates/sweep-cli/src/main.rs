@@ -119,6 +119,11 @@ enum Command {
         /// riccati or lmi.
         #[arg(long, default_value = "riccati")]
         method: String,
+        /// Singular plants (D12 or D21 rank deficient): auto (exact shift, else an
+        /// epsilon series verified on the plant as given, else the LMI), none, shift, or
+        /// epsilon=VALUE.
+        #[arg(long, default_value = "auto")]
+        regularization: String,
         /// Relative tolerance of the γ bisection.
         #[arg(long, default_value_t = 1e-6)]
         rel_tol: f64,
@@ -405,20 +410,22 @@ fn run(cli: Cli) -> Result<()> {
             nmeas,
             ncon,
             method,
+            regularization,
             rel_tol,
             json,
             out,
         } => {
-            let method: hinf::Method = serde_json::from_value(serde_json::Value::String(
-                method.clone(),
-            ))
-            .map_err(|_| {
-                anyhow::anyhow!("--method = {method} is not allowed: expected riccati or lmi")
-            })?;
+            let method: hinf::Method = method
+                .parse()
+                .map_err(|e| anyhow::anyhow!("--method: {e}"))?;
+            let regularization: hinf::Regularization = regularization
+                .parse()
+                .map_err(|e| anyhow::anyhow!("--regularization: {e}"))?;
             let text = std::fs::read_to_string(&plant)
                 .with_context(|| format!("--plant {}", plant.display()))?;
             let opts = hinf::HinfsynOptions {
                 method,
+                regularization,
                 rel_tol,
                 ..Default::default()
             };
@@ -444,15 +451,21 @@ fn run(cli: Cli) -> Result<()> {
                     "closed_loop_norm": r.closed_loop_norm,
                     "iterations": r.iterations,
                     "preprocessing": r.preprocessing,
+                    "route": r.route,
+                    "gamma_unregularized": r.gamma_unregularized,
+                    "gamma_lower_bound": r.gamma_lower_bound,
                 }));
             }
             println!(
-                "gamma_opt in ({:.6}, {:.6}], controller at gamma = {:.6}, ||T_zw||_inf = {:.6}, {} states",
+                "gamma_opt in ({:.6}, {:.6}], controller at gamma = {:.6}, ||T_zw||_inf = {:.6}, {} states (route {}, gamma of the plant as given {:.6}, proven lower bound {:.6})",
                 r.gamma_bracket.0,
                 r.gamma_bracket.1,
                 r.gamma,
                 r.closed_loop_norm,
-                r.controller.nstates()
+                r.controller.nstates(),
+                r.route,
+                r.gamma_unregularized,
+                r.gamma_lower_bound
             );
         }
         Command::Sweep {

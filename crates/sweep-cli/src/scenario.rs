@@ -283,6 +283,33 @@ mod tests {
     }
 
     #[test]
+    fn synthesis_regularization_and_method_are_validated() {
+        let s = Scenario::load(
+            "harmonic",
+            &[
+                "synthesis.regularization=epsilon=1e-4".into(),
+                "synthesis.method=lmi".into(),
+            ],
+        )
+        .unwrap();
+        assert_eq!(
+            s.synthesis.regularization,
+            hinf::Regularization::Epsilon(1e-4)
+        );
+        assert_eq!(s.synthesis.method, hinf::Method::Lmi);
+        // `none` resets a key; `off` is the spelling of no regularization on --set
+        let s = Scenario::load("harmonic", &["synthesis.regularization=off".into()]).unwrap();
+        assert_eq!(s.synthesis.regularization, hinf::Regularization::None);
+        for bad in ["synthesis.regularization=magic", "synthesis.regularization=epsilon=0"] {
+            let err = Scenario::load("harmonic", &[bad.into()]).unwrap_err().to_string();
+            assert!(
+                err.contains("synthesis.regularization") && err.contains("epsilon=VALUE"),
+                "{err}"
+            );
+        }
+    }
+
+    #[test]
     fn stretching_accepts_names_and_numbers() {
         let s = Scenario::load("harmonic", &["beam.stretching=paper-literal".into()]).unwrap();
         assert!(matches!(s.beam.stretching, beam_fem::Stretching::Named(_)));

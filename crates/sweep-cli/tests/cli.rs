@@ -128,6 +128,49 @@ fn hinfsyn_reproduces_scherer_gahinet_chilali_example_7() {
     assert_eq!(v["controller"]["A"].as_array().unwrap().len(), 3);
 }
 
+/// A singular plant the exact shift cannot regularize (`D12 = D21 = 0` with `D11 = 0.5` in
+/// the deficient row and column; tests/regularization.rs of hinf): `--regularization auto`
+/// (the default) solves it by the ε-series, `--method lmi` is in the shipped build, and the
+/// analytic γ_opt = 0.5 + 1/√2 (Carathéodory–Fejér, see that test) is met to 1e-5
+/// (ε-series) and 1e-3 (Clarabel's LMI accuracy). Bad option values are one-line errors.
+#[test]
+fn hinfsyn_solves_singular_plants_and_checks_its_options() {
+    let dir = tempfile::tempdir().unwrap();
+    let plant = dir.path().join("singular.json");
+    std::fs::write(
+        &plant,
+        r#"{"A": [[0.5]], "B": [[1, 1]], "C": [[1], [1]], "D": [[0.5, 0], [0, 0]], "dt": 0.1}"#,
+    )
+    .unwrap();
+    let p = plant.to_str().unwrap();
+    let gopt = 0.5 + 0.5f64.sqrt();
+    for (args, tol) in [(&[][..], 1e-5), (&["--method", "lmi"][..], 1e-3)] {
+        let mut all = vec!["hinfsyn", "--plant", p, "--json"];
+        all.extend_from_slice(args);
+        let o = aeroctl(&all);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let g = v["gamma"].as_f64().unwrap();
+        assert!(g >= gopt * (1.0 - 1e-9) && g <= gopt * (1.0 + tol), "{args:?}: {v}");
+        let route = v["route"].as_str().unwrap();
+        assert!(route.starts_with(if args.is_empty() { "epsilon=" } else { "lmi" }), "{v}");
+    }
+    for (args, needle) in [
+        (&["--regularization", "magic"][..], "--regularization"),
+        (&["--regularization", "epsilon=-1"][..], "epsilon=VALUE"),
+        (&["--method", "magic"][..], "--method"),
+        (&["--regularization", "shift"][..], "shift does not apply"),
+    ] {
+        let mut all = vec!["hinfsyn", "--plant", p];
+        all.extend_from_slice(args);
+        let o = aeroctl(&all);
+        let err = stderr(&o);
+        assert!(!o.status.success(), "{args:?}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
+
 /// Bad input to `arx`: a CSV with text in a numeric field, a missing column, orders 0.
 #[test]
 fn arx_bad_input_names_the_problem() {

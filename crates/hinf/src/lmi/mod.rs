@@ -33,8 +33,8 @@ mod solve;
 pub use projected::LmiGamma;
 pub use solve::{solve_lmis, LmiAccuracy, LmiOptions, LmiSolution};
 
-use crate::hinfsyn::{
-    controller_back, prepare, HinfsynOptions, HinfsynResult, Method, Regularization,
+use crate::problem::{
+    controller_back, prepare, HinfsynOptions, HinfsynResult, Method, Prepared, Regularization,
 };
 use crate::linalg::{eye, rsolve, tr};
 use crate::plant::{GeneralizedPlant, PlantBlocks};
@@ -189,7 +189,7 @@ fn undo_d22(k: &StateSpace, d22: &Mat<f64>) -> Result<StateSpace, HinfError> {
 fn prepared(
     p: &GeneralizedPlant,
     opts: &HinfsynOptions,
-) -> Result<(crate::hinfsyn::Prepared, Mat<f64>), HinfError> {
+) -> Result<(Prepared, Mat<f64>), HinfError> {
     let o = HinfsynOptions {
         regularization: Regularization::None,
         check_assumptions: false,
@@ -604,6 +604,8 @@ pub fn hinfsyn_lmi(
     match found.best {
         Some(mut b) => {
             b.gamma_bracket = bracket;
+            // the LMI's estimate of γ_opt; a verified controller may do slightly better
+            b.gamma_unregularized = bracket.1.min(b.closed_loop_norm);
             Ok(b)
         }
         None => Err(found.last_err.unwrap_or(HinfError::Lmi {
@@ -626,7 +628,7 @@ struct Found {
 /// `found` already holds a controller within 1e-4 of `target`.
 fn full_solves(
     p: &GeneralizedPlant,
-    prep: &crate::hinfsyn::Prepared,
+    prep: &Prepared,
     d22: &Mat<f64>,
     lmi: &LmiOptions,
     start: (GeneralizedPlant, f64, usize),
@@ -678,7 +680,7 @@ fn full_solves(
 
 fn finish_hinf(
     p: &GeneralizedPlant,
-    prep: &crate::hinfsyn::Prepared,
+    prep: &Prepared,
     r: &HinfPass,
     d22: &Mat<f64>,
     sigma: f64,
@@ -722,6 +724,9 @@ fn finish_hinf(
         conditioning: Default::default(),
         method: Method::Lmi,
         preprocessing: notes,
+        route: crate::problem::Route::Lmi,
+        gamma_unregularized: closed_loop_norm,
+        gamma_lower_bound: crate::full_information::proven_lower_bound(&prep.plant)?,
     })
 }
 

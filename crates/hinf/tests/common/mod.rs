@@ -4,7 +4,10 @@
 use faer::Mat;
 use serde_json::Value;
 
+pub mod independent;
 pub mod plants;
+pub mod random_plants;
+pub mod suite_reference;
 
 /// `tests/data/published-vectors.json` (copied from `shared/testdata`, sources inside).
 pub fn vectors() -> Value {

@@ -1,0 +1,601 @@
+//! The Riccati γ search of [`crate::hinfsyn()`] on a prepared discrete problem
+//! ([`crate::problem`]).
+//!
+//! The search brackets γ_opt in `(lo, hi]` with `hi − lo ≤ rel_tol · hi`:
+//! 1. the full-information bound `sup_θ σ_max(P⊥G₁)(e^{jθ})` of [`crate::full_information`]
+//!    — an attained value, so every γ below it is proven infeasible — and the X-equation at
+//!    `(1 + rel_tol/2)` times it;
+//! 2. if that X-equation is admissible, the whole problem there: accepted, the bracket is
+//!    closed with two Riccati solves (the usual case on lightly damped plants, where the
+//!    state-feedback part of the problem binds);
+//! 3. otherwise the same with the output-estimation bound (the full-information bound of the
+//!    dual plant, whose X-equation is the filtering equation), when it is higher;
+//! 4. otherwise (the coupling condition binds), bisection above the proven lower end, with a
+//!    safeguarded secant on the distance of the Riccati conditions to failure near γ_opt.
+//!
+//! A step accepts γ when the central controller exists and stabilizes the closed loop
+//! (which by the theorem gives `‖T_zw‖∞ < γ`); the γ returned is accepted only if, in
+//! addition, `‖T_zw‖∞ ≤ γ (1 + rel_tol)` by lti's level-set algorithm on the plant as given
+//! — solvers are known to report success with destabilizing controllers near γ_opt. If that
+//! final check fails, the search is redone with the exact check at every step (and without
+//! the shortcuts of steps 1–3).
+#![allow(non_snake_case)]
+
+use crate::discrete_riccati::{central_controller_with, full_information, Conditioning, XEquation};
+use crate::full_information::full_information_bound;
+use crate::plant::GeneralizedPlant;
+use crate::problem::{prepare, verify, HinfsynOptions, HinfsynResult, Method, Prepared};
+use crate::HinfError;
+use faer::Mat;
+use lti::StateSpace;
+
+/// Outcome of testing one γ.
+enum Trial {
+    /// Controller, conditioning, and the Y solution (Newton start of the next γ).
+    Verified(Box<(StateSpace, Conditioning, Mat<f64>)>),
+    Rejected(String),
+}
+
+
+/// One γ of the search: the central controller must exist (both Riccati equations, their
+/// sign conditions and the coupling) and stabilize the prepared plant. With `full_check`
+/// the controller is also [`verify`]-ed at this γ; without it only the γ finally returned
+/// is (see [`riccati_search`]).
+fn try_gamma(
+    plant: &GeneralizedPlant,
+    prep: &Prepared,
+    gamma: f64,
+    rel_tol: f64,
+    full_check: bool,
+    y_start: Option<&Mat<f64>>,
+    x: Option<XEquation>,
+) -> Result<Trial, HinfError> {
+    let c = match central_controller_with(&prep.plant, gamma, x, y_start) {
+        Ok(c) => c,
+        Err(HinfError::NotAdmissible { reason, .. }) => return Ok(Trial::Rejected(reason)),
+        Err(e) => return Err(e),
+    };
+    let cl = prep.plant.close_loop(&c.controller)?;
+    if !cl.is_stable()? {
+        return Ok(Trial::Rejected(format!(
+            "the central controller does not stabilize the plant (spectral measure {:.9}) although the Riccati tests passed",
+            cl.stability_measure()?
+        )));
+    }
+    if full_check {
+        if let Err(reason) = verify(plant, prep, &c.controller, gamma, rel_tol)? {
+            return Ok(Trial::Rejected(reason));
+        }
+    }
+    Ok(Trial::Verified(Box::new((
+        c.controller,
+        c.conditioning,
+        c.y,
+    ))))
+}
+
+/// γ search deciding each step by the Riccati conditions and closed-loop stability (which
+/// by the theorem imply `‖T_zw‖∞ < γ`), then the exact [`verify`] of the γ returned. If that
+/// verification fails (never observed: it guards against solvers that report success near
+/// γ_opt with a controller that misses the bound), the whole search is repeated with
+/// [`verify`] deciding every step.
+pub(crate) fn riccati_search(
+    plant: &GeneralizedPlant,
+    opts: &HinfsynOptions,
+) -> Result<HinfsynResult, HinfError> {
+    riccati_search_prepared(plant, &prepare(plant, opts)?, opts)
+}
+
+/// [`riccati_search`] on a problem already prepared.
+pub(crate) fn riccati_search_prepared(
+    plant: &GeneralizedPlant,
+    prep: &Prepared,
+    opts: &HinfsynOptions,
+) -> Result<HinfsynResult, HinfError> {
+    let prep = prep;
+    match search(plant, prep, opts, false) {
+        Err(HinfError::NotAdmissible { reason, .. })
+            if reason.starts_with("final verification") =>
+        {
+            search(plant, prep, opts, true)
+        }
+        r => r,
+    }
+}
+
+/// Scalar that vanishes where the Riccati conditions are lost as γ decreases, and is
+/// close to linear in `γ − γ_opt` just above: when a stabilizing X (or Y) is lost, a
+/// reciprocal pair of symplectic eigenvalues meets on the unit circle, so the closed-loop
+/// margin `1 − ρ` behaves like `√(γ − γ_opt)` and its square is linear; the coupling margin
+/// `1 − ρ(XY)/γ²` crosses zero linearly. (On the 17-state benchmark
+/// `(1 − ρ_X)² / (γ − γ_opt)` = 7.2e-4, 7.5e-4, 7.6e-4, 7.7e-4 at `γ − γ_opt` = 6e-4 … 1.6e-5.)
+fn indicator(c: &Conditioning) -> f64 {
+    let x = c.x_closed_loop_margin.max(0.0);
+    let y = c.y_closed_loop_margin.max(0.0);
+    (x * x).min(y * y).min(c.coupling_margin.max(0.0))
+}
+
+/// Root of the line through the two smallest accepted `(γ, indicator)` points, if it is
+/// a proper extrapolation (indicator decreasing with γ).
+fn secant_estimate(accepted: &[(f64, f64)]) -> Option<f64> {
+    let &[.., (g1, f1), (g2, f2)] = accepted else {
+        return None;
+    };
+    // accepted γ decrease along the search: g2 < g1. Only points within 1% of each other:
+    // farther out the indicator is not linear (on the benchmark another eigenvalue sets
+    // ρ_X, and the extrapolation falls far below γ_opt).
+    if !(g2 < g1 && g1 - g2 <= 0.01 * g2 && f2 < f1 && f2 >= 0.0) {
+        return None;
+    }
+    let r = g2 - f2 * (g1 - g2) / (f1 - f2);
+    r.is_finite().then_some(r)
+}
+
+/// One γ tested by [`bracket`].
+enum Step<T> {
+    /// Achievable at the level the caller decides, with the [`indicator`] there.
+    Accepted(T, f64),
+    Rejected(String),
+}
+
+/// `γ_opt ∈ (lo, hi]` for the condition a [`bracket`] call tested, with what was found
+/// at `hi` (`hi` accepted, `lo` rejected or the lower end of the range).
+struct Bracket<T> {
+    lo: f64,
+    hi: f64,
+    at_hi: T,
+    evaluations: usize,
+}
+
+/// No γ of the range was accepted: `(lo, highest γ tried, the last reason)`.
+type NoneAccepted = (f64, f64, String);
+
+/// Where a [`bracket`] call starts.
+struct Range {
+    /// Everything at or below `lo` is known (or given) to be rejected.
+    lo: f64,
+    /// First γ tried.
+    start: f64,
+    /// Grow `start` ×10 until accepted (else only `start` is tried: a user `gamma_max`).
+    grow: bool,
+    /// A user `gamma_min`, which may itself be achievable.
+    try_lo: Option<f64>,
+}
+
+/// The γ search on one acceptance rule `eval`: the upper end (`start`, growing ×10 if
+/// allowed), then bisection and a safeguarded secant on the indicator until
+/// `hi − lo ≤ tol · hi` or `max_evaluations`.
+///
+/// Safeguarded secant: after an accepted step, test just below the extrapolated root of
+/// the indicator (expecting a rejection), after a rejection just above it (expecting
+/// acceptance), so that two good estimates close the bracket to 0.6 tol. The candidate must
+/// lie inside the bracket; after a secant step that was rejected although aimed above the
+/// root, or whenever no estimate is usable, bisect (geometrically while `hi/lo > 4`).
+fn bracket<T>(
+    range: Range,
+    tol: f64,
+    max_evaluations: usize,
+    mut eval: impl FnMut(f64) -> Result<Step<T>, HinfError>,
+) -> Result<Result<Bracket<T>, NoneAccepted>, HinfError> {
+    let mut evaluations = 0;
+    let mut lo = range.lo;
+    let mut hi = range.start;
+    let mut found = None;
+    let mut last_reason = String::new();
+    for _ in 0..(if range.grow { 16 } else { 1 }) {
+        evaluations += 1;
+        match eval(hi)? {
+            Step::Accepted(t, f) => {
+                found = Some((hi, t, f));
+                break;
+            }
+            Step::Rejected(r) => {
+                last_reason = r;
+                lo = lo.max(hi);
+                if range.grow {
+                    hi *= 10.0;
+                }
+            }
+        }
+    }
+    let Some((mut hi_ok, mut at_hi, f)) = found else {
+        let tried = if range.grow { hi / 10.0 } else { hi };
+        return Ok(Err((range.lo, tried, last_reason)));
+    };
+    if lo >= hi_ok {
+        lo = 0.0;
+    }
+    // accepted (γ, indicator) in the order found (γ decreasing)
+    let mut accepted = vec![(hi_ok, f)];
+    if let Some(l) = range.try_lo.filter(|l| *l > 0.0 && *l < hi_ok) {
+        evaluations += 1;
+        if let Step::Accepted(t, f) = eval(l)? {
+            hi_ok = l;
+            at_hi = t;
+            accepted.push((l, f));
+        }
+    }
+    let mut last: Option<(bool, bool)> = None; // (secant step, accepted)
+    while hi_ok - lo > tol * hi_ok && evaluations < max_evaluations {
+        evaluations += 1;
+        let bisect = if lo > 0.0 && hi_ok / lo > 4.0 {
+            (lo * hi_ok).sqrt()
+        } else {
+            0.5 * (lo + hi_ok)
+        };
+        let secant = match (secant_estimate(&accepted), last) {
+            (Some(r), Some((was_secant, was_accepted))) if lo > 0.0 => {
+                let c = if was_accepted {
+                    r * (1.0 - 0.3 * tol)
+                } else if was_secant {
+                    // rejected just below the estimate: the root should be just above
+                    r * (1.0 + 0.3 * tol)
+                } else {
+                    f64::NAN
+                };
+                // a rejected step aimed above the root: the estimate is off, bisect
+                let missed = was_secant && !was_accepted && lo >= r;
+                (c > lo && c < hi_ok && !missed).then_some(c)
+            }
+            _ => None,
+        };
+        let mid = secant.unwrap_or(bisect);
+        match eval(mid)? {
+            Step::Accepted(t, f) => {
+                hi_ok = mid;
+                at_hi = t;
+                accepted.push((mid, f));
+                last = Some((secant.is_some(), true));
+            }
+            Step::Rejected(_) => {
+                lo = mid;
+                last = Some((secant.is_some(), false));
+            }
+        }
+    }
+    Ok(Ok(Bracket {
+        lo,
+        hi: hi_ok,
+        at_hi,
+        evaluations,
+    }))
+}
+
+/// What a full step found at an accepted γ: controller, conditioning, `Y` (the Newton start
+/// of the next `Y`-equation).
+type Found = (StateSpace, Conditioning, Mat<f64>);
+
+/// Step 1 of the search: the frequency-domain full-information bound
+/// ([`full_information_bound`]), attained, so every γ below it is proven infeasible, and the
+/// X-equation at `(1 + tol/2)` times it (`None` when the bound is 0, that γ is outside
+/// `(gamma_min, gamma_max]`, or
+/// the X-equation is not admissible there — lost in another way, e.g. `X` no longer
+/// positive semidefinite, or the peak was missed). When the state-feedback part of the
+/// problem binds, as on lightly damped plants, that γ is within tolerance of γ_opt.
+fn full_information_start(
+    prep: &Prepared,
+    opts: &HinfsynOptions,
+) -> Result<FullInformationStart, HinfError> {
+    let bound = full_information_bound(&prep.plant)?.gamma;
+    let near = bound * (1.0 + 0.5 * opts.rel_tol);
+    // only inside the user's range: below gamma_min the search must not go
+    let outside =
+        opts.gamma_min.is_some_and(|lo| near <= lo) || opts.gamma_max.is_some_and(|hi| near > hi);
+    if bound.is_nan() || bound <= 0.0 || outside {
+        return Ok(FullInformationStart {
+            bound: bound.max(0.0),
+            evaluations: 0,
+            near: None,
+        });
+    }
+    let near = match full_information(&prep.plant, near) {
+        Ok(x) => Some((near, x)),
+        Err(HinfError::NotAdmissible { .. }) => None,
+        Err(e) => return Err(e),
+    };
+    Ok(FullInformationStart {
+        bound,
+        evaluations: 1,
+        near,
+    })
+}
+
+/// What [`full_information_start`] found.
+struct FullInformationStart {
+    bound: f64,
+    /// X-equations solved (0 or 1).
+    evaluations: usize,
+    /// `(1 + tol/2)·bound` and its X-equation, if admissible.
+    near: Option<(f64, XEquation)>,
+}
+
+fn search(
+    plant: &GeneralizedPlant,
+    prep: &Prepared,
+    opts: &HinfsynOptions,
+    full: bool,
+) -> Result<HinfsynResult, HinfError> {
+    let tol = opts.rel_tol;
+    let lo0 = opts.gamma_min.unwrap_or(0.0);
+    let range = Range {
+        lo: lo0,
+        start: opts.gamma_max.unwrap_or(lo0.max(1.0)),
+        grow: opts.gamma_max.is_none(),
+        try_lo: opts.gamma_min,
+    };
+    let infeasible =
+        |(lo, hi, reason): NoneAccepted| HinfError::GammaRangeInfeasible { lo, hi, reason };
+    // Y of the last accepted γ: Newton start of the next Y-equation
+    let mut y_start: Option<Mat<f64>> = None;
+    let mut full_step_with = |gamma: f64, x: Option<XEquation>| -> Result<Step<Found>, HinfError> {
+        Ok(
+            match try_gamma(plant, prep, gamma, tol, full, y_start.as_ref(), x)? {
+                Trial::Verified(b) => {
+                    let (k, cond, y) = *b;
+                    y_start = Some(y.clone());
+                    Step::Accepted((k, cond, y), indicator(&cond))
+                }
+                Trial::Rejected(r) => Step::Rejected(r),
+            },
+        )
+    };
+    // the frequency-domain bounds computed on the way (proven lower bounds, unlike a
+    // rejected step)
+    let mut proven: Option<f64> = None;
+    let found = if full {
+        // the exact check decides every step: no shortcut through a necessary condition
+        bracket(range, tol, opts.max_iterations, |g| full_step_with(g, None))?
+            .map_err(infeasible)?
+    } else {
+        let start = full_information_start(prep, opts)?;
+        let bound = start.bound;
+        proven = Some(bound);
+        let mut lo = range.lo.max(bound);
+        let mut evaluations = start.evaluations;
+        // The whole problem at `near`, just above a proven lower bound `bound`: accepted,
+        // γ_opt ∈ (bound, near]; rejected, `near` is the new lower end.
+        let mut just_above = |bound: f64,
+                              near: f64,
+                              x: Option<XEquation>,
+                              lo: &mut f64,
+                              evaluations: &mut usize|
+         -> Result<Option<Bracket<Found>>, HinfError> {
+            *evaluations += 1;
+            Ok(match full_step_with(near, x)? {
+                Step::Accepted(t, _) => Some(Bracket {
+                    lo: bound,
+                    hi: near,
+                    at_hi: t,
+                    evaluations: *evaluations,
+                }),
+                Step::Rejected(_) => {
+                    *lo = lo.max(near);
+                    None
+                }
+            })
+        };
+        // 2. Just above the full-information bound, where its X-equation is admissible.
+        let mut found = match start.near {
+            Some((near, x)) => just_above(bound, near, Some(x), &mut lo, &mut evaluations)?,
+            None => None,
+        };
+        // 2b. Otherwise the output-estimation bound: the full-information bound of the dual
+        //     plant, whose X-equation is this plant's filtering equation — also attained,
+        //     so also a proof — and the whole problem just above it, when it is higher.
+        let mut estimation = 0.0;
+        if found.is_none() {
+            let dual = crate::discrete_riccati::dual(&prep.plant)?;
+            estimation = full_information_bound(&dual)?.gamma;
+            proven = Some(bound.max(estimation));
+            let near = estimation * (1.0 + 0.5 * tol);
+            if estimation > lo && opts.gamma_max.is_none_or(|hi| near <= hi) {
+                lo = estimation;
+                found = just_above(estimation, near, None, &mut lo, &mut evaluations)?;
+            } else {
+                lo = lo.max(estimation);
+            }
+        }
+        match found {
+            Some(b) => b,
+            // 3. Otherwise the coupling condition (or another way of losing a Riccati
+            //    equation) binds: the full search above the proven lower end.
+            None => {
+                if opts.gamma_max.is_some_and(|hi| lo >= hi) {
+                    return Err(HinfError::GammaRangeInfeasible {
+                        lo: range.lo,
+                        hi: range.start,
+                        reason: format!(
+                            "the proven lower bound {lo} (full-information bound {bound}, output-estimation bound {estimation}: no controller does better) is not below gamma_max"
+                        ),
+                    });
+                }
+                let above = Range {
+                    lo,
+                    start: if range.grow && range.start <= lo {
+                        2.0 * lo
+                    } else {
+                        range.start
+                    },
+                    try_lo: range.try_lo.filter(|l| *l >= lo),
+                    ..range
+                };
+                let budget = opts.max_iterations.saturating_sub(evaluations).max(1);
+                let b = bracket(above, tol, budget, |g| full_step_with(g, None))?
+                    .map_err(infeasible)?;
+                Bracket {
+                    evaluations: b.evaluations + evaluations,
+                    ..b
+                }
+            }
+        }
+    };
+    let (lo, hi_ok) = (found.lo, found.hi);
+    let proven = match proven {
+        Some(b) => b,
+        None => full_information_bound(&prep.plant)?.gamma.max(0.0),
+    };
+    let mut iterations = found.evaluations;
+    let (mut k, mut cond, y) = found.at_hi;
+    y_start = Some(y);
+    let mut gamma = hi_ok;
+    if opts.design_margin > 0.0 {
+        let g = hi_ok * (1.0 + opts.design_margin);
+        iterations += 1;
+        if let Trial::Verified(b) = try_gamma(plant, prep, g, tol, full, y_start.as_ref(), None)? {
+            gamma = g;
+            k = b.0;
+            cond = b.1;
+        }
+    }
+    // the γ returned is verified exactly (stability and lti's level-set H∞ norm)
+    let (controller, closed_loop, closed_loop_norm) = match verify(plant, prep, &k, gamma, tol)? {
+        Ok(v) => v,
+        Err(reason) => {
+            return Err(HinfError::NotAdmissible {
+                gamma,
+                reason: format!("final verification: {reason}"),
+            })
+        }
+    };
+    Ok(HinfsynResult {
+        controller,
+        closed_loop,
+        gamma,
+        closed_loop_norm,
+        gamma_bracket: (lo, hi_ok),
+        iterations,
+        conditioning: cond,
+        method: Method::Riccati,
+        preprocessing: prep.notes.clone(),
+        route: prep.route,
+        gamma_unregularized: hi_ok,
+        gamma_lower_bound: proven,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hinfsyn;
+
+    /// The γ-search benchmark plant (benches/gamma_search.rs) and its dual `Pᵀ` (inputs and
+    /// outputs exchanged, `nmeas` and `ncon` too): the same γ_opt (`F_l(Pᵀ, Kᵀ) = F_l(P, K)ᵀ`),
+    /// but the roles of the X- and Y-equations swap.
+    fn benchmark_and_dual() -> [GeneralizedPlant; 2] {
+        let sys = crate::hinfsyn::test_plants::benchmark_plant();
+        let s = &sys;
+        let dual = StateSpace::new(
+            s.a.transpose().to_owned(),
+            s.c.transpose().to_owned(),
+            s.b.transpose().to_owned(),
+            s.d.transpose().to_owned(),
+            s.sample_time,
+        )
+        .unwrap();
+        [
+            GeneralizedPlant::new(sys.clone(), 1, 1).unwrap(),
+            GeneralizedPlant::new(dual, 1, 1).unwrap(),
+        ]
+    }
+
+    /// Runs the fast search and the search with the exact check at every step on `p` and
+    /// checks they agree (see the references at the tests); returns (full-information
+    /// bound, γ of the fast search, its steps).
+    fn assert_searches_agree(p: &GeneralizedPlant) -> (f64, f64, usize) {
+        let opts = HinfsynOptions::default();
+        let tol = opts.rel_tol;
+        let prep = prepare(p, &opts).unwrap();
+        let bound = full_information_bound(&prep.plant).unwrap().gamma;
+        let fast = search(p, &prep, &opts, false).unwrap();
+        let full = search(p, &prep, &opts, true).unwrap();
+        assert!(
+            (fast.gamma - full.gamma).abs() <= (tol + 1e-12) * full.gamma,
+            "fast {} full {}",
+            fast.gamma,
+            full.gamma
+        );
+        for r in [&fast, &full] {
+            assert!(r.closed_loop_norm <= r.gamma * (1.0 + tol));
+            assert!(r.gamma_bracket.1 - r.gamma_bracket.0 <= tol * r.gamma_bracket.1);
+        }
+        (bound, fast.gamma, fast.iterations)
+    }
+
+    // Reference (independent decision rule): the search with the exact check at every step
+    // and no shortcut through the frequency-domain bounds. On the benchmark the
+    // full-information bound is γ_opt (steps 1–2 close the bracket); on its dual the
+    // filtering equation binds instead (the dual's full-information level is the
+    // benchmark's output-estimation level, well below γ_opt), so the output-estimation
+    // bound closes it (step 3). Both brackets contain γ_opt and are at most rel_tol wide:
+    // their upper ends agree to rel_tol.
+    #[test]
+    fn fast_search_agrees_with_exact_check_on_the_benchmark_and_its_dual() {
+        let tol = HinfsynOptions::default().rel_tol;
+        let [g, d] = benchmark_and_dual().map(|p| assert_searches_agree(&p));
+        // the two plants exercise the two bounds: the full-information bound is γ_opt on the
+        // benchmark (X-equation and whole problem: 2 steps), far below it on the dual, where
+        // the output-estimation bound closes the bracket (X-equation at the first bound,
+        // whole problem above the second: at most 3 steps, against 16 for bisection)
+        assert!(g.1 <= g.0 * (1.0 + tol) && g.2 == 2, "{g:?}");
+        assert!(d.0 < 0.99 * d.1 && d.2 <= 3, "{d:?}");
+        // and the same γ_opt
+        assert!((g.1 - d.1).abs() <= tol * g.1, "{g:?} {d:?}");
+    }
+
+    // Reference (the option's definition): the search never goes below a user gamma_min.
+    // On the benchmark (γ_opt ≈ 0.8111) gamma_min = 0.9 is achievable, so it is the γ
+    // returned (as MATLAB's hinfsyn with a γ range), not the lower γ just above the
+    // full-information bound.
+    #[test]
+    fn gamma_min_above_gamma_opt_is_returned() {
+        let sys = crate::hinfsyn::test_plants::benchmark_plant();
+        let opts = HinfsynOptions {
+            gamma_min: Some(0.9),
+            ..HinfsynOptions::default()
+        };
+        let r = hinfsyn(&sys, 1, 1, &opts).unwrap();
+        assert_eq!(r.gamma, 0.9, "{:?}", r.gamma_bracket);
+        assert!(r.closed_loop_norm <= 0.9 * (1.0 + opts.rel_tol));
+    }
+
+    /// One-state regular discrete plant: `x⁺ = 0.5x + w₁ + u`, `z = [x; u]`, `y = x + w₂`
+    /// (`D₁₂ = [0; 1]`, `D₂₁ = [0 1]` of full rank).
+    fn scalar_plant() -> GeneralizedPlant {
+        let sys = StateSpace::new(
+            faer::mat![[0.5]],
+            faer::mat![[1.0, 0.0, 1.0]],
+            faer::mat![[1.0], [0.0], [1.0]],
+            faer::mat![[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]],
+            lti::SampleTime::Discrete(0.1),
+        )
+        .unwrap();
+        GeneralizedPlant::new(sys, 1, 1).unwrap()
+    }
+
+    // Reference (independent decision rule): the search with the exact check (stability and
+    // lti::hinf_norm ≤ γ(1 + tol)) at every step. The fast search (Riccati conditions and
+    // stability per step, exact check of the γ returned) must return a γ within the same
+    // tolerance: both brackets contain γ_opt, so their upper ends differ by at most
+    // rel_tol · γ (up to the roundings of the two searches, 1e-12).
+    #[test]
+    fn fast_search_agrees_with_exact_check_at_every_step() {
+        assert_searches_agree(&scalar_plant());
+    }
+
+    // Reference (arithmetic): the line through (1.0, 0.2) and (0.995, 0.1) vanishes at
+    // 0.99; rounding of the three operations bounds the error by a few ulps.
+    #[test]
+    fn secant_estimate_extrapolates_linear_data() {
+        let r = secant_estimate(&[(2.0, 5.0), (1.0, 0.2), (0.995, 0.1)]).unwrap();
+        assert!((r - 0.99).abs() < 4.0 * f64::EPSILON, "{r}");
+    }
+
+    // Reference (the safeguards of `secant_estimate`): points more than 1% apart, or an
+    // indicator that does not decrease with γ, give no estimate.
+    #[test]
+    fn secant_estimate_refuses_unreliable_data() {
+        assert!(secant_estimate(&[(1.0, 0.2)]).is_none());
+        assert!(secant_estimate(&[(1.0, 0.2), (0.9, 0.1)]).is_none());
+        assert!(secant_estimate(&[(1.0, 0.1), (0.995, 0.2)]).is_none());
+    }
+}

@@ -1,0 +1,476 @@
+//! The synthesis problem shared by the Riccati γ search ([`crate::gamma_search`]) and the
+//! LMI solver (`crate::lmi`): options, result, the preprocessing of a plant into the discrete
+//! problem a solver sees (Cayley map of a continuous plant, diagonal balancing,
+//! regularization of a singular problem), the map of a controller back, and the exact
+//! verification of a controller on the plant as given.
+#![allow(non_snake_case)]
+
+use crate::balance::balance_states;
+use crate::plant::GeneralizedPlant;
+use crate::discrete_riccati::Conditioning;
+use crate::regularize::{epsilon_regularize_parts, is_regular, shift_regularize};
+use crate::HinfError;
+use lti::StateSpace;
+use lti::{c2d, d2c, hinf_norm, Discretization};
+use serde::{Deserialize, Serialize};
+
+/// Synthesis method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Two Riccati equations and a γ bisection (default: fast and accurate).
+    #[default]
+    Riccati,
+    /// Linear matrix inequalities solved by Clarabel (needs the `sdp` feature).
+    Lmi,
+}
+
+/// What to do when `D₁₂` or `D₂₁` is rank deficient (a singular problem). Written as
+/// `auto`, `none`, `shift` or `epsilon=VALUE` in scenario files, on the command line and in
+/// Python ([`std::str::FromStr`] and serde both use that form).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(try_from = "String", into = "String")]
+pub enum Regularization {
+    /// Singular problems are always solved (default): the exact one-sample shift when it
+    /// applies, else an ε-series with the controller of the smallest ε that verifies on the
+    /// plant as given, else (feature `sdp`, small plants) the LMI; see
+    /// [`crate::hinfsyn()`]. Regular problems are solved as given.
+    #[default]
+    Auto,
+    /// Never regularize; singular problems fail with the assumption named.
+    None,
+    /// Always try the exact shift (an error when it does not apply).
+    Shift,
+    /// `ε` on `u` in `z` and on a new sensor noise in `y` (absolute, on the plant as given).
+    Epsilon(f64),
+}
+
+impl std::fmt::Display for Regularization {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Regularization::Auto => write!(f, "auto"),
+            Regularization::None => write!(f, "none"),
+            Regularization::Shift => write!(f, "shift"),
+            Regularization::Epsilon(e) => write!(f, "epsilon={e:e}"),
+        }
+    }
+}
+
+impl std::str::FromStr for Regularization {
+    type Err = HinfError;
+    fn from_str(s: &str) -> Result<Self, HinfError> {
+        let bad = || HinfError::InvalidOption {
+            name: "regularization".into(),
+            value: s.into(),
+            allowed: "auto, none (or off), shift or epsilon=VALUE with VALUE finite and > 0".into(),
+        };
+        let t = s.trim().to_ascii_lowercase();
+        match t.as_str() {
+            "auto" => Ok(Self::Auto),
+            // `off` too: on `--set` overrides, `none` resets a key to its default
+            "none" | "off" => Ok(Self::None),
+            "shift" => Ok(Self::Shift),
+            _ => {
+                let v: f64 = t
+                    .strip_prefix("epsilon=")
+                    .ok_or_else(bad)?
+                    .trim()
+                    .parse()
+                    .map_err(|_| bad())?;
+                if v.is_finite() && v > 0.0 {
+                    Ok(Self::Epsilon(v))
+                } else {
+                    Err(bad())
+                }
+            }
+        }
+    }
+}
+
+impl TryFrom<String> for Regularization {
+    type Error = HinfError;
+    fn try_from(s: String) -> Result<Self, HinfError> {
+        s.parse()
+    }
+}
+
+impl From<Regularization> for String {
+    fn from(r: Regularization) -> String {
+        r.to_string()
+    }
+}
+
+impl std::fmt::Display for Route {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Route::Direct => write!(f, "direct"),
+            Route::Shift => write!(f, "shift"),
+            Route::Epsilon { eps } => write!(f, "epsilon={eps:e}"),
+            Route::Lmi => write!(f, "lmi"),
+        }
+    }
+}
+
+impl From<Route> for String {
+    fn from(r: Route) -> String {
+        r.to_string()
+    }
+}
+
+impl std::str::FromStr for Method {
+    type Err = HinfError;
+    fn from_str(s: &str) -> Result<Self, HinfError> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "riccati" => Ok(Self::Riccati),
+            "lmi" => Ok(Self::Lmi),
+            _ => Err(HinfError::InvalidOption {
+                name: "method".into(),
+                value: s.into(),
+                allowed: "riccati or lmi".into(),
+            }),
+        }
+    }
+}
+
+/// How a synthesis was solved: which path of [`Regularization::Auto`] (or of the option
+/// given) produced the controller returned.
+/// Written `direct`, `shift`, `epsilon=VALUE` or `lmi` (Display and serde).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(into = "String")]
+pub enum Route {
+    /// The plant as given (a regular problem, or `regularization = none`).
+    Direct,
+    /// The exact one-sample shift: the γ is that of the plant as given.
+    Shift,
+    /// ε-regularization; `eps` is the ε of the controller returned (for `Auto`, relative to
+    /// the plant's gain scales, see [`crate::regularize::epsilon_scales`]).
+    Epsilon { eps: f64 },
+    /// The LMI solver.
+    Lmi,
+}
+
+/// Options of [`hinfsyn()`]; defaults follow MATLAB's hinfsyn where it has one.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default)]
+pub struct HinfsynOptions {
+    pub method: Method,
+    /// Lower end of the γ search (default: 0).
+    pub gamma_min: Option<f64>,
+    /// Upper end; default: found by growing ×10 from 1 until a γ is achievable.
+    pub gamma_max: Option<f64>,
+    /// Relative bisection tolerance (default 1e-6, as MATLAB hinfsyn's `RelTol`... its
+    /// default is 1e-3; the issue asks for 1e-6 so that γ_opt is reproduced to 6 digits).
+    pub rel_tol: f64,
+    /// Design the returned controller at `(1 + δ) γ_opt` (better conditioned; default 0).
+    pub design_margin: f64,
+    pub regularization: Regularization,
+    /// Diagonal state scaling before the Riccati solves (default on).
+    pub balance: bool,
+    /// Check the standing assumptions first and report the one that fails (default on).
+    pub check_assumptions: bool,
+    /// Bisection step limit (default 200: far more than 1e-6 needs from any bracket).
+    pub max_iterations: usize,
+}
+
+impl Default for HinfsynOptions {
+    fn default() -> Self {
+        Self {
+            method: Method::Riccati,
+            gamma_min: None,
+            gamma_max: None,
+            rel_tol: 1e-6,
+            design_margin: 0.0,
+            regularization: Regularization::Auto,
+            balance: true,
+            check_assumptions: true,
+            max_iterations: 200,
+        }
+    }
+}
+
+impl HinfsynOptions {
+    /// Reject out-of-range options with the allowed range.
+    pub fn validate(&self) -> Result<(), HinfError> {
+        let bad = |name: &str, value: String, allowed: &str| {
+            Err(HinfError::InvalidOption {
+                name: name.into(),
+                value,
+                allowed: allowed.into(),
+            })
+        };
+        if !(self.rel_tol.is_finite() && self.rel_tol >= 1e-12 && self.rel_tol <= 0.1) {
+            return bad("rel_tol", self.rel_tol.to_string(), "in [1e-12, 0.1]");
+        }
+        if !(self.design_margin.is_finite() && self.design_margin >= 0.0) {
+            return bad(
+                "design_margin",
+                self.design_margin.to_string(),
+                "finite and >= 0",
+            );
+        }
+        if let Some(lo) = self.gamma_min {
+            if !(lo.is_finite() && lo >= 0.0) {
+                return bad("gamma_min", lo.to_string(), "finite and >= 0");
+            }
+        }
+        if let Some(hi) = self.gamma_max {
+            if !(hi.is_finite() && hi > 0.0) {
+                return bad("gamma_max", hi.to_string(), "finite and > 0");
+            }
+            if let Some(lo) = self.gamma_min {
+                if lo >= hi {
+                    return bad(
+                        "gamma_min",
+                        format!("{lo} (gamma_max = {hi})"),
+                        "gamma_min < gamma_max",
+                    );
+                }
+            }
+        }
+        if self.max_iterations == 0 {
+            return bad("max_iterations", "0".into(), ">= 1");
+        }
+        Ok(())
+    }
+}
+
+/// Result of a synthesis (python-control's `K, CL, gam, rcond` and more).
+#[derive(Debug, Clone)]
+pub struct HinfsynResult {
+    /// `u = K y`, same sample time as the plant.
+    pub controller: StateSpace,
+    /// `T_zw = F_l(P, K)` on the plant as given (before any regularization).
+    pub closed_loop: StateSpace,
+    /// The γ at which the controller was built (`(1 + δ) × gamma_bracket.1`).
+    pub gamma: f64,
+    /// ‖T_zw‖∞ of `closed_loop` (level-set algorithm, relative accuracy 1e-9).
+    pub closed_loop_norm: f64,
+    /// `(lo, hi)`: no controller at `lo` (a rejected step, or the full-information bound of
+    /// [`crate::full_information`], at which the X-equation is provably lost), one verified
+    /// at `hi`; γ_opt ∈ (lo, hi].
+    pub gamma_bracket: (f64, f64),
+    /// γ values tested (the X-equation just above the full-information bound, then every
+    /// step of the whole problem, including those that found the upper end).
+    pub iterations: usize,
+    /// Conditioning of the final fixed-γ solve.
+    pub conditioning: Conditioning,
+    pub method: Method,
+    /// What was done to the plant before the solves (e.g. "shift: 1 output, 1 input").
+    pub preprocessing: Vec<String>,
+    /// Which path produced the controller (see [`Regularization::Auto`]).
+    pub route: Route,
+    /// γ_opt of the plant as given: `gamma_bracket.1` on the direct and shift routes (the
+    /// shift leaves every closed-loop norm unchanged), the LMI's value on the LMI route, and
+    /// on the ε route the extrapolation of γ(ε) to ε → 0 (never below `gamma_lower_bound`
+    /// nor above `gamma`).
+    pub gamma_unregularized: f64,
+    /// A proven lower bound of γ_opt of the plant as given: the larger of its
+    /// full-information and output-estimation bounds ([`crate::full_information`]),
+    /// frequency-domain values attained by no controller, however informed. (Unlike
+    /// `gamma_bracket.0`, which may be a γ the Riccati test rejected numerically.)
+    pub gamma_lower_bound: f64,
+}
+
+/// A synthesis problem after preprocessing: the discrete plant the solver sees and how
+/// to map its controller back.
+pub(crate) struct Prepared {
+    pub plant: GeneralizedPlant,
+    pub continuous_w0: Option<f64>,
+    pub notes: Vec<String>,
+    /// The route this preprocessing stands for in the result.
+    pub route: Route,
+}
+
+/// Frequency for the Cayley map of a continuous plant: the geometric mean of the pole
+/// magnitudes (clamped to [1e-3, 1e3] · 1), so the map's conditioning follows the plant.
+fn cayley_frequency(sys: &StateSpace) -> f64 {
+    let ev = crate::linalg::eigenvalues(&sys.a).unwrap_or_default();
+    let logs: Vec<f64> = ev
+        .iter()
+        .map(|l| l.norm())
+        .filter(|m| *m > 1e-8)
+        .map(f64::ln)
+        .collect();
+    if logs.is_empty() {
+        return 1.0;
+    }
+    let w = (logs.iter().sum::<f64>() / logs.len() as f64).exp();
+    // avoid s = ω₀ being a pole (the map is singular there)
+    let w = w.clamp(1e-3, 1e3);
+    if ev
+        .iter()
+        .any(|l| (l.re - w).abs() < 1e-6 * w && l.im.abs() < 1e-6 * w)
+    {
+        w * 1.37
+    } else {
+        w
+    }
+}
+
+/// The regularization [`prepare_with`] applies (what [`Regularization`] resolves to).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Preprocess {
+    None,
+    Shift,
+    /// `ε₁₂` on `u` in `z` and `ε₂₁` on a new noise in `y`, each only when set.
+    Epsilon {
+        e12: Option<f64>,
+        e21: Option<f64>,
+    },
+}
+
+/// [`prepare_with`] with `opts.regularization`: `Auto` is the shift when the discrete
+/// problem is singular (the other paths of `Auto` are [`crate::hinfsyn()`]'s).
+pub(crate) fn prepare(
+    plant: &GeneralizedPlant,
+    opts: &HinfsynOptions,
+) -> Result<Prepared, HinfError> {
+    let pre = match opts.regularization {
+        Regularization::None => Preprocess::None,
+        Regularization::Shift => Preprocess::Shift,
+        Regularization::Auto => {
+            let base = prepare_with(plant, opts, Preprocess::None, false)?;
+            if plant.sys.is_discrete() && !is_regular(&base.plant) {
+                Preprocess::Shift
+            } else {
+                return finish(base, opts);
+            }
+        }
+        Regularization::Epsilon(eps) => Preprocess::Epsilon {
+            e12: Some(eps),
+            e21: Some(eps),
+        },
+    };
+    prepare_with(plant, opts, pre, opts.check_assumptions)
+}
+
+/// The rank checks of `opts.check_assumptions` on a prepared problem.
+fn finish(prep: Prepared, opts: &HinfsynOptions) -> Result<Prepared, HinfError> {
+    if opts.check_assumptions {
+        crate::assumptions::check_rank_conditions(&prep.plant)?;
+    }
+    Ok(prep)
+}
+
+/// The discrete problem a solver sees: the Cayley map of a continuous plant, the diagonal
+/// balancing of `opts.balance`, then the regularization `pre`; with `check` the rank
+/// conditions of Riccati-based synthesis (the cheap part of [`crate::assumptions`]).
+pub(crate) fn prepare_with(
+    plant: &GeneralizedPlant,
+    opts: &HinfsynOptions,
+    pre: Preprocess,
+    check: bool,
+) -> Result<Prepared, HinfError> {
+    let mut notes = Vec::new();
+    let mut sys = plant.sys.clone();
+    let mut continuous_w0 = None;
+    if !sys.is_discrete() {
+        let w0 = cayley_frequency(&sys);
+        // Tustin with dt = 2/ω₀ is exactly s = ω₀ (z − 1)/(z + 1)
+        sys = c2d(&sys, 2.0 / w0, Discretization::Tustin { prewarp: None })?;
+        continuous_w0 = Some(w0);
+        notes.push(format!(
+            "continuous plant solved through the Cayley map with w0 = {w0:.6e} rad/s"
+        ));
+    }
+    if opts.balance {
+        let (b, t) = balance_states(&sys);
+        if t.iter().any(|v| *v != 1.0) {
+            notes.push("diagonal state balancing".into());
+        }
+        sys = b;
+    }
+    let mut p = GeneralizedPlant::new(sys, plant.nmeas, plant.ncon)?;
+    let route = match pre {
+        Preprocess::None => Route::Direct,
+        Preprocess::Shift => Route::Shift,
+        Preprocess::Epsilon { e12, e21 } => Route::Epsilon {
+            eps: e12.or(e21).unwrap_or(0.0),
+        },
+    };
+    match pre {
+        Preprocess::None => {}
+        Preprocess::Shift => {
+            if !plant.sys.is_discrete() {
+                return Err(HinfError::WrongTimeDomain {
+                    what: "the one-sample shift regularization".into(),
+                    expected:
+                        "applied to a discrete plant (use regularization = epsilon or method = lmi)"
+                            .into(),
+                });
+            }
+            let (q, r, c) = shift_regularize(&p)?;
+            notes.push(format!(
+                "exact one-sample shift: {r} output shift(s), {c} input shift(s)"
+            ));
+            p = q;
+        }
+        Preprocess::Epsilon { e12, e21 } => {
+            p = epsilon_regularize_parts(&p, e12, e21)?;
+            let show = |e: Option<f64>| e.map_or("none".to_string(), |v| format!("{v:e}"));
+            notes.push(format!(
+                "epsilon regularization: {} on u in z, {} on a sensor noise in y",
+                show(e12),
+                show(e21)
+            ));
+        }
+    }
+    let prep = Prepared {
+        plant: p,
+        continuous_w0,
+        notes,
+        route,
+    };
+    if check {
+        crate::assumptions::check_rank_conditions(&prep.plant)?;
+    }
+    Ok(prep)
+}
+
+/// Map a controller of the prepared (discrete) problem back to the plant's time domain.
+pub(crate) fn controller_back(
+    k: &StateSpace,
+    prep: &Prepared,
+    plant: &GeneralizedPlant,
+) -> Result<StateSpace, HinfError> {
+    match prep.continuous_w0 {
+        None => Ok(k.clone()),
+        Some(w0) => {
+            let _ = (plant, w0);
+            Ok(d2c(k, Discretization::Tustin { prewarp: None })?)
+        }
+    }
+}
+
+/// Exact check of a controller of the prepared problem on the plant as given: the closed
+/// loop `F_l(P, K)` must be Schur stable and its H∞ norm by lti's level-set algorithm
+/// (`lti::hinf_norm`, relative accuracy 1e-9) at most `γ (1 + rel_tol)`. Returns the
+/// controller in the plant's time domain, the closed loop and its norm, or the reason.
+pub(crate) fn verify(
+    plant: &GeneralizedPlant,
+    prep: &Prepared,
+    k: &StateSpace,
+    gamma: f64,
+    rel_tol: f64,
+) -> Result<Result<(StateSpace, StateSpace, f64), String>, HinfError> {
+    let controller = controller_back(k, prep, plant)?;
+    let closed_loop = plant.close_loop(&controller)?;
+    // hinf_norm checks stability itself (one eigenvalue computation for both)
+    let norm = match hinf_norm(&closed_loop, 1e-9) {
+        Ok(n) => n.value,
+        Err(lti::LtiError::Unstable { .. }) => {
+            return Ok(Err(
+                "the closed loop on the original plant is unstable".into()
+            ))
+        }
+        Err(e) => return Err(e.into()),
+    };
+    if norm > gamma * (1.0 + rel_tol) {
+        return Ok(Err(format!(
+            "closed-loop norm {norm} exceeds gamma (1 + {rel_tol:e}) = {}",
+            gamma * (1.0 + rel_tol)
+        )));
+    }
+    Ok(Ok((controller, closed_loop, norm)))
+}
+
