@@ -10,8 +10,15 @@ plant (z <- [z; eps s12 u] when D12 is deficient, y <- y + eps s21 v when D21 is
 scales max(|D12|, |C1||B2|), max(|D21|, |C2||B1|) in Frobenius norms), eps = 1e-2 ... 1e-6,
 the norm always checked on the plant as given.
 
-Reference of a plant = the lowest verified AB13DD closed-loop norm over these searches: an
-upper bound of gamma_opt obtained without hinf. Written to
+Second route, on every plant: the bilinear map s = (2/dt)(z - 1)/(z + 1) to continuous time
+(norm-preserving; the image of a strictly proper singular plant has full-rank D12, D21
+generically), SB10AD (job 4, the suboptimal controller at gamma) in the same verified
+bisection, each controller mapped back and checked on the discrete plant as given.
+
+Reference of a plant = the lowest closed-loop norm over these searches of the controller
+each returns (the one of its smallest accepted gamma), the norm taken as the larger of
+AB13DD's and a refined frequency grid's (AB13DD was found 0.7 % low on plant 79): an upper
+bound of gamma_opt obtained without hinf. Written to
 tests/data/random_suite_reference.json (the golden file of tests/random_suite.rs).
 
 Timing: the verified bisection to relative 1e-6 from [0, hi] (hi grown x10 from 1), best of
@@ -70,6 +77,24 @@ def verified_norm(P, nmeas, ncon, K, gamma):
     return g if g <= gamma * (1 + TOL) else None
 
 
+def grid_norm(P, nmeas, ncon, K):
+    """sigma_max of the closed loop on 1001 angles of [0, pi] plus a fine grid (+-1e-3, 201
+    points) around the angle of each closed-loop pole of modulus > 0.9: a lower estimate of
+    the norm, to catch AB13DD values below the true peak (seen on plant 79: AB13DD 1.35869,
+    grid 1.36804)."""
+    Acl, Bcl, Ccl, Dcl = lft(P, nmeas, ncon, K)
+    I = np.eye(Acl.shape[0])
+    th = [np.linspace(0, np.pi, 1001)]
+    for l in np.linalg.eigvals(Acl):
+        if abs(l) > 0.9:
+            a = abs(np.angle(l))
+            th.append(np.clip(np.linspace(a - 1e-3, a + 1e-3, 201), 0, np.pi))
+    th = np.concatenate(th)
+    z = np.exp(1j * th)
+    return max(np.linalg.svd(Ccl @ np.linalg.solve(zi * I - Acl, Bcl) + Dcl, compute_uv=False)[0]
+               for zi in z)
+
+
 def regularize(P, nmeas, ncon, e12, e21):
     A, B, C, D = P
     n = A.shape[0]
@@ -94,6 +119,8 @@ def search(Ps, P, nmeas, ncon):
     n, m, p = A.shape[0], B.shape[1], C.shape[0]
     calls = 0
 
+    last = {}
+
     def step(g):
         nonlocal calls
         calls += 1
@@ -101,7 +128,10 @@ def search(Ps, P, nmeas, ncon):
             r = slycot.sb10dd(n, m, p, ncon, nmeas, g, A, B, C, D)
         except Exception:
             return None
-        return verified_norm(P, nmeas, ncon, r[1:5], g)
+        v = verified_norm(P, nmeas, ncon, r[1:5], g)
+        if v is not None:
+            last["K"], last["norm"] = r[1:5], v
+        return v
 
     lo, hi, best = 0.0, 1.0, None
     for _ in range(16):
@@ -110,7 +140,7 @@ def search(Ps, P, nmeas, ncon):
             break
         lo, hi = hi, 10 * hi
     if best is None:
-        return None, None, calls
+        return None, None, calls, None
     while hi - lo > TOL * hi:
         mid = 0.5 * (lo + hi) if lo == 0 or hi / lo <= 4 else np.sqrt(lo * hi)
         g = step(mid)
@@ -118,7 +148,66 @@ def search(Ps, P, nmeas, ncon):
             lo = mid
         else:
             hi, best = mid, min(best, g)
-    return hi, best, calls
+    # the norm of the controller returned (that of the smallest accepted gamma)
+    return hi, last.get("norm"), calls, last.get("K")
+
+
+def bilinear(P, alpha):
+    """Discrete -> continuous, s = alpha (z - 1)/(z + 1): every H-infinity norm preserved."""
+    A, B, C, D = P
+    I = np.eye(A.shape[0])
+    M = np.linalg.inv(A + I)
+    r = np.sqrt(2 * alpha)
+    return alpha * (A - I) @ M, r * M @ B, r * C @ M, D - C @ M @ B
+
+
+def bilinear_back(K, alpha):
+    """Continuous -> discrete, the inverse of `bilinear`."""
+    Ac, Bc, Cc, Dc = K
+    I = np.eye(Ac.shape[0])
+    N = np.linalg.inv(alpha * I - Ac)
+    r = np.sqrt(2 * alpha)
+    return (alpha * I + Ac) @ N, r * N @ Bc, r * Cc @ N, Dc + Cc @ N @ Bc
+
+
+def search_bilinear(P, nmeas, ncon, dt):
+    """Verified bisection with SB10AD (job 4: the suboptimal controller at gamma) on the
+    bilinear image of P (which has D12, D21 of full rank generically even when P is
+    singular), the controller mapped back and checked on P: (gamma, best norm, calls)."""
+    alpha = 2.0 / dt
+    Pc = bilinear(P, alpha)
+    A, B, C, D = Pc
+    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+
+    last = {}
+
+    def step(g):
+        try:
+            r = slycot.sb10ad(n, m, p, ncon, nmeas, g, A, B, C, D, job=4)
+            K = bilinear_back(r[1:5], alpha)
+        except Exception:
+            return None
+        v = verified_norm(P, nmeas, ncon, K, g)
+        if v is not None:
+            last["K"], last["norm"] = K, v
+        return v
+
+    lo, hi, best = 0.0, 1.0, None
+    for _ in range(16):
+        best = step(hi)
+        if best is not None:
+            break
+        lo, hi = hi, 10 * hi
+    if best is None:
+        return None, None, 0, None
+    while hi - lo > TOL * hi:
+        mid = 0.5 * (lo + hi) if lo == 0 or hi / lo <= 4 else np.sqrt(lo * hi)
+        g = step(mid)
+        if g is None:
+            lo = mid
+        else:
+            hi, best = mid, min(best, g)
+    return hi, last.get("norm"), 0, last.get("K")
 
 
 def main():
@@ -139,26 +228,33 @@ def main():
         sing21 = np.linalg.matrix_rank(D21, 1e-10 * max(np.abs(D21).max(), 1e-300)) < nmeas if D21.any() else True
         best, how, timed_P = None, None, P
         if not (sing12 or sing21):
-            g, norm, calls = search(P, P, nmeas, ncon)
-            if norm is not None:
-                best, how = norm, "sb10dd"
+            g, norm, calls, K = search(P, P, nmeas, ncon)
+            if K is not None:
+                best, how = max(norm, grid_norm(P, nmeas, ncon, K)), "sb10dd"
         else:
             s12 = max(np.linalg.norm(D12), np.linalg.norm(C[:p1]) * np.linalg.norm(B[:, m1:]))
             s21 = max(np.linalg.norm(D21), np.linalg.norm(C[p1:]) * np.linalg.norm(B[:, :m1]))
             for k in range(2, 7):
                 eps = 10.0 ** -k
                 Ps = regularize(P, nmeas, ncon, eps * s12 if sing12 else 0, eps * s21 if sing21 else 0)
-                g, norm, calls = search(Ps, P, nmeas, ncon)
+                g, norm, calls, K = search(Ps, P, nmeas, ncon)
+                if K is not None:
+                    norm = max(norm, grid_norm(P, nmeas, ncon, K))
                 if norm is not None and (best is None or norm < best):
                     best, how = norm, f"sb10dd eps={eps:.0e}"
                 if k == 6:
                     timed_P = Ps
-        line = f"{pl['label']}: reference {best} ({how})"
+        g, norm, _, K = search_bilinear(P, nmeas, ncon, pl["dt"])
+        if K is not None:
+            norm = max(norm, grid_norm(P, nmeas, ncon, K))
+        if norm is not None and (best is None or norm < best):
+            best, how = norm, "bilinear sb10ad"
+        line = f"{pl['label']}: reference {best} ({how}; bilinear sb10ad {norm})"
         if timing:
             runs = []
             for _ in range(3):
                 t0 = time.perf_counter()
-                g, norm, calls = search(timed_P, P, nmeas, ncon)
+                g, norm, calls, _ = search(timed_P, P, nmeas, ncon)
                 runs.append(time.perf_counter() - t0)
             t = min(runs)
             calls_all.append(calls)

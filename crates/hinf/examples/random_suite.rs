@@ -74,6 +74,24 @@ fn main() {
         eprintln!("wrote {} plants to {path}", suite.len());
         return;
     }
+    if let Some(i) = arg("--plant") {
+        let p = &suite[i.parse::<usize>().unwrap()];
+        let r = hinfsyn(&p.sys, p.nmeas, p.ncon, &HinfsynOptions::default());
+        match r {
+            Ok(r) => println!(
+                "{}: route {} gamma {} bracket {:?} lower bound {} steps {}\n{}",
+                p.label(),
+                r.route,
+                r.gamma,
+                r.gamma_bracket,
+                r.gamma_lower_bound,
+                r.iterations,
+                r.preprocessing.join("\n")
+            ),
+            Err(e) => println!("{}: {e}", p.label()),
+        }
+        return;
+    }
     let reference = suite_reference::load();
     let opts = HinfsynOptions::default();
     let mut out = Vec::new();

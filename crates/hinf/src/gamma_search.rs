@@ -10,7 +10,7 @@
 //!    state-feedback part of the problem binds);
 //! 3. otherwise the same with the output-estimation bound (the full-information bound of the
 //!    dual plant, whose X-equation is the filtering equation), when it is higher;
-//! 4. otherwise (the coupling condition binds), bisection above the proven lower end, with a
+//! 4. otherwise (the coupling condition binds), bisection above the lower end reached, with a
 //!    safeguarded secant on the distance of the Riccati conditions to failure near γ_opt.
 //!
 //! A step accepts γ when the central controller exists and stabilizes the closed loop
@@ -398,14 +398,14 @@ fn search(
         match found {
             Some(b) => b,
             // 3. Otherwise the coupling condition (or another way of losing a Riccati
-            //    equation) binds: the full search above the proven lower end.
+            //    equation) binds: the full search above the lower end reached.
             None => {
                 if opts.gamma_max.is_some_and(|hi| lo >= hi) {
                     return Err(HinfError::GammaRangeInfeasible {
                         lo: range.lo,
                         hi: range.start,
                         reason: format!(
-                            "the proven lower bound {lo} (full-information bound {bound}, output-estimation bound {estimation}: no controller does better) is not below gamma_max"
+                            "the lower end {lo} (full-information bound {bound}, output-estimation bound {estimation}: proven, no controller does better) is not below gamma_max"
                         ),
                     });
                 }

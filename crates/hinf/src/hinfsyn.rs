@@ -100,6 +100,9 @@ fn auto(p: &GeneralizedPlant, opts: &HinfsynOptions) -> Result<HinfsynResult, Hi
             .and_then(|prep| riccati_search_prepared(p, &prep, opts))
         {
             Ok(r) => return Ok(r),
+            // the shift is exact: no controller in the user's γ range exists, so no other
+            // path may return one
+            Err(e @ HinfError::GammaRangeInfeasible { .. }) => return Err(e),
             Err(e) => attempts.push(format!("exact shift: {e}")),
         }
     }
@@ -110,6 +113,11 @@ fn auto(p: &GeneralizedPlant, opts: &HinfsynOptions) -> Result<HinfsynResult, Hi
     #[cfg(feature = "sdp")]
     if base.plant.nstates() <= LMI_MAX_STATES {
         match lmi_dispatch(p, opts) {
+            // the LMI has no γ range: its controller must still respect the user's
+            Ok(r) if opts.gamma_max.is_some_and(|hi| r.gamma > hi) => attempts.push(format!(
+                "LMI: its verified gamma {} is above gamma_max",
+                r.gamma
+            )),
             Ok(mut r) => {
                 r.preprocessing.extend(attempts.iter().map(|a| format!("{a} (fell back to the LMI)")));
                 return Ok(r);

@@ -245,9 +245,12 @@ pub struct HinfsynResult {
     pub gamma: f64,
     /// ‖T_zw‖∞ of `closed_loop` (level-set algorithm, relative accuracy 1e-9).
     pub closed_loop_norm: f64,
-    /// `(lo, hi)`: no controller at `lo` (a rejected step, or the full-information bound of
-    /// [`crate::full_information`], at which the X-equation is provably lost), one verified
-    /// at `hi`; γ_opt ∈ (lo, hi].
+    /// `(lo, hi)` of the search: a controller verified at `hi`; `lo` is the last γ the
+    /// search rejected, or the frequency-domain bound it started from — numerical evidence
+    /// that γ_opt ∈ (lo, hi], not a proof: a Riccati test near γ_opt can reject a feasible γ
+    /// by rounding. The proven lower bound is `gamma_lower_bound`. On the ε route,
+    /// `(gamma_lower_bound, γ(ε))`; on the LMI route the projected LMI's dual and primal
+    /// values.
     pub gamma_bracket: (f64, f64),
     /// γ values tested (the X-equation just above the full-information bound, then every
     /// step of the whole problem, including those that found the upper end).
