@@ -36,7 +36,6 @@ enum Trial {
     Rejected(String),
 }
 
-
 /// One γ of the search: the central controller must exist (both Riccati equations, their
 /// sign conditions and the coupling) and stabilize the prepared plant. With `full_check`
 /// the controller is also [`verify`]-ed at this γ; without it only the γ finally returned

@@ -52,7 +52,7 @@
 use crate::full_information::proven_lower_bound;
 use crate::gamma_search::{riccati_search, riccati_search_prepared};
 use crate::plant::GeneralizedPlant;
-use crate::problem::{prepare_with, Preprocess, Prepared};
+use crate::problem::{prepare_with, Prepared, Preprocess};
 pub use crate::problem::{HinfsynOptions, HinfsynResult, Method, Regularization, Route};
 use crate::regularize::{epsilon_scales, is_regular};
 use crate::HinfError;
@@ -119,7 +119,11 @@ fn auto(p: &GeneralizedPlant, opts: &HinfsynOptions) -> Result<HinfsynResult, Hi
                 r.gamma
             )),
             Ok(mut r) => {
-                r.preprocessing.extend(attempts.iter().map(|a| format!("{a} (fell back to the LMI)")));
+                r.preprocessing.extend(
+                    attempts
+                        .iter()
+                        .map(|a| format!("{a} (fell back to the LMI)")),
+                );
                 return Ok(r);
             }
             Err(e) => attempts.push(format!("LMI: {e}")),
@@ -146,6 +150,8 @@ fn epsilon_series(
     let mut points: Vec<(f64, f64)> = Vec::new();
     let mut best: Option<HinfsynResult> = None;
     let mut stopped = String::new();
+    // Riccati steps of all the searches of the series
+    let mut steps = 0;
     for k in EPSILON_SERIES {
         let rel = 10f64.powi(-k);
         let pre = Preprocess::Epsilon {
@@ -175,6 +181,7 @@ fn epsilon_series(
             }
         };
         let g = r.gamma_bracket.1;
+        steps += r.iterations;
         let moved = points.last().map(|&(_, prev)| prev - g);
         points.push((rel, g));
         best = Some(r);
@@ -194,6 +201,7 @@ fn epsilon_series(
         list.join(", ")
     ));
     r.route = Route::Epsilon { eps: rel };
+    r.iterations = steps;
     r.gamma_unregularized = g0;
     r.gamma_lower_bound = proven;
     r.gamma_bracket = (proven.min(g), g);
@@ -251,13 +259,22 @@ mod tests {
     // of the differences, 1e-15).
     #[test]
     fn extrapolation_recovers_a_linear_limit() {
-        let pts: Vec<(f64, f64)> = [1e-2, 1e-3, 1e-4].iter().map(|&e| (e, 1.0 + 0.5 * e)).collect();
+        let pts: Vec<(f64, f64)> = [1e-2, 1e-3, 1e-4]
+            .iter()
+            .map(|&e| (e, 1.0 + 0.5 * e))
+            .collect();
         assert!((extrapolate_to_zero(&pts, 1e-9) - 1.0).abs() < 1e-14);
         // quadratic: differences shrink ×100
-        let pts: Vec<(f64, f64)> = [1e-1, 1e-2, 1e-3].iter().map(|&e| (e, 2.0 + e * e)).collect();
+        let pts: Vec<(f64, f64)> = [1e-1, 1e-2, 1e-3]
+            .iter()
+            .map(|&e| (e, 2.0 + e * e))
+            .collect();
         assert!((extrapolate_to_zero(&pts, 1e-9) - 2.0).abs() < 1e-14);
         // converged to tolerance: the last value
-        assert_eq!(extrapolate_to_zero(&[(1e-2, 1.0 + 1e-7), (1e-3, 1.0)], 1e-6), 1.0);
+        assert_eq!(
+            extrapolate_to_zero(&[(1e-2, 1.0 + 1e-7), (1e-3, 1.0)], 1e-6),
+            1.0
+        );
     }
 
     // Reference (the option grammar of the issue): the four spellings parse and print back.
@@ -272,9 +289,19 @@ mod tests {
             assert_eq!(s.parse::<Regularization>().unwrap(), r);
             assert_eq!(r.to_string().parse::<Regularization>().unwrap(), r);
         }
-        for bad in ["eps", "epsilon=0", "epsilon=-1", "epsilon=nan", "epsilon=x", ""] {
+        for bad in [
+            "eps",
+            "epsilon=0",
+            "epsilon=-1",
+            "epsilon=nan",
+            "epsilon=x",
+            "",
+        ] {
             let e = bad.parse::<Regularization>().unwrap_err().to_string();
-            assert!(e.contains("regularization") && e.contains("epsilon=VALUE"), "{e}");
+            assert!(
+                e.contains("regularization") && e.contains("epsilon=VALUE"),
+                "{e}"
+            );
         }
     }
 }

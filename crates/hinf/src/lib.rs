@@ -10,8 +10,11 @@
 //!
 //! * [`hinfsyn()`] — γ-iteration on the discrete two-Riccati solution (Green & Limebeer; the
 //!   SB10DD route, [`discrete_riccati`]), every accepted γ verified on the closed loop;
-//!   continuous plants through the bilinear map; singular problems by the exact one-sample
-//!   shift ([`regularize`]); `method = lmi` with the `sdp` feature.
+//!   continuous plants through the bilinear map; singular problems always solved by
+//!   [`Regularization::Auto`] (the exact one-sample shift of [`regularize`], else a verified
+//!   ε-series, else the LMI; [`hinfsyn`](mod@hinfsyn)); `method = lmi` with the `sdp`
+//!   feature (on by default in the `aeroctl` CLI and the Python wheel). The problem setup
+//!   both solvers share is [`problem`], the Riccati γ search [`gamma_search`].
 //! * [`h2syn()`] — H2: discrete (SB10ED route) and continuous (two CAREs, DGKF).
 //! * `lmi` (feature `sdp`) — H∞, H2 and mixed H2/H∞ LMIs with Clarabel.
 //! * [`weighted`], [`paper_literal`], [`augw`] — generalized plants from `G` and weights

@@ -6,8 +6,8 @@
 #![allow(non_snake_case)]
 
 use crate::balance::balance_states;
-use crate::plant::GeneralizedPlant;
 use crate::discrete_riccati::Conditioning;
+use crate::plant::GeneralizedPlant;
 use crate::regularize::{epsilon_regularize_parts, is_regular, shift_regularize};
 use crate::HinfError;
 use lti::StateSpace;
@@ -253,7 +253,8 @@ pub struct HinfsynResult {
     /// values.
     pub gamma_bracket: (f64, f64),
     /// γ values tested (the X-equation just above the full-information bound, then every
-    /// step of the whole problem, including those that found the upper end).
+    /// step of the whole problem, including those that found the upper end; on the ε route
+    /// the sum over the searches of the series; on the LMI route the solver's iterations).
     pub iterations: usize,
     /// Conditioning of the final fixed-γ solve.
     pub conditioning: Conditioning,
@@ -476,4 +477,3 @@ pub(crate) fn verify(
     }
     Ok(Ok((controller, closed_loop, norm)))
 }
-

@@ -28,7 +28,11 @@ fn subset() -> Vec<random_plants::SuitePlant> {
 #[test]
 fn random_suite_subset_is_solved_verified_and_near_the_slycot_reference() {
     let refs = suite_reference::load();
-    assert_eq!(refs.len(), random_plants::SUITE_SIZE, "one reference per plant");
+    assert_eq!(
+        refs.len(),
+        random_plants::SUITE_SIZE,
+        "one reference per plant"
+    );
     let opts = HinfsynOptions::default();
     let mut problems = Vec::new();
     for p in subset() {

@@ -31,8 +31,17 @@ fn auto_solves_a_singular_plant_with_d11_in_the_deficient_row_and_column() {
     assert!(matches!(r.route, Route::Epsilon { .. }), "{:?}", r.route);
     assert!(r.closed_loop.is_stable().unwrap());
     assert!(r.closed_loop_norm <= r.gamma * (1.0 + opts.rel_tol));
-    assert!(r.closed_loop_norm >= gopt * (1.0 - 1e-9), "{}", r.closed_loop_norm);
-    assert!(r.gamma <= gopt * (1.0 + 1e-5), "{} vs {gopt}: {:?}", r.gamma, r.preprocessing);
+    assert!(
+        r.closed_loop_norm >= gopt * (1.0 - 1e-9),
+        "{}",
+        r.closed_loop_norm
+    );
+    assert!(
+        r.gamma <= gopt * (1.0 + 1e-5),
+        "{} vs {gopt}: {:?}",
+        r.gamma,
+        r.preprocessing
+    );
     assert!(r.gamma_lower_bound <= gopt);
     assert!(
         r.gamma_unregularized >= r.gamma_lower_bound && r.gamma_unregularized <= r.gamma,
@@ -43,14 +52,18 @@ fn auto_solves_a_singular_plant_with_d11_in_the_deficient_row_and_column() {
         regularization: Regularization::None,
         ..HinfsynOptions::default()
     };
-    let e = hinfsyn(&singular_plant(), 1, 1, &none).unwrap_err().to_string();
+    let e = hinfsyn(&singular_plant(), 1, 1, &none)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("D12 has full column rank"), "{e}");
     // the shift does not apply here: an error, not a silently different problem
     let shift = HinfsynOptions {
         regularization: Regularization::Shift,
         ..HinfsynOptions::default()
     };
-    let e = hinfsyn(&singular_plant(), 1, 1, &shift).unwrap_err().to_string();
+    let e = hinfsyn(&singular_plant(), 1, 1, &shift)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("shift does not apply"), "{e}");
 }
 
@@ -99,11 +112,17 @@ fn stabilizability_and_detectability_errors_name_the_mode() {
     let e = hinfsyn(&plant([0.0, 1.0], [1.0, 1.0]), 1, 1, &opts).unwrap_err();
     let s = e.to_string();
     assert!(matches!(e, HinfError::AssumptionFailed { .. }));
-    assert!(s.contains("(A, B2) stabilizable") && s.contains("2.000000"), "{s}");
+    assert!(
+        s.contains("(A, B2) stabilizable") && s.contains("2.000000"),
+        "{s}"
+    );
     let s = hinfsyn(&plant([1.0, 1.0], [0.0, 1.0]), 1, 1, &opts)
         .unwrap_err()
         .to_string();
-    assert!(s.contains("(C2, A) detectable") && s.contains("2.000000"), "{s}");
+    assert!(
+        s.contains("(C2, A) detectable") && s.contains("2.000000"),
+        "{s}"
+    );
 }
 
 /// Reference: the same analytic γ_opt by the LMI (no rank conditions), which the shipped
@@ -124,7 +143,11 @@ fn lmi_solves_the_singular_plant_too() {
     )
     .unwrap();
     assert_eq!(r.route, Route::Lmi);
-    assert!(r.gamma >= gopt * (1.0 - 1e-9) && r.gamma <= gopt * (1.0 + 1e-3), "{}", r.gamma);
+    assert!(
+        r.gamma >= gopt * (1.0 - 1e-9) && r.gamma <= gopt * (1.0 + 1e-3),
+        "{}",
+        r.gamma
+    );
 }
 
 // Reference (the option grammar): the scenario/CLI spellings parse; serde uses the same.
@@ -135,6 +158,8 @@ fn options_parse_from_their_spellings() {
     let r: Regularization = serde_json::from_str("\"epsilon=1e-3\"").unwrap();
     assert_eq!(r, Regularization::Epsilon(1e-3));
     assert_eq!(serde_json::to_string(&r).unwrap(), "\"epsilon=1e-3\"");
-    let e = serde_json::from_str::<Regularization>("\"eps\"").unwrap_err().to_string();
+    let e = serde_json::from_str::<Regularization>("\"eps\"")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("epsilon=VALUE"), "{e}");
 }

@@ -300,8 +300,13 @@ mod tests {
         // `none` resets a key; `off` is the spelling of no regularization on --set
         let s = Scenario::load("harmonic", &["synthesis.regularization=off".into()]).unwrap();
         assert_eq!(s.synthesis.regularization, hinf::Regularization::None);
-        for bad in ["synthesis.regularization=magic", "synthesis.regularization=epsilon=0"] {
-            let err = Scenario::load("harmonic", &[bad.into()]).unwrap_err().to_string();
+        for bad in [
+            "synthesis.regularization=magic",
+            "synthesis.regularization=epsilon=0",
+        ] {
+            let err = Scenario::load("harmonic", &[bad.into()])
+                .unwrap_err()
+                .to_string();
             assert!(
                 err.contains("synthesis.regularization") && err.contains("epsilon=VALUE"),
                 "{err}"

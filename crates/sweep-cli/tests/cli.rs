@@ -151,9 +151,15 @@ fn hinfsyn_solves_singular_plants_and_checks_its_options() {
         assert!(o.status.success(), "{args:?}: {}", stderr(&o));
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
         let g = v["gamma"].as_f64().unwrap();
-        assert!(g >= gopt * (1.0 - 1e-9) && g <= gopt * (1.0 + tol), "{args:?}: {v}");
+        assert!(
+            g >= gopt * (1.0 - 1e-9) && g <= gopt * (1.0 + tol),
+            "{args:?}: {v}"
+        );
         let route = v["route"].as_str().unwrap();
-        assert!(route.starts_with(if args.is_empty() { "epsilon=" } else { "lmi" }), "{v}");
+        assert!(
+            route.starts_with(if args.is_empty() { "epsilon=" } else { "lmi" }),
+            "{v}"
+        );
     }
     for (args, needle) in [
         (&["--regularization", "magic"][..], "--regularization"),

@@ -99,4 +99,3 @@ pub(super) fn alloc(p: &GeneralizedPlant, vars: &mut Vars) -> CtrlVars {
         Dh: vars.full(m2, p2),
     }
 }
-

@@ -423,4 +423,3 @@ pub(super) fn finish_hinf(
         gamma_lower_bound: crate::full_information::proven_lower_bound(&prep.plant)?,
     })
 }
-

@@ -50,7 +50,11 @@ pub struct H2LmiResult {
     pub accuracy: LmiAccuracy,
 }
 
-pub(super) fn sub_channel(cl: &StateSpace, zs: &[usize], ws: &[usize]) -> Result<StateSpace, HinfError> {
+pub(super) fn sub_channel(
+    cl: &StateSpace,
+    zs: &[usize],
+    ws: &[usize],
+) -> Result<StateSpace, HinfError> {
     Ok(StateSpace::new(
         cl.a.clone(),
         select_cols(&cl.b, ws),
@@ -211,4 +215,3 @@ pub(super) fn h2hinf_lmi_once(
         accuracy: sol.accuracy,
     })
 }
-

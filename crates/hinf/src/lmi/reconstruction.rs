@@ -86,4 +86,3 @@ pub(super) fn prepared(
     )?;
     Ok((prep, d22))
 }
-

@@ -114,4 +114,3 @@ pub(super) fn rescale(
     }
     Ok(Some((next, s)))
 }
-

@@ -158,10 +158,7 @@ fn dynamics(rng: &mut ChaCha8Rng, class: Class, n: usize, dt: f64) -> Mat<f64> {
                 .map(|_| {
                     let w = uniform(rng, 5.0, 250.0);
                     let zeta = uniform(rng, 0.002, 0.02);
-                    (
-                        (-zeta * w * dt).exp(),
-                        w * (1.0 - zeta * zeta).sqrt() * dt,
-                    )
+                    ((-zeta * w * dt).exp(), w * (1.0 - zeta * zeta).sqrt() * dt)
                 })
                 .collect();
             let mut reals: Vec<f64> = (0..nreal).map(|_| uniform(rng, 0.3, 0.95)).collect();
@@ -229,7 +226,8 @@ fn flexible(
 /// Plant `index` of the suite drawn from `seed` (each plant has its own stream, so a subset
 /// is the same plants as in the full suite).
 pub fn suite_plant(index: usize, seed: u64) -> SuitePlant {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_mul(1_000_003).wrapping_add(index as u64));
+    let mut rng =
+        ChaCha8Rng::seed_from_u64(seed.wrapping_mul(1_000_003).wrapping_add(index as u64));
     let class = [
         Class::Stable,
         Class::LightlyDamped,
@@ -259,7 +257,11 @@ pub fn suite_plant(index: usize, seed: u64) -> SuitePlant {
         (a, b, c)
     } else {
         let a = dynamics(&mut rng, class, n, dt);
-        (a, randn(&mut rng, n, nw + ncon), randn(&mut rng, nz + nmeas, n))
+        (
+            a,
+            randn(&mut rng, n, nw + ncon),
+            randn(&mut rng, nz + nmeas, n),
+        )
     };
     let mut d11 = randn(&mut rng, nz, nw);
     let mut d12 = randn(&mut rng, nz, ncon);
@@ -328,5 +330,7 @@ pub fn suite_plant(index: usize, seed: u64) -> SuitePlant {
 
 /// The whole committed suite.
 pub fn suite() -> Vec<SuitePlant> {
-    (0..SUITE_SIZE).map(|i| suite_plant(i, SUITE_SEED)).collect()
+    (0..SUITE_SIZE)
+        .map(|i| suite_plant(i, SUITE_SEED))
+        .collect()
 }
