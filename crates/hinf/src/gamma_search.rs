@@ -91,7 +91,6 @@ pub(crate) fn riccati_search_prepared(
     prep: &Prepared,
     opts: &HinfsynOptions,
 ) -> Result<HinfsynResult, HinfError> {
-    let prep = prep;
     match search(plant, prep, opts, false) {
         Err(HinfError::NotAdmissible { reason, .. })
             if reason.starts_with("final verification") =>
