@@ -63,6 +63,9 @@ pub enum HinfError {
         starts: usize,
         best_spectral_radius: f64,
     },
+    /// `Regularization::Auto` found no verified controller of a singular problem on any path.
+    #[error("singular problem not solved (D12 or D21 rank deficient); tried: {attempts}")]
+    SingularUnsolved { attempts: String },
     /// Reading a plant file failed.
     #[error("plant file: {reason}")]
     PlantFile { reason: String },

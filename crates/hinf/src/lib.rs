@@ -10,8 +10,11 @@
 //!
 //! * [`hinfsyn()`] — γ-iteration on the discrete two-Riccati solution (Green & Limebeer; the
 //!   SB10DD route, [`discrete_riccati`]), every accepted γ verified on the closed loop;
-//!   continuous plants through the bilinear map; singular problems by the exact one-sample
-//!   shift ([`regularize`]); `method = lmi` with the `sdp` feature.
+//!   continuous plants through the bilinear map; singular problems always solved by
+//!   [`Regularization::Auto`] (the exact one-sample shift of [`regularize`], else a verified
+//!   ε-series, else the LMI; [`hinfsyn`](mod@hinfsyn)); `method = lmi` with the `sdp`
+//!   feature (on by default in the `aeroctl` CLI and the Python wheel). The problem setup
+//!   both solvers share is [`problem`], the Riccati γ search [`gamma_search`].
 //! * [`h2syn()`] — H2: discrete (SB10ED route) and continuous (two CAREs, DGKF).
 //! * `lmi` (feature `sdp`) — H∞, H2 and mixed H2/H∞ LMIs with Clarabel.
 //! * [`weighted`], [`paper_literal`], [`augw`] — generalized plants from `G` and weights
@@ -42,6 +45,7 @@ pub mod balance;
 pub mod discrete_riccati;
 pub mod fixed_order;
 pub mod full_information;
+pub mod gamma_search;
 pub mod h2syn;
 pub mod hinfsyn;
 pub mod interconnect;
@@ -49,6 +53,7 @@ pub mod interconnect;
 pub mod lmi;
 pub mod plant;
 pub mod plant_file;
+pub mod problem;
 pub mod reduction;
 pub mod regularize;
 pub mod weights;
@@ -56,7 +61,7 @@ pub mod weights;
 pub use error::HinfError;
 pub use fixed_order::{hinfstruct, hinfstruct_from, HinfstructOptions, HinfstructResult};
 pub use h2syn::{h2syn, H2synResult};
-pub use hinfsyn::{hinfsyn, HinfsynOptions, HinfsynResult, Method, Regularization};
+pub use hinfsyn::{hinfsyn, HinfsynOptions, HinfsynResult, Method, Regularization, Route};
 pub use interconnect::{
     augw, implemented_controller, paper_literal, sensitivity, weighted, Interconnection,
 };

@@ -6,7 +6,7 @@
 
 use hinf::interconnect::Interconnection;
 use hinf::weights::Weight;
-use hinf::HinfstructOptions;
+use hinf::{HinfstructOptions, Regularization};
 use crate::ScenarioError;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -111,6 +111,9 @@ pub struct SynthesisConfig {
     /// Input weight (§IV.A: `1/(q + 0.01)`).
     pub w_u: Weight,
     pub method: SynthesisMethod,
+    /// Singular problems (the paper's plant has `D12 = D21 = 0`): `auto` (default: exact
+    /// shift, else an ε-series, else the LMI), `none`/`off`, `shift`, `epsilon=VALUE`.
+    pub regularization: Regularization,
     /// Controller order of `method = "fixed-order"` (default 4: the harmonic robust design's
     /// order, below the limit of 6).
     pub controller_order: usize,
@@ -136,6 +139,7 @@ impl Default for SynthesisConfig {
             w_y: Weight::paper_wy(),
             w_u: Weight::paper_wu(),
             method: SynthesisMethod::Riccati,
+            regularization: Regularization::Auto,
             controller_order: 4,
             robust_over: BTreeMap::new(),
             fixed_order: HinfstructOptions::default(),

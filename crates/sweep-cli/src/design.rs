@@ -8,7 +8,7 @@ pub use crate::config::{SynthesisConfig, SynthesisMethod};
 use hinf::interconnect::{
     implemented_controller, paper_literal, sensitivity, weighted, Interconnection,
 };
-use hinf::{HinfsynOptions, Method};
+use hinf::{HinfsynOptions, Method, Route};
 use lti::StateSpace;
 use serde::Serialize;
 
@@ -39,6 +39,7 @@ impl SynthesisConfig {
             } else {
                 Method::Riccati
             },
+            regularization: self.regularization,
             rel_tol: self.rel_tol,
             design_margin: self.design_margin,
             ..Default::default()
@@ -80,6 +81,9 @@ pub struct DesignReport {
     pub closed_loop_norm: f64,
     pub iterations: usize,
     pub preprocessing: Vec<String>,
+    /// Which path solved the (singular) problem (full-order methods only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub route: Option<Route>,
     /// States of the implemented controller.
     pub controller_order: usize,
     /// The fixed-order search (`method = "fixed-order"`).
@@ -208,6 +212,7 @@ pub fn design(
         closed_loop_norm: result.closed_loop_norm,
         iterations: result.iterations,
         preprocessing: result.preprocessing.clone(),
+        route: Some(result.route),
         controller_order: controller.nstates(),
         fixed_order: None,
         controller,
@@ -303,6 +308,7 @@ fn design_fixed_order(
         closed_loop_norm: r.gamma,
         iterations: r.iterations,
         preprocessing: r.notes.clone(),
+        route: None,
         controller_order: controller.nstates(),
         fixed_order: Some(FixedOrderReport {
             models,

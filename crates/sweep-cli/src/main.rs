@@ -132,6 +132,11 @@ enum Command {
         /// riccati or lmi.
         #[arg(long, default_value = "riccati")]
         method: String,
+        /// Singular plants (D12 or D21 rank deficient): auto (exact shift, else an
+        /// epsilon series verified on the plant as given, else the LMI), none, shift, or
+        /// epsilon=VALUE.
+        #[arg(long, default_value = "auto")]
+        regularization: String,
         /// Relative tolerance of the γ bisection.
         #[arg(long, default_value_t = 1e-6, allow_negative_numbers = true)]
         rel_tol: f64,
@@ -520,17 +525,18 @@ fn run(cli: Cli) -> Result<()> {
             nmeas,
             ncon,
             method,
+            regularization,
             rel_tol,
             json,
             out,
             yes,
         } => {
-            let method: hinf::Method = serde_json::from_value(serde_json::Value::String(
-                method.clone(),
-            ))
-            .map_err(|_| {
-                anyhow::anyhow!("--method = {method} is not allowed: expected riccati or lmi")
-            })?;
+            let method: hinf::Method = method
+                .parse()
+                .map_err(|e| anyhow::anyhow!("--method: {e}"))?;
+            let regularization: hinf::Regularization = regularization
+                .parse()
+                .map_err(|e| anyhow::anyhow!("--regularization: {e}"))?;
             let text = std::fs::read_to_string(&plant)
                 .with_context(|| format!("--plant {}", plant.display()))?;
             // The state count sizes the γ search (a file that does not parse is reported by
@@ -542,6 +548,7 @@ fn run(cli: Cli) -> Result<()> {
                 .check(&Limits::command_line(yes))?;
             let opts = hinf::HinfsynOptions {
                 method,
+                regularization,
                 rel_tol,
                 ..Default::default()
             };
@@ -576,15 +583,21 @@ fn run(cli: Cli) -> Result<()> {
                     "closed_loop_norm": r.closed_loop_norm,
                     "iterations": r.iterations,
                     "preprocessing": r.preprocessing,
+                    "route": r.route,
+                    "gamma_unregularized": r.gamma_unregularized,
+                    "gamma_lower_bound": r.gamma_lower_bound,
                 }));
             }
             println!(
-                "gamma_opt in ({:.6}, {:.6}], controller at gamma = {:.6}, ||T_zw||_inf = {:.6}, {} states",
+                "gamma_opt in ({:.6}, {:.6}], controller at gamma = {:.6}, ||T_zw||_inf = {:.6}, {} states (route {}, gamma of the plant as given {:.6}, proven lower bound {:.6})",
                 r.gamma_bracket.0,
                 r.gamma_bracket.1,
                 r.gamma,
                 r.closed_loop_norm,
-                r.controller.nstates()
+                r.controller.nstates(),
+                r.route,
+                r.gamma_unregularized,
+                r.gamma_lower_bound
             );
         }
         Command::Sweep {
