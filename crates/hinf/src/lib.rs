@@ -21,6 +21,8 @@
 //!   ([`Weight`]: discrete in `q` as the paper writes them, or continuous + c2d).
 //! * [`hinfstruct()`] — fixed-order, multi-model H∞ (HIFOO's nonsmooth BFGS, [`fixed_order`]).
 //! * [`reduce_controller`] — balanced truncation with the closed-loop effect.
+//! * [`performance_limits`] — unstable poles, non-minimum-phase zeros and the Blaschke-product
+//!   lower bounds on ‖S‖∞, ‖T‖∞ that no controller can beat ([`limits`]).
 //!
 //! ```
 //! use hinf::{hinfsyn, weighted, HinfsynOptions, Weight};
@@ -49,6 +51,7 @@ pub mod gamma_search;
 pub mod h2syn;
 pub mod hinfsyn;
 pub mod interconnect;
+pub mod limits;
 #[cfg(feature = "sdp")]
 pub mod lmi;
 pub mod plant;
@@ -65,6 +68,7 @@ pub use hinfsyn::{hinfsyn, HinfsynOptions, HinfsynResult, Method, Regularization
 pub use interconnect::{
     augw, implemented_controller, paper_literal, sensitivity, weighted, Interconnection,
 };
+pub use limits::{performance_limits, PerformanceLimits};
 pub use plant::{GeneralizedPlant, PlantBlocks};
 pub use plant_file::{hinfsyn_from_json, PlantFile};
 pub use reduction::{reduce_controller, ReducedController};
