@@ -40,7 +40,67 @@ fn reproduce_checked(
         assert!(text.lines().count() > 2, "{f} is empty");
     }
     let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    check_report_structure(dir.path(), &json, &report);
     (dir, json, report)
+}
+
+/// The report read at a glance (issue 17), checked on its structure, not its pixels: the summary
+/// counts the claims of `results.json` exactly; every figure CSV has its SVG beside it, embedded
+/// in the report; ratios past 10⁶ are capped in the readings table; the figures carry their
+/// reference lines and verdict labels (from the claims they show).
+fn check_report_structure(dir: &std::path::Path, json: &serde_json::Value, report: &str) {
+    let claims = json["claims"].as_array().unwrap();
+    let reproduced = claims.iter().filter(|c| c["verdict"] == "reproduced").count();
+    let summary = format!("**{reproduced} of {} claims reproduced**", claims.len());
+    assert!(report.contains(&summary), "no summary line {summary:?}");
+    let summary_at = report.find("## Summary").expect("summary section");
+    let first_case = report.find(" case\n\n### Claims").expect("per-case claims");
+    assert!(summary_at < first_case, "the summary must come first");
+    for c in claims.iter().filter(|c| c["verdict"] != "reproduced") {
+        let id = format!("- `{}` — ", c["id"].as_str().unwrap());
+        assert!(report[summary_at..first_case].contains(&id), "summary misses {id}");
+    }
+    for case in json["cases"].as_array().unwrap() {
+        for f in case["figures"].as_array().unwrap() {
+            let svg_name = f["file"].as_str().unwrap().replace(".csv", ".svg");
+            let svg = std::fs::read_to_string(dir.join(&svg_name))
+                .unwrap_or_else(|e| panic!("{svg_name}: {e}"));
+            assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"), "{svg_name}");
+            assert!(report.contains(&format!("]({svg_name})")), "{svg_name} not embedded");
+        }
+        for rd in case["readings"].as_array().unwrap() {
+            if rd["ratio"].as_f64().is_some_and(|r| r > 1e6) {
+                let row = report
+                    .lines()
+                    .find(|l| l.contains(rd["reading"].as_str().unwrap()) && l.starts_with('|'))
+                    .expect("reading row");
+                assert!(row.contains("| > 10⁶ |"), "uncapped ratio: {row}");
+            }
+        }
+        let name = case["case"].as_str().unwrap();
+        let rmse = std::fs::read_to_string(dir.join(format!("{name}_rmse_vs_order.svg"))).unwrap();
+        let selected = case["stages"]["identification"]["selection"]["order"].as_u64().unwrap();
+        assert!(rmse.contains(&format!("selected n = {selected}")), "{name}: selected order line");
+        let paper_order = claims
+            .iter()
+            .find(|c| c["id"] == format!("{name}.selected_order"))
+            .unwrap()["paper_value"]
+            .as_str()
+            .unwrap()
+            .to_string();
+        if paper_order != selected.to_string() {
+            assert!(rmse.contains(&format!("paper n = {paper_order}")), "{name}: paper order line");
+        }
+        let moved = std::fs::read_to_string(dir.join(format!("{name}_actuator_locations.svg")))
+            .unwrap();
+        assert!(moved.contains("open loop"), "{name}: no open-loop reference");
+        let unstable = claims
+            .iter()
+            .filter(|c| c["id"].as_str().unwrap().starts_with(&format!("{name}.actuator_")))
+            .filter(|c| c["measured_value"].as_str().unwrap().starts_with("unstable"))
+            .count();
+        assert_eq!(moved.matches("UNSTABLE").count(), unstable, "{name}: one label per unstable loop");
+    }
 }
 
 #[test]

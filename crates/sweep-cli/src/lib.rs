@@ -4,6 +4,7 @@
 //! package binds the same functions.
 
 pub mod amplitude;
+pub mod chart;
 pub mod controller;
 pub mod design;
 pub mod experiment;

@@ -2,7 +2,7 @@
 
 use super::claims::{approx, Claim, Verdict};
 use super::outcome::{run_all, Job, Outcome};
-use super::{fmt_opt, timed, with, CaseResults, Figure, Reading};
+use super::{fmt_opt, fmt_ratio, timed, with, CaseResults, Figure, Reading};
 use crate::design::{design, DesignReport};
 use crate::identification::identify;
 use crate::{structural, Scenario};
@@ -255,7 +255,7 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
                 "harmonic.attenuation",
                 "open-loop over closed-loop tip amplitude",
                 "≈ 28",
-                fmt_opt(attenuation, 2),
+                fmt_ratio(attenuation, 2),
                 "",
                 Verdict::from_bool(attenuation.is_some_and(|a| approx(a, 28.0))),
                 format!("rule: within ±{:.0} %", 100.0 * super::claims::APPROX_REL),
@@ -293,7 +293,7 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
                     &desc,
                     "low sensitivity (attenuation kept)",
                     match a {
-                        Some(a) => format!("attenuation {a:.2}"),
+                        Some(a) => format!("attenuation {}", fmt_ratio(Some(a), 2)),
                         None if o.self_excited => format!(
                             "unstable: self-excited oscillation, rms {} mm",
                             fmt_opt(o.rms.map(|r| 1e3 * r), 3)
@@ -356,7 +356,7 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
             "attenuation for disturbance intervals (0.1,0.2) … (0.9,1.0)",
             "low sensitivity",
             att.iter()
-                .map(|((a, b), r)| format!("({a},{b}): {}", fmt_opt(*r, 2)))
+                .map(|((a, b), r)| format!("({a},{b}): {}", fmt_ratio(*r, 2)))
                 .collect::<Vec<_>>()
                 .join("; "),
             "",

@@ -7,13 +7,14 @@
 //! stage's full result) and one CSV per figure of the paper.
 
 pub mod claims;
+mod figures;
 mod flutter;
 mod harmonic;
 pub mod outcome;
 
 use crate::output::{csv_columns, write_atomic};
 use crate::Scenario;
-use claims::Claim;
+use claims::{Claim, Verdict};
 use outcome::Outcome;
 use serde::Serialize;
 use std::path::Path;
@@ -276,6 +277,30 @@ fn with(base: &[String], extra: &[String]) -> Vec<String> {
     base.iter().chain(extra).cloned().collect()
 }
 
+/// Ratios (open over closed loop) beyond which the digits say nothing: a closed loop at the
+/// round-off floor of the FEM gives 10¹⁵, which reads as a result when it is not one.
+pub const RATIO_CAP: f64 = 1e6;
+
+/// A ratio with `prec` decimals, or "> 10⁶" beyond [`RATIO_CAP`].
+pub(crate) fn fmt_ratio(x: Option<f64>, prec: usize) -> String {
+    match x {
+        Some(v) if v.is_finite() && v > RATIO_CAP => "> 10⁶".into(),
+        _ => fmt_opt(x, prec),
+    }
+}
+
+/// A fraction (closed over open loop) with three significant digits, or "< 10⁻⁶" below
+/// 1/[`RATIO_CAP`].
+pub(crate) fn fmt_fraction(f: f64) -> String {
+    if f.is_finite() && f < 1.0 / RATIO_CAP {
+        "< 10⁻⁶".into()
+    } else if f < 1e-2 {
+        format!("{f:.2e}")
+    } else {
+        format!("{f:.3}")
+    }
+}
+
 pub(crate) fn fmt_opt(x: Option<f64>, prec: usize) -> String {
     match x {
         Some(v) if v.is_finite() => format!("{v:.prec$}"),
@@ -308,16 +333,95 @@ pub fn reproduce(case: Case, overrides: &[String]) -> Result<Reproduction, crate
     })
 }
 
-/// The claims table and readings as Markdown.
-pub fn report_markdown(r: &Reproduction) -> String {
-    let mut s = String::from("# aeroctl reproduction report\n\n");
-    s.push_str(
-        "Paper: *Low-Order H2/H∞ Controller Design for Aeroelastic Vibration Suppression*. Every \
-         number below comes from the documented options (README, scenario keys); none is tuned to \
-         the paper. Verdict rules are in the notes.\n\n",
+/// The summary at the top of the report: how many claims reproduced, each one that did not in
+/// a line, and the best of the alternative readings.
+fn summary_markdown(r: &Reproduction) -> String {
+    let count = |v: Verdict| r.claims.iter().filter(|c| c.verdict == v).count();
+    let mut s = format!(
+        "## Summary\n\n**{} of {} claims reproduced**, {} not reproduced, {} failed",
+        count(Verdict::Reproduced),
+        r.claims.len(),
+        count(Verdict::NotReproduced),
+        count(Verdict::Failed),
     );
-    s.push_str("## Claims\n\n| id | claim | paper | measured | unit | verdict | note |\n|---|---|---|---|---|---|---|\n");
-    for c in &r.claims {
+    let per_case: Vec<String> = r
+        .cases
+        .iter()
+        .map(|c| {
+            let ok = c.claims.iter().filter(|k| k.verdict == Verdict::Reproduced).count();
+            format!("{}: {ok} of {}", c.case, c.claims.len())
+        })
+        .collect();
+    s.push_str(&format!(" ({}).\n\n", per_case.join("; ")));
+    let missed: Vec<&Claim> = r
+        .claims
+        .iter()
+        .filter(|c| c.verdict != Verdict::Reproduced)
+        .collect();
+    if !missed.is_empty() {
+        s.push_str("Not reproduced, one line each (paper → measured; the rule is in the claim's note):\n\n");
+        for c in missed {
+            s.push_str(&format!(
+                "- `{}` — {}: {} → {}{}\n",
+                c.id,
+                c.description,
+                or_dash(&c.paper_value),
+                or_dash(&c.measured_value),
+                if c.verdict == Verdict::Failed { " (stage failed)" } else { "" },
+            ));
+        }
+        s.push('\n');
+    }
+    for c in &r.cases {
+        if let Some(best) = c
+            .readings
+            .iter()
+            .filter(|rd| rd.ratio.is_some())
+            .max_by(|a, b| a.ratio.unwrap_or(0.0).total_cmp(&b.ratio.unwrap_or(0.0)))
+        {
+            s.push_str(&format!(
+                "Best reading of the {} case: **{}** — open over closed loop {} (OL {} m, CL {} m).\n\n",
+                c.case,
+                best.reading,
+                fmt_ratio(best.ratio, 2),
+                fmt_amplitude(best.open_loop_amplitude),
+                fmt_amplitude(best.closed_loop_amplitude),
+            ));
+        }
+    }
+    s
+}
+
+fn or_dash(s: &str) -> &str {
+    if s.is_empty() {
+        "—"
+    } else {
+        s
+    }
+}
+
+fn fmt_amplitude(a: Option<f64>) -> String {
+    a.map_or("—".into(), |a| format!("{a:.4e}"))
+}
+
+/// Why `aeroctl sweep --grid actuator.location=…` and this report disagree about actuator
+/// locations (they answer different questions).
+const MOVED_VERSUS_REDESIGNED: &str = "**One design moved, or a design per location.** The \
+     actuator-location claims above keep the controller designed for the tip actuator and move \
+     the actuator (the paper's §IV.A.4 / §IV.B.4 robustness question). `aeroctl sweep --grid \
+     actuator.location=…` answers another one: each of its cases runs the whole pipeline — \
+     identification and synthesis at that location — so each location gets a controller \
+     designed for its own plant, and the attenuations it reports are of those redesigned \
+     loops. The two agree at the tip only. Moved, the tip design meets a plant whose mode-2 \
+     input gain changes sign at the mode's node (x ≈ 0.78 L), which is why it can destabilize \
+     the loop at 0.7 and 0.5 m while a redesign at those locations works.\n\n";
+
+/// The claims table of one case.
+fn claims_markdown(claims: &[Claim]) -> String {
+    let mut s = String::from(
+        "| id | claim | paper | measured | unit | verdict | note |\n|---|---|---|---|---|---|---|\n",
+    );
+    for c in claims {
         s.push_str(&format!(
             "| `{}` | {} | {} | {} | {} | **{}** | {} |\n",
             c.id,
@@ -329,23 +433,65 @@ pub fn report_markdown(r: &Reproduction) -> String {
             c.note.replace('|', "/")
         ));
     }
-    s.push_str("\n## Readings of the paper's ambiguities\n\n| case | reading | open-loop amplitude (m) | closed-loop amplitude (m) | OL/CL | note |\n|---|---|---|---|---|---|\n");
+    s
+}
+
+/// Every case's figures, rendered once for both the report and the files.
+fn render(r: &Reproduction) -> Vec<Vec<figures::Rendered>> {
+    r.cases.iter().map(figures::render_case).collect()
+}
+
+/// The report: summary, then per case its claims with the figures that carry them, the
+/// readings of the paper's ambiguities, the figure data and the timings.
+pub fn report_markdown(r: &Reproduction) -> String {
+    report_with_figures(r, &render(r))
+}
+
+fn report_with_figures(r: &Reproduction, rendered: &[Vec<figures::Rendered>]) -> String {
+    let mut s = String::from("# aeroctl reproduction report\n\n");
+    s.push_str(
+        "Paper: *Low-Order H2/H∞ Controller Design for Aeroelastic Vibration Suppression*. Every \
+         number below comes from the documented options (README, scenario keys); none is tuned to \
+         the paper. Verdict rules are in the notes; the paper's ambiguities and the reading of \
+         each are in `DESIGN.md` at the root of the repository.\n\n",
+    );
+    s.push_str(&summary_markdown(r));
+    for (c, rendered) in r.cases.iter().zip(rendered) {
+        s.push_str(&format!("## {} case\n\n### Claims\n\n", c.case));
+        s.push_str(&claims_markdown(&c.claims));
+        s.push_str("\n### Figures\n\n");
+        for f in rendered {
+            let evidence: Vec<String> = f
+                .claims
+                .iter()
+                .filter_map(|id| c.claims.iter().find(|k| &k.id == id))
+                .map(|k| format!("`{}` {}", k.id, k.verdict.label()))
+                .collect();
+            s.push_str(&format!("![{}]({})\n\n*{}.*", f.caption, f.file, f.caption));
+            if !evidence.is_empty() {
+                s.push_str(&format!(" Evidence for: {}.", evidence.join(", ")));
+            }
+            s.push_str("\n\n");
+        }
+        if c.claims.iter().any(|k| k.id.contains(".actuator_")) {
+            s.push_str(MOVED_VERSUS_REDESIGNED);
+        }
+    }
+    s.push_str("## Readings of the paper's ambiguities\n\n| case | reading | open-loop amplitude (m) | closed-loop amplitude (m) | OL/CL | note |\n|---|---|---|---|---|---|\n");
     for c in &r.cases {
         for rd in &c.readings {
             s.push_str(&format!(
                 "| {} | {} | {} | {} | {} | {} |\n",
                 rd.case,
                 rd.reading,
-                rd.open_loop_amplitude
-                    .map_or("—".into(), |a| format!("{a:.4e}")),
-                rd.closed_loop_amplitude
-                    .map_or("—".into(), |a| format!("{a:.4e}")),
-                fmt_opt(rd.ratio, 2),
+                fmt_amplitude(rd.open_loop_amplitude),
+                fmt_amplitude(rd.closed_loop_amplitude),
+                fmt_ratio(rd.ratio, 2),
                 rd.note
             ));
         }
     }
-    s.push_str("\n## Figures (CSV)\n\n");
+    s.push_str("\n## Figure data (CSV)\n\n");
     for c in &r.cases {
         for f in &c.figures {
             s.push_str(&format!("- `{}`\n", f.file));
@@ -369,14 +515,22 @@ pub fn report_markdown(r: &Reproduction) -> String {
     s
 }
 
-/// Write `report.md`, `results.json` and the figure CSVs into `dir` (each atomically).
+/// Write `report.md`, `results.json`, the figure CSVs and their SVGs into `dir` (each
+/// atomically).
 pub fn write(r: &Reproduction, dir: &Path) -> std::io::Result<()> {
-    for c in &r.cases {
+    let rendered = render(r);
+    for (c, svgs) in r.cases.iter().zip(&rendered) {
         for f in &c.figures {
             write_atomic(&dir.join(&f.file), f.csv.as_bytes())?;
+        }
+        for f in svgs {
+            write_atomic(&dir.join(&f.file), f.svg.as_bytes())?;
         }
     }
     let json = serde_json::to_string_pretty(r).map_err(std::io::Error::other)?;
     write_atomic(&dir.join("results.json"), json.as_bytes())?;
-    write_atomic(&dir.join("report.md"), report_markdown(r).as_bytes())
+    write_atomic(
+        &dir.join("report.md"),
+        report_with_figures(r, &rendered).as_bytes(),
+    )
 }
