@@ -4,10 +4,10 @@
 //! ([`crate::experiment`], [`crate::identification`], [`crate::design`]), so that no module
 //! imports one that imports it back.
 
+use crate::ScenarioError;
 use hinf::interconnect::Interconnection;
 use hinf::weights::Weight;
 use hinf::{HinfstructOptions, Regularization};
-use crate::ScenarioError;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 

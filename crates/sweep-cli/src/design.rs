@@ -2,9 +2,9 @@
 //! selected order, the frequency weights `W_y`, `W_u`, the generalized plant (interconnection
 //! option) and the discrete H∞ controller from `hinf`.
 
+pub use crate::config::{SynthesisConfig, SynthesisMethod};
 use crate::identification::IdentificationReport;
 use crate::{Scenario, ScenarioError};
-pub use crate::config::{SynthesisConfig, SynthesisMethod};
 use hinf::interconnect::{
     implemented_controller, paper_literal, sensitivity, weighted, Interconnection,
 };

@@ -4,6 +4,7 @@
 //! package binds the same functions.
 
 pub mod amplitude;
+pub mod chart;
 pub mod config;
 pub mod controller;
 pub mod design;
