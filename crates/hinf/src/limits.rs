@@ -10,14 +10,14 @@
 //!
 //! - continuous time, RHP poles and zeros:
 //!   $$\|S\|_\infty \ge \max_j \prod_i \frac{|z_j + \bar p_i|}{|z_j - p_i|},\qquad
-//!     \|T\|_\infty \ge \max_i \prod_j \frac{|p_i + \bar z_j|}{|p_i - z_j|};$$
+//!   \|T\|_\infty \ge \max_i \prod_j \frac{|p_i + \bar z_j|}{|p_i - z_j|};$$
 //! - discrete time, poles and zeros outside the unit circle, with the all-pass factor
 //!   $b_a(z) = (z - a)/(1 - \bar a z)$ (analytic on $|z| > 1$ for $|a| > 1$, unimodular on the
 //!   circle) and the $d$ zeros at infinity of a plant of relative degree $d$ (a strictly proper
 //!   sampled plant has $d \ge 1$: $T(\infty) = 0$, $S(\infty) = 1$):
 //!   $$\|S\|_\infty \ge \max\Big(\max_j \prod_i \frac{|1 - \bar p_i z_j|}{|z_j - p_i|},\
-//!     \prod_i |p_i| \text{ if } d \ge 1\Big),\qquad
-//!     \|T\|_\infty \ge \max_i |p_i|^d \prod_j \frac{|1 - \bar z_j p_i|}{|p_i - z_j|}.$$
+//!   \prod_i |p_i| \text{ if } d \ge 1\Big),\qquad
+//!   \|T\|_\infty \ge \max_i |p_i|^d \prod_j \frac{|1 - \bar z_j p_i|}{|p_i - z_j|}.$$
 //!
 //! The discrete $\prod_i |p_i|$ is the well-known minimum peak sensitivity of a strictly
 //! proper sampled plant; a non-minimum-phase zero close to an unstable pole makes both bounds
