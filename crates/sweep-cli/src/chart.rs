@@ -70,7 +70,8 @@ impl Axis {
     fn tick_label(&self, t: f64) -> String {
         match self.scale {
             Scale::Linear => format!("{}", round_tick(t)),
-            Scale::Log => format!("{}", round_tick(10f64.powf(t))),
+            // decades and half-decades: 1e-5, 3.2e-5 (plain digits would run to 13 characters)
+            Scale::Log => format!("{:.1e}", 10f64.powf(t)),
         }
     }
 }
@@ -290,7 +291,7 @@ fn draw_panel(p: &Panel, area: &DrawingArea<SVGBackend, Shift>) -> DrawResult {
         .caption(caption, ("sans-serif", 15))
         .margin(8)
         .x_label_area_size(40)
-        .y_label_area_size(72)
+        .y_label_area_size(84)
         .build_cartesian_2d(x0..x1, y0..y1)?;
     let (xa, ya) = (p.x.clone(), p.y.clone());
     chart
@@ -419,7 +420,8 @@ mod tests {
     #[test]
     fn tick_labels_have_no_binary_noise() {
         assert_eq!(Axis::linear("x").tick_label(0.1 + 0.2), "0.3");
-        assert_eq!(Axis::log("x").tick_label(-3.0), "0.001");
+        assert_eq!(Axis::log("x").tick_label(-3.0), "1.0e-3");
+        assert_eq!(Axis::log("x").tick_label(-2.5), "3.2e-3");
     }
 
     #[test]

@@ -250,7 +250,7 @@ impl Estimate {
         let bytes = self.bytes();
         if let Some(available) = limits.memory_bytes {
             // NaN-safe: an unbounded or undefined estimate is refused too.
-            if !(bytes <= available) {
+            if bytes.is_nan() || bytes > available {
                 let p = largest(|p| p.bytes).expect("a positive estimate has a part");
                 return Err(ResourceError::Memory {
                     key: p.key,
@@ -262,7 +262,7 @@ impl Estimate {
         }
         let seconds = self.seconds();
         if let Some(budget) = limits.seconds {
-            if !(seconds <= budget) {
+            if seconds.is_nan() || seconds > budget {
                 let p = largest(|p| p.seconds).expect("a positive estimate has a part");
                 return Err(ResourceError::Work {
                     key: p.key,

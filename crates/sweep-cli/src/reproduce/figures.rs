@@ -456,13 +456,7 @@ fn spectrum(cx: &Context, cols: &[(String, Vec<f64>)]) -> Option<Recipe> {
         if let Ok(fd) = c.measured_value.parse::<f64>() {
             p = p.vertical(Reference::new(fd, format!("peak {fd:.1} Hz")));
         }
-        if let Some(fp) = c
-            .paper_value
-            .trim_start_matches('≈')
-            .trim()
-            .parse::<f64>()
-            .ok()
-        {
+        if let Ok(fp) = c.paper_value.trim_start_matches('≈').trim().parse::<f64>() {
             p = p.vertical(Reference::new(fp, format!("paper ≈ {fp} Hz")));
         }
         p = p.verdict(c.verdict.label());
