@@ -358,6 +358,14 @@ fn sweep_rayon(
     })
 }
 
+/// One plant `(A, B, C, D)` as numpy arrays.
+type PlantArrays<'py> = (
+    PyReadonlyArray2<'py, f64>,
+    PyReadonlyArray2<'py, f64>,
+    PyReadonlyArray2<'py, f64>,
+    PyReadonlyArray2<'py, f64>,
+);
+
 /// `hinf::hinfstruct` on plants `[(A, B, C, D), …]` sharing `dt`, `nmeas`, `ncon`:
 /// `(summary JSON, controller)`.
 #[pyfunction]
@@ -365,12 +373,7 @@ fn sweep_rayon(
 #[pyo3(signature = (plants, dt, nmeas, ncon, order, random_starts=3, seed=0, reduced_starts=true, max_iterations=500))]
 fn hinfstruct<'py>(
     py: Python<'py>,
-    plants: Vec<(
-        PyReadonlyArray2<'py, f64>,
-        PyReadonlyArray2<'py, f64>,
-        PyReadonlyArray2<'py, f64>,
-        PyReadonlyArray2<'py, f64>,
-    )>,
+    plants: Vec<PlantArrays<'py>>,
     dt: f64,
     nmeas: i64,
     ncon: i64,

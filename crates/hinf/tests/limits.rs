@@ -73,7 +73,7 @@ fn lmi() -> HinfsynOptions {
 fn near_cancelling_nmp_zero_raises_the_bound_and_synthesis_respects_it() {
     let (rp, tp) = (1.27_f64, 0.9_f64);
     let (rz, tz) = (1.30_f64, 0.95_f64);
-    let den = vec![1.0, -2.0 * rp * tp.cos(), rp * rp];
+    let den = [1.0, -2.0 * rp * tp.cos(), rp * rp];
     let num = vec![1.0, -2.0 * rz * tz.cos(), rz * rz];
     // (z² − 2 r_z cos θ_z z + r_z²) / (z (z² − …)): strictly proper, relative degree 1.
     let g = siso(num, vec![den[0], den[1], den[2], 0.0]);

@@ -12,6 +12,9 @@
 //! * every proven lower bound (`gamma_lower_bound`) at most every independently verified
 //!   closed-loop norm: ours and slycot's, up to the rounding of the two norm evaluations
 //!   (1e-9 relative, the level-set accuracy).
+
+// `!(x <= bound)` on purpose: a NaN must fail these checks, not pass them.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 mod common;
 
 use common::{independent, random_plants, suite_reference};
