@@ -149,7 +149,7 @@ pub enum Route {
     Lmi,
 }
 
-/// Options of [`hinfsyn()`]; defaults follow MATLAB's hinfsyn where it has one.
+/// Options of [`hinfsyn()`](crate::hinfsyn()); defaults follow MATLAB's hinfsyn where it has one.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(default)]
 pub struct HinfsynOptions {

@@ -11,7 +11,7 @@
 //! The grid's size is checked against `max_cases` before anything is expanded, and every case is
 //! validated (its scenario loaded) before any runs. Rows are written in case order (a finished
 //! case waits until every case before it is written), so the file is byte-identical for any
-//! `jobs`; resuming, locking and repair are [`file`]'s.
+//! `jobs`; resuming, locking and repair are [`file`](mod@file)'s.
 
 pub mod file;
 pub mod grid;

@@ -22,7 +22,7 @@
 //! Time domains: H∞ on continuous plants goes through the Cayley map of
 //! [`crate::hinfsyn`](mod@crate::hinfsyn) (it preserves H∞ norms and closed-loop stability). The H2 and mixed
 //! H2/H∞ LMIs ([`h2hinf_lmi`]) are discrete-only — the bilinear map does not preserve H2
-//! norms — and refuse continuous plants with [`HinfError::WrongTimeDomain`]; continuous H2
+//! norms — and refuse continuous plants with [`HinfError::WrongTimeDomain`](crate::HinfError::WrongTimeDomain); continuous H2
 //! is [`crate::h2syn()`]'s two CAREs.
 #![allow(non_snake_case)]
 
