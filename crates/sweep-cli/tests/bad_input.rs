@@ -385,7 +385,9 @@ fn output_sets_are_all_or_nothing() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(listing(&results), ["modes.json"]);
 
-    // SIGTERM while `identify` runs: no output folder, no temporary, exit 128 + 15.
+    // SIGTERM while `identify` runs: no output folder, no temporary. Exit 128 + 15 when the
+    // signal lands after the output set installed its handler, else death by the signal itself
+    // (the set does not exist yet, so nothing can be left): which one depends on timing.
     let killed = dir.path().join("killed");
     let mut child = Command::new(env!("CARGO_BIN_EXE_aeroctl"))
         .args(["identify", "--out", killed.to_str().unwrap()])
@@ -396,7 +398,11 @@ fn output_sets_are_all_or_nothing() {
     // SAFETY: signalling our own child by its PID.
     unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) };
     let status = child.wait().unwrap();
-    assert_eq!(status.code(), Some(143), "{status:?}");
+    use std::os::unix::process::ExitStatusExt;
+    assert!(
+        status.code() == Some(143) || status.signal() == Some(libc::SIGTERM),
+        "{status:?}"
+    );
     assert!(!killed.exists());
     assert_eq!(listing(dir.path()), ["plain", "results"]);
 }
