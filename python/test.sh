@@ -18,7 +18,9 @@ python3 -m venv "$tmp/venv"
 # shellcheck disable=SC1091
 source "$tmp/venv/bin/activate"
 python -m pip install --quiet --upgrade pip
-python -m pip install --quiet "maturin>=1.5,<2" pytest numpy matplotlib
+# patchelf: maturin copies the system OpenBLAS/gfortran shared libraries into the wheel
+# (auditwheel-style repair), which needs it.
+python -m pip install --quiet "maturin>=1.5,<2" patchelf pytest numpy matplotlib
 
 echo "== python: the CLI the tests compare against (cargo build --release -p sweep-cli)"
 (cd "$root" && cargo build --quiet --release -p sweep-cli)
