@@ -5,8 +5,9 @@
 //! depends on `openblas-build` and with it an HTTP/TLS client (ureq → rustls → aws-lc-sys, a
 //! CMake C build) even when only the system library is used. The `blas`/`lapack` crates only
 //! declare the Fortran symbols, so one pkg-config probe here is all the linking needs.
-//! Static, as `openblas-src` linked it: the binary and the wheel then run on machines without
-//! libopenblas installed (pkg-config's `--static` list brings in the gfortran runtime).
+//! `statik(true)` asks for the static archive, but pkg-config links system-directory libraries
+//! dynamically, so on Debian the binary needs libopenblas0 at run time and maturin copies
+//! libopenblas, libgfortran and libquadmath into the wheel (its repair step needs patchelf).
 
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
