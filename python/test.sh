@@ -22,12 +22,14 @@ python -m pip install --quiet --upgrade pip
 # (auditwheel-style repair), which needs it.
 python -m pip install --quiet "maturin>=1.5,<2" patchelf pytest numpy matplotlib
 
-echo "== python: the CLI the tests compare against (cargo build --release -p sweep-cli)"
-(cd "$root" && cargo build --quiet --release -p sweep-cli)
-export AEROCTL_CLI="$CARGO_TARGET_DIR/release/aeroctl"
+# Both in the dev profile (optimized, with debug assertions: see the root Cargo.toml), whose
+# compiled dependencies `cargo test` has already built; users install the release wheel.
+echo "== python: the CLI the tests compare against (cargo build -p sweep-cli)"
+(cd "$root" && cargo build --quiet -p sweep-cli)
+export AEROCTL_CLI="$CARGO_TARGET_DIR/debug/aeroctl"
 
 echo "== python: build and install the wheel"
-maturin build --quiet --release -m "$here/Cargo.toml" -o "$tmp/wheels"
+maturin build --quiet --profile dev -m "$here/Cargo.toml" -o "$tmp/wheels"
 # The dask extra (pinned range in pyproject.toml) for tests/test_dask.py, parquet for its Parquet test.
 wheel="$(ls "$tmp"/wheels/aeroctl-*.whl)"
 python -m pip install --quiet "$wheel[dask,parquet]"
