@@ -5,7 +5,7 @@
 //!
 //! `cargo run --release -p sweep-cli --example robust_plants [OUT.json]`
 
-use sweep_cli::design::{design_models, generalized_plant, robust_scenarios};
+use sweep_cli::design::{design_models, generalized_plant};
 use sweep_cli::reproduce::robust;
 use sweep_cli::{identification, Scenario};
 
@@ -19,12 +19,9 @@ fn main() -> anyhow::Result<()> {
         .into()
     });
     let base = Scenario::load("harmonic", &[])?;
-    let s = Scenario::load(
-        "harmonic",
-        &robust::overrides(base.disturbance.omega_per_sample),
-    )?;
+    let s = robust::design_scenario(&base)?;
     let order = identification::identify(&s)?.selection.order;
-    let settings = robust_scenarios(&s)?;
+    let settings = s.robust_scenarios()?;
     let plants = design_models(&settings, order, &|g| generalized_plant(&s, g))?;
     let files: Vec<hinf::PlantFile> = plants
         .iter()

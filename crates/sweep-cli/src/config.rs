@@ -4,10 +4,10 @@
 //! ([`crate::experiment`], [`crate::identification`], [`crate::design`]), so that no module
 //! imports one that imports it back.
 
-use crate::ScenarioError;
+use crate::error::ScenarioError;
 use hinf::interconnect::Interconnection;
 use hinf::weights::Weight;
-use hinf::{HinfstructOptions, Regularization};
+use hinf::{HinfstructOptions, HinfsynOptions, Method, Regularization};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -146,6 +146,41 @@ impl Default for SynthesisConfig {
             design_margin: 0.01,
             rel_tol: 1e-6,
             order: None,
+        }
+    }
+}
+
+impl SynthesisConfig {
+    /// Check `[synthesis]` at scenario load, before any stage runs: both weights (coefficients,
+    /// and a realization at the loop's sample time `dt`), the γ-search options under their
+    /// scenario keys. Cross-key rules with `[identification]` are in `Scenario::validate`.
+    pub fn validate(&self, dt: f64) -> Result<(), ScenarioError> {
+        for (key, w) in [("synthesis.w_y", &self.w_y), ("synthesis.w_u", &self.w_u)] {
+            w.validate(key)
+                .map_err(|e| ScenarioError::from_option(e, ""))?;
+            w.to_ss(lti::SampleTime::Discrete(dt))
+                .map_err(|e| ScenarioError::Key {
+                    path: key.into(),
+                    message: format!("cannot be realized at sampling.dt = {dt} s: {e}"),
+                })?;
+        }
+        self.hinfsyn_options()
+            .validate()
+            .map_err(|e| ScenarioError::from_option(e, "synthesis."))
+    }
+
+    /// The γ-search options this section sets.
+    pub fn hinfsyn_options(&self) -> HinfsynOptions {
+        HinfsynOptions {
+            method: if self.method == SynthesisMethod::Lmi {
+                Method::Lmi
+            } else {
+                Method::Riccati
+            },
+            regularization: self.regularization,
+            rel_tol: self.rel_tol,
+            design_margin: self.design_margin,
+            ..Default::default()
         }
     }
 }

@@ -4,48 +4,13 @@
 
 pub use crate::config::{SynthesisConfig, SynthesisMethod};
 use crate::identification::IdentificationReport;
-use crate::{Scenario, ScenarioError};
+use crate::Scenario;
 use hinf::interconnect::{
     implemented_controller, paper_literal, sensitivity, weighted, Interconnection,
 };
-use hinf::{HinfsynOptions, Method, Route};
+use hinf::Route;
 use lti::StateSpace;
 use serde::Serialize;
-
-impl SynthesisConfig {
-    /// Check `[synthesis]` at scenario load, before any stage runs: both weights (coefficients,
-    /// and a realization at the loop's sample time `dt`), the γ-search options under their
-    /// scenario keys. Cross-key rules with `[identification]` are in `Scenario::validate`.
-    pub fn validate(&self, dt: f64) -> Result<(), ScenarioError> {
-        for (key, w) in [("synthesis.w_y", &self.w_y), ("synthesis.w_u", &self.w_u)] {
-            w.validate(key)
-                .map_err(|e| ScenarioError::from_option(e, ""))?;
-            w.to_ss(lti::SampleTime::Discrete(dt))
-                .map_err(|e| ScenarioError::Key {
-                    path: key.into(),
-                    message: format!("cannot be realized at sampling.dt = {dt} s: {e}"),
-                })?;
-        }
-        self.hinfsyn_options()
-            .validate()
-            .map_err(|e| ScenarioError::from_option(e, "synthesis."))
-    }
-
-    /// The γ-search options this section sets.
-    pub fn hinfsyn_options(&self) -> HinfsynOptions {
-        HinfsynOptions {
-            method: if self.method == SynthesisMethod::Lmi {
-                Method::Lmi
-            } else {
-                Method::Riccati
-            },
-            regularization: self.regularization,
-            rel_tol: self.rel_tol,
-            design_margin: self.design_margin,
-            ..Default::default()
-        }
-    }
-}
 
 /// Errors of the synthesis stage.
 #[derive(Debug, thiserror::Error)]
@@ -115,60 +80,6 @@ pub struct FixedOrderReport {
     pub notes: Vec<String>,
 }
 
-/// `synthesis.robust_over` checked against the scenario: one key, at least two values, each
-/// giving a valid scenario. Errors name the key.
-pub fn validate_robust_over(scenario: &Scenario) -> Result<(), crate::ScenarioError> {
-    robust_scenarios(scenario).map(|_| ())
-}
-
-/// The scenarios of the design models: one per value of `synthesis.robust_over`, or the
-/// scenario itself when it is empty.
-pub fn robust_scenarios(
-    scenario: &Scenario,
-) -> Result<Vec<(String, Scenario)>, crate::ScenarioError> {
-    let ro = &scenario.synthesis.robust_over;
-    let key_err = |message: String| crate::ScenarioError::Key {
-        path: "synthesis.robust_over".into(),
-        message,
-    };
-    if ro.is_empty() {
-        return Ok(vec![(String::new(), scenario.clone())]);
-    }
-    if scenario.synthesis.method != SynthesisMethod::FixedOrder {
-        return Err(key_err(
-            "needs synthesis.method = \"fixed-order\" (a full-order design has one model)".into(),
-        ));
-    }
-    if ro.len() != 1 {
-        return Err(key_err(format!(
-            "{} keys given ({}): expected exactly one scenario key",
-            ro.len(),
-            ro.keys().cloned().collect::<Vec<_>>().join(", ")
-        )));
-    }
-    let (key, values) = ro.iter().next().expect("one key");
-    if key.starts_with("synthesis.") {
-        return Err(key_err(format!(
-            "key {key}: a synthesis option cannot vary between design models"
-        )));
-    }
-    if values.len() < 2 {
-        return Err(key_err(format!(
-            "key {key} has {} value(s): expected at least two (one design model per value)",
-            values.len()
-        )));
-    }
-    values
-        .iter()
-        .map(|v| {
-            let s = scenario
-                .with_value(key, v.clone())
-                .map_err(|e| key_err(format!("key {key} = {v}: {e}")))?;
-            Ok((format!("{key} = {v}"), s))
-        })
-        .collect()
-}
-
 /// Design the controller for the identified model.
 pub fn design(
     scenario: &Scenario,
@@ -220,7 +131,7 @@ pub fn design(
     })
 }
 
-/// The generalized plants of the design models `settings` ([`robust_scenarios`]), each
+/// The generalized plants of the design models `settings` ([`Scenario::robust_scenarios`]), each
 /// identified as its scenario configures, at model order `order`, in parallel.
 pub fn design_models(
     settings: &[(String, Scenario)],
@@ -273,11 +184,13 @@ fn design_fixed_order(
     wu: &StateSpace,
 ) -> Result<DesignReport, DesignError> {
     let syn = &scenario.synthesis;
-    let settings = robust_scenarios(scenario).map_err(|e| DesignError::RobustModel {
-        key: "synthesis.robust_over".into(),
-        value: String::new(),
-        message: e.to_string(),
-    })?;
+    let settings = scenario
+        .robust_scenarios()
+        .map_err(|e| DesignError::RobustModel {
+            key: "synthesis.robust_over".into(),
+            value: String::new(),
+            message: e.to_string(),
+        })?;
     let plants = if settings.len() == 1 {
         vec![plant]
     } else {

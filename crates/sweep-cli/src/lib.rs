@@ -8,6 +8,7 @@ pub mod chart;
 pub mod config;
 pub mod controller;
 pub mod design;
+pub mod error;
 pub mod experiment;
 pub mod identification;
 pub mod outcome;

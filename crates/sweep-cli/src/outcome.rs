@@ -75,14 +75,3 @@ pub fn run(label: &str, scenario: &Scenario, controller: Option<&lti::StateSpace
         },
     }
 }
-
-/// A simulation to run: label, scenario, controller.
-pub type Job = (String, Scenario, Option<lti::StateSpace>);
-
-/// Run jobs in parallel (rayon), results in input order (deterministic whatever the threads).
-pub fn run_all(jobs: &[Job]) -> Vec<Outcome> {
-    use rayon::prelude::*;
-    jobs.par_iter()
-        .map(|(label, s, k)| run(label, s, k.as_ref()))
-        .collect()
-}

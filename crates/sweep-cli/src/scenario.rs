@@ -11,64 +11,14 @@ use beam_fem::{
 };
 use serde::{Deserialize, Serialize};
 use std::path::Path;
-use thiserror::Error;
+
+pub use crate::error::ScenarioError;
 
 /// The built-in paper scenarios, embedded at compile time.
 pub const BUILTIN: &[(&str, &str)] = &[
     ("harmonic", include_str!("../scenarios/harmonic.toml")),
     ("flutter", include_str!("../scenarios/flutter.toml")),
 ];
-
-/// Everything wrong with a scenario, reported before any simulation starts.
-#[derive(Debug, Error)]
-#[non_exhaustive]
-pub enum ScenarioError {
-    #[error("unknown case '{0}': expected one of harmonic, flutter, or a path to a .toml file")]
-    UnknownCase(String),
-    #[error("cannot read scenario file {path}: {message}")]
-    Io { path: String, message: String },
-    #[error("scenario {source_name} is not valid TOML at line {line}, column {column}: {message}")]
-    Syntax {
-        source_name: String,
-        line: usize,
-        column: usize,
-        message: String,
-    },
-    #[error("scenario {source_name}, line {line}, column {column}: key {path}: {message}")]
-    FileKey {
-        source_name: String,
-        line: usize,
-        column: usize,
-        path: String,
-        message: String,
-    },
-    #[error("override '{0}' is not of the form section.key=value")]
-    OverrideSyntax(String),
-    #[error("scenario key {path}: {message}")]
-    Key { path: String, message: String },
-    #[error(transparent)]
-    Invalid(#[from] beam_fem::FemError),
-}
-
-impl ScenarioError {
-    /// A `hinf` option error under its scenario key (`prefix` + the option's name).
-    pub(crate) fn from_option(e: hinf::HinfError, prefix: &str) -> Self {
-        match e {
-            hinf::HinfError::InvalidOption {
-                name,
-                value,
-                allowed,
-            } => ScenarioError::Key {
-                path: format!("{prefix}{name}"),
-                message: format!("{value} is not allowed: expected {allowed}"),
-            },
-            other => ScenarioError::Key {
-                path: "synthesis".into(),
-                message: other.to_string(),
-            },
-        }
-    }
-}
 
 /// A complete, resolved scenario (see the README for every key).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -185,10 +135,19 @@ impl Scenario {
                 path: "synthesis.fixed_order".into(),
                 message: e.to_string(),
             })?;
-        if !self.synthesis.robust_over.is_empty() {
-            crate::design::validate_robust_over(self)?;
-        }
+        // `synthesis.robust_over`: one key, at least two values, each giving a valid scenario
+        self.robust_scenarios()?;
         Ok(())
+    }
+
+    /// A copy of this scenario changed by `edit` (typed fields, no TOML round trip), validated
+    /// as a whole like a loaded one. The studies of `aeroctl reproduce` derive their variants
+    /// this way.
+    pub fn edited(&self, edit: impl FnOnce(&mut Scenario)) -> Result<Scenario, ScenarioError> {
+        let mut scenario = self.clone();
+        edit(&mut scenario);
+        scenario.validate()?;
+        Ok(scenario)
     }
 
     /// This scenario with one existing key (`section.key`) set to `value`, validated.
@@ -239,6 +198,53 @@ impl Scenario {
         scenario.synthesis.robust_over.clear();
         scenario.validate()?;
         Ok(scenario)
+    }
+
+    /// The scenarios of the design models: one per value of `synthesis.robust_over`, or the
+    /// scenario itself when it is empty.
+    pub fn robust_scenarios(&self) -> Result<Vec<(String, Scenario)>, ScenarioError> {
+        let ro = &self.synthesis.robust_over;
+        let key_err = |message: String| ScenarioError::Key {
+            path: "synthesis.robust_over".into(),
+            message,
+        };
+        if ro.is_empty() {
+            return Ok(vec![(String::new(), self.clone())]);
+        }
+        if self.synthesis.method != crate::config::SynthesisMethod::FixedOrder {
+            return Err(key_err(
+                "needs synthesis.method = \"fixed-order\" (a full-order design has one model)"
+                    .into(),
+            ));
+        }
+        if ro.len() != 1 {
+            return Err(key_err(format!(
+                "{} keys given ({}): expected exactly one scenario key",
+                ro.len(),
+                ro.keys().cloned().collect::<Vec<_>>().join(", ")
+            )));
+        }
+        let (key, values) = ro.iter().next().expect("one key");
+        if key.starts_with("synthesis.") {
+            return Err(key_err(format!(
+                "key {key}: a synthesis option cannot vary between design models"
+            )));
+        }
+        if values.len() < 2 {
+            return Err(key_err(format!(
+                "key {key} has {} value(s): expected at least two (one design model per value)",
+                values.len()
+            )));
+        }
+        values
+            .iter()
+            .map(|v| {
+                let s = self
+                    .with_value(key, v.clone())
+                    .map_err(|e| key_err(format!("key {key} = {v}: {e}")))?;
+                Ok((format!("{key} = {v}"), s))
+            })
+            .collect()
     }
 
     /// The fully resolved scenario as TOML (every key, defaults included).
@@ -365,7 +371,7 @@ mod tests {
             ],
         )
         .unwrap();
-        let models = crate::design::robust_scenarios(&s).unwrap();
+        let models = s.robust_scenarios().unwrap();
         assert_eq!(models.len(), 2);
         assert_eq!(models[0].1.actuator.location, 0.5);
         for (value, needle) in [

@@ -1,13 +1,15 @@
 //! Paper §IV.B: flutter induced by piston-theory aerodynamics, end to end.
 
 use super::claims::{approx, Claim, Verdict};
-use super::outcome::{run_all, Job, Outcome};
-use super::{fmt_opt, timed, with, CaseResults, Figure, Reading};
+use super::simulations::{Job, Simulations};
+use super::{fmt_opt, timed, CaseResults, Figure, Reading};
 use crate::design::{design, DesignReport};
 use crate::identification::{identify, IdentificationReport};
-use crate::Scenario;
+use crate::outcome::Outcome;
+use crate::{Scenario, ScenarioError};
 use hinf::weights::Weight;
 use serde::Serialize;
+use std::fmt;
 
 /// Actuator locations of the robustness study (§IV.B.4).
 pub const ACTUATOR_LOCATIONS: [f64; 3] = [0.9, 0.7, 0.5];
@@ -24,7 +26,67 @@ fn fraction(ol: &Outcome, cl: &Outcome) -> Option<f64> {
     }
 }
 
-pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
+/// The simulations of the case and of each alternative reading.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Run {
+    OpenLoop,
+    ClosedLoop,
+    /// The tip design with the actuator moved to `location` (m).
+    ActuatorMoved {
+        location: f64,
+    },
+    /// Open loop under the dimensional reading of Table 2 (p∞ = 1.88 Pa).
+    DimensionalOpenLoop,
+}
+
+/// The label of the run in `results.json`.
+impl fmt::Display for Run {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Run::OpenLoop => write!(f, "open loop"),
+            Run::ClosedLoop => write!(f, "closed loop"),
+            Run::ActuatorMoved { location } => write!(f, "actuator {location}"),
+            Run::DimensionalOpenLoop => write!(f, "open loop, p_inf = 1.88 Pa"),
+        }
+    }
+}
+
+/// The simulations of one design: open loop, closed loop at the tip and, for each scenario
+/// of `moved`, the actuator moved there with the same controller.
+fn design_jobs(
+    s: &Scenario,
+    d: Result<&DesignReport, &String>,
+    moved: &[(f64, Scenario)],
+) -> Vec<Job<Run>> {
+    let mut jobs = vec![Job::new(Run::OpenLoop, s.clone(), None)];
+    if let Ok(d) = d {
+        jobs.push(Job::new(
+            Run::ClosedLoop,
+            s.clone(),
+            Some(d.controller.clone()),
+        ));
+        for (location, m) in moved {
+            jobs.push(Job::new(
+                Run::ActuatorMoved {
+                    location: *location,
+                },
+                m.clone(),
+                Some(d.controller.clone()),
+            ));
+        }
+    }
+    jobs
+}
+
+/// The scenarios of the §IV.B.4 study: `s` with the actuator at each of [`ACTUATOR_LOCATIONS`].
+fn moved_actuators(s: &Scenario) -> Result<Vec<(f64, Scenario)>, ScenarioError> {
+    ACTUATOR_LOCATIONS
+        .iter()
+        .map(|&x| s.edited(|s| s.actuator.location = x).map(|m| (x, m)))
+        .collect()
+}
+
+pub fn run(overrides: &[String]) -> Result<CaseResults, ScenarioError> {
     let scenario = Scenario::load("flutter", overrides)?;
     let mut claims = Vec::new();
     let mut readings = Vec::new();
@@ -62,12 +124,7 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
     let (id, alternatives) = timed(
         &mut times,
         "identification, concurrently with the alternative readings end to end",
-        || {
-            rayon::join(
-                || identify(&scenario),
-                || alternative_readings(&scenario, overrides),
-            )
-        },
+        || rayon::join(|| identify(&scenario), || alternative_readings(&scenario)),
     );
     let alternatives = alternatives?;
     stages.insert(
@@ -143,45 +200,27 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         },
     );
 
-    let mut jobs: Vec<Job> = vec![("open loop".into(), scenario.clone(), None)];
-    if let Ok(d) = &d {
-        jobs.push((
-            "closed loop".into(),
-            scenario.clone(),
-            Some(d.controller.clone()),
-        ));
-        for x in ACTUATOR_LOCATIONS {
-            let s = Scenario::load(
-                "flutter",
-                &with(overrides, &[format!("actuator.location={x}")]),
-            )?;
-            jobs.push((format!("actuator {x}"), s, Some(d.controller.clone())));
-        }
-    }
+    let moved = match &d {
+        Ok(_) => moved_actuators(&scenario)?,
+        Err(_) => Vec::new(),
+    };
+    let mut jobs = design_jobs(&scenario, d.as_ref(), &moved);
     // The dimensional reading of Table 2: p∞ = 1.88 Pa with a∞ from the (λ, μ) reading.
     if let Some(a_inf) = derived.as_ref().map(|f| f.a_inf) {
-        let s = Scenario::load(
-            "flutter",
-            &with(
-                overrides,
-                &[
-                    "aero.lambda=none".into(),
-                    "aero.mu=none".into(),
-                    "aero.p_inf=1.88".into(),
-                    format!("aero.a_inf={a_inf}"),
-                ],
-            ),
-        )?;
-        jobs.push(("open loop, p_inf = 1.88 Pa".into(), s, None));
+        let s = scenario.edited(|s| {
+            let a = &mut s.aero;
+            (a.lambda, a.mu) = (None, None);
+            (a.p_inf, a.a_inf) = (Some(1.88), Some(a_inf));
+        })?;
+        jobs.push(Job::new(Run::DimensionalOpenLoop, s, None));
     }
     let out = timed(
         &mut times,
         &format!("{} simulations in parallel", jobs.len()),
-        || run_all(&jobs),
+        || Simulations::run(jobs),
     );
-    let find = |label: &str| out.iter().find(|o| o.label == label);
-    let ol = find("open loop").expect("open loop job");
-    let dimensional = find("open loop, p_inf = 1.88 Pa");
+    let ol = out.get(&Run::OpenLoop).expect("open loop job");
+    let dimensional = out.get(&Run::DimensionalOpenLoop);
     readings.push(Reading {
         case: "flutter".into(),
         reading: "dimensional p_inf = 1.88 Pa (a_inf from the lambda, mu reading)".into(),
@@ -197,7 +236,7 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
             })
             .unwrap_or_default(),
     });
-    let cl = find("closed loop");
+    let cl = out.get(&Run::ClosedLoop);
     readings.push(Reading::from_outcomes(
         "flutter",
         "lambda = 600, mu = 0.1 (default)",
@@ -275,7 +314,7 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
                 None => "not run".into(),
             }
         });
-        match find(&format!("actuator {x}")) {
+        match out.get(&Run::ActuatorMoved { location: x }) {
             Some(o) => {
                 let f = fraction(ol, o);
                 let verdict = actuator_claim_holds(x, f, tip);
@@ -307,7 +346,7 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
     figures.push(Figure::weights_bode("flutter_weights_bode.csv", &scenario));
     stages.insert(
         "simulations".into(),
-        serde_json::to_value(&out).unwrap_or_default(),
+        serde_json::to_value(out.outcomes()).unwrap_or_default(),
     );
     Ok(CaseResults::new("flutter", scenario, claims, readings, figures, stages).with_times(times))
 }
@@ -372,32 +411,141 @@ fn lambda_without_dowell_factor(scenario: &Scenario) -> Option<f64> {
     a.lambda.map(|l| 2.0 * l / beta)
 }
 
-/// Identification in the linear regime about the undeformed state: a record short and small
-/// enough that the flutter instability has not yet grown into the limit cycle, so the ARX model
-/// sees the unstable flutter pair the controller must stabilize (a record of the limit cycle
-/// yields its describing-function model instead, with poles on the unit circle). σ = 3e-6 N
-/// keeps the response above the FE round-off floor, 200 samples (0.2 s) keep its peak a few
-/// percent of the limit cycle (the measured ratio is in the reading's note); the order is the
-/// minimum one-step J over all orders, as §IV.B.1 states it ("the order that minimizes the
-/// RMSE"), since the models of an unstable plant are unstable.
-const LINEAR_REGIME_IDENTIFICATION: [&str; 4] = [
-    "identification.sigma=3e-6",
-    "identification.samples=200",
-    "identification.validation_samples=200",
-    "identification.selection=min-one-step",
-];
+/// σ (N) of the linear-regime identification ([`Edit::LinearRegimeIdentification`]).
+const LINEAR_REGIME_SIGMA: f64 = 3e-6;
+/// Record lengths (identification and validation) of the linear-regime identification.
+const LINEAR_REGIME_SAMPLES: usize = 200;
+/// Order selection of the linear-regime identification.
+const LINEAR_REGIME_SELECTION: sysid::OrderSelection = sysid::OrderSelection::MinOneStep;
 
-/// The scenario's W_y (the paper's flutter filter by default) for the output in millimetres:
-/// × 10³, since the paper does not state the unit of y its filters were scaled for.
-fn wy_in_millimetres(scenario: &Scenario) -> String {
-    let scaled = |num: &[f64]| {
-        let terms: Vec<String> = num.iter().map(|c| format!("{:e}", 1e3 * c)).collect();
-        format!("synthesis.w_y.num=[{}]", terms.join(", "))
-    };
-    match &scenario.synthesis.w_y {
-        Weight::Discrete { num, .. } | Weight::Continuous { num, .. } => scaled(num),
-        Weight::Gain { value } => format!("synthesis.w_y.value={:e}", 1e3 * value),
+/// One change an alternative reading makes to the flutter scenario.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Edit {
+    /// Dowell's λ set to this value (Table 2's λ read as `q L³/D`:
+    /// [`lambda_without_dowell_factor`]).
+    Lambda(f64),
+    /// Identification in the linear regime about the undeformed state: a record short and
+    /// small enough that the flutter instability has not yet grown into the limit cycle, so the
+    /// ARX model sees the unstable flutter pair the controller must stabilize (a record of the
+    /// limit cycle yields its describing-function model instead, with poles on the unit
+    /// circle). σ = 3e-6 N keeps the response above the FE round-off floor, 200 samples
+    /// (0.2 s) keep its peak a few percent of the limit cycle (the measured ratio is in the
+    /// reading's note); the order is the minimum one-step J over all orders, as §IV.B.1 states
+    /// it ("the order that minimizes the RMSE"), since the models of an unstable plant are
+    /// unstable.
+    LinearRegimeIdentification,
+    /// The scenario's W_y (the paper's flutter filter by default) for the output in
+    /// millimetres: × 10³, since the paper does not state the unit of y its filters were
+    /// scaled for.
+    WyInMillimetres,
+}
+
+impl Edit {
+    fn apply(self, s: &mut Scenario) {
+        match self {
+            Edit::Lambda(l) => s.aero.lambda = Some(l),
+            Edit::LinearRegimeIdentification => {
+                let id = &mut s.identification;
+                id.sigma = LINEAR_REGIME_SIGMA;
+                (id.samples, id.validation_samples) =
+                    (LINEAR_REGIME_SAMPLES, LINEAR_REGIME_SAMPLES);
+                id.selection = LINEAR_REGIME_SELECTION;
+            }
+            Edit::WyInMillimetres => match &mut s.synthesis.w_y {
+                Weight::Discrete { num, .. } | Weight::Continuous { num, .. } => {
+                    num.iter_mut().for_each(|c| *c *= 1e3);
+                }
+                Weight::Gain { value } => *value *= 1e3,
+            },
+        }
     }
+
+    /// The same change as `--set` overrides of `s`, shown beside the reading so that a reader
+    /// can run it with `aeroctl run flutter --set …` (a unit test holds the two forms equal).
+    fn overrides(self, s: &Scenario) -> Vec<String> {
+        match self {
+            Edit::Lambda(l) => vec![format!("aero.lambda={l}")],
+            Edit::LinearRegimeIdentification => vec![
+                format!("identification.sigma={LINEAR_REGIME_SIGMA:e}"),
+                format!("identification.samples={LINEAR_REGIME_SAMPLES}"),
+                format!("identification.validation_samples={LINEAR_REGIME_SAMPLES}"),
+                format!("identification.selection={LINEAR_REGIME_SELECTION}"),
+            ],
+            Edit::WyInMillimetres => {
+                let scaled = |num: &[f64]| {
+                    let terms: Vec<String> = num.iter().map(|c| format!("{:e}", 1e3 * c)).collect();
+                    format!("synthesis.w_y.num=[{}]", terms.join(", "))
+                };
+                vec![match &s.synthesis.w_y {
+                    Weight::Discrete { num, .. } | Weight::Continuous { num, .. } => scaled(num),
+                    Weight::Gain { value } => format!("synthesis.w_y.value={:e}", 1e3 * value),
+                }]
+            }
+        }
+    }
+}
+
+/// An alternative reading of §IV.B: its short name (the columns of
+/// `flutter_readings_ol_cl.csv`), its label, its edits of the flutter scenario, and whether it
+/// runs the actuator-location study.
+#[derive(Debug, Clone, PartialEq)]
+struct Alternative {
+    id: &'static str,
+    label: &'static str,
+    edits: Vec<Edit>,
+    actuator_study: bool,
+}
+
+impl Alternative {
+    fn scenario(&self, base: &Scenario) -> Result<Scenario, ScenarioError> {
+        base.edited(|s| self.edits.iter().for_each(|e| e.apply(s)))
+    }
+
+    fn overrides(&self, base: &Scenario) -> Vec<String> {
+        self.edits.iter().flat_map(|e| e.overrides(base)).collect()
+    }
+}
+
+/// The alternatives: λ read without `2/β`, with the default and with the linear-regime
+/// identification, and the latter with W_y for y in mm; Dowell's λ with the linear-regime
+/// identification. The default reading itself is the main pipeline of [`run`]. The
+/// actuator-location study runs where the paper's filters can suppress the limit cycle at all.
+fn alternatives(scenario: &Scenario) -> Vec<Alternative> {
+    let Some(lambda) = lambda_without_dowell_factor(scenario) else {
+        return Vec::new();
+    };
+    let (l, linear, mm) = (
+        Edit::Lambda(lambda),
+        Edit::LinearRegimeIdentification,
+        Edit::WyInMillimetres,
+    );
+    let alternative = |id, label, edits, actuator_study| Alternative {
+        id,
+        label,
+        edits,
+        actuator_study,
+    };
+    vec![
+        alternative("q_lambda", "λ = q L³/D", vec![l], false),
+        alternative(
+            "q_lambda_linear_id",
+            "λ = q L³/D, linear-regime identification",
+            vec![l, linear],
+            true,
+        ),
+        alternative(
+            "q_lambda_linear_id_wy_mm",
+            "λ = q L³/D, linear-regime identification, W_y for y in mm",
+            vec![l, linear, mm],
+            false,
+        ),
+        alternative(
+            "dowell_linear_id",
+            "λ = 600 (Dowell), linear-regime identification",
+            vec![linear],
+            false,
+        ),
+    ]
 }
 
 /// One alternative reading of §IV.B run end to end.
@@ -468,79 +616,33 @@ impl AlternativeReading {
     }
 }
 
-/// The alternatives: λ read without `2/β`, with the default and with the linear-regime
-/// identification, and the latter with W_y for y in mm; the default reading itself is the main
-/// pipeline of [`run`].
-fn alternative_readings(
-    scenario: &Scenario,
-    overrides: &[String],
-) -> Result<Vec<AlternativeReading>, crate::ScenarioError> {
+/// Every alternative reading of [`alternatives`] end to end, concurrently.
+fn alternative_readings(scenario: &Scenario) -> Result<Vec<AlternativeReading>, ScenarioError> {
     use rayon::prelude::*;
-    let Some(lambda) = lambda_without_dowell_factor(scenario) else {
-        return Ok(Vec::new());
-    };
-    let l = format!("aero.lambda={lambda}");
-    let linear: Vec<String> = LINEAR_REGIME_IDENTIFICATION.map(String::from).to_vec();
-    // (label, overrides, run the actuator-location study): the study runs where the paper's
-    // filters can suppress the limit cycle at all.
-    let specs: Vec<(&str, &str, Vec<String>, bool)> = vec![
-        ("q_lambda", "λ = q L³/D", vec![l.clone()], false),
-        (
-            "q_lambda_linear_id",
-            "λ = q L³/D, linear-regime identification",
-            [vec![l.clone()], linear.clone()].concat(),
-            true,
-        ),
-        (
-            "q_lambda_linear_id_wy_mm",
-            "λ = q L³/D, linear-regime identification, W_y for y in mm",
-            [
-                vec![l.clone()],
-                linear.clone(),
-                vec![wy_in_millimetres(scenario)],
-            ]
-            .concat(),
-            false,
-        ),
-        (
-            "dowell_linear_id",
-            "λ = 600 (Dowell), linear-regime identification",
-            linear.clone(),
-            false,
-        ),
-    ];
-    let scenarios = specs
+    let specs = alternatives(scenario);
+    let prepared = specs
         .iter()
-        .map(|(_, _, extra, _)| Scenario::load("flutter", &with(overrides, extra)))
-        .collect::<Result<Vec<_>, _>>()?;
-    let moved = specs
-        .iter()
-        .map(|(_, _, extra, study)| {
-            if !study {
-                return Ok(Vec::new());
-            }
-            ACTUATOR_LOCATIONS
-                .iter()
-                .map(|x| {
-                    let more = [extra.clone(), vec![format!("actuator.location={x}")]].concat();
-                    Scenario::load("flutter", &with(overrides, &more)).map(|s| (*x, s))
-                })
-                .collect::<Result<Vec<_>, _>>()
+        .map(|a| {
+            let s = a.scenario(scenario)?;
+            let moved = if a.actuator_study {
+                moved_actuators(&s)?
+            } else {
+                Vec::new()
+            };
+            Ok((a.overrides(scenario), s, moved))
         })
-        .collect::<Result<Vec<_>, crate::ScenarioError>>()?;
+        .collect::<Result<Vec<_>, ScenarioError>>()?;
     Ok(specs
         .par_iter()
-        .zip(&scenarios)
-        .zip(&moved)
-        .map(|(((id, label, extra, _), s), moved)| end_to_end(id, label, extra, s, moved))
+        .zip(&prepared)
+        .map(|(a, (extra, s, moved))| end_to_end(a, extra, s, moved))
         .collect())
 }
 
 /// One reading end to end; `moved` are the scenarios of the actuator-location study (may be
 /// empty).
 fn end_to_end(
-    id: &str,
-    label: &str,
+    a: &Alternative,
     extra: &[String],
     s: &Scenario,
     moved: &[(f64, Scenario)],
@@ -553,31 +655,22 @@ fn end_to_end(
         }
         Err(e) => (None, Err(e.to_string())),
     };
-    let mut jobs: Vec<Job> = vec![("open loop".into(), s.clone(), None)];
-    if let Ok(d) = &d {
-        jobs.push(("closed loop".into(), s.clone(), Some(d.controller.clone())));
-        for (x, m) in moved {
-            jobs.push((
-                format!("actuator {x}"),
-                m.clone(),
-                Some(d.controller.clone()),
-            ));
-        }
-    }
-    let mut out = run_all(&jobs).into_iter();
-    let open_loop = out.next().expect("open-loop job");
-    let closed_loop = out.next();
+    let mut out = Simulations::run(design_jobs(s, d.as_ref(), moved));
+    let open_loop = out.take(&Run::OpenLoop).expect("open-loop job");
+    let closed_loop = out.take(&Run::ClosedLoop);
     let actuator_fractions = moved
         .iter()
-        .zip(out)
-        .map(|((x, _), o)| (*x, fraction(&open_loop, &o)))
+        .filter_map(|(x, _)| {
+            out.get(&Run::ActuatorMoved { location: *x })
+                .map(|o| (*x, fraction(&open_loop, o)))
+        })
         .collect();
     let peak = ident
         .as_ref()
         .map(|r| r.estimation.y.iter().fold(0.0_f64, |m, y| m.max(y.abs())));
     AlternativeReading {
-        id: id.into(),
-        label: label.into(),
+        id: a.id.into(),
+        label: a.label.into(),
         overrides: extra.to_vec(),
         dominant_frequency_hz: ident.as_ref().and_then(|r| r.dominant_frequency_hz),
         selected_order: d.as_ref().ok().map(|d| d.model_order),
@@ -590,5 +683,45 @@ fn end_to_end(
         open_loop,
         closed_loop,
         actuator_fractions,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Reference: the scenario loader. Each alternative reading's typed edits give the same
+    /// scenario as the `--set` overrides the report prints for it, so a reader who reruns a
+    /// reading from the report gets the reading that was run (and the printed overrides are
+    /// those of the original string-built study, byte for byte).
+    #[test]
+    fn every_reading_is_the_scenario_its_overrides_load() {
+        let base = Scenario::load("flutter", &[]).unwrap();
+        let specs = alternatives(&base);
+        assert_eq!(specs.len(), 4);
+        for a in &specs {
+            let typed = a.scenario(&base).unwrap();
+            let loaded = Scenario::load("flutter", &a.overrides(&base)).unwrap();
+            assert_eq!(typed, loaded, "{}", a.id);
+            assert_ne!(typed, base, "{} changes nothing", a.id);
+        }
+        let overrides = specs[2].overrides(&base);
+        assert_eq!(
+            overrides[0],
+            format!("aero.lambda={}", 1200.0 / 63f64.sqrt())
+        );
+        assert_eq!(
+            &overrides[1..5],
+            [
+                "identification.sigma=3e-6",
+                "identification.samples=200",
+                "identification.validation_samples=200",
+                "identification.selection=min-one-step",
+            ]
+        );
+        assert!(
+            overrides[5].starts_with("synthesis.w_y.num=["),
+            "{overrides:?}"
+        );
     }
 }

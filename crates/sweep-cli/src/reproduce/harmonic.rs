@@ -1,11 +1,14 @@
 //! Paper §IV.A: harmonic disturbance, end to end.
 
 use super::claims::{approx, Claim, Verdict};
-use super::outcome::{run_all, Job, Outcome};
-use super::{fmt_opt, fmt_ratio, timed, with, CaseResults, Figure, Reading};
+use super::simulations::{Job, Simulations};
+use super::{attenuation, fmt_opt, fmt_ratio, timed, CaseResults, Figure, Reading};
 use crate::design::{design, DesignReport};
 use crate::identification::identify;
-use crate::{structural, Scenario};
+use crate::{structural, Scenario, ScenarioError};
+use beam_fem::{Stretching, StretchingKind};
+use hinf::interconnect::Interconnection;
+use std::fmt;
 
 /// Disturbance intervals of the location study (§IV.A.4, the paper's figure legends).
 pub const DISTURBANCE_INTERVALS: [(f64, f64); 5] =
@@ -17,14 +20,82 @@ pub const LOW_SENSITIVITY_REL: f64 = 0.5;
 /// Same attenuation "within 5 %" for the disturbance-location study (issue 6).
 pub const LOCATION_SPREAD: f64 = 0.05;
 
-fn ratio(ol: &Outcome, cl: &Outcome) -> Option<f64> {
-    match (ol.amplitude, cl.amplitude) {
-        (Some(a), Some(b)) if cl.stable && b > 0.0 => Some(a / b),
-        _ => None,
+/// The designs of the case: the documented default, plus the readings the paper's
+/// ambiguities allow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Design {
+    /// The selected order with the `weighted` interconnection (the defaults).
+    Default,
+    /// The paper's order n = 5.
+    PaperOrder,
+    /// The `paper-literal` interconnection (eq. tildeGzw_aug).
+    PaperLiteral,
+}
+
+impl Design {
+    const ALL: [Design; 3] = [Design::Default, Design::PaperOrder, Design::PaperLiteral];
+
+    /// The reading's name in the report.
+    fn label(self) -> &'static str {
+        match self {
+            Design::Default => "selected order, weighted",
+            Design::PaperOrder => "n = 5 (paper), weighted",
+            Design::PaperLiteral => "selected order, paper-literal",
+        }
+    }
+
+    fn scenario(self, base: &Scenario) -> Result<Scenario, ScenarioError> {
+        base.edited(|s| match self {
+            Design::Default => {}
+            Design::PaperOrder => s.synthesis.order = Some(5),
+            Design::PaperLiteral => s.synthesis.interconnection = Interconnection::PaperLiteral,
+        })
     }
 }
 
-pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
+/// The simulations of the case.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Run {
+    OpenLoop,
+    ClosedLoop(Design),
+    /// The default design with the actuator moved to `location` (m).
+    ActuatorMoved {
+        location: f64,
+    },
+    /// The disturbance on `interval` (m), open loop or with the default design.
+    Disturbance {
+        interval: (f64, f64),
+        closed_loop: bool,
+    },
+    /// Open loop with the paper's stretching coefficient `c = E I`.
+    PaperLiteralStretching,
+}
+
+/// The label of the run in `results.json`.
+impl fmt::Display for Run {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Run::OpenLoop => write!(f, "open loop"),
+            Run::ClosedLoop(d) => write!(f, "closed loop: {}", d.label()),
+            Run::ActuatorMoved { location } => write!(f, "actuator {location}"),
+            Run::Disturbance {
+                interval: (a, b),
+                closed_loop,
+            } => write!(
+                f,
+                "disturbance ({a}, {b}) {}",
+                if *closed_loop {
+                    "closed loop"
+                } else {
+                    "open loop"
+                }
+            ),
+            Run::PaperLiteralStretching => write!(f, "open loop, stretching = paper-literal"),
+        }
+    }
+}
+
+pub fn run(overrides: &[String]) -> Result<CaseResults, ScenarioError> {
     let scenario = Scenario::load("harmonic", overrides)?;
     let mut claims = Vec::new();
     let mut readings = Vec::new();
@@ -116,33 +187,24 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
     );
 
     // Designs: the documented default, plus the readings the paper's ambiguities allow.
-    let designs: Vec<(String, Vec<String>)> = vec![
-        ("selected order, weighted".into(), vec![]),
-        (
-            "n = 5 (paper), weighted".into(),
-            vec!["synthesis.order=5".into()],
-        ),
-        (
-            "selected order, paper-literal".into(),
-            vec!["synthesis.interconnection=paper-literal".into()],
-        ),
-    ];
-    let mut designed: Vec<(String, Result<DesignReport, String>)> = Vec::new();
-    for (label, extra) in &designs {
-        let s = Scenario::load("harmonic", &with(overrides, extra))?;
-        let d = timed(&mut times, &format!("synthesis ({label})"), || {
-            design(&s, &id).map_err(|e| e.to_string())
-        });
-        designed.push((label.clone(), d));
+    let mut designed: Vec<(Design, Result<DesignReport, String>)> = Vec::new();
+    for reading in Design::ALL {
+        let s = reading.scenario(&scenario)?;
+        let d = timed(
+            &mut times,
+            &format!("synthesis ({})", reading.label()),
+            || design(&s, &id).map_err(|e| e.to_string()),
+        );
+        designed.push((reading, d));
     }
     stages.insert(
         "designs".into(),
         serde_json::Value::Array(
             designed
                 .iter()
-                .map(|(l, d)| match d {
-                    Ok(d) => serde_json::json!({"reading": l, "design": d}),
-                    Err(e) => serde_json::json!({"reading": l, "error": e}),
+                .map(|(r, d)| match d {
+                    Ok(d) => serde_json::json!({"reading": r.label(), "design": d}),
+                    Err(e) => serde_json::json!({"reading": r.label(), "error": e}),
                 })
                 .collect(),
         ),
@@ -150,63 +212,54 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
     let primary = designed[0].1.as_ref().ok().map(|d| d.controller.clone());
 
     // Simulations, all in parallel.
-    let mut jobs: Vec<Job> = vec![("open loop".into(), scenario.clone(), None)];
-    for (label, d) in &designed {
+    let mut jobs = vec![Job::new(Run::OpenLoop, scenario.clone(), None)];
+    for (reading, d) in &designed {
         if let Ok(d) = d {
-            jobs.push((
-                format!("closed loop: {label}"),
+            jobs.push(Job::new(
+                Run::ClosedLoop(*reading),
                 scenario.clone(),
                 Some(d.controller.clone()),
             ));
         }
     }
     if let Some(k) = &primary {
-        for x in ACTUATOR_LOCATIONS {
-            let s = Scenario::load(
-                "harmonic",
-                &with(overrides, &[format!("actuator.location={x}")]),
-            )?;
-            jobs.push((format!("actuator {x}"), s, Some(k.clone())));
-        }
-        for (a, b) in DISTURBANCE_INTERVALS {
-            let s = Scenario::load(
-                "harmonic",
-                &with(
-                    overrides,
-                    &[
-                        format!("disturbance.start={a}"),
-                        format!("disturbance.end={b}"),
-                    ],
-                ),
-            )?;
-            jobs.push((format!("disturbance ({a}, {b}) open loop"), s.clone(), None));
-            jobs.push((
-                format!("disturbance ({a}, {b}) closed loop"),
+        for location in ACTUATOR_LOCATIONS {
+            let s = scenario.edited(|s| s.actuator.location = location)?;
+            jobs.push(Job::new(
+                Run::ActuatorMoved { location },
                 s,
                 Some(k.clone()),
             ));
         }
+        for interval in DISTURBANCE_INTERVALS {
+            let s = scenario.edited(|s| (s.disturbance.start, s.disturbance.end) = interval)?;
+            let run = |closed_loop| Run::Disturbance {
+                interval,
+                closed_loop,
+            };
+            jobs.push(Job::new(run(false), s.clone(), None));
+            jobs.push(Job::new(run(true), s, Some(k.clone())));
+        }
     }
-    let paper_literal_stretching = Scenario::load(
-        "harmonic",
-        &with(overrides, &["beam.stretching=paper-literal".into()]),
-    )?;
-    jobs.push((
-        "open loop, stretching = paper-literal".into(),
+    let paper_literal_stretching = scenario.edited(|s| {
+        s.beam.stretching = Stretching::Named(StretchingKind::PaperLiteral);
+    })?;
+    jobs.push(Job::new(
+        Run::PaperLiteralStretching,
         paper_literal_stretching,
         None,
     ));
     let out = timed(
         &mut times,
         &format!("{} simulations in parallel", jobs.len()),
-        || run_all(&jobs),
+        || Simulations::run(jobs),
     );
-    let find = |label: &str| out.iter().find(|o| o.label == label);
-    let ol = find("open loop").expect("open loop job");
+    let find = |run: Run| out.get(&run);
+    let ol = find(Run::OpenLoop).expect("open loop job");
 
     // Open-loop amplitude (§IV.A.3: ≈ 2 mm).
     let ol_mm = ol.amplitude.map(|a| a * 1e3);
-    let lit = find("open loop, stretching = paper-literal").and_then(|o| o.amplitude);
+    let lit = find(Run::PaperLiteralStretching).and_then(|o| o.amplitude);
     claims.push(Claim::new(
         "harmonic.open_loop_amplitude",
         "open-loop tip amplitude under the harmonic disturbance",
@@ -223,22 +276,22 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
             fmt_opt(ol.amplitude.map(|a| 2e-3 / a), 0),
         ),
     ));
-    for (label, _) in &designed {
+    for (reading, _) in &designed {
         readings.push(Reading::from_outcomes(
             "harmonic",
-            label,
+            reading.label(),
             ol,
-            find(&format!("closed loop: {label}")),
+            find(Run::ClosedLoop(*reading)),
         ));
     }
+    let cl = find(Run::ClosedLoop(Design::Default));
     figures.push(Figure::series(
         "harmonic_ol_cl.csv",
-        &[Some(ol), find("closed loop: selected order, weighted")],
+        &[Some(ol), cl],
         &["y_open_loop_m", "y_closed_loop_m"],
     ));
 
-    let cl = find("closed loop: selected order, weighted");
-    let attenuation = cl.and_then(|c| ratio(ol, c));
+    let tip = cl.and_then(|c| attenuation(ol, c));
     match cl {
         Some(cl) => {
             let cl_mm = cl.amplitude.map(|a| a * 1e3);
@@ -255,9 +308,9 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
                 "harmonic.attenuation",
                 "open-loop over closed-loop tip amplitude",
                 "≈ 28",
-                fmt_ratio(attenuation, 2),
+                fmt_ratio(tip, 2),
                 "",
-                Verdict::from_bool(attenuation.is_some_and(|a| approx(a, 28.0))),
+                Verdict::from_bool(tip.is_some_and(|a| approx(a, 28.0))),
                 format!("rule: within ±{:.0} %", 100.0 * super::claims::APPROX_REL),
             ));
         }
@@ -285,9 +338,9 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
     for x in ACTUATOR_LOCATIONS {
         let id = format!("harmonic.actuator_{x}");
         let desc = format!("controller designed for the tip, actuator moved to x_c = {x} m");
-        match (find(&format!("actuator {x}")), attenuation) {
+        match (find(Run::ActuatorMoved { location: x }), tip) {
             (Some(o), Some(a0)) => {
-                let a = ratio(ol, o);
+                let a = attenuation(ol, o);
                 claims.push(Claim::new(
                     &id,
                     &desc,
@@ -329,10 +382,13 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
     let mut dist_series = Vec::new();
     let mut dist_names = Vec::new();
     for (a, b) in DISTURBANCE_INTERVALS {
-        let o = find(&format!("disturbance ({a}, {b}) open loop"));
-        let c = find(&format!("disturbance ({a}, {b}) closed loop"));
+        let run = |closed_loop| Run::Disturbance {
+            interval: (a, b),
+            closed_loop,
+        };
+        let (o, c) = (find(run(false)), find(run(true)));
         if let (Some(o), Some(c)) = (o, c) {
-            att.push(((a, b), ratio(o, c)));
+            att.push(((a, b), attenuation(o, c)));
             dist_series.push(Some(o));
             dist_series.push(Some(c));
             dist_names.push(format!("y_ol_{a}_{b}_m"));
@@ -378,7 +434,6 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
     figures.push(Figure::weights_bode("harmonic_weights_bode.csv", &scenario));
     // Beyond the paper: one fixed-order controller for every actuator location (issue 14).
     super::robust::run(
-        overrides,
         &scenario,
         ol,
         primary.as_ref(),
@@ -389,7 +444,7 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
     )?;
     stages.insert(
         "simulations".into(),
-        serde_json::to_value(&out).unwrap_or_default(),
+        serde_json::to_value(out.outcomes()).unwrap_or_default(),
     );
     Ok(CaseResults::new("harmonic", scenario, claims, readings, figures, stages).with_times(times))
 }

@@ -11,13 +11,12 @@ mod figures;
 mod flutter;
 mod harmonic;
 pub mod robust;
+mod simulations;
 
+use crate::outcome::Outcome;
 use crate::output::{csv_columns, OutputError, OutputSet};
 use crate::Scenario;
 use claims::{Claim, Verdict};
-// Children reach the simulation outcome as `super::outcome` (a module below both this report
-// and the grid sweep).
-use crate::outcome::{self, Outcome};
 use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
@@ -59,10 +58,7 @@ pub struct Reading {
 impl Reading {
     pub fn from_outcomes(case: &str, reading: &str, ol: &Outcome, cl: Option<&Outcome>) -> Self {
         let cla = cl.and_then(|c| c.amplitude);
-        let ratio = match (ol.amplitude, cla, cl.map(|c| c.stable)) {
-            (Some(a), Some(b), Some(true)) if b > 0.0 => Some(a / b),
-            _ => None,
-        };
+        let ratio = cl.and_then(|c| attenuation(ol, c));
         let note = match cl {
             None => "no controller (design failed)".into(),
             Some(c) if !c.stable => format!(
@@ -274,9 +270,13 @@ pub struct Reproduction {
     pub seconds: f64,
 }
 
-/// The case's overrides followed by a reading's extra ones.
-fn with(base: &[String], extra: &[String]) -> Vec<String> {
-    base.iter().chain(extra).cloned().collect()
+/// Attenuation `a_OL / a_CL` of the closed loop `cl` against the open loop `ol`; `None` when
+/// either run failed or the closed loop is unstable.
+pub(crate) fn attenuation(ol: &Outcome, cl: &Outcome) -> Option<f64> {
+    match (ol.amplitude, cl.amplitude) {
+        (Some(a), Some(b)) if cl.stable && b > 0.0 => Some(a / b),
+        _ => None,
+    }
 }
 
 /// Ratios (open over closed loop) beyond which the digits say nothing: a closed loop at the

@@ -11,14 +11,18 @@
 //! location (‖S‖∞, disk margin).
 
 use super::claims::{Claim, Verdict};
-use super::outcome::{run_all, Job, Outcome};
-use super::{fmt_opt, timed, with, Figure, StageTime};
+use super::simulations::{Job, Simulations};
+use super::{attenuation, fmt_opt, timed, Figure, StageTime};
+use crate::config::SynthesisMethod;
 use crate::design::{design, DesignReport};
 use crate::identification::identify;
-use crate::Scenario;
+use crate::outcome::Outcome;
+use crate::{Scenario, ScenarioError};
+use hinf::interconnect::Interconnection;
 use hinf::{sensitivity, GeneralizedPlant, Weight};
 use lti::{hinf_norm, Mat, StateSpace};
 use rayon::prelude::*;
+use std::fmt;
 
 /// Actuator locations of the design models (m).
 pub const DESIGN_LOCATIONS: [f64; 4] = [0.5, 0.7, 0.9, 1.0];
@@ -50,25 +54,23 @@ pub fn output_weight(theta0: f64) -> Weight {
     }
 }
 
-/// The overrides of the robust design (on top of the harmonic scenario).
-pub fn overrides(theta0: f64) -> Vec<String> {
-    let wy = match output_weight(theta0) {
-        Weight::Discrete { num, den } => {
-            format!("synthesis.w_y={{ kind = \"discrete\", num = {num:?}, den = {den:?} }}")
-        }
-        _ => unreachable!("output_weight is discrete"),
-    };
-    vec![
-        "synthesis.method=fixed-order".into(),
-        format!("synthesis.controller_order={ORDER}"),
-        "synthesis.interconnection=sensitivity".into(),
-        wy,
-        format!("synthesis.w_u={{ kind = \"gain\", value = {W_U} }}"),
-        format!(
-            "synthesis.robust_over={{ \"actuator.location\" = {:?} }}",
-            DESIGN_LOCATIONS
-        ),
-    ]
+/// The robust design's scenario: the harmonic scenario `harmonic` with the fixed-order method
+/// at [`ORDER`], the `sensitivity` interconnection, [`output_weight`] at the disturbance's
+/// frequency, the gain [`W_U`] and one design model per location of [`DESIGN_LOCATIONS`].
+pub fn design_scenario(harmonic: &Scenario) -> Result<Scenario, ScenarioError> {
+    harmonic.edited(|s| {
+        let y = &mut s.synthesis;
+        y.method = SynthesisMethod::FixedOrder;
+        y.controller_order = ORDER;
+        y.interconnection = Interconnection::Sensitivity;
+        y.w_y = output_weight(s.disturbance.omega_per_sample);
+        y.w_u = Weight::Gain { value: W_U };
+        y.robust_over = [(
+            "actuator.location".to_string(),
+            DESIGN_LOCATIONS.map(toml::Value::Float).to_vec(),
+        )]
+        .into();
+    })
 }
 
 /// `‖S‖∞` and the balanced disk margin `α = 1/‖S − 1/2‖∞` (Seiler, Packard & Gahinet 2020;
@@ -91,10 +93,21 @@ pub fn loop_margins(g: &StateSpace, k: &StateSpace) -> Option<(f64, f64)> {
     Some((s, 1.0 / d))
 }
 
-fn ratio(ol: &Outcome, cl: &Outcome) -> Option<f64> {
-    match (ol.amplitude, cl.amplitude) {
-        (Some(a), Some(b)) if cl.stable && b > 0.0 => Some(a / b),
-        _ => None,
+/// The simulations of the study: at each evaluation location, the robust controller and the
+/// tip-only design.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Run {
+    Robust { location: f64 },
+    TipDesign { location: f64 },
+}
+
+/// The label of the run in `results.json`.
+impl fmt::Display for Run {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Run::Robust { location } => write!(f, "robust {location}"),
+            Run::TipDesign { location } => write!(f, "tip {location}"),
+        }
     }
 }
 
@@ -116,7 +129,6 @@ pub struct LocationResult {
 /// The "beyond the paper" section: claims `robust.*`, the figure CSV and the stage JSON.
 #[allow(clippy::too_many_arguments)]
 pub fn run(
-    base: &[String],
     scenario: &Scenario,
     ol: &Outcome,
     tip: Option<&StateSpace>,
@@ -124,10 +136,9 @@ pub fn run(
     figures: &mut Vec<Figure>,
     stages: &mut serde_json::Map<String, serde_json::Value>,
     times: &mut Vec<StageTime>,
-) -> Result<(), crate::ScenarioError> {
-    let theta0 = scenario.disturbance.omega_per_sample;
-    let s = Scenario::load("harmonic", &with(base, &overrides(theta0)))?;
-    let at = |x: f64| Scenario::load("harmonic", &with(base, &[format!("actuator.location={x}")]));
+) -> Result<(), ScenarioError> {
+    let s = design_scenario(scenario)?;
+    let at = |x: f64| scenario.edited(|s| s.actuator.location = x);
     let nominal = identify(&s);
     let d: Result<DesignReport, String> = timed(times, "robust fixed-order synthesis", || {
         let id = nominal.map_err(|e| e.to_string())?;
@@ -167,29 +178,36 @@ pub fn run(
             })
             .collect()
     });
-    let mut jobs: Vec<Job> = Vec::new();
-    for (x, sc) in EVAL_LOCATIONS.iter().zip(&scen) {
-        jobs.push((format!("robust {x}"), sc.clone(), Some(k.clone())));
+    let mut jobs = Vec::new();
+    for (&location, sc) in EVAL_LOCATIONS.iter().zip(&scen) {
+        jobs.push(Job::new(
+            Run::Robust { location },
+            sc.clone(),
+            Some(k.clone()),
+        ));
         if let Some(t) = tip {
-            jobs.push((format!("tip {x}"), sc.clone(), Some(t.clone())));
+            jobs.push(Job::new(
+                Run::TipDesign { location },
+                sc.clone(),
+                Some(t.clone()),
+            ));
         }
     }
     let out = timed(times, "robust: nonlinear FEM simulations", || {
-        run_all(&jobs)
+        Simulations::run(jobs)
     });
-    let find = |l: String| out.iter().find(|o| o.label == l);
     let mut rows = Vec::new();
-    for (i, &x) in EVAL_LOCATIONS.iter().enumerate() {
-        let r = find(format!("robust {x}"));
-        let t = find(format!("tip {x}"));
+    for (i, &location) in EVAL_LOCATIONS.iter().enumerate() {
+        let r = out.get(&Run::Robust { location });
+        let t = out.get(&Run::TipDesign { location });
         let m = models[i].as_ref();
         let margins = m.and_then(|g| loop_margins(g, &k));
         rows.push(LocationResult {
-            location: x,
-            in_design_set: DESIGN_LOCATIONS.contains(&x),
-            robust_attenuation: r.and_then(|o| ratio(ol, o)),
+            location,
+            in_design_set: DESIGN_LOCATIONS.contains(&location),
+            robust_attenuation: r.and_then(|o| attenuation(ol, o)),
             robust_stable: r.is_some_and(|o| o.stable),
-            tip_attenuation: t.and_then(|o| ratio(ol, o)),
+            tip_attenuation: t.and_then(|o| attenuation(ol, o)),
             tip_stable: t.is_some_and(|o| o.stable),
             peak_sensitivity: margins.map(|m| m.0),
             disk_margin: margins.map(|m| m.1),
@@ -302,4 +320,30 @@ pub fn run(
         serde_json::to_value(&rows).unwrap_or_default(),
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Reference: the robust design as `--set` overrides in the scenario keys' own TOML
+    /// spelling (README, "synthesis"), the form the study was first defined in. The typed edit
+    /// must give exactly that scenario.
+    #[test]
+    fn design_scenario_is_the_documented_overrides() {
+        let base = Scenario::load("harmonic", &[]).unwrap();
+        let Weight::Discrete { num, den } = output_weight(base.disturbance.omega_per_sample) else {
+            panic!("output_weight is discrete");
+        };
+        let overrides = [
+            "synthesis.method=fixed-order".to_string(),
+            format!("synthesis.controller_order={ORDER}"),
+            "synthesis.interconnection=sensitivity".into(),
+            format!("synthesis.w_y={{ kind = \"discrete\", num = {num:?}, den = {den:?} }}"),
+            format!("synthesis.w_u={{ kind = \"gain\", value = {W_U} }}"),
+            "synthesis.robust_over={ \"actuator.location\" = [0.5, 0.7, 0.9, 1.0] }".into(),
+        ];
+        let loaded = Scenario::load("harmonic", &overrides).unwrap();
+        assert_eq!(design_scenario(&base).unwrap(), loaded);
+    }
 }
