@@ -70,3 +70,14 @@ pub enum HinfError {
     #[error("plant file: {reason}")]
     PlantFile { reason: String },
 }
+
+impl HinfError {
+    /// [`HinfError::InvalidOption`]: option `name` is `value`; `allowed` says what is allowed.
+    pub fn invalid_option(name: &str, value: impl std::fmt::Display, allowed: &str) -> Self {
+        HinfError::InvalidOption {
+            name: name.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+}

@@ -61,26 +61,7 @@ pub fn weighted(
     wy: &StateSpace,
     wu: &StateSpace,
 ) -> Result<GeneralizedPlant, HinfError> {
-    check_siso_square(g, wy, wu)?;
-    let (ng, ny, nu) = (g.nstates(), wy.nstates(), wu.nstates());
-    let (p, m) = (g.noutputs(), g.ninputs());
-    // states [x_G; x_Wy; x_Wu]
-    let A = blocks(&[
-        &[&g.a, &zeros(ng, ny), &zeros(ng, nu)],
-        &[&(&wy.b * &g.c), &wy.a, &zeros(ny, nu)],
-        &[&zeros(nu, ng), &zeros(nu, ny), &wu.a],
-    ]);
-    let Bw = blocks(&[&[&g.b], &[&(&wy.b * &g.d)], &[&zeros(nu, m)]]);
-    let Bu = blocks(&[&[&g.b], &[&(&wy.b * &g.d)], &[&wu.b]]);
-    let B = blocks(&[&[&Bw, &Bu]]);
-    let C = blocks(&[
-        &[&(&wy.d * &g.c), &wy.c, &zeros(p, nu)],
-        &[&zeros(m, ng), &zeros(m, ny), &wu.c],
-        &[&g.c, &zeros(p, ny), &zeros(p, nu)],
-    ]);
-    let WyDg = &wy.d * &g.d;
-    let D = blocks(&[&[&WyDg, &WyDg], &[&zeros(m, m), &wu.d], &[&g.d, &g.d]]);
-    GeneralizedPlant::new(StateSpace::new(A, B, C, D, g.sample_time)?, p, m)
+    weighted_loop(g, wy, wu, DisturbanceAt::Input)
 }
 
 /// `sensitivity` interconnection: the disturbance at the output, `y = G u + w`,
@@ -94,16 +75,43 @@ pub fn sensitivity(
     wy: &StateSpace,
     wu: &StateSpace,
 ) -> Result<GeneralizedPlant, HinfError> {
+    weighted_loop(g, wy, wu, DisturbanceAt::Output)
+}
+
+/// Where the disturbance `w` of [`weighted_loop`] enters.
+#[derive(Debug, Clone, Copy)]
+enum DisturbanceAt {
+    /// At the actuator, `y = G (u + w)`: `w` is `m` wide.
+    Input,
+    /// At the output, `y = G u + w`: `w` is `p` wide.
+    Output,
+}
+
+/// `z = [W_y y; W_u u]`, `y = G u + G_w w` with `G_w = G` (disturbance at the input) or
+/// `G_w = I` (at the output). With `G = (A, B, C, D)`, `G_w` shares `G`'s states as
+/// `(A, B_w, C, D_w)`, `(B_w, D_w) = (B, D)` or `(0, I)`, so on the states
+/// `[x_G; x_Wy; x_Wu]` only the `w` column differs:
+/// `B = [B_w, B; B_y D_w, B_y D; 0, B_u]`, `D = [D_y D_w, D_y D; 0, D_u; D_w, D]`.
+fn weighted_loop(
+    g: &StateSpace,
+    wy: &StateSpace,
+    wu: &StateSpace,
+    at: DisturbanceAt,
+) -> Result<GeneralizedPlant, HinfError> {
     check_siso_square(g, wy, wu)?;
     let (ng, ny, nu) = (g.nstates(), wy.nstates(), wu.nstates());
     let (p, m) = (g.noutputs(), g.ninputs());
-    // states [x_G; x_Wy; x_Wu]
+    let (b_w, d_w) = match at {
+        DisturbanceAt::Input => (g.b.clone(), g.d.clone()),
+        DisturbanceAt::Output => (zeros(ng, p), eye(p)),
+    };
+    let nw = d_w.ncols();
     let A = blocks(&[
         &[&g.a, &zeros(ng, ny), &zeros(ng, nu)],
         &[&(&wy.b * &g.c), &wy.a, &zeros(ny, nu)],
         &[&zeros(nu, ng), &zeros(nu, ny), &wu.a],
     ]);
-    let Bw = blocks(&[&[&zeros(ng, p)], &[&wy.b], &[&zeros(nu, p)]]);
+    let Bw = blocks(&[&[&b_w], &[&(&wy.b * &d_w)], &[&zeros(nu, nw)]]);
     let Bu = blocks(&[&[&g.b], &[&(&wy.b * &g.d)], &[&wu.b]]);
     let B = blocks(&[&[&Bw, &Bu]]);
     let C = blocks(&[
@@ -112,9 +120,9 @@ pub fn sensitivity(
         &[&g.c, &zeros(p, ny), &zeros(p, nu)],
     ]);
     let D = blocks(&[
-        &[&wy.d, &(&wy.d * &g.d)],
-        &[&zeros(m, p), &wu.d],
-        &[&eye(p), &g.d],
+        &[&(&wy.d * &d_w), &(&wy.d * &g.d)],
+        &[&zeros(m, nw), &wu.d],
+        &[&d_w, &g.d],
     ]);
     GeneralizedPlant::new(StateSpace::new(A, B, C, D, g.sample_time)?, p, m)
 }
@@ -222,4 +230,57 @@ pub fn augw(
         &[&eye(p), &nC(&g.d)],
     ]);
     GeneralizedPlant::new(StateSpace::new(A, B, C, D, g.sample_time)?, p, m)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::weights::Weight;
+    use lti::SampleTime;
+
+    fn siso(num: &[f64], den: &[f64]) -> StateSpace {
+        Weight::Discrete {
+            num: num.into(),
+            den: den.into(),
+        }
+        .to_ss(SampleTime::Discrete(0.1))
+        .unwrap()
+    }
+
+    /// Reference: the loop equations of each interconnection, evaluated from the scalar
+    /// frequency responses of `G`, `W_y`, `W_u` and a static `K` (`u = K y`,
+    /// `S = 1/(1 − G K)`): `weighted` (w at the input) closes to `T_zw = [W_y S G; W_u K S G]`,
+    /// `sensitivity` (w at the output) to `[W_y S; W_u K S]`. Tolerance 1e-10 relative: the
+    /// responses are O(1) and the state-space evaluation costs a few dozen roundings.
+    #[test]
+    fn closed_loops_are_the_weighted_sensitivities() {
+        let g = siso(&[0.2, 0.1], &[1.0, -1.2, 0.5]);
+        let wy = siso(&[1.0, -0.3], &[1.0, -0.8]);
+        let wu = siso(&[0.5], &[1.0, 0.2]);
+        let k = 0.3;
+        let kss = StateSpace::static_gain(Mat::from_fn(1, 1, |_, _| k), g.sample_time).unwrap();
+        for omega in [0.7, 3.0, 12.0] {
+            let z = g.frequency_point(omega);
+            let at = |s: &StateSpace| s.eval(z).unwrap()[(0, 0)];
+            let (gz, y, u) = (at(&g), at(&wy), at(&wu));
+            let s = 1.0 / (1.0 - gz * k);
+            let cases = [
+                (
+                    weighted(&g, &wy, &wu).unwrap(),
+                    [y * s * gz, u * k * s * gz],
+                ),
+                (sensitivity(&g, &wy, &wu).unwrap(), [y * s, u * k * s]),
+            ];
+            for (plant, expected) in cases {
+                let t = plant.close_loop(&kss).unwrap().eval(z).unwrap();
+                for (i, e) in expected.iter().enumerate() {
+                    let err = (t[(i, 0)] - e).norm();
+                    assert!(
+                        err <= 1e-10 * e.norm().max(1.0),
+                        "ω = {omega}, z_{i}: {err:e}"
+                    );
+                }
+            }
+        }
+    }
 }

@@ -192,11 +192,7 @@ impl HinfsynOptions {
     /// Reject out-of-range options with the allowed range.
     pub fn validate(&self) -> Result<(), HinfError> {
         let bad = |name: &str, value: String, allowed: &str| {
-            Err(HinfError::InvalidOption {
-                name: name.into(),
-                value,
-                allowed: allowed.into(),
-            })
+            Err(HinfError::invalid_option(name, value, allowed))
         };
         if !(self.rel_tol.is_finite() && self.rel_tol >= 1e-12 && self.rel_tol <= 0.1) {
             return bad("rel_tol", self.rel_tol.to_string(), "in [1e-12, 0.1]");

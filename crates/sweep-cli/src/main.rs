@@ -611,7 +611,7 @@ fn run(cli: Cli) -> Result<()> {
             out,
         } => {
             use std::io::IsTerminal;
-            sweep_arguments::check(&overrides, &grid)?;
+            sweep::parse_grid(&overrides, &grid)?;
             sweep_arguments::estimate(&case, &overrides, &grid, stage)
                 .check(&Limits::command_line(yes))?;
             let opts = sweep::SweepOptions {

@@ -50,10 +50,21 @@ impl std::str::FromStr for Stage {
 pub enum SweepError {
     #[error("--grid {0}: expected key=v1,v2,... or key=a..b (integers, a <= b)")]
     Axis(String),
-    #[error("--grid {0} is given twice: each key may be one axis only")]
-    DuplicateAxis(String),
-    #[error("--set {0} is also a --grid axis: the grid would override it in every case; drop one")]
-    SetAndGrid(String),
+    #[error("--grid {key} is given twice ({first} and {second}): give one axis per key")]
+    DuplicateAxis {
+        key: String,
+        first: String,
+        second: String,
+    },
+    #[error(
+        "--set {set} and --grid {axis} both set {key}: the grid would silently override the \
+         --set (drop one of them)"
+    )]
+    SetAndGrid {
+        key: String,
+        set: String,
+        axis: String,
+    },
     #[error("stage '{0}' is not allowed: expected simulate, identify or pipeline")]
     Stage(String),
     #[error("the grid {axes} has more cases than this machine can count ({max}); split it", max = usize::MAX)]
@@ -141,6 +152,24 @@ pub struct Sweep {
     grid: Grid,
 }
 
+/// The grid of `--grid` specs `grid` beside the `--set` `overrides`: every key is set in one
+/// place only (one axis per key, no key both `--set` and an axis), so that a case's overrides
+/// say what it ran. The CLI calls it before estimating the sweep's cost; [`Sweep::new`] too.
+pub fn parse_grid(overrides: &[String], grid: &[String]) -> Result<Grid, SweepError> {
+    let parsed = Grid::parse(grid)?;
+    for set in overrides {
+        let key = set.split_once('=').map_or(set.as_str(), |(k, _)| k).trim();
+        if let Some(i) = parsed.axes().iter().position(|a| a.key() == key) {
+            return Err(SweepError::SetAndGrid {
+                key: key.to_string(),
+                set: set.clone(),
+                axis: grid[i].clone(),
+            });
+        }
+    }
+    Ok(parsed)
+}
+
 impl Sweep {
     /// Parse and size the grid of `case` + `overrides` + `grid` at `stage`. A grid of more than
     /// `max_cases` cases is refused unless `yes`; its size is computed, never expanded.
@@ -152,13 +181,7 @@ impl Sweep {
         max_cases: usize,
         yes: bool,
     ) -> Result<Self, SweepError> {
-        let parsed = Grid::parse(grid)?;
-        for o in overrides {
-            let key = o.split_once('=').map_or(o.as_str(), |(k, _)| k).trim();
-            if parsed.axes().iter().any(|a| a.key() == key) {
-                return Err(SweepError::SetAndGrid(o.clone()));
-            }
-        }
+        let parsed = parse_grid(overrides, grid)?;
         if parsed.len() > max_cases && !yes {
             return Err(SweepError::TooMany {
                 cases: parsed.len(),
@@ -447,7 +470,24 @@ mod tests {
             false,
         )
         .unwrap_err();
-        assert!(matches!(e, SweepError::SetAndGrid(_)), "{e}");
+        assert!(matches!(e, SweepError::SetAndGrid { .. }), "{e}");
+        assert!(
+            e.to_string()
+                .contains("--set actuator.location=0.5 and --grid actuator.location=0.6,0.7"),
+            "{e}"
+        );
+        // keys are compared trimmed, and other keys pass
+        let v = |a: &[&str]| a.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        let e = parse_grid(
+            &v(&[" actuator.location =0.5"]),
+            &v(&["actuator.location=0.6"]),
+        );
+        assert!(matches!(e, Err(SweepError::SetAndGrid { .. })), "{e:?}");
+        parse_grid(
+            &v(&["beam.elements=12"]),
+            &v(&["actuator.location=0.6,0.7"]),
+        )
+        .unwrap();
     }
 
     /// The id is a function of the header only (FNV-1a of its JSON): same sweep, same id.

@@ -116,11 +116,7 @@ impl HinfstructOptions {
     /// Reject out-of-range options, naming the option and the allowed range.
     pub fn validate(&self) -> Result<(), HinfError> {
         let bad = |name: &str, value: String, allowed: &str| {
-            Err(HinfError::InvalidOption {
-                name: name.into(),
-                value,
-                allowed: allowed.into(),
-            })
+            Err(HinfError::invalid_option(name, value, allowed))
         };
         if self.max_iterations == 0 {
             return bad("max_iterations", "0".into(), ">= 1");

@@ -111,8 +111,12 @@ impl Grid {
             .map(|s| Axis::parse(s))
             .collect::<Result<Vec<_>, _>>()?;
         for (i, a) in axes.iter().enumerate() {
-            if axes[..i].iter().any(|b| b.key == a.key) {
-                return Err(SweepError::DuplicateAxis(a.key.clone()));
+            if let Some(j) = axes[..i].iter().position(|b| b.key == a.key) {
+                return Err(SweepError::DuplicateAxis {
+                    key: a.key.clone(),
+                    first: specs[j].clone(),
+                    second: specs[i].clone(),
+                });
             }
         }
         let size = axes
@@ -202,10 +206,12 @@ mod tests {
                 "{bad} accepted"
             );
         }
-        assert!(matches!(
-            grid(&["k.a=1,2", "k.a=3"]),
-            Err(SweepError::DuplicateAxis(k)) if k == "k.a"
-        ));
+        let e = grid(&["k.a=1,2", " k.a =3"]).unwrap_err();
+        assert!(matches!(&e, SweepError::DuplicateAxis { key, .. } if key == "k.a"));
+        assert_eq!(
+            e.to_string(),
+            "--grid k.a is given twice (k.a=1,2 and  k.a =3): give one axis per key"
+        );
     }
 
     /// A huge range is two integers: its size and its last case come without expanding it.
