@@ -17,6 +17,8 @@
 //! * [`weighted`], [`paper_literal`], [`augw`] — generalized plants from `G` and weights
 //!   ([`Weight`]: discrete in `q` as the paper writes them, or continuous + c2d).
 //! * [`reduce_controller`] — balanced truncation with the closed-loop effect.
+//! * [`performance_limits`] — unstable poles, non-minimum-phase zeros and the Blaschke-product
+//!   lower bounds on ‖S‖∞, ‖T‖∞ that no controller can beat ([`limits`]).
 //!
 //! ```
 //! use hinf::{hinfsyn, weighted, HinfsynOptions, Weight};
@@ -43,6 +45,7 @@ pub mod full_information;
 pub mod h2syn;
 pub mod hinfsyn;
 pub mod interconnect;
+pub mod limits;
 #[cfg(feature = "sdp")]
 pub mod lmi;
 pub mod plant;
@@ -55,6 +58,7 @@ pub use error::HinfError;
 pub use h2syn::{h2syn, H2synResult};
 pub use hinfsyn::{hinfsyn, HinfsynOptions, HinfsynResult, Method, Regularization};
 pub use interconnect::{augw, implemented_controller, paper_literal, weighted, Interconnection};
+pub use limits::{performance_limits, PerformanceLimits};
 pub use plant::{GeneralizedPlant, PlantBlocks};
 pub use plant_file::{hinfsyn_from_json, PlantFile};
 pub use reduction::{reduce_controller, ReducedController};

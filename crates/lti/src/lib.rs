@@ -21,6 +21,7 @@
 //! | Riccati (stabilizing solution, indefinite $R$ allowed) | [`dare`], [`care`], [`dare_with`], [`care_with`], [`RiccatiOptions`], [`RiccatiMethod`] (QZ or doubling) |
 //! | norms $\|G\|_2$, $\|G\|_\infty$ (level-set / Hamiltonian) | [`h2_norm`], [`hinf_norm`] |
 //! | balanced truncation, Gramians, Hankel singular values | [`balanced_truncation`], [`gramians`], [`hankel_singular_values`] |
+//! | additive stable/unstable split $G = G_s + G_u$, truncation of unstable systems | [`stable_unstable`], [`balanced_truncation_unstable`] |
 //! | simulation | [`lsim`], [`lsim_zoh`], [`impulse`], [`step`] |
 //!
 //! The DARE solved by [`dare`] is
@@ -81,6 +82,7 @@ mod polynomial;
 mod riccati;
 mod schur;
 mod simulate;
+mod stable_unstable;
 mod state_space;
 mod transfer_function;
 mod zeros;
@@ -100,6 +102,10 @@ pub use num_complex::Complex64;
 pub use peak::local_peak;
 pub use riccati::{RiccatiMethod, RiccatiOptions, RiccatiSolution};
 pub use simulate::{impulse, lsim, lsim_zoh, step, Simulation};
+pub use stable_unstable::{
+    balanced_truncation_unstable, stable_unstable, StableUnstable, TruncationOrder,
+    UnstableTruncation,
+};
 pub use state_space::{SampleTime, StateSpace};
 pub use transfer_function::TransferFunction;
 

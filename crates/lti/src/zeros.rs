@@ -2,7 +2,9 @@
 //!
 //! The invariant zeros are the finite `λ` where the Rosenbrock system matrix loses rank:
 //! $$\operatorname{rank}\begin{bmatrix} A - \lambda I & B\\ C & D\end{bmatrix} < n + \min(p, m).$$
-//! - SISO: the roots of the numerator of the (minimal) transfer function.
+//! - SISO up to [`SISO_TF_STATES`] states: the roots of the numerator of the (minimal) transfer
+//!   function; larger SISO systems (a discretized FE model) go through the pencil below, since
+//!   the coefficients of a high-degree numerator do not determine its roots to working precision.
 //! - square MIMO with `D` invertible: `eig(A − B D⁻¹ C)` exactly.
 //! - square MIMO with `D` singular: finite generalized eigenvalues of the Rosenbrock pencil
 //!   by QZ; an eigenvalue counts as finite when `|α| < 10¹⁰ · max(1, ‖M‖_F) · |β|`. Infinite
@@ -15,11 +17,14 @@ use crate::{LtiError, StateSpace};
 use faer::Mat;
 use num_complex::Complex64 as C64;
 
+/// Largest SISO state dimension whose zeros are computed from the transfer function.
+const SISO_TF_STATES: usize = 12;
+
 impl StateSpace {
     /// Transmission zeros (see the module equation); non-square MIMO systems are refused.
     pub fn zeros(&self) -> Result<Vec<C64>, LtiError> {
         let (n, m, p) = (self.nstates(), self.ninputs(), self.noutputs());
-        if m == 1 && p == 1 {
+        if m == 1 && p == 1 && n <= SISO_TF_STATES {
             let tf = self.to_tf()?;
             return crate::polynomial::roots(tf.num(0, 0));
         }
