@@ -117,9 +117,24 @@ pub struct AeroConfig {
     pub a_inf: Option<f64>,
     /// `"full"` nonlinear piston theory (paper) or `"linear"` first-order piston theory.
     pub theory: PistonTheory,
-    /// Include the piston-theory damping ρ∞ a∞ ẇ in the linear flutter analysis (default
-    /// false: Dowell's classical undamped coalescence problem).
-    pub flutter_damping: bool,
+    /// The linear model of the flutter analysis (`aeroctl flutter`): `"linearized"` (default)
+    /// or `"dowell"` (see [`FlutterModel`]).
+    pub flutter_model: FlutterModel,
+}
+
+/// Which linear aeroelastic model the flutter analysis sweeps over λ.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum FlutterModel {
+    /// The linearization about the undeformed state of the model the simulator integrates
+    /// (either piston theory): aerodynamic stiffness $\gamma p_\infty M_\infty = 2q/M_\infty$ and
+    /// damping $\gamma p_\infty / a_\infty = \rho_\infty a_\infty$, so its critical λ is where the
+    /// simulated beam starts to flutter (issue #15).
+    #[default]
+    Linearized,
+    /// Dowell's classical first-order theory: stiffness $2q/\beta$, no aerodynamic damping
+    /// (λ_cr = 135.34 without structural damping, the literature's 135.3).
+    Dowell,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -142,7 +157,7 @@ impl Default for AeroConfig {
             p_inf: None,
             a_inf: None,
             theory: PistonTheory::Full,
-            flutter_damping: false,
+            flutter_model: FlutterModel::Linearized,
         }
     }
 }

@@ -1,11 +1,20 @@
-//! Linear flutter analysis under first-order piston theory (Dowell's form).
+//! Linear flutter analysis versus Dowell's λ = 2qL³/(βD).
 //!
-//! $$M\ddot u + (C + c_a M/m)\dot u + \Big(K_L + K_b + \lambda\frac{D}{L^3}A\Big)u = 0,\qquad
+//! $$M\ddot u + \Big(C + \frac{c_a}{m}M\Big)\dot u + \big(K_L + K_b + k_a A\big)u = 0,\qquad
 //!   A = \int_0^L \phi\,\phi_x^\top\,\mathrm{d}x,$$
 //!
-//! i.e. $p_a = -(2q/\beta)\,w_x$ with $\lambda = 2qL^3/(\beta D)$. The aerodynamic damping
-//! $c_a = \rho_\infty a_\infty = \sqrt{\rho_\infty \lambda\beta D/L^3}/M_\infty$ (ρ∞ from μ or from
-//! p∞, a∞) is included only when `aero.flutter_damping` is set; structural damping ζ always.
+//! with one of two aerodynamic models ([`FlutterModel`]):
+//!
+//! - `linearized` (default): the linearization about the undeformed state of the piston theory the
+//!   simulator integrates, $p_a \approx -\gamma p_\infty (M_\infty w_x + \dot w/a_\infty)$, so
+//!   $k_a = \gamma p_\infty M_\infty = 2q/M_\infty = \frac{\beta}{M_\infty}\frac{\lambda D}{L^3}$ and
+//!   $c_a = \gamma p_\infty/a_\infty = \rho_\infty a_\infty = \sqrt{\rho_\infty \lambda\beta D/L^3}/M_\infty$
+//!   (ρ∞ from μ or from p∞, a∞, held fixed along the sweep; ρ∞ = 0 when the scenario gives no
+//!   flow). These are the matrices of [`Model::linearize`] at each λ.
+//! - `dowell`: Dowell's classical theory, $k_a = 2q/\beta = \lambda D/L^3$, $c_a = 0$
+//!   (λ_cr = 135.34 without structural damping).
+//!
+//! Structural damping ζ is included in both.
 //!
 //! The eigenvalues $s$ are computed in inverted form: $z = 1/s$ are the eigenvalues of
 //!
@@ -21,7 +30,7 @@
 //! refined by bisection; for the undamped problem that is the coalescence of two modes.
 
 use crate::assembly::Model;
-use crate::config::ModelConfig;
+use crate::config::{FlutterModel, ModelConfig};
 use crate::modal::linalg_error;
 use crate::piston::flow_parameters;
 use crate::FemError;
@@ -48,6 +57,8 @@ pub struct FlutterPoint {
 /// Result of [`flutter_analysis`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FlutterResult {
+    /// The aerodynamic model analyzed.
+    pub model: FlutterModel,
     /// Critical Dowell λ (None when the grid brackets no loss of stability).
     pub critical_lambda: Option<f64>,
     /// Frequency Im s / 2π of the unstable eigenvalue at the critical λ, Hz.
@@ -70,12 +81,30 @@ impl FlutterProblem {
         structural.aero.enabled = false;
         let model = Model::new(&structural)?;
         let beam = &cfg.beam;
-        let scale = beam.bending_stiffness() / beam.length.powi(3);
-        let aero_rate_per_sqrt_lambda = if cfg.aero.flutter_damping {
-            let flow = flow_parameters(&cfg.aero, beam)?;
-            (flow.rho_inf * flow.beta * scale).sqrt() / flow.mach / beam.mass_per_length()
-        } else {
-            0.0
+        let dowell_scale = beam.bending_stiffness() / beam.length.powi(3);
+        let (scale, aero_rate_per_sqrt_lambda) = match cfg.aero.flutter_model {
+            FlutterModel::Dowell => (dowell_scale, 0.0),
+            FlutterModel::Linearized => {
+                let mach = cfg.aero.mach;
+                if !(mach.is_finite() && mach > 1.0) {
+                    return Err(FemError::InvalidParameter {
+                        name: "aero.mach".into(),
+                        value: mach.to_string(),
+                        allowed: "a finite number > 1 (piston theory is supersonic)".into(),
+                    });
+                }
+                let beta = (mach * mach - 1.0).sqrt();
+                let flow_given = cfg.aero.lambda.is_some() || cfg.aero.p_inf.is_some();
+                let rho_inf = if flow_given {
+                    flow_parameters(&cfg.aero, beam)?.rho_inf
+                } else {
+                    0.0
+                };
+                (
+                    beta / mach * dowell_scale,
+                    (rho_inf * beta * dowell_scale).sqrt() / mach / beam.mass_per_length(),
+                )
+            }
         };
         Ok(Self {
             k0: model.stiffness.to_dense(),
@@ -208,6 +237,7 @@ pub fn flutter_analysis(cfg: &ModelConfig, lambdas: &[f64]) -> Result<FlutterRes
         }
     };
     Ok(FlutterResult {
+        model: cfg.aero.flutter_model,
         critical_lambda,
         frequency_hz,
         trace,

@@ -1,9 +1,16 @@
-//! Linear flutter of the cantilever under first-order piston theory (Dowell's λ).
+//! Linear flutter of the cantilever under piston theory: Dowell's classical problem and the
+//! linearization of the simulated model.
 
-use beam_fem::{flutter_analysis, ClampMethod, ModelConfig};
+use beam_fem::{flutter_analysis, ClampMethod, FlutterModel, Model, ModelConfig, Simulator};
 
+mod common {
+    pub mod flutter_workload;
+}
+
+/// Dowell's classical problem: first-order theory 2q/β, no damping at all.
 fn undamped(elements: usize, clamp: ClampMethod) -> ModelConfig {
     let mut cfg = ModelConfig::default();
+    cfg.aero.flutter_model = FlutterModel::Dowell;
     cfg.beam.damping = 0.0;
     cfg.beam.elements = elements;
     cfg.beam.clamp = clamp;
@@ -125,18 +132,85 @@ fn bad_grids_are_rejected() {
     }
 }
 
-// Reference: aerodynamic damping (ρ∞a∞ ẇ from first-order piston theory, μ = 0.1, M∞ = 8)
-// can only delay the coalescence instability (it adds a positive-definite ∝ M damping), and the
-// crossing is then a Hopf crossing with one eigenvalue pair reaching Re s = 0.
+// Reference: aerodynamic damping (ρ∞a∞ ẇ of the linearized piston theory, μ = 0.1, M∞ = 8)
+// can only delay the instability beyond the undamped one of the same stiffness, 135.34·M∞/β
+// (it adds a positive-definite ∝ M damping), and the crossing is then a Hopf crossing with one
+// eigenvalue pair reaching Re s = 0.
 #[test]
 fn aero_damping_delays_flutter() {
     let mut cfg = undamped(20, ClampMethod::Eliminate);
     cfg.aero.lambda = Some(600.0);
     cfg.aero.mu = Some(0.1);
-    cfg.aero.flutter_damping = true;
+    cfg.aero.flutter_model = FlutterModel::Linearized;
     let r = flutter_analysis(&cfg, &grid()).unwrap();
     let lc = r.critical_lambda.unwrap();
-    assert!(lc > 135.4 && lc < 200.0, "{lc}");
+    let beta = (64.0_f64 - 1.0).sqrt();
+    assert!(lc > 135.4 * 8.0 / beta && lc < 200.0, "{lc}");
     let just_below = flutter_analysis(&cfg, &[0.999 * lc]).unwrap();
     assert!(just_below.trace[0].eigenvalues.iter().all(|e| e.0 < 0.0));
+}
+
+// Reference: the independent route to the same linear model, `Model::linearize` at the
+// scenario's λ (its A built from the assembled matrices and `linear_aero_coefficients`, the
+// coefficients the simulator's linear theory uses), eigenvalues of the first-order form. The
+// linearized flutter model must give the same low eigenvalues at the scenario's λ; tolerance
+// 1e-8 relative: the direct eigen-solve's error ε ω_max²/ω₁ with the clamp eliminated (no
+// penalty stiffness) is ≈ 1e-9 of |s| on the 20-element mesh.
+#[test]
+fn linearized_flutter_model_is_the_simulated_linearization() {
+    for lambda in [100.0, 600.0] {
+        let mut cfg = common::flutter_workload::flutter_config(20);
+        cfg.beam.clamp = ClampMethod::Eliminate;
+        cfg.aero.lambda = Some(lambda);
+        let trace = flutter_analysis(&cfg, &[lambda]).unwrap().trace;
+        let lin = Model::new(&cfg).unwrap().linearize().unwrap();
+        let direct: Vec<(f64, f64)> = lin
+            .poles()
+            .unwrap()
+            .iter()
+            .filter(|p| p.im >= 0.0)
+            .map(|p| (p.re, p.im))
+            .collect();
+        // Matched by nearest eigenvalue: a coalesced pair shares Im s, so an order by Im is
+        // not an identity.
+        for a in trace[0].eigenvalues.iter().take(4) {
+            let scale = a.0.hypot(a.1);
+            let d = direct
+                .iter()
+                .map(|b| (a.0 - b.0).hypot(a.1 - b.1))
+                .fold(f64::INFINITY, f64::min);
+            assert!(d < 1e-8 * scale, "λ = {lambda}: {a:?} has no match within {d}");
+        }
+    }
+}
+
+// Reference: the simulator itself (full nonlinear piston theory, generalized-α + Newton). Just
+// below the reported λ_cr the flutter mode of the simulated beam decays, just above it grows;
+// and at Dowell's classical value with the same structural damping (2q/β, no aero damping, ≈
+// 136.4) the simulated beam is still stable, which the old analysis had as its boundary.
+// ±3 % of λ_cr; measured (20 elements, 10 substeps): λ_cr = 140.74 (Dowell's 136.40), envelope
+// growth between the two windows 1 s apart 2.04 at 1.03 λ_cr, 7e-10 at 0.97 λ_cr and 3e-10 at
+// 136.40: far from 1 either way, so generalized-α's numerical damping (ρ∞ = 0.9, ω Δt ≈ 0.09)
+// cannot flip a verdict.
+#[test]
+fn simulator_flutters_exactly_past_the_linearized_boundary() {
+    let mut cfg = common::flutter_workload::flutter_config(20);
+    cfg.sampling.substeps = 10;
+    let grid: Vec<f64> = (0..=40).map(|i| 5.0 * i as f64).collect();
+    let lc = flutter_analysis(&cfg, &grid).unwrap().critical_lambda.unwrap();
+    let mut dowell = cfg.clone();
+    dowell.aero.flutter_model = FlutterModel::Dowell;
+    let ld = flutter_analysis(&dowell, &grid).unwrap().critical_lambda.unwrap();
+    println!("λ_cr linearized {lc}, Dowell {ld}");
+    assert!(ld < lc, "{ld} {lc}");
+    let growth = |lambda: f64| {
+        let mut c = cfg.clone();
+        c.aero.lambda = Some(lambda);
+        simulated_growth(&c, 2000)
+    };
+    let (below, above, at_dowell) = (growth(0.97 * lc), growth(1.03 * lc), growth(ld));
+    println!("growth: 0.97 λ_cr {below}, 1.03 λ_cr {above}, Dowell's λ_cr {at_dowell}");
+    assert!(below < 1.0, "{below}");
+    assert!(above > 1.0, "{above}");
+    assert!(at_dowell < 1.0, "{at_dowell}");
 }
