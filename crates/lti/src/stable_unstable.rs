@@ -13,7 +13,9 @@
 //! of the range of $I - P_u$ give $T = [V_u\ V_s]$ with $T^{-1}AT$ block diagonal, hence the
 //! two parts $(T^{-1}AT, T^{-1}B, CT)$ split by rows and columns. The Sylvester equation is
 //! solved column by column on the triangular factors; it is well posed because the two spectra
-//! are disjoint.
+//! are disjoint. The realization is first balanced by a diagonal similarity (powers of two,
+//! exact): a discretized FE model has entries from 1 to ω_max, which would swamp both the
+//! Schur form and the Gramians' Lyapunov equations.
 //!
 //! [`balanced_truncation_unstable`] keeps $G_u$ exactly and truncates $G_s$ by
 //! [`balanced_truncation`], so $\|G - G_r\|_\infty = \|G_s - G_{s,r}\|_\infty \le 2\sum_{i > r}
@@ -46,6 +48,14 @@ fn is_unstable(sys: &StateSpace, l: C64) -> bool {
 /// Additive decomposition `sys = stable + unstable` (module docs).
 pub fn stable_unstable(sys: &StateSpace) -> Result<StableUnstable, LtiError> {
     let n = sys.nstates();
+    let (a_bal, dd) = crate::balance::balance(sys.a.as_ref());
+    let sys = &StateSpace::new(
+        a_bal,
+        Mat::from_fn(n, sys.ninputs(), |i, j| sys.b[(i, j)] / dd[i]),
+        Mat::from_fn(sys.noutputs(), n, |i, j| sys.c[(i, j)] * dd[j]),
+        sys.d.clone(),
+        sys.sample_time,
+    )?;
     let ac = to_complex(sys.a.as_ref());
     let mut f = qz(ac.as_ref(), Mat::<C64>::identity(n, n).as_ref())?;
     // With B = I, QᴴZ = T is unitary triangular (diagonal), so Zᴴ A Z = T⁻¹S is the Schur form
