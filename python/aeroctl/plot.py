@@ -243,7 +243,15 @@ def flutter_eigenvalue_trace(results: PathLike, case: str = "flutter") -> Figure
     d = _csv(results, f"{case}_eigenvalue_trace.csv")
     fig, axes = _figure(2, 1, size=(6.4, 6.0))
     top, bottom = axes[0, 0], axes[1, 0]
-    upper = d["imag_rad_s"] >= 0.0
+    # Rows with closed_loop = 1 are the sampled closed loop of the model-based design.
+    closed = d["closed_loop"] == 1 if "closed_loop" in d else np.zeros_like(d["lambda"], bool)
+    if closed.any():
+        lam_c, re_c = d["lambda"][closed], d["real_rad_s"][closed]
+        f_c = np.abs(d["imag_rad_s"][closed]) / (2 * np.pi)
+        for ax, y in ((top, f_c), (bottom, re_c)):
+            ax.plot(lam_c, y, "x", color="tab:green", markersize=3,
+                    label="closed loop (model-based H∞)")
+    upper = (d["imag_rad_s"] >= 0.0) & ~closed
     lam, re_, f_hz = d["lambda"][upper], d["real_rad_s"][upper], d["imag_rad_s"][upper] / (2 * np.pi)
     unstable = re_ > 0.0
     for ax, y in ((top, f_hz), (bottom, re_)):

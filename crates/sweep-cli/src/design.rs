@@ -54,6 +54,8 @@ pub enum DesignError {
     Sysid(#[from] sysid::SysidError),
     #[error(transparent)]
     Hinf(#[from] hinf::HinfError),
+    #[error(transparent)]
+    Linearized(#[from] crate::linearized::LinearizedError),
 }
 
 /// The designed controller and how it came about.
@@ -72,6 +74,13 @@ pub struct DesignReport {
     pub preprocessing: Vec<String>,
     /// States of the implemented controller.
     pub controller_order: usize,
+    /// Unstable poles, non-minimum-phase zeros of the design model and the lower bounds they
+    /// put on ‖S‖∞, ‖T‖∞ (issue #15).
+    pub limits: hinf::PerformanceLimits,
+    /// ‖S‖∞ and ‖T‖∞ achieved by the controller on the design model (∞ when it does not
+    /// stabilize it), beside the bounds.
+    pub sensitivity_peak: f64,
+    pub complementary_peak: f64,
     #[serde(skip)]
     pub controller: StateSpace,
     #[serde(skip)]
@@ -99,6 +108,26 @@ pub fn design(
                 .join(", "),
         })?;
     let g = fit.model.to_state_space()?;
+    design_for_model(scenario, g, order)
+}
+
+/// Design on the model-based path (`identification.method = "linearized"`): the reduced
+/// linearized FEM; returns the model's reduction report beside the design.
+pub fn design_linearized(
+    scenario: &Scenario,
+) -> Result<(crate::linearized::LinearizedModel, DesignReport), DesignError> {
+    let m = crate::linearized::linearized_model(scenario)?;
+    let d = design_for_model(scenario, m.model.clone(), m.order)?;
+    Ok((m, d))
+}
+
+/// Synthesis on a given discrete SISO design model `g` of `order` states.
+pub fn design_for_model(
+    scenario: &Scenario,
+    g: StateSpace,
+    order: usize,
+) -> Result<DesignReport, DesignError> {
+    let syn = &scenario.synthesis;
     let wy = syn.w_y.to_ss(g.sample_time)?;
     let wu = syn.w_u.to_ss(g.sample_time)?;
     let plant = match syn.interconnection {
@@ -116,6 +145,8 @@ pub fn design(
         Interconnection::Weighted => result.controller.clone(),
         Interconnection::PaperLiteral => implemented_controller(&result.controller, &wy, &wu)?,
     };
+    let limits = hinf::performance_limits(&g)?;
+    let (sensitivity_peak, complementary_peak) = sensitivity_peaks(&g, &controller)?;
     Ok(DesignReport {
         model_order: order,
         interconnection: syn.interconnection,
@@ -126,7 +157,37 @@ pub fn design(
         iterations: result.iterations,
         preprocessing: result.preprocessing.clone(),
         controller_order: controller.nstates(),
+        limits,
+        sensitivity_peak,
+        complementary_peak,
         controller,
         model: g,
     })
+}
+
+/// The sensitivity `S = (1 − GK)⁻¹` of the loop `u = K y` on `g` (hinf's sign convention, so
+/// `S = (1 + L)⁻¹` with the loop gain `L = −GK`): the map from an output disturbance `w`
+/// (`y = w + G u`) to `y`; its `A` is the closed loop's.
+pub fn sensitivity(g: &StateSpace, k: &StateSpace) -> Result<StateSpace, hinf::HinfError> {
+    let n = g.nstates();
+    let b = lti::Mat::from_fn(n, 2, |i, j| if j == 1 { g.b[(i, 0)] } else { 0.0 });
+    let c = lti::Mat::from_fn(2, n, |_, j| g.c[(0, j)]);
+    let d = lti::Mat::from_fn(2, 2, |_, j| if j == 0 { 1.0 } else { g.d[(0, 0)] });
+    let p = StateSpace::new(g.a.clone(), b, c, d, g.sample_time)?;
+    hinf::GeneralizedPlant::new(p, 1, 1)?.close_loop(k)
+}
+
+/// ‖S‖∞ and ‖T‖∞ (`T = 1 − S`) of the loop `u = K y` on `g`; ∞ when the loop is unstable.
+pub fn sensitivity_peaks(g: &StateSpace, k: &StateSpace) -> Result<(f64, f64), DesignError> {
+    let s = sensitivity(g, k)?;
+    let lti_err = hinf::HinfError::from;
+    if !s.is_stable().map_err(lti_err)? {
+        return Ok((f64::INFINITY, f64::INFINITY));
+    }
+    let one = StateSpace::static_gain(lti::Mat::from_fn(1, 1, |_, _| -1.0), g.sample_time)
+        .map_err(lti_err)?;
+    // S − 1 = −T.
+    let t = lti::parallel(&s, &one).map_err(lti_err)?;
+    let norm = |x: &StateSpace| lti::hinf_norm(x, 1e-9).map(|h| h.value).map_err(lti_err);
+    Ok((norm(&s)?, norm(&t)?))
 }

@@ -28,6 +28,65 @@ pub struct IdentificationConfig {
     pub max_order: usize,
     /// Order selection rule (paper: minimum one-step RMSE J among stable models).
     pub selection: sysid::OrderSelection,
+    /// Where the design model comes from: `"arx"` (default, the paper's identification) or
+    /// `"linearized"` (the exact-ZOH linearized FEM, reduced; issue #15).
+    pub method: DesignModelMethod,
+    /// `linearized`: keep the stable states whose Hankel singular value exceeds this fraction
+    /// of the largest (unless `synthesis.order` forces the order). 1e-3 by the study in
+    /// BENCHMARKS.md (issue #15): the λ = 600 design suppresses the limit cycle from it on.
+    pub hsv_tolerance: f64,
+    /// `"open-loop"` (default, the paper's) or `"closed-loop"`: the random input is a dither
+    /// added at the plant input while a stabilizing controller runs (issue #15).
+    pub experiment: Experiment,
+    /// `closed-loop`: the controller JSON (as `aeroctl design` writes it); when absent the
+    /// controller is designed on the linearized model (`identification.method = linearized`
+    /// with this scenario's `[synthesis]`).
+    pub controller: Option<std::path::PathBuf>,
+}
+
+/// `identification.experiment`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Experiment {
+    /// The plant driven by the random input alone (paper §III.C).
+    #[default]
+    OpenLoop,
+    /// `u_k = K y_k + d_k`: the dither `d_k` at the plant input, the controller in the loop.
+    ClosedLoop,
+}
+
+/// `identification.method`: the source of the design model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum DesignModelMethod {
+    /// ARX from the random-input experiment (paper §III.C).
+    #[default]
+    Arx,
+    /// Exact-ZOH discretization of the FEM linearized about the undeformed state, reduced by
+    /// balanced truncation of its stable part with the unstable part kept exactly.
+    Linearized,
+}
+
+impl IdentificationConfig {
+    /// The keys of the design-model choice (`method`, `hsv_tolerance`), checked on their own.
+    pub fn validate_design_model(&self) -> Result<(), crate::ScenarioError> {
+        if !(self.hsv_tolerance > 0.0 && self.hsv_tolerance < 1.0) {
+            return Err(crate::ScenarioError::Key {
+                path: "identification.hsv_tolerance".into(),
+                message: format!(
+                    "{} is not allowed: expected a relative tolerance in (0, 1)",
+                    self.hsv_tolerance
+                ),
+            });
+        }
+        if self.controller.is_some() && self.experiment != Experiment::ClosedLoop {
+            return Err(crate::ScenarioError::Key {
+                path: "identification.controller".into(),
+                message: "is only used by identification.experiment = \"closed-loop\"".into(),
+            });
+        }
+        Ok(())
+    }
 }
 
 impl Default for IdentificationConfig {
@@ -39,6 +98,10 @@ impl Default for IdentificationConfig {
             validation_samples: 2000,
             max_order: 15,
             selection: sysid::OrderSelection::Paper,
+            method: DesignModelMethod::Arx,
+            hsv_tolerance: 1e-3,
+            experiment: Experiment::OpenLoop,
+            controller: None,
         }
     }
 }
@@ -99,4 +162,80 @@ pub fn random_input_record(
         u,
         y,
     })
+}
+
+/// Closed-loop experiment: the nonlinear FEM from rest with `u_k = K y_k + d_k`, the dither
+/// `d_k ~ N(0, σ²)` seeded by `seed`; records the total plant input `u_k` and `y_k`.
+///
+/// Identifying the open-loop plant from `(u, y)` (the direct method) is consistent here: the
+/// simulated measurement is noise free, so nothing in `y` is correlated with `u` other than
+/// through the plant, which removes the feedback bias of the direct method (Ljung, *System
+/// Identification*, §13.4: the bias is driven by the noise/input correlation the loop
+/// creates); and the external dither makes `u` persistently exciting for every order, which the
+/// feedback `K y` alone (a linear function of past outputs) cannot.
+pub fn closed_loop_record(
+    scenario: &Scenario,
+    controller: &lti::StateSpace,
+    seed: u64,
+    sigma: f64,
+    samples: usize,
+) -> Result<Record, ClosedLoopExperimentError> {
+    let normal = Normal::new(0.0, sigma).map_err(|e| FemError::InvalidParameter {
+        name: "identification.sigma".into(),
+        value: sigma.to_string(),
+        allowed: e.to_string(),
+    })?;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let cfg = scenario.model();
+    let mut k = crate::controller::RunningController::new(controller.clone(), cfg.sampling.dt)?;
+    let mut sim = Simulator::new(&cfg)?;
+    let mut u = Vec::with_capacity(samples);
+    let mut y = Vec::with_capacity(samples);
+    let mut yk = sim.measure();
+    for _ in 0..samples {
+        let uk = k.step(yk) + normal.sample(&mut rng);
+        u.push(uk);
+        y.push(yk);
+        yk = sim.step(uk, 0.0)?;
+    }
+    // Growth of the response: a loop that does not hold the beam near rest is no experiment.
+    let peak = |r: &[f64]| r.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let q = samples / 4;
+    let growth = peak(&y[3 * q..]) / peak(&y[..q]).max(f64::MIN_POSITIVE);
+    if !(growth < CLOSED_LOOP_GROWTH_LIMIT) {
+        return Err(ClosedLoopExperimentError::Diverging {
+            growth,
+            peak: peak(&y),
+        });
+    }
+    Ok(Record {
+        dt: cfg.sampling.dt,
+        u,
+        y,
+    })
+}
+
+/// Largest accepted ratio of the closed-loop response's peak over the last quarter of the
+/// record to that over the first quarter: a stable loop driven by stationary dither gives ≈ 1.
+pub const CLOSED_LOOP_GROWTH_LIMIT: f64 = 10.0;
+
+/// Errors of the closed-loop experiment.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ClosedLoopExperimentError {
+    #[error(transparent)]
+    Fem(#[from] FemError),
+    #[error(transparent)]
+    Controller(#[from] crate::controller::ControllerError),
+    #[error(
+        "identification.controller does not stabilize the plant: the closed-loop response grew \
+         by {growth:.3e} from the first to the last quarter of the record (peak |y| = {peak:.3e} m); \
+         no identification from diverging data"
+    )]
+    Diverging { growth: f64, peak: f64 },
+    #[error(
+        "identification.controller does not stabilize the linearized plant: closed-loop \
+         spectral radius {radius:.6} (growth x{radius:.4} per sample); no experiment run"
+    )]
+    Unstable { radius: f64 },
 }

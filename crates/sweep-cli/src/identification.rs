@@ -2,7 +2,9 @@
 //! the nonlinear FEM, the ARX order sweep with held-out validation, the order selection, and the
 //! FFT of the measured output (the paper's figure for the flutter case).
 
-use crate::experiment::{random_input_record, Record};
+use crate::experiment::{
+    closed_loop_record, random_input_record, ClosedLoopExperimentError, Experiment, Record,
+};
 use crate::Scenario;
 use serde::{Deserialize, Serialize};
 use sysid::{IoData, Selection, Spectrum, SweepOptions, SweepResult};
@@ -17,6 +19,12 @@ pub enum IdentificationError {
     Sysid(#[from] sysid::SysidError),
     #[error("identification file {path}: {message}")]
     File { path: String, message: String },
+    #[error(transparent)]
+    ClosedLoop(#[from] ClosedLoopExperimentError),
+    #[error(transparent)]
+    Controller(#[from] crate::controller::ControllerError),
+    #[error("closed-loop experiment: no stabilizing controller from the linearized model: {0}")]
+    ControllerDesign(String),
 }
 
 /// Everything the identification stage produced. It round-trips through JSON (`aeroctl
@@ -31,6 +39,12 @@ pub struct IdentificationReport {
     pub output_spectrum: Spectrum,
     /// Dominant frequency of the output above 1 Hz (Hz).
     pub dominant_frequency_hz: Option<f64>,
+    /// Open-loop or closed-loop experiment.
+    #[serde(default)]
+    pub experiment: Experiment,
+    /// Closed loop: states of the controller that ran during the experiment.
+    #[serde(default)]
+    pub experiment_controller_order: Option<usize>,
     #[serde(skip)]
     pub estimation: Record,
     #[serde(skip)]
@@ -98,13 +112,27 @@ pub fn parse_report(
 /// Run the experiment and the sweep on a scenario.
 pub fn identify(scenario: &Scenario) -> Result<IdentificationReport, IdentificationError> {
     let id = &scenario.identification;
-    let estimation = random_input_record(scenario, id.seed, id.sigma, id.samples)?;
-    let validation = random_input_record(
-        scenario,
-        id.seed.wrapping_add(1),
-        id.sigma,
-        id.validation_samples,
-    )?;
+    let (estimation, validation, controller_order) = match id.experiment {
+        Experiment::OpenLoop => (
+            random_input_record(scenario, id.seed, id.sigma, id.samples)?,
+            random_input_record(
+                scenario,
+                id.seed.wrapping_add(1),
+                id.sigma,
+                id.validation_samples,
+            )?,
+            None,
+        ),
+        Experiment::ClosedLoop => {
+            let k = experiment_controller(scenario)?;
+            let record = |seed: u64, n: usize| closed_loop_record(scenario, &k, seed, id.sigma, n);
+            (
+                record(id.seed, id.samples)?,
+                record(id.seed.wrapping_add(1), id.validation_samples)?,
+                Some(k.nstates()),
+            )
+        }
+    };
     let est = io_data(&estimation)?;
     let val = io_data(&validation)?;
     let (sweep, selection) = sweep_and_select(&est, Some(&val), id.max_order, id.selection)?;
@@ -115,9 +143,38 @@ pub fn identify(scenario: &Scenario) -> Result<IdentificationReport, Identificat
         selection,
         output_spectrum,
         dominant_frequency_hz,
+        experiment: id.experiment,
+        experiment_controller_order: controller_order,
         estimation,
         validation,
     })
+}
+
+/// The controller of the closed-loop experiment: `identification.controller` or, without
+/// one, the design on the linearized model; refused unless it stabilizes the linearized plant
+/// (the exact ZOH model at the scenario's flow).
+pub fn experiment_controller(scenario: &Scenario) -> Result<lti::StateSpace, IdentificationError> {
+    let k = match &scenario.identification.controller {
+        Some(path) => crate::controller::ControllerFile::read(path)?.to_state_space()?,
+        None => {
+            let mut s = scenario.clone();
+            s.identification.method = crate::experiment::DesignModelMethod::Linearized;
+            crate::design::design_linearized(&s)
+                .map_err(|e| IdentificationError::ControllerDesign(e.to_string()))?
+                .1
+                .controller
+        }
+    };
+    crate::controller::RunningController::new(k.clone(), scenario.sampling.dt)?;
+    let g = crate::linearized::zoh_plant(scenario)
+        .map_err(|e| IdentificationError::ControllerDesign(e.to_string()))?;
+    let radius = crate::design::sensitivity(&g, &k)
+        .and_then(|s| Ok(s.stability_measure()?))
+        .map_err(|e| IdentificationError::ControllerDesign(e.to_string()))?;
+    if !(radius < 1.0) {
+        return Err(ClosedLoopExperimentError::Unstable { radius }.into());
+    }
+    Ok(k)
 }
 
 /// The order-sweep table as text (one row per order).

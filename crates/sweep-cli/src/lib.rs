@@ -4,10 +4,12 @@
 //! package binds the same functions.
 
 pub mod amplitude;
+pub mod closed_loop_flutter;
 pub mod controller;
 pub mod design;
 pub mod experiment;
 pub mod identification;
+pub mod linearized;
 pub mod output;
 pub mod reproduce;
 pub mod scenario;

@@ -62,6 +62,11 @@ enum Command {
         /// Number of λ points in the trace.
         #[arg(long, default_value_t = 81)]
         points: usize,
+        /// Closed-loop flutter analysis with this controller (JSON of `aeroctl design`): the
+        /// sampled-data loop over λ (the grid then reaches at least twice the scenario's λ),
+        /// closed-loop critical λ and robust flutter speed (disk margins 6 dB / 45°).
+        #[arg(long, value_name = "FILE")]
+        controller: Option<PathBuf>,
     },
     /// Sampled-data simulation of the nonlinear FEM, open loop or closed with --controller;
     /// writes simulate.csv (t,y,u,w) to --out.
@@ -177,6 +182,26 @@ enum Command {
     },
 }
 
+/// The performance limits of a model, one block of lines.
+fn print_limits(what: &str, l: &hinf::PerformanceLimits) {
+    let list = |v: &[(f64, f64)]| {
+        if v.is_empty() {
+            return "none".to_string();
+        }
+        v.iter()
+            .map(|(re, im)| format!("{re:.5}{im:+.5}i (|z| {:.5})", re.hypot(*im)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    println!("limits of the {what}:");
+    println!("  unstable poles        {}", list(&l.unstable_poles));
+    println!("  non-min.-phase zeros  {}", list(&l.nonminimum_phase_zeros));
+    println!(
+        "  no controller achieves ||S||_inf < {:.4} or ||T||_inf < {:.4}",
+        l.sensitivity_bound, l.complementary_bound
+    );
+}
+
 fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {
     println!("{}", serde_json::to_string_pretty(value)?);
     Ok(())
@@ -245,6 +270,48 @@ fn run(cli: Cli) -> Result<()> {
             common,
             lambda_max,
             points,
+            controller: Some(path),
+        } => {
+            let scenario = common.scenario()?;
+            let k = ControllerFile::read(&path)?.to_state_space()?;
+            let design = scenario.aero.lambda.unwrap_or(0.0);
+            let top = lambda_max.max(2.0 * design);
+            let open = structural::flutter(&scenario, top, points)?;
+            let grid: Vec<f64> = open.trace.iter().map(|p| p.lambda).collect();
+            let closed = sweep_cli::closed_loop_flutter::closed_loop_flutter(&scenario, &k, &grid)
+                .with_context(|| format!("--controller {}", path.display()))?;
+            let both = serde_json::json!({ "open_loop": open, "closed_loop": closed });
+            if let Some(dir) = &common.out {
+                write_file(dir, "flutter.json", &serde_json::to_string_pretty(&both)?)?;
+            }
+            if common.json {
+                return print_json(&both);
+            }
+            let opt = |x: Option<f64>| x.map_or("none on the grid".to_string(), |v| format!("{v:.4}"));
+            println!("closed-loop flutter (ZOH linearized FEM + discrete controller)");
+            println!("open-loop critical lambda        {}", opt(open.critical_lambda));
+            println!(
+                "closed loop at lambda = {design}: {}",
+                if closed.stable_at_design { "stable" } else { "UNSTABLE" }
+            );
+            println!(
+                "closed-loop stable interval      ({}, {})",
+                opt(closed.critical_lambda_below),
+                opt(closed.critical_lambda_above)
+            );
+            println!(
+                "robust interval (>= {} dB, >= {} deg disk margins) ({}, {})",
+                sweep_cli::closed_loop_flutter::GAIN_MARGIN_DB,
+                sweep_cli::closed_loop_flutter::PHASE_MARGIN_DEG,
+                opt(closed.robust_lambda_below),
+                opt(closed.robust_lambda_above)
+            );
+        }
+        Command::Flutter {
+            common,
+            lambda_max,
+            points,
+            controller: None,
         } => {
             let result = structural::flutter(&common.scenario()?, lambda_max, points)?;
             if let Some(dir) = &common.out {
@@ -253,7 +320,15 @@ fn run(cli: Cli) -> Result<()> {
             if common.json {
                 return print_json(&result);
             }
-            println!("linear flutter (first-order piston theory)");
+            println!(
+                "linear flutter ({})",
+                match result.model {
+                    beam_fem::FlutterModel::Linearized =>
+                        "linearization of the simulated piston theory, with aerodynamic damping",
+                    beam_fem::FlutterModel::Dowell =>
+                        "Dowell's first-order theory 2q/beta, no aerodynamic damping",
+                }
+            );
             match (result.critical_lambda, result.frequency_hz) {
                 (Some(l), Some(f)) => {
                     println!("critical lambda  {l:.4}");
@@ -361,11 +436,25 @@ fn run(cli: Cli) -> Result<()> {
             identification: saved,
         } => {
             let scenario = common.scenario()?;
-            let id = match &saved {
-                Some(path) => identification::read_report(path, &scenario)?,
-                None => identification::identify(&scenario)?,
+            let linearized = scenario.identification.method
+                == sweep_cli::experiment::DesignModelMethod::Linearized;
+            if linearized && saved.is_some() {
+                anyhow::bail!(
+                    "--identification cannot be used with identification.method = linearized \
+                     (the design model is the linearized FEM, not an identification)"
+                );
+            }
+            let (source, reduction, report) = if linearized {
+                let (m, d) = design::design_linearized(&scenario)?;
+                ("linearized FEM, balanced truncation".to_string(), Some(m), d)
+            } else {
+                let id = match &saved {
+                    Some(path) => identification::read_report(path, &scenario)?,
+                    None => identification::identify(&scenario)?,
+                };
+                let d = design::design(&scenario, &id)?;
+                (format!("ARX, selected by {}", id.selection.rule), None, d)
             };
-            let report = design::design(&scenario, &id)?;
             let file = ControllerFile {
                 gamma: Some(report.gamma),
                 method: Some(format!("{:?}", report.method).to_lowercase()),
@@ -385,11 +474,36 @@ fn run(cli: Cli) -> Result<()> {
                 )?;
             }
             if common.json {
-                return print_json(&serde_json::json!({ "design": report, "controller": file }));
+                return print_json(&serde_json::json!({
+                    "design": report,
+                    "reduction": reduction,
+                    "controller": file,
+                }));
             }
             println!(
-                "model order {} (selected by {}), interconnection {:?}, method {:?}",
-                report.model_order, id.selection.rule, report.interconnection, report.method
+                "model order {} ({source}), interconnection {:?}, method {:?}",
+                report.model_order, report.interconnection, report.method
+            );
+            if let Some(m) = &reduction {
+                println!(
+                    "reduced from {} states: {} unstable kept exactly, kept Hankel singular values {:?}, \
+                     H-inf error bound {:.3e}",
+                    m.full_order,
+                    m.unstable_order,
+                    m.kept_hankel_singular_values
+                        .iter()
+                        .map(|s| format!("{s:.3e}"))
+                        .collect::<Vec<_>>(),
+                    m.error_bound
+                );
+            }
+            print_limits("design model", &report.limits);
+            if let Some(m) = &reduction {
+                print_limits("linearized FEM (exact ZOH)", &m.full_limits);
+            }
+            println!(
+                "achieved ||S||_inf = {:.4}, ||T||_inf = {:.4} on the design model",
+                report.sensitivity_peak, report.complementary_peak
             );
             println!(
                 "gamma_opt in ({:.6}, {:.6}], controller built at gamma = {:.6} (||T_zw||_inf = {:.6})",

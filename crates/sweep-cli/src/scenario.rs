@@ -124,6 +124,7 @@ impl Scenario {
             });
         }
         let id = &self.identification;
+        id.validate_design_model()?;
         if !(id.sigma.is_finite() && id.sigma > 0.0) {
             return Err(ScenarioError::Key {
                 path: "identification.sigma".into(),

@@ -161,3 +161,38 @@ pub enum SimulationError {
     #[error(transparent)]
     Controller(#[from] crate::controller::ControllerError),
 }
+
+/// Flutter suppression targets of issue #15: the closed-loop tip response below 1 % of the
+/// open-loop limit-cycle amplitude over the last half of the record and below 10 % at any time.
+pub const SUPPRESSION_LAST_HALF: f64 = 0.01;
+pub const SUPPRESSION_ANY_TIME: f64 = 0.10;
+
+/// How well a closed loop suppresses a limit cycle (issue #15's measures).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Suppression {
+    /// Open-loop limit-cycle amplitude (half peak-to-peak at steady state), m.
+    pub limit_cycle_amplitude: f64,
+    /// max |y| over the last half of the closed-loop record over the limit-cycle amplitude.
+    pub last_half_ratio: f64,
+    /// max |y| over the whole closed-loop record over the limit-cycle amplitude.
+    pub peak_ratio: f64,
+    /// max |u_k|, N.
+    pub peak_force: f64,
+    /// Both targets met ([`SUPPRESSION_LAST_HALF`], [`SUPPRESSION_ANY_TIME`]).
+    pub suppressed: bool,
+}
+
+/// [`Suppression`] of the closed-loop `series` against the open-loop amplitude `lco` (m).
+pub fn suppression(lco: f64, series: &TimeSeries) -> Suppression {
+    let peak = |y: &[f64]| y.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let n = series.y.len();
+    let last_half_ratio = peak(&series.y[n / 2..]) / lco;
+    let peak_ratio = peak(&series.y) / lco;
+    Suppression {
+        limit_cycle_amplitude: lco,
+        last_half_ratio,
+        peak_ratio,
+        peak_force: peak(&series.u),
+        suppressed: last_half_ratio < SUPPRESSION_LAST_HALF && peak_ratio < SUPPRESSION_ANY_TIME,
+    }
+}

@@ -3,7 +3,9 @@
 use super::claims::{approx, Claim, Verdict};
 use super::outcome::{run_all, Job, Outcome};
 use super::{fmt_opt, timed, with, CaseResults, Figure, Reading};
-use crate::design::{design, DesignReport};
+use crate::closed_loop_flutter::{closed_loop_flutter, ClosedLoopFlutter};
+use crate::design::{design, design_linearized, DesignReport};
+use crate::structural::{suppression, Suppression};
 use crate::identification::{identify, IdentificationReport};
 use crate::Scenario;
 use hinf::weights::Weight;
@@ -34,14 +36,14 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
 
     // Linear flutter boundary: context for the λ reading (not a claim of the paper).
     let lambdas: Vec<f64> = (0..=80).map(|i| 10.0 * i as f64).collect();
-    match timed(&mut times, "linear flutter analysis", || {
+    let open_trace = timed(&mut times, "linear flutter analysis", || {
         beam_fem::flutter_analysis(&scenario.model(), &lambdas)
-    }) {
+    });
+    match &open_trace {
         Ok(f) => {
-            figures.push(Figure::flutter_trace("flutter_eigenvalue_trace.csv", &f));
             stages.insert(
                 "linear_flutter".into(),
-                serde_json::to_value(&f).unwrap_or_default(),
+                serde_json::to_value(f).unwrap_or_default(),
             );
         }
         Err(e) => {
@@ -143,7 +145,63 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         },
     );
 
+    // Past the paper (issue #15): the model-based design and the design from closed-loop
+    // identification, at the default reading λ = 600.
+    let model_based = timed(
+        &mut times,
+        "model-based design (ZOH linearized FEM, balanced truncation, synthesis)",
+        || design_linearized(&scenario).map_err(|e| e.to_string()),
+    );
+    let cl_id_scenario = Scenario::load("flutter", &with(overrides, &closed_loop_identification()))?;
+    let cl_id = timed(
+        &mut times,
+        "closed-loop identification (controller from the linearized model) and synthesis",
+        || {
+            identify(&cl_id_scenario)
+                .map_err(|e| e.to_string())
+                .and_then(|id| {
+                    design(&cl_id_scenario, &id)
+                        .map(|d| (id, d))
+                        .map_err(|e| e.to_string())
+                })
+        },
+    );
+    let cl_flutter = model_based.as_ref().ok().map(|(_, d)| {
+        timed(
+            &mut times,
+            "closed-loop flutter analysis of the model-based design",
+            || closed_loop_flutter(&scenario, &d.controller, &lambdas).map_err(|e| e.to_string()),
+        )
+    });
+    match (&open_trace, &cl_flutter) {
+        (Ok(f), Some(Ok(c))) => figures.push(Figure::flutter_trace(
+            "flutter_eigenvalue_trace.csv",
+            f,
+            Some(c),
+        )),
+        (Ok(f), _) => figures.push(Figure::flutter_trace(
+            "flutter_eigenvalue_trace.csv",
+            f,
+            None,
+        )),
+        _ => {}
+    }
+
     let mut jobs: Vec<Job> = vec![("open loop".into(), scenario.clone(), None)];
+    if let Ok((_, d)) = &model_based {
+        jobs.push((
+            "closed loop, model-based".into(),
+            scenario.clone(),
+            Some(d.controller.clone()),
+        ));
+    }
+    if let Ok((_, d)) = &cl_id {
+        jobs.push((
+            "closed loop, closed-loop identification".into(),
+            scenario.clone(),
+            Some(d.controller.clone()),
+        ));
+    }
     if let Ok(d) = &d {
         jobs.push((
             "closed loop".into(),
@@ -210,6 +268,62 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         &["y_open_loop_m", "y_closed_loop_m"],
     ));
 
+    let mb_outcome = find("closed loop, model-based");
+    let mb = past_the_paper_reading(
+        "λ = 600 (Dowell), model-based [identification.method=linearized]",
+        ol,
+        mb_outcome,
+        model_based.as_ref().map(|(_, d)| d),
+    );
+    readings.push(mb.0);
+    let clid_outcome = find("closed loop, closed-loop identification");
+    let clid = past_the_paper_reading(
+        &format!(
+            "λ = 600 (Dowell), closed-loop identification [{}]",
+            closed_loop_identification().join(" ")
+        ),
+        ol,
+        clid_outcome,
+        cl_id.as_ref().map(|(_, d)| d),
+    );
+    readings.push(clid.0);
+    stages.insert(
+        "model_based".into(),
+        match &model_based {
+            Ok((m, d)) => serde_json::json!({
+                "reduction": m,
+                "design": d,
+                "suppression": mb.1,
+                "closed_loop_flutter": cl_flutter.as_ref().map(|c| match c {
+                    Ok(c) => serde_json::to_value(ClosedLoopSummary::from(c)).unwrap_or_default(),
+                    Err(e) => serde_json::json!({ "error": e }),
+                }),
+            }),
+            Err(e) => serde_json::json!({ "error": e }),
+        },
+    );
+    stages.insert(
+        "closed_loop_identification".into(),
+        match &cl_id {
+            Ok((id, d)) => serde_json::json!({
+                "overrides": closed_loop_identification(),
+                "selection": id.selection,
+                "unstable_poles": d.limits.unstable_poles,
+                "design": d,
+                "suppression": clid.1,
+            }),
+            Err(e) => serde_json::json!({ "error": e }),
+        },
+    );
+    figures.push(Figure::series(
+        "flutter_suppression.csv",
+        &[Some(ol), mb_outcome, clid_outcome],
+        &[
+            "y_open_loop_m",
+            "y_model_based_m",
+            "y_closed_loop_identification_m",
+        ],
+    ));
     for a in &alternatives {
         readings.push(a.reading());
     }
@@ -590,5 +704,88 @@ fn end_to_end(
         open_loop,
         closed_loop,
         actuator_fractions,
+    }
+}
+
+/// The closed-loop identification of the default reading: the dither-driven experiment with
+/// the model-based controller in the loop; σ = 1e-4 N and 4000 samples as the open-loop default
+/// (the loop holds the beam in the linear regime), orders by AIC among all models, since the
+/// open-loop plant is unstable (the paper's rule admits stable models only).
+fn closed_loop_identification() -> Vec<String> {
+    [
+        "identification.experiment=closed-loop",
+        "identification.selection=min-one-step",
+    ]
+    .map(String::from)
+    .to_vec()
+}
+
+/// A reading of the issue-#15 designs: the suppression figures as its note.
+fn past_the_paper_reading(
+    label: &str,
+    ol: &Outcome,
+    cl: Option<&Outcome>,
+    design: Result<&DesignReport, &String>,
+) -> (Reading, Option<Suppression>) {
+    let mut r = Reading::from_outcomes("flutter", label, ol, cl);
+    let s = match (ol.amplitude, cl.and_then(|c| c.series.as_ref())) {
+        (Some(a), Some(series)) if a > 0.0 => Some(suppression(a, series)),
+        _ => None,
+    };
+    let mut note = match &s {
+        Some(s) => format!(
+            "last half {:.3} % and peak {:.3} % of the open-loop limit cycle (targets < {} %, < {} %), \
+             peak force {:.3e} N: {}",
+            100.0 * s.last_half_ratio,
+            100.0 * s.peak_ratio,
+            100.0 * crate::structural::SUPPRESSION_LAST_HALF,
+            100.0 * crate::structural::SUPPRESSION_ANY_TIME,
+            s.peak_force,
+            if s.suppressed { "**suppressed**" } else { "not suppressed" }
+        ),
+        None => "no closed-loop run".into(),
+    };
+    match design {
+        Ok(d) => note.push_str(&format!(
+            "; model order {}, controller order {}, γ = {:.4}; limits: ‖S‖∞ ≥ {:.3}, ‖T‖∞ ≥ {:.3} \
+             (achieved {:.3}, {:.3})",
+            d.model_order,
+            d.controller_order,
+            d.gamma,
+            d.limits.sensitivity_bound,
+            d.limits.complementary_bound,
+            d.sensitivity_peak,
+            d.complementary_peak
+        )),
+        Err(e) => note.push_str(&format!("; {e}")),
+    }
+    if !r.note.is_empty() {
+        note.push_str(&format!("; {}", r.note));
+    }
+    r.note = note;
+    (r, s)
+}
+
+/// The closed-loop flutter analysis without its trace (the trace is in the CSV).
+#[derive(Serialize)]
+struct ClosedLoopSummary {
+    design_lambda: f64,
+    stable_at_design: bool,
+    critical_lambda_below: Option<f64>,
+    critical_lambda_above: Option<f64>,
+    robust_lambda_below: Option<f64>,
+    robust_lambda_above: Option<f64>,
+}
+
+impl From<&ClosedLoopFlutter> for ClosedLoopSummary {
+    fn from(c: &ClosedLoopFlutter) -> Self {
+        Self {
+            design_lambda: c.design_lambda,
+            stable_at_design: c.stable_at_design,
+            critical_lambda_below: c.critical_lambda_below,
+            critical_lambda_above: c.critical_lambda_above,
+            robust_lambda_below: c.robust_lambda_below,
+            robust_lambda_above: c.robust_lambda_above,
+        }
     }
 }

@@ -190,11 +190,23 @@ impl Figure {
         }
     }
 
-    fn flutter_trace(file: &str, f: &beam_fem::FlutterResult) -> Self {
-        let mut s = String::from("lambda,mode,real_rad_s,imag_rad_s\n");
+    /// Eigenvalues vs λ: the open-loop linear flutter analysis (`closed_loop = 0`, continuous
+    /// eigenvalues) and, when given, the sampled closed loop of a controller (`closed_loop = 1`,
+    /// the equivalents ln z / T_s of the closed-loop eigenvalues).
+    fn flutter_trace(
+        file: &str,
+        f: &beam_fem::FlutterResult,
+        closed: Option<&crate::closed_loop_flutter::ClosedLoopFlutter>,
+    ) -> Self {
+        let mut s = String::from("lambda,mode,real_rad_s,imag_rad_s,closed_loop\n");
         for p in &f.trace {
             for (i, (re, im)) in p.eigenvalues.iter().enumerate() {
-                s.push_str(&format!("{},{i},{re:e},{im:e}\n", p.lambda));
+                s.push_str(&format!("{},{i},{re:e},{im:e},0\n", p.lambda));
+            }
+        }
+        for p in closed.map(|c| c.trace.as_slice()).unwrap_or_default() {
+            for (i, (re, im)) in p.eigenvalues.iter().enumerate() {
+                s.push_str(&format!("{},{i},{re:e},{im:e},1\n", p.lambda));
             }
         }
         Self {

@@ -1,0 +1,95 @@
+//! The model-based design path (`identification.method = "linearized"`, issue #15).
+//!
+//! The FEM is linearized about the undeformed state (with the aerodynamic stiffness and
+//! damping of the piston theory the simulator integrates, `beam_fem::Model::linearize`),
+//! discretized exactly with a zero-order hold at `sampling.dt` (`Model::discretize_zoh`), cut
+//! to the control input, and reduced by balanced truncation of its stable part with the
+//! unstable (flutter) part kept exactly (`lti::balanced_truncation_unstable`):
+//!
+//! $$G = G_u + G_s \;\to\; G_r = G_u + G_{s,r},\qquad
+//!   \|G - G_r\|_\infty \le 2\sum_{i>r}\sigma_i(G_s).$$
+//!
+//! The order is `synthesis.order` when given (it must keep every unstable pole), otherwise
+//! the unstable poles plus the stable states whose Hankel singular value exceeds
+//! `identification.hsv_tolerance · σ₁`.
+
+use crate::Scenario;
+use beam_fem::Model;
+use hinf::limits::{performance_limits, PerformanceLimits};
+use lti::{StateSpace, TruncationOrder};
+use serde::Serialize;
+
+/// Errors of the linearized design model.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum LinearizedError {
+    #[error(transparent)]
+    Fem(#[from] beam_fem::FemError),
+    #[error(transparent)]
+    Lti(#[from] lti::LtiError),
+    #[error(transparent)]
+    Hinf(#[from] hinf::HinfError),
+    #[error("synthesis.order = {order} is not allowed: {reason}")]
+    Order { order: usize, reason: String },
+}
+
+/// The reduced linearized model and what the reduction kept.
+#[derive(Debug, Clone, Serialize)]
+pub struct LinearizedModel {
+    /// States of the exact ZOH model (2 × FE DOFs).
+    pub full_order: usize,
+    /// States of the reduced design model.
+    pub order: usize,
+    /// Unstable poles of the ZOH model, kept exactly.
+    pub unstable_order: usize,
+    /// Hankel singular values of the stable part that were kept, descending.
+    pub kept_hankel_singular_values: Vec<f64>,
+    /// The largest discarded Hankel singular values (up to 5).
+    pub discarded_hankel_singular_values: Vec<f64>,
+    /// `2 Σ` of the discarded Hankel singular values: `‖G − G_r‖∞ ≤ error_bound` (m/N).
+    pub error_bound: f64,
+    /// Performance limits of the exact ZOH model (the design model's are in the design).
+    pub full_limits: PerformanceLimits,
+    #[serde(skip)]
+    pub model: StateSpace,
+    #[serde(skip)]
+    pub full: StateSpace,
+}
+
+/// The exact ZOH model from the actuator force (N) to the measured displacement (m).
+pub fn zoh_plant(scenario: &Scenario) -> Result<StateSpace, LinearizedError> {
+    let zoh = Model::new(&scenario.model())?.discretize_zoh()?;
+    Ok(zoh.select(&[0], &[0])?)
+}
+
+/// The reduced linearized design model of `scenario` (module docs).
+pub fn linearized_model(scenario: &Scenario) -> Result<LinearizedModel, LinearizedError> {
+    let full = zoh_plant(scenario)?;
+    let order = match scenario.synthesis.order {
+        Some(r) => TruncationOrder::Order(r),
+        None => TruncationOrder::RelativeTolerance(scenario.identification.hsv_tolerance),
+    };
+    let t = lti::balanced_truncation_unstable(&full, order).map_err(|e| match (order, e) {
+        (TruncationOrder::Order(order), lti::LtiError::InvalidParameter { allowed, .. }) => {
+            LinearizedError::Order {
+                order,
+                reason: format!("expected {allowed}"),
+            }
+        }
+        (_, e) => LinearizedError::Lti(e),
+    })?;
+    let unstable_order = t.unstable.nstates();
+    let kept = t.reduced.nstates() - unstable_order;
+    let hsv = &t.hankel_singular_values;
+    Ok(LinearizedModel {
+        full_order: full.nstates(),
+        order: t.reduced.nstates(),
+        unstable_order,
+        kept_hankel_singular_values: hsv[..kept].to_vec(),
+        discarded_hankel_singular_values: hsv[kept..].iter().take(5).copied().collect(),
+        error_bound: t.error_bound,
+        full_limits: performance_limits(&full)?,
+        model: t.reduced,
+        full,
+    })
+}
