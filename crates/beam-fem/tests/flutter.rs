@@ -179,7 +179,10 @@ fn linearized_flutter_model_is_the_simulated_linearization() {
                 .iter()
                 .map(|b| (a.0 - b.0).hypot(a.1 - b.1))
                 .fold(f64::INFINITY, f64::min);
-            assert!(d < 1e-8 * scale, "λ = {lambda}: {a:?} has no match within {d}");
+            assert!(
+                d < 1e-8 * scale,
+                "λ = {lambda}: {a:?} has no match within {d}"
+            );
         }
     }
 }
@@ -197,10 +200,16 @@ fn simulator_flutters_exactly_past_the_linearized_boundary() {
     let mut cfg = common::flutter_workload::flutter_config(20);
     cfg.sampling.substeps = 10;
     let grid: Vec<f64> = (0..=40).map(|i| 5.0 * i as f64).collect();
-    let lc = flutter_analysis(&cfg, &grid).unwrap().critical_lambda.unwrap();
+    let lc = flutter_analysis(&cfg, &grid)
+        .unwrap()
+        .critical_lambda
+        .unwrap();
     let mut dowell = cfg.clone();
     dowell.aero.flutter_model = FlutterModel::Dowell;
-    let ld = flutter_analysis(&dowell, &grid).unwrap().critical_lambda.unwrap();
+    let ld = flutter_analysis(&dowell, &grid)
+        .unwrap()
+        .critical_lambda
+        .unwrap();
     println!("λ_cr linearized {lc}, Dowell {ld}");
     assert!(ld < lc, "{ld} {lc}");
     let growth = |lambda: f64| {

@@ -101,7 +101,10 @@ pub fn performance_limits(g: &StateSpace) -> Result<PerformanceLimits, HinfError
     }
     let mut complementary_bound: f64 = if poles.is_empty() { 0.0 } else { 1.0 };
     for &p in &poles {
-        let v: f64 = zeros.iter().map(|&z| inverse_allpass(z, p)).product::<f64>()
+        let v: f64 = zeros
+            .iter()
+            .map(|&z| inverse_allpass(z, p))
+            .product::<f64>()
             * p.norm().powi(zeros_at_infinity as i32);
         complementary_bound = complementary_bound.max(v);
     }
@@ -144,7 +147,10 @@ mod tests {
     use lti::{SampleTime, TransferFunction};
 
     fn tf(num: Vec<f64>, den: Vec<f64>, t: SampleTime) -> StateSpace {
-        TransferFunction::siso(num, den, t).unwrap().to_ss().unwrap()
+        TransferFunction::siso(num, den, t)
+            .unwrap()
+            .to_ss()
+            .unwrap()
     }
 
     // Reference (published example): the X-29 forward-swept-wing aircraft's pitch axis has an
@@ -187,7 +193,11 @@ mod tests {
     // Reference: analytic. A stable minimum-phase plant has no limit (bounds 1 and 0).
     #[test]
     fn stable_minimum_phase_plant_has_no_limit() {
-        let g = tf(vec![0.5, -0.2], vec![1.0, -0.5, 0.06], SampleTime::Discrete(0.01));
+        let g = tf(
+            vec![0.5, -0.2],
+            vec![1.0, -0.5, 0.06],
+            SampleTime::Discrete(0.01),
+        );
         let l = performance_limits(&g).unwrap();
         assert!(l.unstable_poles.is_empty() && l.nonminimum_phase_zeros.is_empty());
         assert_eq!(l.zeros_at_infinity, 1);

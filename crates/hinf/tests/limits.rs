@@ -9,7 +9,10 @@ use lti::{hinf_norm, Mat, SampleTime, StateSpace, TransferFunction};
 const DT: SampleTime = SampleTime::Discrete(0.001);
 
 fn siso(num: Vec<f64>, den: Vec<f64>) -> StateSpace {
-    TransferFunction::siso(num, den, DT).unwrap().to_ss().unwrap()
+    TransferFunction::siso(num, den, DT)
+        .unwrap()
+        .to_ss()
+        .unwrap()
 }
 
 /// The sensitivity problem as a generalized plant: `y = w + G u`, `z = y`, `u = K y`, so
@@ -84,5 +87,9 @@ fn near_cancelling_nmp_zero_raises_the_bound_and_synthesis_respects_it() {
     assert!(cl.is_stable().unwrap());
     let peak = hinf_norm(&cl, 1e-10).unwrap().value;
     println!("bound {} achieved {peak}", l.sensitivity_bound);
-    assert!(peak >= l.sensitivity_bound * (1.0 - 1e-9), "{peak} < {}", l.sensitivity_bound);
+    assert!(
+        peak >= l.sensitivity_bound * (1.0 - 1e-9),
+        "{peak} < {}",
+        l.sensitivity_bound
+    );
 }

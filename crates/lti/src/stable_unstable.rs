@@ -263,7 +263,14 @@ mod tests {
     #[test]
     fn split_sums_to_the_system_and_separates_the_poles() {
         let sys = system(
-            &[(1.27, 0.9), (0.98, 0.3), (1.05, 0.0), (0.5, 2.0), (-0.7, 0.0), (0.9, 1.4)],
+            &[
+                (1.27, 0.9),
+                (0.98, 0.3),
+                (1.05, 0.0),
+                (0.5, 2.0),
+                (-0.7, 0.0),
+                (0.9, 1.4),
+            ],
             7,
         );
         let split = stable_unstable(&sys).unwrap();
@@ -289,13 +296,23 @@ mod tests {
     #[test]
     fn truncation_keeps_the_unstable_part_and_meets_the_bound() {
         let sys = system(
-            &[(1.27, 0.9), (0.98, 0.3), (0.5, 2.0), (-0.7, 0.0), (0.9, 1.4), (0.2, 0.0)],
+            &[
+                (1.27, 0.9),
+                (0.98, 0.3),
+                (0.5, 2.0),
+                (-0.7, 0.0),
+                (0.9, 1.4),
+                (0.2, 0.0),
+            ],
             11,
         );
         for r in 3..=sys.nstates() {
             let t = balanced_truncation_unstable(&sys, TruncationOrder::Order(r)).unwrap();
             assert_eq!(t.reduced.nstates(), r);
-            let unstable: Vec<f64> = poles_of(&t.reduced).into_iter().filter(|m| *m >= 1.0).collect();
+            let unstable: Vec<f64> = poles_of(&t.reduced)
+                .into_iter()
+                .filter(|m| *m >= 1.0)
+                .collect();
             assert_eq!(unstable.len(), 2);
             assert!((unstable[0] - 1.27).abs() < 1e-10);
             let neg = StateSpace::new(
@@ -309,14 +326,24 @@ mod tests {
             // Remove the (identical) unstable parts before measuring: G_s − G_{s,r}.
             let gs = stable_unstable(&sys).unwrap().stable;
             let grs = stable_unstable(&neg).unwrap().stable;
-            let err = hinf_norm(&parallel(&gs, &grs).unwrap(), 1e-9).unwrap().value;
-            assert!(err <= t.error_bound * (1.0 + 1e-6) + 1e-10, "r = {r}: {err} > {}", t.error_bound);
+            let err = hinf_norm(&parallel(&gs, &grs).unwrap(), 1e-9)
+                .unwrap()
+                .value;
+            assert!(
+                err <= t.error_bound * (1.0 + 1e-6) + 1e-10,
+                "r = {r}: {err} > {}",
+                t.error_bound
+            );
         }
         let e = balanced_truncation_unstable(&sys, TruncationOrder::Order(1)).unwrap_err();
         assert!(e.to_string().contains("unstable poles"), "{e}");
-        let tol = balanced_truncation_unstable(&sys, TruncationOrder::RelativeTolerance(1e-2))
-            .unwrap();
-        let kept = tol.hankel_singular_values.iter().filter(|s| **s > 1e-2 * tol.hankel_singular_values[0]).count();
+        let tol =
+            balanced_truncation_unstable(&sys, TruncationOrder::RelativeTolerance(1e-2)).unwrap();
+        let kept = tol
+            .hankel_singular_values
+            .iter()
+            .filter(|s| **s > 1e-2 * tol.hankel_singular_values[0])
+            .count();
         assert_eq!(tol.reduced.nstates(), 2 + kept);
     }
 }

@@ -180,12 +180,16 @@ pub fn closed_loop_flutter(
     k: &StateSpace,
     lambdas: &[f64],
 ) -> Result<ClosedLoopFlutter, ClosedLoopFlutterError> {
-    let design_lambda = scenario.aero.lambda.ok_or_else(|| ClosedLoopFlutterError::Invalid {
-        name: "aero.lambda".into(),
-        value: "none".into(),
-        allowed: "the closed-loop flutter analysis sweeps Dowell's λ: give aero.lambda, aero.mu"
-            .into(),
-    })?;
+    let design_lambda = scenario
+        .aero
+        .lambda
+        .ok_or_else(|| ClosedLoopFlutterError::Invalid {
+            name: "aero.lambda".into(),
+            value: "none".into(),
+            allowed:
+                "the closed-loop flutter analysis sweeps Dowell's λ: give aero.lambda, aero.mu"
+                    .into(),
+        })?;
     if !scenario.aero.enabled {
         return Err(ClosedLoopFlutterError::Invalid {
             name: "aero.enabled".into(),
@@ -220,7 +224,10 @@ pub fn closed_loop_flutter(
         let outside = if upward {
             trace.iter().find(|p| p.lambda > design_lambda && !ok(p))
         } else {
-            trace.iter().rev().find(|p| p.lambda < design_lambda && !ok(p))
+            trace
+                .iter()
+                .rev()
+                .find(|p| p.lambda < design_lambda && !ok(p))
         };
         let Some(out) = outside else { return Ok(None) };
         let (mut inside, mut outside) = (design_lambda, out.lambda);

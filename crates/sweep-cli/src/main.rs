@@ -195,7 +195,10 @@ fn print_limits(what: &str, l: &hinf::PerformanceLimits) {
     };
     println!("limits of the {what}:");
     println!("  unstable poles        {}", list(&l.unstable_poles));
-    println!("  non-min.-phase zeros  {}", list(&l.nonminimum_phase_zeros));
+    println!(
+        "  non-min.-phase zeros  {}",
+        list(&l.nonminimum_phase_zeros)
+    );
     println!(
         "  no controller achieves ||S||_inf < {:.4} or ||T||_inf < {:.4}",
         l.sensitivity_bound, l.complementary_bound
@@ -287,12 +290,20 @@ fn run(cli: Cli) -> Result<()> {
             if common.json {
                 return print_json(&both);
             }
-            let opt = |x: Option<f64>| x.map_or("none on the grid".to_string(), |v| format!("{v:.4}"));
+            let opt =
+                |x: Option<f64>| x.map_or("none on the grid".to_string(), |v| format!("{v:.4}"));
             println!("closed-loop flutter (ZOH linearized FEM + discrete controller)");
-            println!("open-loop critical lambda        {}", opt(open.critical_lambda));
+            println!(
+                "open-loop critical lambda        {}",
+                opt(open.critical_lambda)
+            );
             println!(
                 "closed loop at lambda = {design}: {}",
-                if closed.stable_at_design { "stable" } else { "UNSTABLE" }
+                if closed.stable_at_design {
+                    "stable"
+                } else {
+                    "UNSTABLE"
+                }
             );
             println!(
                 "closed-loop stable interval      ({}, {})",
@@ -446,7 +457,11 @@ fn run(cli: Cli) -> Result<()> {
             }
             let (source, reduction, report) = if linearized {
                 let (m, d) = design::design_linearized(&scenario)?;
-                ("linearized FEM, balanced truncation".to_string(), Some(m), d)
+                (
+                    "linearized FEM, balanced truncation".to_string(),
+                    Some(m),
+                    d,
+                )
             } else {
                 let id = match &saved {
                     Some(path) => identification::read_report(path, &scenario)?,

@@ -5,8 +5,8 @@ use super::outcome::{run_all, Job, Outcome};
 use super::{fmt_opt, timed, with, CaseResults, Figure, Reading};
 use crate::closed_loop_flutter::{closed_loop_flutter, ClosedLoopFlutter};
 use crate::design::{design, design_linearized, DesignReport};
-use crate::structural::{suppression, Suppression};
 use crate::identification::{identify, IdentificationReport};
+use crate::structural::{suppression, Suppression};
 use crate::Scenario;
 use hinf::weights::Weight;
 use serde::Serialize;
@@ -152,7 +152,8 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         "model-based design (ZOH linearized FEM, balanced truncation, synthesis)",
         || design_linearized(&scenario).map_err(|e| e.to_string()),
     );
-    let cl_id_scenario = Scenario::load("flutter", &with(overrides, &closed_loop_identification()))?;
+    let cl_id_scenario =
+        Scenario::load("flutter", &with(overrides, &closed_loop_identification()))?;
     let cl_id = timed(
         &mut times,
         "closed-loop identification (controller from the linearized model) and synthesis",
