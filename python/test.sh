@@ -18,7 +18,9 @@ python3 -m venv "$tmp/venv"
 # shellcheck disable=SC1091
 source "$tmp/venv/bin/activate"
 python -m pip install --quiet --upgrade pip
-python -m pip install --quiet "maturin>=1.5,<2" pytest numpy matplotlib
+# patchelf: maturin copies the system OpenBLAS/gfortran shared libraries into the wheel
+# (auditwheel-style repair), which needs it.
+python -m pip install --quiet "maturin>=1.5,<2" patchelf pytest numpy matplotlib
 
 echo "== python: the CLI the tests compare against (cargo build --release -p sweep-cli)"
 (cd "$root" && cargo build --quiet --release -p sweep-cli)
@@ -26,7 +28,9 @@ export AEROCTL_CLI="$CARGO_TARGET_DIR/release/aeroctl"
 
 echo "== python: build and install the wheel"
 maturin build --quiet --release -m "$here/Cargo.toml" -o "$tmp/wheels"
-python -m pip install --quiet "$tmp"/wheels/aeroctl-*.whl
+# The dask extra (pinned range in pyproject.toml) for tests/test_dask.py, parquet for its Parquet test.
+wheel="$(ls "$tmp"/wheels/aeroctl-*.whl)"
+python -m pip install --quiet "$wheel[dask,parquet]"
 
 echo "== python: pytest"
 # Run from the tests folder so `import aeroctl` is the installed wheel, not the source tree.

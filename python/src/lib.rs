@@ -9,12 +9,16 @@
 
 mod convert;
 mod errors;
+mod overrides;
+mod sweep;
 
 use convert::{array1, count, json, matrices, option, state_space, Matrices};
 use errors::detached;
 use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
-use sweep_cli::{design as design_stage, identification, reproduce as repro, structural};
+use sweep_cli::{
+    controller, design as design_stage, identification, reproduce as repro, structural,
+};
 use sweep_cli::{sweep as sweep_stage, Scenario};
 
 fn load(case: &str, overrides: &[String]) -> PyResult<Scenario> {
@@ -167,7 +171,7 @@ fn design<'py>(
 /// `hinf::hinfsyn` on a plant `(A, B, C, D, dt)`: `(summary JSON, controller, closed loop)`.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-#[pyo3(signature = (a, b, c, d, dt, nmeas, ncon, method="riccati", rel_tol=1e-6, design_margin=0.0))]
+#[pyo3(signature = (a, b, c, d, dt, nmeas, ncon, method="riccati", rel_tol=1e-6, design_margin=0.0, regularization="auto"))]
 fn hinfsyn<'py>(
     py: Python<'py>,
     a: PyReadonlyArray2<'py, f64>,
@@ -180,12 +184,16 @@ fn hinfsyn<'py>(
     method: &str,
     rel_tol: f64,
     design_margin: f64,
+    regularization: &str,
 ) -> PyResult<(String, Matrices<'py>, Matrices<'py>)> {
     let plant = state_space(&a, &b, &c, &d, dt)?;
     let nmeas = count("nmeas", nmeas, 1)?;
     let ncon = count("ncon", ncon, 1)?;
     let opts = hinf::HinfsynOptions {
         method: option("method", method, "riccati or lmi")?,
+        regularization: regularization
+            .parse()
+            .map_err(|e: hinf::HinfError| errors::input(e.to_string()))?,
         rel_tol,
         design_margin,
         ..Default::default()
@@ -200,12 +208,63 @@ fn hinfsyn<'py>(
         "iterations": r.iterations,
         "method": r.method,
         "preprocessing": r.preprocessing,
+        "route": r.route,
+        "gamma_unregularized": r.gamma_unregularized,
+        "gamma_lower_bound": r.gamma_lower_bound,
     });
     Ok((
         json(&summary)?,
         matrices(py, &r.controller),
         matrices(py, &r.closed_loop),
     ))
+}
+
+/// Read a controller file (`aeroctl design --out`): the matrices, `dt` and the metadata
+/// `(gamma, method, interconnection)`, by the same reader as `aeroctl simulate --controller`.
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn controller_read<'py>(
+    py: Python<'py>,
+    path: std::path::PathBuf,
+) -> PyResult<(
+    Matrices<'py>,
+    f64,
+    Option<f64>,
+    Option<String>,
+    Option<String>,
+)> {
+    let (k, info) = controller::read(&path).map_err(errors::input)?;
+    Ok((
+        matrices(py, &k),
+        k.dt(),
+        info.gamma,
+        info.method,
+        info.interconnection,
+    ))
+}
+
+/// Write a controller file (the layout `aeroctl design --out` writes).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (path, a, b, c, d, dt, gamma=None, method=None, interconnection=None))]
+fn controller_write<'py>(
+    path: std::path::PathBuf,
+    a: PyReadonlyArray2<'py, f64>,
+    b: PyReadonlyArray2<'py, f64>,
+    c: PyReadonlyArray2<'py, f64>,
+    d: PyReadonlyArray2<'py, f64>,
+    dt: f64,
+    gamma: Option<f64>,
+    method: Option<String>,
+    interconnection: Option<String>,
+) -> PyResult<()> {
+    let k = state_space(&a, &b, &c, &d, dt)?;
+    let info = controller::ControllerInfo {
+        gamma,
+        method,
+        interconnection,
+    };
+    controller::write(&path, &k, info).map_err(errors::input)
 }
 
 /// `aeroctl arx --json` on arrays: the ARX order sweep `min_order..=max_order` and the selection.
@@ -257,18 +316,19 @@ fn reproduce(
     let which: repro::Case = case.parse().map_err(errors::scenario)?;
     detached(py, || {
         let r = repro::reproduce(which, &overrides).map_err(errors::scenario)?;
-        repro::write(&r, &out_dir).map_err(|e| {
-            pyo3::exceptions::PyOSError::new_err(format!("{}: {e}", out_dir.display()))
-        })?;
+        // The error names the file that could not be written.
+        repro::write(&r, &out_dir)
+            .map_err(|e| pyo3::exceptions::PyOSError::new_err(e.to_string()))?;
         json(&r)
     })
 }
 
-/// `aeroctl sweep`: runs (or resumes) the grid into the JSON-lines file `out`; returns
-/// `(cases run now, cases skipped)`.
+/// `aeroctl sweep`: runs (or resumes) the grid into the JSON-lines file `out` on `jobs` rayon
+/// threads; returns `(cases run now, cases skipped, repair note or None)`.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-fn sweep(
+#[pyo3(signature = (case, overrides, grid, stage, jobs, max_cases, out, yes=false))]
+fn sweep_rayon(
     py: Python<'_>,
     case: &str,
     overrides: Vec<String>,
@@ -277,8 +337,9 @@ fn sweep(
     jobs: i64,
     max_cases: i64,
     out: std::path::PathBuf,
-) -> PyResult<(usize, usize)> {
-    let opts_stage: sweep_stage::Stage = option("stage", stage, "pipeline, identify or simulate")?;
+    yes: bool,
+) -> PyResult<(usize, usize, Option<String>)> {
+    let opts_stage: sweep_stage::Stage = option("stage", stage, "simulate, identify or pipeline")?;
     let jobs = count("jobs", jobs, 1)?;
     let max_cases = count("max_cases", max_cases, 1)?;
     detached(py, || {
@@ -289,16 +350,69 @@ fn sweep(
             stage: opts_stage,
             jobs,
             max_cases,
-            yes: false,
+            yes,
             progress: false,
         };
-        sweep_stage::run_sweep(&opts, &out).map_err(|e| match e {
-            sweep_stage::SweepError::Io { .. } => {
-                pyo3::exceptions::PyOSError::new_err(e.to_string())
-            }
-            _ => errors::scenario(e),
-        })
+        let s = sweep_stage::run_sweep(&opts, &out).map_err(errors::sweep)?;
+        Ok((s.ran, s.skipped, s.resume.repair_note(&out)))
     })
+}
+
+/// One plant `(A, B, C, D)` as numpy arrays.
+type PlantArrays<'py> = (
+    PyReadonlyArray2<'py, f64>,
+    PyReadonlyArray2<'py, f64>,
+    PyReadonlyArray2<'py, f64>,
+    PyReadonlyArray2<'py, f64>,
+);
+
+/// `hinf::hinfstruct` on plants `[(A, B, C, D), …]` sharing `dt`, `nmeas`, `ncon`:
+/// `(summary JSON, controller)`.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (plants, dt, nmeas, ncon, order, random_starts=3, seed=0, reduced_starts=true, max_iterations=500))]
+fn hinfstruct<'py>(
+    py: Python<'py>,
+    plants: Vec<PlantArrays<'py>>,
+    dt: f64,
+    nmeas: i64,
+    ncon: i64,
+    order: i64,
+    random_starts: i64,
+    seed: u64,
+    reduced_starts: bool,
+    max_iterations: i64,
+) -> PyResult<(String, Matrices<'py>)> {
+    let nmeas = count("nmeas", nmeas, 1)?;
+    let ncon = count("ncon", ncon, 1)?;
+    let order = count("order", order, 0)?;
+    let plants = plants
+        .iter()
+        .map(|(a, b, c, d)| {
+            let sys = state_space(a, b, c, d, dt)?;
+            hinf::GeneralizedPlant::new(sys, nmeas, ncon).map_err(errors::hinf)
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let opts = hinf::HinfstructOptions {
+        random_starts: count("random_starts", random_starts, 0)?,
+        seed,
+        reduced_starts,
+        max_iterations: count("max_iterations", max_iterations, 1)?,
+        ..Default::default()
+    };
+    let r = detached(py, || {
+        hinf::hinfstruct(&plants, order, &opts).map_err(errors::hinf)
+    })?;
+    let summary = serde_json::json!({
+        "gamma": r.gamma,
+        "plants": r.plants,
+        "winning_start": r.winning_start,
+        "starts": r.starts,
+        "iterations": r.iterations,
+        "optimality": r.optimality,
+        "notes": r.notes,
+    });
+    Ok((json(&summary)?, matrices(py, &r.controller)))
 }
 
 /// Panics on purpose, so that the tests can check a Rust panic arrives as `InternalError`.
@@ -323,9 +437,17 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(identify, m)?)?;
     m.add_function(wrap_pyfunction!(design, m)?)?;
     m.add_function(wrap_pyfunction!(hinfsyn, m)?)?;
+    m.add_function(wrap_pyfunction!(controller_read, m)?)?;
+    m.add_function(wrap_pyfunction!(controller_write, m)?)?;
+    m.add_function(wrap_pyfunction!(hinfstruct, m)?)?;
     m.add_function(wrap_pyfunction!(arx, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_rayon, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::run_case, m)?)?;
+    m.add_function(wrap_pyfunction!(overrides::override_spec, m)?)?;
+    m.add_function(wrap_pyfunction!(overrides::grid_spec, m)?)?;
+    m.add_class::<sweep::PySweepPlan>()?;
+    m.add_class::<sweep::PySweepFile>()?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     Ok(())
 }

@@ -317,10 +317,32 @@ pub(crate) fn in_range(
     if value.is_finite() && value >= lo && value <= hi {
         Ok(())
     } else {
+        // An unbounded side prints as an inequality, not as a 309-digit f64::MAX.
+        let interval = if hi >= f64::MAX {
+            format!("a finite number >= {lo}")
+        } else {
+            format!("[{lo}, {hi}]")
+        };
         Err(FemError::InvalidParameter {
             name: name.to_string(),
             value: value.to_string(),
-            allowed: format!("[{lo}, {hi}] {unit}").trim_end().to_string(),
+            allowed: format!("{interval} {unit}").trim_end().to_string(),
+        })
+    }
+}
+
+/// A point load or measurement location on the beam, `x ∈ (0, L]`: at the clamp `x = 0` the
+/// Hermite shape functions vanish, so an actuator there does nothing and a sensor reads 0.
+fn on_beam(name: &str, value: f64, length: f64) -> Result<(), FemError> {
+    if value.is_finite() && value > 0.0 && value <= length {
+        Ok(())
+    } else {
+        Err(FemError::InvalidParameter {
+            name: name.to_string(),
+            value: value.to_string(),
+            allowed: format!(
+                "(0, {length}] m, i.e. on the beam past the clamp at x = 0 (beam.length = {length} m)"
+            ),
         })
     }
 }
@@ -359,6 +381,31 @@ impl BeamConfig {
             });
         }
         positive("beam.penalty_scale", self.penalty_scale, "")?;
+        // Each value may be finite and the model still not representable: the element
+        // stiffness D/h³ and mass m·h (h = L/N_e) must be normal doubles, or the assembled
+        // matrices are inf or 0 and the first factorization fails without naming a key.
+        let h = self.length / self.elements as f64;
+        let d = self.bending_stiffness();
+        let scales = [
+            d,
+            self.mass_per_length(),
+            d / h.powi(3),
+            self.mass_per_length() * h,
+        ];
+        if !scales.iter().all(|x| x.is_normal() && *x > 0.0) {
+            return Err(FemError::InvalidParameter {
+                name: "beam.length, beam.thickness, beam.youngs_modulus, beam.density".into(),
+                value: format!(
+                    "{}, {}, {}, {} (with beam.elements = {})",
+                    self.length, self.thickness, self.youngs_modulus, self.density, self.elements
+                ),
+                allowed: format!(
+                    "values whose element stiffness D/h^3 = {:e} and mass m h = {:e} are finite \
+                     and nonzero in double precision",
+                    scales[2], scales[3]
+                ),
+            });
+        }
         if let Stretching::Coefficient(c) = self.stretching {
             in_range("beam.stretching", c, 0.0, f64::MAX, "N/m")?;
         }
@@ -423,18 +470,35 @@ impl AeroConfig {
                 positive("aero.a_inf", a, "m/s")?;
             }
             _ => {
+                let show = |v: Option<f64>| v.map_or("unset".to_string(), |x| x.to_string());
                 return Err(FemError::InvalidParameter {
-                    name: "aero".into(),
+                    name: "aero.lambda, aero.mu, aero.p_inf, aero.a_inf".into(),
                     value: format!(
-                        "lambda={:?}, mu={:?}, p_inf={:?}, a_inf={:?}",
-                        self.lambda, self.mu, self.p_inf, self.a_inf
+                        "{}, {}, {}, {}",
+                        show(self.lambda),
+                        show(self.mu),
+                        show(self.p_inf),
+                        show(self.a_inf)
                     ),
                     allowed: "either (lambda, mu) or (p_inf, a_inf), not both and not neither"
                         .into(),
-                })
+                });
             }
         }
         Ok(())
+    }
+}
+
+impl SimulationConfig {
+    pub fn validate(&self) -> Result<(), FemError> {
+        if self.samples == 0 {
+            return Err(FemError::InvalidParameter {
+                name: "simulation.samples".into(),
+                value: "0".into(),
+                allowed: "an integer >= 1".into(),
+            });
+        }
+        finite("simulation.initial_impulse", self.initial_impulse)
     }
 }
 
@@ -457,8 +521,8 @@ impl ModelConfig {
         finite("disturbance.amplitude", d.amplitude)?;
         finite("disturbance.omega_per_sample", d.omega_per_sample)?;
         finite("disturbance.scale", d.scale)?;
-        in_range("actuator.location", self.actuator.location, 0.0, l, "m")?;
-        in_range("sensor.location", self.sensor.location, 0.0, l, "m")?;
+        on_beam("actuator.location", self.actuator.location, l)?;
+        on_beam("sensor.location", self.sensor.location, l)?;
         positive("sampling.dt", self.sampling.dt, "s")?;
         if self.sampling.substeps == 0 {
             return Err(FemError::InvalidParameter {

@@ -10,12 +10,16 @@
 //!
 //! * [`hinfsyn()`] — γ-iteration on the discrete two-Riccati solution (Green & Limebeer; the
 //!   SB10DD route, [`discrete_riccati`]), every accepted γ verified on the closed loop;
-//!   continuous plants through the bilinear map; singular problems by the exact one-sample
-//!   shift ([`regularize`]); `method = lmi` with the `sdp` feature.
+//!   continuous plants through the bilinear map; singular problems always solved by
+//!   [`Regularization::Auto`] (the exact one-sample shift of [`regularize`], else a verified
+//!   ε-series, else the LMI; [`hinfsyn`](mod@hinfsyn)); `method = lmi` with the `sdp`
+//!   feature (on by default in the `aeroctl` CLI and the Python wheel). The problem setup
+//!   both solvers share is [`problem`], the Riccati γ search [`gamma_search`].
 //! * [`h2syn()`] — H2: discrete (SB10ED route) and continuous (two CAREs, DGKF).
 //! * `lmi` (feature `sdp`) — H∞, H2 and mixed H2/H∞ LMIs with Clarabel.
 //! * [`weighted`], [`paper_literal`], [`augw`] — generalized plants from `G` and weights
 //!   ([`Weight`]: discrete in `q` as the paper writes them, or continuous + c2d).
+//! * [`hinfstruct()`] — fixed-order, multi-model H∞ (HIFOO's nonsmooth BFGS, [`fixed_order`]).
 //! * [`reduce_controller`] — balanced truncation with the closed-loop effect.
 //! * [`performance_limits`] — unstable poles, non-minimum-phase zeros and the Blaschke-product
 //!   lower bounds on ‖S‖∞, ‖T‖∞ that no controller can beat ([`limits`]).
@@ -41,7 +45,9 @@ extern crate self as hinf;
 pub mod assumptions;
 pub mod balance;
 pub mod discrete_riccati;
+pub mod fixed_order;
 pub mod full_information;
+pub mod gamma_search;
 pub mod h2syn;
 pub mod hinfsyn;
 pub mod interconnect;
@@ -50,14 +56,18 @@ pub mod limits;
 pub mod lmi;
 pub mod plant;
 pub mod plant_file;
+pub mod problem;
 pub mod reduction;
 pub mod regularize;
 pub mod weights;
 
 pub use error::HinfError;
+pub use fixed_order::{hinfstruct, hinfstruct_from, HinfstructOptions, HinfstructResult};
 pub use h2syn::{h2syn, H2synResult};
-pub use hinfsyn::{hinfsyn, HinfsynOptions, HinfsynResult, Method, Regularization};
-pub use interconnect::{augw, implemented_controller, paper_literal, weighted, Interconnection};
+pub use hinfsyn::{hinfsyn, HinfsynOptions, HinfsynResult, Method, Regularization, Route};
+pub use interconnect::{
+    augw, implemented_controller, paper_literal, sensitivity, weighted, Interconnection,
+};
 pub use limits::{performance_limits, PerformanceLimits};
 pub use plant::{GeneralizedPlant, PlantBlocks};
 pub use plant_file::{hinfsyn_from_json, PlantFile};

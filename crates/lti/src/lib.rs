@@ -23,6 +23,7 @@
 //! | balanced truncation, Gramians, Hankel singular values | [`balanced_truncation`], [`gramians`], [`hankel_singular_values`] |
 //! | additive stable/unstable split $G = G_s + G_u$, truncation of unstable systems | [`stable_unstable`], [`balanced_truncation_unstable`] |
 //! | simulation | [`lsim`], [`lsim_zoh`], [`impulse`], [`step`] |
+//! | the JSON file of a system (plants, controllers) | [`StateSpaceFile`] |
 //!
 //! The DARE solved by [`dare`] is
 //! $$X = A^\top X A - (A^\top X B + S)(R + B^\top X B)^{-1}(B^\top X A + S^\top) + Q,$$
@@ -84,6 +85,7 @@ mod schur;
 mod simulate;
 mod stable_unstable;
 mod state_space;
+mod state_space_file;
 mod transfer_function;
 mod zeros;
 
@@ -107,6 +109,7 @@ pub use stable_unstable::{
     UnstableTruncation,
 };
 pub use state_space::{SampleTime, StateSpace};
+pub use state_space_file::{NoMetadata, SignalNames, StateSpaceFile};
 pub use transfer_function::TransferFunction;
 
 /// Run faer's dense kernels on the calling thread (`faer::Par::Seq`) for the whole process.

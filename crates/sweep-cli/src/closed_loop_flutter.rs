@@ -19,7 +19,7 @@
 //! robust flutter speed (Theis & Seiler's definition) is where the margins first fall below
 //! 6 dB or 45° on the way out of the stable interval.
 
-use crate::design::sensitivity;
+use crate::design::loop_sensitivity;
 use crate::linearized::{zoh_plant, LinearizedError};
 use crate::Scenario;
 use lti::StateSpace;
@@ -102,7 +102,7 @@ fn point(
 ) -> Result<ClosedLoopPoint, ClosedLoopFlutterError> {
     let s = at_lambda(scenario, lambda)?;
     let g = zoh_plant(&s)?;
-    let cl = sensitivity(&g, k).map_err(crate::design::DesignError::from)?;
+    let cl = loop_sensitivity(&g, k).map_err(crate::design::DesignError::from)?;
     let closed_loop_radius = radius(&cl)?;
     let dt = g.dt();
     let mut eigenvalues: Vec<(f64, f64)> = cl
@@ -135,7 +135,7 @@ fn point(
 
 /// Symmetric disk margin α = 1/‖S − ½‖∞ of the loop `u = K y` on `g` (0 when unstable).
 pub fn disk_margin(g: &StateSpace, k: &StateSpace) -> Result<f64, ClosedLoopFlutterError> {
-    let s = sensitivity(g, k).map_err(crate::design::DesignError::from)?;
+    let s = loop_sensitivity(g, k).map_err(crate::design::DesignError::from)?;
     if !s.is_stable()? {
         return Ok(0.0);
     }

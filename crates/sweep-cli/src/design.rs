@@ -2,44 +2,47 @@
 //! selected order, the frequency weights `W_y`, `W_u`, the generalized plant (interconnection
 //! option) and the discrete H∞ controller from `hinf`.
 
+pub use crate::config::{SynthesisConfig, SynthesisMethod};
 use crate::identification::IdentificationReport;
-use crate::Scenario;
-use hinf::interconnect::{implemented_controller, paper_literal, weighted, Interconnection};
-use hinf::weights::Weight;
-use hinf::{HinfsynOptions, Method};
+use crate::{Scenario, ScenarioError};
+use hinf::interconnect::{
+    implemented_controller, paper_literal, sensitivity, weighted, Interconnection,
+};
+use hinf::{HinfsynOptions, Method, Route};
 use lti::StateSpace;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
-/// `[synthesis]`: weights, interconnection and γ search.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SynthesisConfig {
-    /// `weighted` (default, DESIGN.md) or `paper-literal` (eq. tildeGzw_aug).
-    pub interconnection: Interconnection,
-    /// Output weight (§IV.A: `(7.75q − 7.75)/(q² − 0.99q + 0.98)`).
-    pub w_y: Weight,
-    /// Input weight (§IV.A: `1/(q + 0.01)`).
-    pub w_u: Weight,
-    pub method: Method,
-    /// Design at `(1 + δ) γ_opt`: 1 % keeps the controller well conditioned and is the
-    /// "near-optimal" controller of the end-to-end test.
-    pub design_margin: f64,
-    /// Relative tolerance of the γ bisection (hinfsyn's default 1e-6).
-    pub rel_tol: f64,
-    /// Use this model order instead of the selected one.
-    pub order: Option<usize>,
-}
+impl SynthesisConfig {
+    /// Check `[synthesis]` at scenario load, before any stage runs: both weights (coefficients,
+    /// and a realization at the loop's sample time `dt`), the γ-search options under their
+    /// scenario keys. Cross-key rules with `[identification]` are in `Scenario::validate`.
+    pub fn validate(&self, dt: f64) -> Result<(), ScenarioError> {
+        for (key, w) in [("synthesis.w_y", &self.w_y), ("synthesis.w_u", &self.w_u)] {
+            w.validate(key)
+                .map_err(|e| ScenarioError::from_option(e, ""))?;
+            w.to_ss(lti::SampleTime::Discrete(dt))
+                .map_err(|e| ScenarioError::Key {
+                    path: key.into(),
+                    message: format!("cannot be realized at sampling.dt = {dt} s: {e}"),
+                })?;
+        }
+        self.hinfsyn_options()
+            .validate()
+            .map_err(|e| ScenarioError::from_option(e, "synthesis."))
+    }
 
-impl Default for SynthesisConfig {
-    fn default() -> Self {
-        Self {
-            interconnection: Interconnection::Weighted,
-            w_y: Weight::paper_wy(),
-            w_u: Weight::paper_wu(),
-            method: Method::Riccati,
-            design_margin: 0.01,
-            rel_tol: 1e-6,
-            order: None,
+    /// The γ-search options this section sets.
+    pub fn hinfsyn_options(&self) -> HinfsynOptions {
+        HinfsynOptions {
+            method: if self.method == SynthesisMethod::Lmi {
+                Method::Lmi
+            } else {
+                Method::Riccati
+            },
+            regularization: self.regularization,
+            rel_tol: self.rel_tol,
+            design_margin: self.design_margin,
+            ..Default::default()
         }
     }
 }
@@ -52,10 +55,18 @@ pub enum DesignError {
     MissingOrder { order: usize, available: String },
     #[error(transparent)]
     Sysid(#[from] sysid::SysidError),
+    #[error("design model for {key} = {value}: {message}")]
+    RobustModel {
+        key: String,
+        value: String,
+        message: String,
+    },
     #[error(transparent)]
     Hinf(#[from] hinf::HinfError),
     #[error(transparent)]
     Linearized(#[from] crate::linearized::LinearizedError),
+    #[error(transparent)]
+    Resources(#[from] crate::resources::ResourceError),
 }
 
 /// The designed controller and how it came about.
@@ -63,7 +74,7 @@ pub enum DesignError {
 pub struct DesignReport {
     pub model_order: usize,
     pub interconnection: Interconnection,
-    pub method: Method,
+    pub method: SynthesisMethod,
     /// γ the controller was built at, `(1 + δ) γ_opt`.
     pub gamma: f64,
     /// `(lo, hi]` bracket of γ_opt from the bisection.
@@ -72,6 +83,9 @@ pub struct DesignReport {
     pub closed_loop_norm: f64,
     pub iterations: usize,
     pub preprocessing: Vec<String>,
+    /// Which path solved the (singular) problem (full-order methods only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub route: Option<Route>,
     /// States of the implemented controller.
     pub controller_order: usize,
     /// Unstable poles, non-minimum-phase zeros of the design model and the lower bounds they
@@ -81,10 +95,87 @@ pub struct DesignReport {
     /// stabilize it), beside the bounds.
     pub sensitivity_peak: f64,
     pub complementary_peak: f64,
+    /// The fixed-order search (`method = "fixed-order"`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fixed_order: Option<FixedOrderReport>,
     #[serde(skip)]
     pub controller: StateSpace,
     #[serde(skip)]
     pub model: StateSpace,
+}
+
+/// One design model of a fixed-order design and its verified closed loop.
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignModel {
+    /// `key = value` of `synthesis.robust_over` (empty for the scenario's own model).
+    pub setting: String,
+    pub model_order: usize,
+    #[serde(flatten)]
+    pub closed_loop: hinf::fixed_order::PlantResult,
+}
+
+/// What `hinf::hinfstruct` reported.
+#[derive(Debug, Clone, Serialize)]
+pub struct FixedOrderReport {
+    pub models: Vec<DesignModel>,
+    pub winning_start: String,
+    pub starts: Vec<hinf::fixed_order::StartReport>,
+    pub optimality: f64,
+    pub notes: Vec<String>,
+}
+
+/// `synthesis.robust_over` checked against the scenario: one key, at least two values, each
+/// giving a valid scenario. Errors name the key.
+pub fn validate_robust_over(scenario: &Scenario) -> Result<(), crate::ScenarioError> {
+    robust_scenarios(scenario).map(|_| ())
+}
+
+/// The scenarios of the design models: one per value of `synthesis.robust_over`, or the
+/// scenario itself when it is empty.
+pub fn robust_scenarios(
+    scenario: &Scenario,
+) -> Result<Vec<(String, Scenario)>, crate::ScenarioError> {
+    let ro = &scenario.synthesis.robust_over;
+    let key_err = |message: String| crate::ScenarioError::Key {
+        path: "synthesis.robust_over".into(),
+        message,
+    };
+    if ro.is_empty() {
+        return Ok(vec![(String::new(), scenario.clone())]);
+    }
+    if scenario.synthesis.method != SynthesisMethod::FixedOrder {
+        return Err(key_err(
+            "needs synthesis.method = \"fixed-order\" (a full-order design has one model)".into(),
+        ));
+    }
+    if ro.len() != 1 {
+        return Err(key_err(format!(
+            "{} keys given ({}): expected exactly one scenario key",
+            ro.len(),
+            ro.keys().cloned().collect::<Vec<_>>().join(", ")
+        )));
+    }
+    let (key, values) = ro.iter().next().expect("one key");
+    if key.starts_with("synthesis.") {
+        return Err(key_err(format!(
+            "key {key}: a synthesis option cannot vary between design models"
+        )));
+    }
+    if values.len() < 2 {
+        return Err(key_err(format!(
+            "key {key} has {} value(s): expected at least two (one design model per value)",
+            values.len()
+        )));
+    }
+    values
+        .iter()
+        .map(|v| {
+            let s = scenario
+                .with_value(key, v.clone())
+                .map_err(|e| key_err(format!("key {key} = {v}: {e}")))?;
+            Ok((format!("{key} = {v}"), s))
+        })
+        .collect()
 }
 
 /// Design the controller for the identified model.
@@ -92,6 +183,7 @@ pub fn design(
     scenario: &Scenario,
     identification: &IdentificationReport,
 ) -> Result<DesignReport, DesignError> {
+    crate::resources::design(scenario).check(&crate::resources::Limits::machine())?;
     let syn = &scenario.synthesis;
     let order = syn.order.unwrap_or(identification.selection.order);
     let fit = identification
@@ -130,19 +222,14 @@ pub fn design_for_model(
     let syn = &scenario.synthesis;
     let wy = syn.w_y.to_ss(g.sample_time)?;
     let wu = syn.w_u.to_ss(g.sample_time)?;
-    let plant = match syn.interconnection {
-        Interconnection::Weighted => weighted(&g, &wy, &wu)?,
-        Interconnection::PaperLiteral => paper_literal(&g, &wy, &wu)?,
-    };
-    let opts = HinfsynOptions {
-        method: syn.method,
-        rel_tol: syn.rel_tol,
-        design_margin: syn.design_margin,
-        ..Default::default()
-    };
-    let result = hinf::hinfsyn(&plant.sys, 1, 1, &opts)?;
+    let build = |g: &StateSpace| generalized_plant(scenario, g);
+    let plant = build(&g)?;
+    if syn.method == SynthesisMethod::FixedOrder {
+        return design_fixed_order(scenario, order, g, plant, &build, &wy, &wu);
+    }
+    let result = hinf::hinfsyn(&plant.sys, 1, 1, &syn.hinfsyn_options())?;
     let controller = match syn.interconnection {
-        Interconnection::Weighted => result.controller.clone(),
+        Interconnection::Weighted | Interconnection::Sensitivity => result.controller.clone(),
         Interconnection::PaperLiteral => implemented_controller(&result.controller, &wy, &wu)?,
     };
     let limits = hinf::performance_limits(&g)?;
@@ -156,10 +243,119 @@ pub fn design_for_model(
         closed_loop_norm: result.closed_loop_norm,
         iterations: result.iterations,
         preprocessing: result.preprocessing.clone(),
+        route: Some(result.route),
         controller_order: controller.nstates(),
         limits,
         sensitivity_peak,
         complementary_peak,
+        fixed_order: None,
+        controller,
+        model: g,
+    })
+}
+
+/// The generalized plants of the design models `settings` ([`robust_scenarios`]), each
+/// identified as its scenario configures, at model order `order`, in parallel.
+pub fn design_models(
+    settings: &[(String, Scenario)],
+    order: usize,
+    build: &(dyn Fn(&StateSpace) -> Result<hinf::GeneralizedPlant, hinf::HinfError> + Sync),
+) -> Result<Vec<hinf::GeneralizedPlant>, DesignError> {
+    use rayon::prelude::*;
+    settings
+        .par_iter()
+        .map(|(setting, s)| {
+            let fail = |message: String| DesignError::RobustModel {
+                key: setting.clone(),
+                value: String::new(),
+                message,
+            };
+            let id = crate::identification::identify(s).map_err(|e| fail(e.to_string()))?;
+            let fit = id
+                .sweep
+                .fit(order)
+                .ok_or_else(|| fail(format!("model order {order} was not identified")))?;
+            Ok(build(&fit.model.to_state_space()?)?)
+        })
+        .collect()
+}
+
+/// The generalized plant of `g` for the scenario's interconnection and weights.
+pub fn generalized_plant(
+    scenario: &Scenario,
+    g: &StateSpace,
+) -> Result<hinf::GeneralizedPlant, hinf::HinfError> {
+    let syn = &scenario.synthesis;
+    let wy = syn.w_y.to_ss(g.sample_time)?;
+    let wu = syn.w_u.to_ss(g.sample_time)?;
+    match syn.interconnection {
+        Interconnection::Weighted => weighted(g, &wy, &wu),
+        Interconnection::PaperLiteral => paper_literal(g, &wy, &wu),
+        Interconnection::Sensitivity => sensitivity(g, &wy, &wu),
+    }
+}
+
+/// `method = "fixed-order"`: one design model per `robust_over` value (each identified as the
+/// scenario configures, at the same model order as the scenario's own), one controller.
+fn design_fixed_order(
+    scenario: &Scenario,
+    order: usize,
+    g: StateSpace,
+    plant: hinf::GeneralizedPlant,
+    build: &(dyn Fn(&StateSpace) -> Result<hinf::GeneralizedPlant, hinf::HinfError> + Sync),
+    wy: &StateSpace,
+    wu: &StateSpace,
+) -> Result<DesignReport, DesignError> {
+    let syn = &scenario.synthesis;
+    let settings = robust_scenarios(scenario).map_err(|e| DesignError::RobustModel {
+        key: "synthesis.robust_over".into(),
+        value: String::new(),
+        message: e.to_string(),
+    })?;
+    let plants = if settings.len() == 1 {
+        vec![plant]
+    } else {
+        design_models(&settings, order, build)?
+    };
+    let orders = vec![order; plants.len()];
+    let r = hinf::hinfstruct(&plants, syn.controller_order, &syn.fixed_order)?;
+    let controller = match syn.interconnection {
+        Interconnection::Weighted | Interconnection::Sensitivity => r.controller.clone(),
+        Interconnection::PaperLiteral => implemented_controller(&r.controller, wy, wu)?,
+    };
+    let limits = hinf::performance_limits(&g)?;
+    let (sensitivity_peak, complementary_peak) = sensitivity_peaks(&g, &controller)?;
+    let models = settings
+        .iter()
+        .zip(&r.plants)
+        .zip(&orders)
+        .map(|(((setting, _), p), &model_order)| DesignModel {
+            setting: setting.clone(),
+            model_order,
+            closed_loop: *p,
+        })
+        .collect();
+    Ok(DesignReport {
+        model_order: order,
+        interconnection: syn.interconnection,
+        method: syn.method,
+        gamma: r.gamma,
+        gamma_opt_bracket: (0.0, r.gamma),
+        closed_loop_norm: r.gamma,
+        iterations: r.iterations,
+        preprocessing: r.notes.clone(),
+        route: None,
+        controller_order: controller.nstates(),
+        limits,
+        sensitivity_peak,
+        complementary_peak,
+        fixed_order: Some(FixedOrderReport {
+            models,
+            winning_start: r.starts[r.winning_start].kind.to_string(),
+            starts: r.starts.clone(),
+            optimality: r.optimality,
+            notes: r.notes,
+        }),
         controller,
         model: g,
     })
@@ -168,7 +364,7 @@ pub fn design_for_model(
 /// The sensitivity `S = (1 − GK)⁻¹` of the loop `u = K y` on `g` (hinf's sign convention, so
 /// `S = (1 + L)⁻¹` with the loop gain `L = −GK`): the map from an output disturbance `w`
 /// (`y = w + G u`) to `y`; its `A` is the closed loop's.
-pub fn sensitivity(g: &StateSpace, k: &StateSpace) -> Result<StateSpace, hinf::HinfError> {
+pub fn loop_sensitivity(g: &StateSpace, k: &StateSpace) -> Result<StateSpace, hinf::HinfError> {
     let n = g.nstates();
     let b = lti::Mat::from_fn(n, 2, |i, j| if j == 1 { g.b[(i, 0)] } else { 0.0 });
     let c = lti::Mat::from_fn(2, n, |_, j| g.c[(0, j)]);
@@ -179,7 +375,7 @@ pub fn sensitivity(g: &StateSpace, k: &StateSpace) -> Result<StateSpace, hinf::H
 
 /// ‖S‖∞ and ‖T‖∞ (`T = 1 − S`) of the loop `u = K y` on `g`; ∞ when the loop is unstable.
 pub fn sensitivity_peaks(g: &StateSpace, k: &StateSpace) -> Result<(f64, f64), DesignError> {
-    let s = sensitivity(g, k)?;
+    let s = loop_sensitivity(g, k)?;
     let lti_err = hinf::HinfError::from;
     if !s.is_stable().map_err(lti_err)? {
         return Ok((f64::INFINITY, f64::INFINITY));

@@ -2,8 +2,9 @@
 //! the nonlinear FEM, the ARX order sweep with held-out validation, the order selection, and the
 //! FFT of the measured output (the paper's figure for the flutter case).
 
+use crate::config::Experiment;
 use crate::experiment::{
-    closed_loop_record, random_input_record, ClosedLoopExperimentError, Experiment, Record,
+    closed_loop_record, random_input_record, ClosedLoopExperimentError, Record,
 };
 use crate::Scenario;
 use serde::{Deserialize, Serialize};
@@ -25,6 +26,8 @@ pub enum IdentificationError {
     Controller(#[from] crate::controller::ControllerError),
     #[error("closed-loop experiment: no stabilizing controller from the linearized model: {0}")]
     ControllerDesign(String),
+    #[error(transparent)]
+    Resources(#[from] crate::resources::ResourceError),
 }
 
 /// Everything the identification stage produced. It round-trips through JSON (`aeroctl
@@ -111,6 +114,7 @@ pub fn parse_report(
 
 /// Run the experiment and the sweep on a scenario.
 pub fn identify(scenario: &Scenario) -> Result<IdentificationReport, IdentificationError> {
+    crate::resources::identify(scenario).check(&crate::resources::Limits::machine())?;
     let id = &scenario.identification;
     let (estimation, validation, controller_order) = match id.experiment {
         Experiment::OpenLoop => (
@@ -155,10 +159,10 @@ pub fn identify(scenario: &Scenario) -> Result<IdentificationReport, Identificat
 /// (the exact ZOH model at the scenario's flow).
 pub fn experiment_controller(scenario: &Scenario) -> Result<lti::StateSpace, IdentificationError> {
     let k = match &scenario.identification.controller {
-        Some(path) => crate::controller::ControllerFile::read(path)?.to_state_space()?,
+        Some(path) => crate::controller::read(path)?.0,
         None => {
             let mut s = scenario.clone();
-            s.identification.method = crate::experiment::DesignModelMethod::Linearized;
+            s.identification.method = crate::config::DesignModelMethod::Linearized;
             crate::design::design_linearized(&s)
                 .map_err(|e| IdentificationError::ControllerDesign(e.to_string()))?
                 .1
@@ -168,7 +172,7 @@ pub fn experiment_controller(scenario: &Scenario) -> Result<lti::StateSpace, Ide
     crate::controller::RunningController::new(k.clone(), scenario.sampling.dt)?;
     let g = crate::linearized::zoh_plant(scenario)
         .map_err(|e| IdentificationError::ControllerDesign(e.to_string()))?;
-    let radius = crate::design::sensitivity(&g, &k)
+    let radius = crate::design::loop_sensitivity(&g, &k)
         .and_then(|s| Ok(s.stability_measure()?))
         .map_err(|e| IdentificationError::ControllerDesign(e.to_string()))?;
     if !(radius < 1.0) {

@@ -4,16 +4,21 @@
 //! package binds the same functions.
 
 pub mod amplitude;
+pub mod chart;
 pub mod closed_loop_flutter;
+pub mod config;
 pub mod controller;
 pub mod design;
 pub mod experiment;
 pub mod identification;
 pub mod linearized;
+pub mod outcome;
 pub mod output;
 pub mod reproduce;
+pub mod resources;
 pub mod scenario;
 pub mod structural;
 pub mod sweep;
+pub mod sweep_arguments;
 
 pub use scenario::{Scenario, ScenarioError};

@@ -3,9 +3,10 @@
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
-use sweep_cli::controller::ControllerFile;
-use sweep_cli::output::write_atomic;
-use sweep_cli::{design, identification, reproduce, structural, sweep, Scenario};
+use sweep_cli::controller::{self, ControllerFile, ControllerInfo};
+use sweep_cli::output::OutputSet;
+use sweep_cli::resources::{self, Limits};
+use sweep_cli::{design, identification, reproduce, structural, sweep, sweep_arguments, Scenario};
 
 #[derive(Parser)]
 #[command(
@@ -31,14 +32,23 @@ struct Common {
     /// Print machine-readable JSON on stdout instead of a table.
     #[arg(long)]
     json: bool,
-    /// Folder for output files.
+    /// Folder for output files (written as a set: all of them or none).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Run past the default work budget (sizes whose estimated work exceeds it are refused;
+    /// estimated memory beyond what the machine has is always refused).
+    #[arg(long)]
+    yes: bool,
 }
 
 impl Common {
     fn scenario(&self) -> Result<Scenario> {
         Ok(Scenario::load(&self.case, &self.overrides)?)
+    }
+
+    /// Check `estimate` against the machine's memory and the work budget (unless --yes).
+    fn afford(&self, estimate: &resources::Estimate) -> Result<()> {
+        Ok(estimate.check(&Limits::command_line(self.yes))?)
     }
 }
 
@@ -49,7 +59,7 @@ enum Command {
         #[command(flatten)]
         common: Common,
         /// Number of modes.
-        #[arg(long, default_value_t = 5)]
+        #[arg(long, default_value_t = 5, allow_negative_numbers = true)]
         count: usize,
     },
     /// Linear flutter boundary: critical λ, flutter frequency, eigenvalue trace vs λ.
@@ -57,10 +67,10 @@ enum Command {
         #[command(flatten)]
         common: Common,
         /// Largest λ of the trace.
-        #[arg(long, default_value_t = 400.0)]
+        #[arg(long, default_value_t = 400.0, allow_negative_numbers = true)]
         lambda_max: f64,
         /// Number of λ points in the trace.
-        #[arg(long, default_value_t = 81)]
+        #[arg(long, default_value_t = 81, allow_negative_numbers = true)]
         points: usize,
         /// Closed-loop flutter analysis with this controller (JSON of `aeroctl design`): the
         /// sampled-data loop over λ (the grid then reaches at least twice the scenario's λ),
@@ -91,10 +101,10 @@ enum Command {
         #[arg(long, default_value = "1..15")]
         orders: String,
         /// Sample time of the data, s.
-        #[arg(long, default_value_t = 5e-3)]
+        #[arg(long, default_value_t = 5e-3, allow_negative_numbers = true)]
         dt: f64,
         /// Fraction of the record held out (at the end) for free-run validation; 0 = none.
-        #[arg(long, default_value_t = 0.0)]
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
         validation_fraction: f64,
         /// Order selection rule: paper, min-one-step, min-validation, aic.
         #[arg(long, default_value = "paper")]
@@ -102,6 +112,9 @@ enum Command {
         /// Print JSON instead of the table.
         #[arg(long)]
         json: bool,
+        /// Run past the default work budget.
+        #[arg(long)]
+        yes: bool,
     },
     /// Identify the model, then synthesize the H∞ controller; writes controller.json to --out.
     Design {
@@ -117,15 +130,20 @@ enum Command {
     Hinfsyn {
         #[arg(long)]
         plant: PathBuf,
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
         nmeas: usize,
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
         ncon: usize,
         /// riccati or lmi.
         #[arg(long, default_value = "riccati")]
         method: String,
+        /// Singular plants (D12 or D21 rank deficient): auto (exact shift, else an
+        /// epsilon series verified on the plant as given, else the LMI), none, shift, or
+        /// epsilon=VALUE.
+        #[arg(long, default_value = "auto")]
+        regularization: String,
         /// Relative tolerance of the γ bisection.
-        #[arg(long, default_value_t = 1e-6)]
+        #[arg(long, default_value_t = 1e-6, allow_negative_numbers = true)]
         rel_tol: f64,
         /// Print JSON (controller A, B, C, D, dt and gamma) instead of a summary.
         #[arg(long)]
@@ -133,6 +151,9 @@ enum Command {
         /// Folder for controller.json.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Run past the default work budget.
+        #[arg(long)]
+        yes: bool,
     },
     /// Sweep any scenario keys over a grid, in parallel and resumable; one JSON line per case
     /// appended to --out (default results/sweep.jsonl) in case order.
@@ -174,6 +195,9 @@ enum Command {
         json: bool,
         #[arg(long, default_value = "results")]
         out: PathBuf,
+        /// Run past the default work budget.
+        #[arg(long)]
+        yes: bool,
     },
     /// Print the fully resolved scenario (every key) as TOML.
     ShowScenario {
@@ -210,11 +234,35 @@ fn print_json<T: serde::Serialize>(value: &T) -> Result<()> {
     Ok(())
 }
 
-fn write_file(dir: &Path, name: &str, contents: &str) -> Result<PathBuf> {
-    let path = dir.join(name);
-    write_atomic(&path, contents.as_bytes())
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(path)
+/// A scenario enum's name as written in the TOML (`"paper"` → `paper`).
+fn name_of<T: serde::Serialize>(v: &T) -> String {
+    match serde_json::to_value(v) {
+        Ok(serde_json::Value::String(s)) => s,
+        other => other.map(|v| v.to_string()).unwrap_or_default(),
+    }
+}
+
+/// The identification stage, its errors under the keys that steer it (a failed order
+/// selection names `identification.selection` and the orders swept).
+fn identify(scenario: &Scenario) -> Result<identification::IdentificationReport> {
+    let id = &scenario.identification;
+    identification::identify(scenario).with_context(|| {
+        format!(
+            "identification (identification.selection = {}, identification.max_order = {})",
+            name_of(&id.selection),
+            id.max_order
+        )
+    })
+}
+
+/// Write `files` (name, contents) into `dir` as one set: all of them or none.
+fn write_files(dir: &Path, files: &[(&str, &str)]) -> Result<()> {
+    let mut set = OutputSet::new(dir)?;
+    for (name, contents) in files {
+        set.add(name, contents.as_bytes())?;
+    }
+    set.commit()?;
+    Ok(())
 }
 
 /// Parse `N`, `A..B` or `A..=B` (both inclusive, as the paper's order axis).
@@ -244,9 +292,24 @@ fn run(cli: Cli) -> Result<()> {
             if count == 0 {
                 anyhow::bail!("--count = 0 is not allowed: expected an integer >= 1");
             }
-            let report = structural::modes(&common.scenario()?, count)?;
+            let scenario = common.scenario()?;
+            common.afford(&resources::modes(&scenario))?;
+            let report = structural::modes(&scenario, count).map_err(|e| match e {
+                // The library's "mode count" is this command's --count.
+                beam_fem::FemError::InvalidParameter {
+                    name,
+                    value,
+                    allowed,
+                } if name == "mode count" => {
+                    anyhow::anyhow!("--count = {value} is not allowed: expected {allowed}")
+                }
+                other => other.into(),
+            })?;
             if let Some(dir) = &common.out {
-                write_file(dir, "modes.json", &serde_json::to_string_pretty(&report)?)?;
+                write_files(
+                    dir,
+                    &[("modes.json", &serde_json::to_string_pretty(&report)?)],
+                )?;
             }
             if common.json {
                 return print_json(&report);
@@ -276,16 +339,20 @@ fn run(cli: Cli) -> Result<()> {
             controller: Some(path),
         } => {
             let scenario = common.scenario()?;
-            let k = ControllerFile::read(&path)?.to_state_space()?;
+            let (k, _) = controller::read(&path)?;
             let design = scenario.aero.lambda.unwrap_or(0.0);
             let top = lambda_max.max(2.0 * design);
+            common.afford(&resources::flutter(&scenario, points))?;
             let open = structural::flutter(&scenario, top, points)?;
             let grid: Vec<f64> = open.trace.iter().map(|p| p.lambda).collect();
             let closed = sweep_cli::closed_loop_flutter::closed_loop_flutter(&scenario, &k, &grid)
                 .with_context(|| format!("--controller {}", path.display()))?;
             let both = serde_json::json!({ "open_loop": open, "closed_loop": closed });
             if let Some(dir) = &common.out {
-                write_file(dir, "flutter.json", &serde_json::to_string_pretty(&both)?)?;
+                write_files(
+                    dir,
+                    &[("flutter.json", &serde_json::to_string_pretty(&both)?)],
+                )?;
             }
             if common.json {
                 return print_json(&both);
@@ -324,9 +391,14 @@ fn run(cli: Cli) -> Result<()> {
             points,
             controller: None,
         } => {
-            let result = structural::flutter(&common.scenario()?, lambda_max, points)?;
+            let scenario = common.scenario()?;
+            common.afford(&resources::flutter(&scenario, points))?;
+            let result = structural::flutter(&scenario, lambda_max, points)?;
             if let Some(dir) = &common.out {
-                write_file(dir, "flutter.json", &serde_json::to_string_pretty(&result)?)?;
+                write_files(
+                    dir,
+                    &[("flutter.json", &serde_json::to_string_pretty(&result)?)],
+                )?;
             }
             if common.json {
                 return print_json(&result);
@@ -351,12 +423,16 @@ fn run(cli: Cli) -> Result<()> {
         Command::Simulate { common, controller } => {
             let scenario = common.scenario()?;
             let k = match &controller {
-                Some(path) => Some(ControllerFile::read(path)?.to_state_space()?),
+                Some(path) => Some(controller::read(path)?.0),
                 None => None,
             };
+            common.afford(&resources::simulate(
+                &scenario,
+                k.as_ref().map_or(0, |k| k.nstates()),
+            ))?;
             let report = structural::simulate(&scenario, k.as_ref())?;
             if let Some(dir) = &common.out {
-                write_file(dir, "simulate.csv", &report.series.to_csv())?;
+                write_files(dir, &[("simulate.csv", &report.series.to_csv())])?;
             }
             if common.json {
                 return print_json(&report);
@@ -382,14 +458,19 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Identify { common } => {
             let scenario = common.scenario()?;
-            let report = identification::identify(&scenario)?;
+            common.afford(&resources::identify(&scenario))?;
+            let report = identify(&scenario)?;
             if let Some(dir) = &common.out {
-                write_file(dir, "identification.csv", &report.estimation.to_csv())?;
-                write_file(dir, "validation.csv", &report.validation.to_csv())?;
-                write_file(
+                write_files(
                     dir,
-                    "identification.json",
-                    &serde_json::to_string_pretty(&report)?,
+                    &[
+                        ("identification.csv", &report.estimation.to_csv()),
+                        ("validation.csv", &report.validation.to_csv()),
+                        (
+                            "identification.json",
+                            &serde_json::to_string_pretty(&report)?,
+                        ),
+                    ],
                 )?;
             }
             if common.json {
@@ -410,8 +491,18 @@ fn run(cli: Cli) -> Result<()> {
             validation_fraction,
             select,
             json,
+            yes,
         } => {
             let (min_order, max_order) = parse_orders(&orders)?;
+            if !(dt.is_finite() && dt > 0.0) {
+                anyhow::bail!("--dt = {dt} is not allowed: expected a finite number > 0 (s)");
+            }
+            if !(validation_fraction.is_finite() && (0.0..1.0).contains(&validation_fraction)) {
+                anyhow::bail!(
+                    "--validation-fraction = {validation_fraction} is not allowed: expected a \
+                     number in [0, 1) (the held-out share at the end of the record)"
+                );
+            }
             let rule: sysid::OrderSelection =
                 serde_json::from_value(serde_json::Value::String(select.clone())).map_err(|_| {
                     anyhow::anyhow!(
@@ -423,19 +514,25 @@ fn run(cli: Cli) -> Result<()> {
             let (est, val) = if validation_fraction > 0.0 {
                 let (a, b) = all.split(1.0 - validation_fraction)?;
                 (a, Some(b))
-            } else if validation_fraction == 0.0 {
-                (all, None)
             } else {
-                anyhow::bail!(
-                    "--validation-fraction = {validation_fraction} is not allowed: expected [0, 1)"
-                );
+                (all, None)
             };
+            resources::arx_sweep(
+                "--orders",
+                "--data rows",
+                est.len(),
+                val.as_ref().map_or(0, |v| v.len()),
+                max_order,
+            )
+            .check(&Limits::command_line(yes))?;
             let options = sysid::SweepOptions {
                 min_order,
                 max_order,
                 ..Default::default()
             };
-            let result = sysid::sweep(&est, val.as_ref(), &options)?;
+            let result = sysid::sweep(&est, val.as_ref(), &options).with_context(|| {
+                format!("--orders {orders}, --validation-fraction = {validation_fraction}")
+            })?;
             let selection = sysid::select_order(&result, rule)?;
             if json {
                 return print_json(&serde_json::json!({ "sweep": result, "selection": selection }));
@@ -447,16 +544,25 @@ fn run(cli: Cli) -> Result<()> {
             identification: saved,
         } => {
             let scenario = common.scenario()?;
-            let linearized = scenario.identification.method
-                == sweep_cli::experiment::DesignModelMethod::Linearized;
+            common.afford(&resources::design_command(&scenario, saved.is_some()))?;
+            let linearized =
+                scenario.identification.method == sweep_cli::config::DesignModelMethod::Linearized;
             if linearized && saved.is_some() {
                 anyhow::bail!(
                     "--identification cannot be used with identification.method = linearized \
                      (the design model is the linearized FEM, not an identification)"
                 );
             }
+            let syn = &scenario.synthesis;
+            let context = || {
+                format!(
+                    "synthesis (synthesis.method = {}, synthesis.interconnection = {})",
+                    name_of(&syn.method),
+                    name_of(&syn.interconnection)
+                )
+            };
             let (source, reduction, report) = if linearized {
-                let (m, d) = design::design_linearized(&scenario)?;
+                let (m, d) = design::design_linearized(&scenario).with_context(context)?;
                 (
                     "linearized FEM, balanced truncation".to_string(),
                     Some(m),
@@ -465,28 +571,29 @@ fn run(cli: Cli) -> Result<()> {
             } else {
                 let id = match &saved {
                     Some(path) => identification::read_report(path, &scenario)?,
-                    None => identification::identify(&scenario)?,
+                    None => identify(&scenario)?,
                 };
-                let d = design::design(&scenario, &id)?;
+                let d = design::design(&scenario, &id).with_context(context)?;
                 (format!("ARX, selected by {}", id.selection.rule), None, d)
             };
-            let file = ControllerFile {
+            let info = ControllerInfo {
                 gamma: Some(report.gamma),
-                method: Some(format!("{:?}", report.method).to_lowercase()),
+                method: Some(
+                    serde_json::to_value(report.method)?
+                        .as_str()
+                        .unwrap_or_default()
+                        .to_string(),
+                ),
                 interconnection: Some(
                     serde_json::to_value(report.interconnection)?
                         .as_str()
                         .unwrap_or_default()
                         .to_string(),
                 ),
-                ..ControllerFile::from_state_space(&report.controller)
             };
+            let file = ControllerFile::new(&report.controller, info);
             if let Some(dir) = &common.out {
-                write_file(
-                    dir,
-                    "controller.json",
-                    &serde_json::to_string_pretty(&file)?,
-                )?;
+                write_files(dir, &[("controller.json", &file.to_json_pretty()?)])?;
             }
             if common.json {
                 return print_json(&serde_json::json!({
@@ -528,42 +635,79 @@ fn run(cli: Cli) -> Result<()> {
                 report.closed_loop_norm
             );
             println!("controller order {}", report.controller_order);
+            if let Some(fo) = &report.fixed_order {
+                println!(
+                    "fixed-order search: winning start {}, optimality measure {:.2e}",
+                    fo.winning_start, fo.optimality
+                );
+                for m in &fo.models {
+                    println!(
+                        "  {:<28} ||T_zw||_inf = {:.6}, closed-loop spectral radius {:.6}",
+                        if m.setting.is_empty() {
+                            "scenario model"
+                        } else {
+                            &m.setting
+                        },
+                        m.closed_loop.closed_loop_norm,
+                        m.closed_loop.spectral_radius
+                    );
+                }
+            }
         }
         Command::Hinfsyn {
             plant,
             nmeas,
             ncon,
             method,
+            regularization,
             rel_tol,
             json,
             out,
+            yes,
         } => {
-            let method: hinf::Method = serde_json::from_value(serde_json::Value::String(
-                method.clone(),
-            ))
-            .map_err(|_| {
-                anyhow::anyhow!("--method = {method} is not allowed: expected riccati or lmi")
-            })?;
+            let method: hinf::Method = method
+                .parse()
+                .map_err(|e| anyhow::anyhow!("--method: {e}"))?;
+            let regularization: hinf::Regularization = regularization
+                .parse()
+                .map_err(|e| anyhow::anyhow!("--regularization: {e}"))?;
             let text = std::fs::read_to_string(&plant)
                 .with_context(|| format!("--plant {}", plant.display()))?;
+            // The state count sizes the γ search (a file that does not parse is reported by
+            // hinfsyn_from_json below, with its reason).
+            let states = hinf::PlantFile::from_json(&text)
+                .map(|f| f.a.len())
+                .unwrap_or(0);
+            resources::gamma_search("--plant (states)", states.to_string(), states)
+                .check(&Limits::command_line(yes))?;
             let opts = hinf::HinfsynOptions {
                 method,
+                regularization,
                 rel_tol,
                 ..Default::default()
             };
+            // Option errors under the command line's names (`rel_tol` is `--rel-tol` here).
+            opts.validate().map_err(|e| match e {
+                hinf::HinfError::InvalidOption {
+                    name,
+                    value,
+                    allowed,
+                } => anyhow::anyhow!(
+                    "--{} = {value} is not allowed: expected {allowed}",
+                    name.replace('_', "-")
+                ),
+                other => other.into(),
+            })?;
             let r = hinf::hinfsyn_from_json(&text, nmeas, ncon, &opts)
                 .with_context(|| format!("--plant {}", plant.display()))?;
-            let file = ControllerFile {
+            let info = ControllerInfo {
                 gamma: Some(r.gamma),
                 method: Some(format!("{:?}", r.method).to_lowercase()),
-                ..ControllerFile::from_state_space(&r.controller)
+                interconnection: None,
             };
+            let file = ControllerFile::new(&r.controller, info);
             if let Some(dir) = &out {
-                write_file(
-                    dir,
-                    "controller.json",
-                    &serde_json::to_string_pretty(&file)?,
-                )?;
+                write_files(dir, &[("controller.json", &file.to_json_pretty()?)])?;
             }
             if json {
                 return print_json(&serde_json::json!({
@@ -573,15 +717,21 @@ fn run(cli: Cli) -> Result<()> {
                     "closed_loop_norm": r.closed_loop_norm,
                     "iterations": r.iterations,
                     "preprocessing": r.preprocessing,
+                    "route": r.route,
+                    "gamma_unregularized": r.gamma_unregularized,
+                    "gamma_lower_bound": r.gamma_lower_bound,
                 }));
             }
             println!(
-                "gamma_opt in ({:.6}, {:.6}], controller at gamma = {:.6}, ||T_zw||_inf = {:.6}, {} states",
+                "gamma_opt in ({:.6}, {:.6}], controller at gamma = {:.6}, ||T_zw||_inf = {:.6}, {} states (route {}, gamma of the plant as given {:.6}, proven lower bound {:.6})",
                 r.gamma_bracket.0,
                 r.gamma_bracket.1,
                 r.gamma,
                 r.closed_loop_norm,
-                r.controller.nstates()
+                r.controller.nstates(),
+                r.route,
+                r.gamma_unregularized,
+                r.gamma_lower_bound
             );
         }
         Command::Sweep {
@@ -595,6 +745,9 @@ fn run(cli: Cli) -> Result<()> {
             out,
         } => {
             use std::io::IsTerminal;
+            sweep_arguments::check(&overrides, &grid)?;
+            sweep_arguments::estimate(&case, &overrides, &grid, stage)
+                .check(&Limits::command_line(yes))?;
             let opts = sweep::SweepOptions {
                 case: &case,
                 overrides: &overrides,
@@ -606,9 +759,14 @@ fn run(cli: Cli) -> Result<()> {
                 yes,
                 progress: std::io::stderr().is_terminal(),
             };
-            let (ran, skipped) = sweep::run_sweep(&opts, &out)?;
+            let summary = sweep::run_sweep(&opts, &out)?;
+            if let Some(note) = summary.resume.repair_note(&out) {
+                eprintln!("note: {note}");
+            }
             println!(
-                "{ran} cases run, {skipped} already in {} (skipped)",
+                "{} cases run, {} already in {} (skipped)",
+                summary.ran,
+                summary.skipped,
                 out.display()
             );
         }
@@ -617,11 +775,22 @@ fn run(cli: Cli) -> Result<()> {
             overrides,
             json,
             out,
+            yes,
         } => {
             let case: reproduce::Case = case.parse().map_err(anyhow::Error::msg)?;
+            let load = |name: &str, runs: bool| -> Result<Option<Scenario>> {
+                Ok(if runs {
+                    Some(Scenario::load(name, &overrides)?)
+                } else {
+                    None
+                })
+            };
+            let harmonic = load("harmonic", case != reproduce::Case::Flutter)?;
+            let flutter = load("flutter", case != reproduce::Case::Harmonic)?;
+            resources::reproduce(harmonic.as_ref(), flutter.as_ref())
+                .check(&Limits::command_line(yes))?;
             let r = reproduce::reproduce(case, &overrides)?;
-            reproduce::write(&r, &out)
-                .with_context(|| format!("cannot write {}", out.display()))?;
+            reproduce::write(&r, &out)?;
             if json {
                 return print_json(&r);
             }
@@ -649,6 +818,32 @@ fn run(cli: Cli) -> Result<()> {
     Ok(())
 }
 
+/// SIGINT and SIGTERM end the run without leaving a partial output set: both are blocked in
+/// every thread (threads inherit the mask) and taken by one thread with `sigwait`, which
+/// removes this process's staging folders (waiting for a commit in progress) and exits with
+/// the shell's `128 + signal` status.
+#[cfg(unix)]
+fn remove_partial_output_on_signals() {
+    // SAFETY: plain POSIX calls on a local, initialized sigset_t, before any thread is spawned.
+    let set = unsafe {
+        let mut set: libc::sigset_t = std::mem::zeroed();
+        libc::sigemptyset(&mut set);
+        libc::sigaddset(&mut set, libc::SIGINT);
+        libc::sigaddset(&mut set, libc::SIGTERM);
+        libc::pthread_sigmask(libc::SIG_BLOCK, &set, std::ptr::null_mut());
+        set
+    };
+    std::thread::spawn(move || {
+        let mut sig: libc::c_int = 0;
+        // SAFETY: `set` is a valid signal set and `sig` a valid out-pointer.
+        if unsafe { libc::sigwait(&set, &mut sig) } == 0 {
+            sweep_cli::output::remove_live_staging();
+            eprintln!("error: interrupted by signal {sig}; no partial output was left");
+            std::process::exit(128 + sig);
+        }
+    });
+}
+
 fn main() {
     // Parallel work here is per job (rayon over sweep cases and simulations); faer's own
     // threading of small products only adds overhead (see `lti::sequential_dense_kernels`).
@@ -657,7 +852,19 @@ fn main() {
     std::panic::set_hook(Box::new(|info| {
         eprintln!("error: internal error: {info}");
     }));
-    let cli = Cli::parse();
+    #[cfg(unix)]
+    remove_partial_output_on_signals();
+    // Usage errors are one line too (clap's own rendering adds tips and the usage block).
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => e.exit(), // --help, --version
+        Err(e) => {
+            let text = e.render().to_string();
+            let first = text.lines().next().unwrap_or("error: invalid arguments");
+            eprintln!("{first} (see --help)");
+            std::process::exit(2);
+        }
+    };
     match std::panic::catch_unwind(|| run(cli)) {
         Ok(Ok(())) => {}
         Ok(Err(e)) => {

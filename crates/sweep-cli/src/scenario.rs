@@ -4,8 +4,7 @@
 //! built-in paper cases), then `--set section.key=value` overrides — and validated as a whole
 //! before any work starts. Unknown keys are an error naming the full key path.
 
-use crate::design::SynthesisConfig;
-use crate::experiment::IdentificationConfig;
+use crate::config::{IdentificationConfig, SynthesisConfig};
 use beam_fem::{
     ActuatorConfig, AeroConfig, BeamConfig, DisturbanceConfig, IntegratorConfig, ModelConfig,
     SamplingConfig, SensorConfig, SimulationConfig,
@@ -28,9 +27,19 @@ pub enum ScenarioError {
     UnknownCase(String),
     #[error("cannot read scenario file {path}: {message}")]
     Io { path: String, message: String },
-    #[error("scenario {source_name} is not valid TOML: {message}")]
+    #[error("scenario {source_name} is not valid TOML at line {line}, column {column}: {message}")]
     Syntax {
         source_name: String,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    #[error("scenario {source_name}, line {line}, column {column}: key {path}: {message}")]
+    FileKey {
+        source_name: String,
+        line: usize,
+        column: usize,
+        path: String,
         message: String,
     },
     #[error("override '{0}' is not of the form section.key=value")]
@@ -39,6 +48,26 @@ pub enum ScenarioError {
     Key { path: String, message: String },
     #[error(transparent)]
     Invalid(#[from] beam_fem::FemError),
+}
+
+impl ScenarioError {
+    /// A `hinf` option error under its scenario key (`prefix` + the option's name).
+    pub(crate) fn from_option(e: hinf::HinfError, prefix: &str) -> Self {
+        match e {
+            hinf::HinfError::InvalidOption {
+                name,
+                value,
+                allowed,
+            } => ScenarioError::Key {
+                path: format!("{prefix}{name}"),
+                message: format!("{value} is not allowed: expected {allowed}"),
+            },
+            other => ScenarioError::Key {
+                path: "synthesis".into(),
+                message: other.to_string(),
+            },
+        }
+    }
 }
 
 /// A complete, resolved scenario (see the README for every key).
@@ -74,12 +103,37 @@ impl Scenario {
                 (case.to_string(), text)
             }
         };
-        let mut table: toml::Table =
-            text.parse()
-                .map_err(|e: toml::de::Error| ScenarioError::Syntax {
-                    source_name: source_name.clone(),
-                    message: e.message().to_string(),
-                })?;
+        // The file on its own first, so that its syntax and type errors point at a line and
+        // column; then the overrides on the parsed table.
+        let located = |span: Option<std::ops::Range<usize>>| {
+            let at = span.map_or(0, |r| r.start.min(text.len()));
+            let before = &text[..at];
+            let line = before.matches('\n').count() + 1;
+            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            (line, column)
+        };
+        let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            let (line, column) = located(e.span());
+            ScenarioError::Syntax {
+                source_name: source_name.clone(),
+                line,
+                column,
+                message: e.message().trim_end().to_string(),
+            }
+        })?;
+        // (The text parsed above, so only a type or key error can come out of this.)
+        let file_only = toml::de::Deserializer::parse(&text)
+            .map(serde_path_to_error::deserialize::<_, Scenario>);
+        if let Ok(Err(e)) = file_only {
+            let (line, column) = located(e.inner().span());
+            return Err(ScenarioError::FileKey {
+                source_name,
+                line,
+                column,
+                path: e.path().to_string(),
+                message: e.inner().message().trim_end().to_string(),
+            });
+        }
         for o in overrides {
             apply_override(&mut table, o)?;
         }
@@ -105,41 +159,14 @@ impl Scenario {
         }
     }
 
-    /// Validate every stage's options together.
+    /// Validate every section (each config type checks itself), then the rules that join
+    /// sections; the first problem found is returned, before any stage runs.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         self.model().validate()?;
-        if self.simulation.samples == 0 {
-            return Err(ScenarioError::Key {
-                path: "simulation.samples".into(),
-                message: "0 is not allowed: expected an integer >= 1".into(),
-            });
-        }
-        if !self.simulation.initial_impulse.is_finite() {
-            return Err(ScenarioError::Key {
-                path: "simulation.initial_impulse".into(),
-                message: format!(
-                    "{} is not allowed: expected a finite number (N s)",
-                    self.simulation.initial_impulse
-                ),
-            });
-        }
+        self.simulation.validate()?;
+        self.identification.validate()?;
+        self.synthesis.validate(self.sampling.dt)?;
         let id = &self.identification;
-        id.validate_design_model()?;
-        if !(id.sigma.is_finite() && id.sigma > 0.0) {
-            return Err(ScenarioError::Key {
-                path: "identification.sigma".into(),
-                message: format!(
-                    "{} is not allowed: expected a finite number > 0 (N)",
-                    id.sigma
-                ),
-            });
-        }
-        if id.max_order == 0 {
-            return Err(ScenarioError::Key {
-                path: "identification.max_order".into(),
-                message: "0 is not allowed: expected an integer >= 1".into(),
-            });
-        }
         if let Some(n) = self.synthesis.order {
             if n == 0 || n > id.max_order {
                 return Err(ScenarioError::Key {
@@ -151,23 +178,67 @@ impl Scenario {
                 });
             }
         }
-        for (path, n) in [
-            ("identification.samples", id.samples),
-            ("identification.validation_samples", id.validation_samples),
-        ] {
-            // Each order n needs at least 2n + 1 equations beyond its n initial samples.
-            let need = 3 * id.max_order + 1;
-            if n < need {
-                return Err(ScenarioError::Key {
-                    path: path.into(),
-                    message: format!(
-                        "{n} is too short for identification.max_order = {}: expected >= {need}",
-                        id.max_order
-                    ),
-                });
-            }
+        self.synthesis
+            .fixed_order
+            .validate()
+            .map_err(|e| ScenarioError::Key {
+                path: "synthesis.fixed_order".into(),
+                message: e.to_string(),
+            })?;
+        if !self.synthesis.robust_over.is_empty() {
+            crate::design::validate_robust_over(self)?;
         }
         Ok(())
+    }
+
+    /// This scenario with one existing key (`section.key`) set to `value`, validated.
+    /// Errors: the key does not exist, or the new scenario is not valid.
+    pub fn with_value(&self, key: &str, value: toml::Value) -> Result<Scenario, ScenarioError> {
+        let mut table: toml::Table =
+            toml::from_str(&self.to_toml()).map_err(|e| ScenarioError::Syntax {
+                source_name: "resolved scenario".into(),
+                line: 0,
+                column: 0,
+                message: e.to_string(),
+            })?;
+        let parts: Vec<&str> = key.split('.').collect();
+        let (last, sections) = parts.split_last().ok_or_else(|| ScenarioError::Key {
+            path: key.into(),
+            message: "empty key".into(),
+        })?;
+        let mut node = &mut table;
+        for s in sections {
+            node = match node.get_mut(*s) {
+                Some(toml::Value::Table(t)) => t,
+                _ => {
+                    return Err(ScenarioError::Key {
+                        path: key.into(),
+                        message: format!("no scenario section '{s}'"),
+                    })
+                }
+            };
+        }
+        match node.get(*last) {
+            Some(toml::Value::Table(_)) => {
+                return Err(ScenarioError::Key {
+                    path: key.into(),
+                    message: "is a section, not a value".into(),
+                })
+            }
+            // a key left at its default (an absent optional) may be set too, if the type accepts it
+            _ => {
+                node.insert(last.to_string(), value);
+            }
+        }
+        let mut scenario: Scenario = serde_path_to_error::deserialize(toml::Value::Table(table))
+            .map_err(|e| ScenarioError::Key {
+                path: e.path().to_string(),
+                message: e.inner().message().to_string(),
+            })?;
+        // a design model is one model
+        scenario.synthesis.robust_over.clear();
+        scenario.validate()?;
+        Ok(scenario)
     }
 
     /// The fully resolved scenario as TOML (every key, defaults included).
@@ -281,6 +352,76 @@ mod tests {
     fn synthesis_order_must_be_identified() {
         let err = Scenario::load("harmonic", &["synthesis.order=30".into()]).unwrap_err();
         assert!(err.to_string().contains("synthesis.order"), "{err}");
+    }
+
+    #[test]
+    fn robust_over_is_validated_with_the_key_named() {
+        let fo = "synthesis.method=fixed-order".to_string();
+        let s = Scenario::load(
+            "harmonic",
+            &[
+                fo.clone(),
+                "synthesis.robust_over={\"actuator.location\"=[0.5, 1.0]}".into(),
+            ],
+        )
+        .unwrap();
+        let models = crate::design::robust_scenarios(&s).unwrap();
+        assert_eq!(models.len(), 2);
+        assert_eq!(models[0].1.actuator.location, 0.5);
+        for (value, needle) in [
+            ("{\"actuator.locaton\"=[0.5, 1.0]}", "actuator.locaton"),
+            ("{\"actuator.location\"=[0.5]}", "has 1 value"),
+            ("{\"actuator.location\"=[0.5, 1.3]}", "1.3"),
+        ] {
+            let e = Scenario::load(
+                "harmonic",
+                &[fo.clone(), format!("synthesis.robust_over={value}")],
+            )
+            .unwrap_err()
+            .to_string();
+            assert!(
+                e.contains("synthesis.robust_over") && e.contains(needle),
+                "{e}"
+            );
+        }
+        let e = Scenario::load(
+            "harmonic",
+            &["synthesis.robust_over={\"actuator.location\"=[0.5, 1.0]}".into()],
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("fixed-order"), "{e}");
+    }
+
+    #[test]
+    fn synthesis_regularization_and_method_are_validated() {
+        let s = Scenario::load(
+            "harmonic",
+            &[
+                "synthesis.regularization=epsilon=1e-4".into(),
+                "synthesis.method=lmi".into(),
+            ],
+        )
+        .unwrap();
+        assert_eq!(
+            s.synthesis.regularization,
+            hinf::Regularization::Epsilon(1e-4)
+        );
+        assert_eq!(s.synthesis.method, crate::config::SynthesisMethod::Lmi);
+        // `none` resets a key; `off` is the spelling of no regularization on --set
+        let s = Scenario::load("harmonic", &["synthesis.regularization=off".into()]).unwrap();
+        assert_eq!(s.synthesis.regularization, hinf::Regularization::None);
+        for bad in [
+            "synthesis.regularization=magic",
+            "synthesis.regularization=epsilon=0",
+        ] {
+            let err = Scenario::load("harmonic", &[bad.into()])
+                .unwrap_err()
+                .to_string();
+            assert!(
+                err.contains("synthesis.regularization") && err.contains("epsilon=VALUE"),
+                "{err}"
+            );
+        }
     }
 
     #[test]

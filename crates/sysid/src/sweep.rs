@@ -25,8 +25,9 @@
 //! applied to the triangular factor). Such an order is reported, never regularized.
 
 use crate::data::IoData;
-use crate::least_squares::{norm2, LsSolution, RankTest, Triangle};
+use crate::least_squares::{LsSolution, RankTest, Triangle};
 use crate::model::ArxModel;
+use crate::norm::norm2;
 use crate::poles::DiscretePole;
 use crate::regressor::ArxStructure;
 use crate::SysidError;
