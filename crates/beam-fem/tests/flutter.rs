@@ -210,6 +210,18 @@ fn linearized_flutter_model_is_the_simulated_linearization() {
 // growth between the two windows 1 s apart 2.04 at 1.03 λ_cr, 7e-10 at 0.97 λ_cr and 3e-10 at
 // 136.40: far from 1 either way, so generalized-α's numerical damping (ρ∞ = 0.9, ω Δt ≈ 0.09)
 // cannot flip a verdict.
+/// Envelope growth of the simulated tip response between two windows of `samples / 2`:
+/// max |y| over the second half over max |y| over the first, from mode 1 at a tip velocity
+/// of 1e-6 m/s (tip amplitude ≈ 1e-8 m, five orders below the thickness: the linear regime of
+/// the full piston theory and of the stretching).
+fn simulated_growth(cfg: &ModelConfig, samples: usize) -> f64 {
+    let mut sim = Simulator::new(cfg).unwrap();
+    sim.set_initial_modal_velocity(1, 1e-6).unwrap();
+    let y: Vec<f64> = (0..samples).map(|_| sim.step(0.0, 0.0).unwrap()).collect();
+    let peak = |w: &[f64]| w.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    peak(&y[samples / 2..]) / peak(&y[..samples / 2])
+}
+
 #[test]
 fn simulator_flutters_exactly_past_the_linearized_boundary() {
     let mut cfg = common::flutter_workload::flutter_config(20);
@@ -232,9 +244,33 @@ fn simulator_flutters_exactly_past_the_linearized_boundary() {
         c.aero.lambda = Some(lambda);
         simulated_growth(&c, 2000)
     };
-    let (below, above, at_dowell) = (growth(0.97 * lc), growth(1.03 * lc), growth(ld));
-    println!("growth: 0.97 λ_cr {below}, 1.03 λ_cr {above}, Dowell's λ_cr {at_dowell}");
-    assert!(below < 1.0, "{below}");
-    assert!(above > 1.0, "{above}");
-    assert!(at_dowell < 1.0, "{at_dowell}");
+    // The linear prediction of the same ratio: exp(max Re s · T), T = the 1 s between the
+    // windows' starts, from the analysis' eigenvalues at λ.
+    let predicted = |lambda: f64| {
+        let t = flutter_analysis(&cfg, &[lambda]).unwrap().trace;
+        let sigma = t[0]
+            .eigenvalues
+            .iter()
+            .fold(f64::NEG_INFINITY, |m, e| m.max(e.0));
+        sigma * 1000.0 * cfg.sampling.dt
+    };
+    for (what, lambda) in [
+        ("0.97 λ_cr", 0.97 * lc),
+        ("1.03 λ_cr", 1.03 * lc),
+        ("Dowell's λ_cr", ld),
+    ] {
+        let g = growth(lambda);
+        let p = predicted(lambda);
+        println!("{what}: simulated ln growth {}, linear σT {p}", g.ln());
+        assert_eq!(g > 1.0, lambda > lc, "{what}: growth {g}");
+        // Quantitative: the simulated log-growth matches the linear σT.
+        assert!(
+            (g.ln() - p).abs() < GROWTH_TOL * p.abs(),
+            "{what}: ln {} vs σT {p}",
+            g.ln()
+        );
+    }
 }
+
+/// Relative agreement of simulated and linear log-growth (set from the measurement, see above).
+const GROWTH_TOL: f64 = 0.1;

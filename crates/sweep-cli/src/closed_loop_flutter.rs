@@ -29,6 +29,9 @@ use serde::Serialize;
 pub const GAIN_MARGIN_DB: f64 = 6.0;
 pub const PHASE_MARGIN_DEG: f64 = 45.0;
 
+/// Closed loops with spectral radius within this of 1 are on the flutter boundary (α = 0).
+const BOUNDARY_RADIUS_TOL: f64 = 1e-9;
+
 /// Errors of the closed-loop flutter analysis.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -116,8 +119,15 @@ fn point(
         .collect();
     eigenvalues.sort_by(|a, b| b.0.total_cmp(&a.0));
     eigenvalues.truncate(8);
-    let disk_margin = if closed_loop_radius < 1.0 {
-        disk_margin_of(&cl)?
+    // On the boundary S has a pole on the unit circle, ‖S‖∞ = ∞ and α = 0; within 1e-9 of it
+    // (the end of the bisection) the norm's frequency evaluation is singular to working
+    // precision, so α is taken as its limit 0 there.
+    let disk_margin = if closed_loop_radius < 1.0 - BOUNDARY_RADIUS_TOL {
+        disk_margin_of(&cl).map_err(|e| ClosedLoopFlutterError::Invalid {
+            name: "disk margin".into(),
+            value: format!("λ = {lambda} (closed-loop spectral radius {closed_loop_radius})"),
+            allowed: e.to_string(),
+        })?
     } else {
         0.0
     };

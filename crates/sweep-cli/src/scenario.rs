@@ -168,13 +168,20 @@ impl Scenario {
         self.synthesis.validate(self.sampling.dt)?;
         let id = &self.identification;
         if let Some(n) = self.synthesis.order {
-            if n == 0 || n > id.max_order {
+            // An ARX order must be one the sweep fits; the linearized model's order is bounded
+            // by its state count, checked (with the unstable count) when it is reduced.
+            let arx = id.method == crate::config::DesignModelMethod::Arx;
+            if n == 0 || (arx && n > id.max_order) {
                 return Err(ScenarioError::Key {
                     path: "synthesis.order".into(),
-                    message: format!(
-                        "{n} is not allowed: expected 1 ..= identification.max_order = {}",
-                        id.max_order
-                    ),
+                    message: if arx {
+                        format!(
+                            "{n} is not allowed: expected 1 ..= identification.max_order = {}",
+                            id.max_order
+                        )
+                    } else {
+                        format!("{n} is not allowed: expected an integer >= 1")
+                    },
                 });
             }
         }
