@@ -78,6 +78,9 @@ pub struct ClosedLoopFlutter {
     pub design_lambda: f64,
     /// Whether the loop is stable at the design λ.
     pub stable_at_design: bool,
+    /// The loop at the design λ (its disk margins: when they are below 6 dB / 45° there is no
+    /// robust interval around the design λ).
+    pub at_design: ClosedLoopPoint,
     /// Edges of the stable λ-interval containing the design λ (None: stable to the grid's end).
     pub critical_lambda_below: Option<f64>,
     pub critical_lambda_above: Option<f64>,
@@ -259,6 +262,7 @@ pub fn closed_loop_flutter(
         critical_lambda_above: edge(&stable, true)?,
         robust_lambda_below: edge(&robust, false)?,
         robust_lambda_above: edge(&robust, true)?,
+        at_design: here.clone(),
         trace,
     })
 }

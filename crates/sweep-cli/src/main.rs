@@ -373,6 +373,12 @@ fn run(cli: Cli) -> Result<()> {
                 }
             );
             println!(
+                "disk margins at lambda = {design}: {:.2} dB, {:.1} deg (alpha = {:.4})",
+                closed.at_design.gain_margin_db,
+                closed.at_design.phase_margin_deg,
+                closed.at_design.disk_margin
+            );
+            println!(
                 "closed-loop stable interval      ({}, {})",
                 opt(closed.critical_lambda_below),
                 opt(closed.critical_lambda_above)
