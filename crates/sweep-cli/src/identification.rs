@@ -24,7 +24,8 @@ pub enum IdentificationError {
     ClosedLoop(#[from] ClosedLoopExperimentError),
     #[error(transparent)]
     Controller(#[from] crate::controller::ControllerError),
-    #[error("closed-loop experiment: no stabilizing controller from the linearized model: {0}")]
+    /// The experiment's controller: the file (`identification.controller: …`) or its design.
+    #[error("closed-loop experiment: no usable stabilizing controller: {0}")]
     ControllerDesign(String),
     #[error(transparent)]
     Resources(#[from] crate::resources::ResourceError),
@@ -158,8 +159,11 @@ pub fn identify(scenario: &Scenario) -> Result<IdentificationReport, Identificat
 /// one, the design on the linearized model; refused unless it stabilizes the linearized plant
 /// (the exact ZOH model at the scenario's flow).
 pub fn experiment_controller(scenario: &Scenario) -> Result<lti::StateSpace, IdentificationError> {
+    let key = |e: crate::controller::ControllerError| {
+        IdentificationError::ControllerDesign(format!("identification.controller: {e}"))
+    };
     let k = match &scenario.identification.controller {
-        Some(path) => crate::controller::read(path)?.0,
+        Some(path) => crate::controller::read(path).map_err(key)?.0,
         None => {
             let mut s = scenario.clone();
             s.identification.method = crate::config::DesignModelMethod::Linearized;
@@ -169,7 +173,7 @@ pub fn experiment_controller(scenario: &Scenario) -> Result<lti::StateSpace, Ide
                 .controller
         }
     };
-    crate::controller::RunningController::new(k.clone(), scenario.sampling.dt)?;
+    crate::controller::RunningController::new(k.clone(), scenario.sampling.dt).map_err(key)?;
     let g = crate::linearized::zoh_plant(scenario)
         .map_err(|e| IdentificationError::ControllerDesign(e.to_string()))?;
     let radius = crate::design::loop_sensitivity(&g, &k)

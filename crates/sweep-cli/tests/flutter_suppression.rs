@@ -142,3 +142,62 @@ fn closed_loop_boundary_matches_simulation() {
         assert_eq!(g < 1.0, stable, "λ = {lambda}: growth {g}");
     }
 }
+
+// Reference: the bad-input list, each an error naming the key.
+#[test]
+fn bad_input_names_the_key() {
+    let dir = std::env::temp_dir().join(format!("aeroctl-i15-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let write = |name: &str, k: &lti::StateSpace| {
+        let path = dir.join(name);
+        sweep_cli::controller::write(&path, k, Default::default()).unwrap();
+        path
+    };
+    // A reduction order below the number of unstable poles (2).
+    let e = design_linearized(&flutter(&[
+        "identification.method=linearized",
+        "synthesis.order=1",
+    ]))
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("synthesis.order") && e.contains("unstable"),
+        "{e}"
+    );
+    // A controller whose dt does not match (the harmonic case's 5 ms design).
+    let harmonic =
+        Scenario::load("harmonic", &["identification.method=linearized".into()]).unwrap();
+    let wrong_dt = write(
+        "wrong-dt.json",
+        &design_linearized(&harmonic).unwrap().1.controller,
+    );
+    let mut s = flutter(&CLOSED_LOOP_ID);
+    s.identification.controller = Some(wrong_dt.clone());
+    let e = identify(&s).unwrap_err().to_string();
+    assert!(
+        e.contains("identification.controller") && e.contains("dt"),
+        "{e}"
+    );
+    // A controller that does not stabilize (the order-2 design: spill-over), refused before any
+    // data is taken, with its growth per sample.
+    let (_, d2) = design_linearized(&flutter(&[
+        "identification.method=linearized",
+        "synthesis.order=2",
+    ]))
+    .unwrap();
+    s.identification.controller = Some(write("unstable.json", &d2.controller));
+    let e = identify(&s).unwrap_err().to_string();
+    assert!(
+        e.contains("identification.controller")
+            && e.contains("does not stabilize")
+            && e.contains("per sample"),
+        "{e}"
+    );
+    // The closed-loop flutter analysis refuses the wrong dt too.
+    let (k, _) = sweep_cli::controller::read(&wrong_dt).unwrap();
+    let e = closed_loop_flutter(&flutter(&[]), &k, &[500.0, 700.0])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("dt"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}

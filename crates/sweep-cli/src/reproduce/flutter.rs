@@ -276,7 +276,19 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, crate::ScenarioError> {
         mb_outcome,
         model_based.as_ref().map(|(_, d)| d),
     );
-    readings.push(mb.0);
+    let mut mb_reading = mb.0;
+    if let Some(Ok(c)) = &cl_flutter {
+        let opt = |x: Option<f64>| x.map_or("beyond the grid".to_string(), |v| format!("{v:.2}"));
+        mb_reading.note.push_str(&format!(
+            "; closed-loop flutter boundary: stable for λ in ({}, {}), disk margins at λ = 600 \
+             {:.2} dB / {:.1}° (robust flutter speed needs 6 dB / 45°)",
+            opt(c.critical_lambda_below),
+            opt(c.critical_lambda_above),
+            c.at_design.gain_margin_db,
+            c.at_design.phase_margin_deg
+        ));
+    }
+    readings.push(mb_reading);
     let clid_outcome = find("closed loop, closed-loop identification");
     let clid = past_the_paper_reading(
         &format!(
@@ -735,7 +747,7 @@ fn past_the_paper_reading(
     };
     let mut note = match &s {
         Some(s) => format!(
-            "last half {:.3} % and peak {:.3} % of the open-loop limit cycle (targets < {} %, < {} %), \
+            "last half {:.2e} % and peak {:.3} % of the open-loop limit cycle (targets < {} %, < {} %), \
              peak force {:.3e} N: {}",
             100.0 * s.last_half_ratio,
             100.0 * s.peak_ratio,
