@@ -169,7 +169,7 @@ fn disk_margin_of(s: &StateSpace) -> Result<f64, ClosedLoopFlutterError> {
 
 /// Disk-based gain margin (dB) and phase margin (degrees) of a disk margin α.
 pub fn disk_margins(alpha: f64) -> (f64, f64) {
-    if !(alpha > 0.0) {
+    if alpha.is_nan() || alpha <= 0.0 {
         return (0.0, 0.0);
     }
     let gm = if alpha >= 2.0 {
@@ -212,7 +212,7 @@ pub fn closed_loop_flutter(
     }
     crate::controller::RunningController::new(k.clone(), scenario.sampling.dt)?;
     for w in lambdas.windows(2) {
-        if !(w[1] > w[0]) {
+        if w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater) {
             return Err(ClosedLoopFlutterError::Invalid {
                 name: "flutter lambdas".into(),
                 value: format!("{} after {}", w[1], w[0]),

@@ -106,7 +106,7 @@ pub fn closed_loop_record(
     let peak = |r: &[f64]| r.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let q = samples / 4;
     let growth = peak(&y[3 * q..]) / peak(&y[..q]).max(f64::MIN_POSITIVE);
-    if !(growth < CLOSED_LOOP_GROWTH_LIMIT) {
+    if growth.is_nan() || growth >= CLOSED_LOOP_GROWTH_LIMIT {
         return Err(ClosedLoopExperimentError::Diverging {
             growth,
             peak: peak(&y),

@@ -179,7 +179,7 @@ pub fn experiment_controller(scenario: &Scenario) -> Result<lti::StateSpace, Ide
     let radius = crate::design::loop_sensitivity(&g, &k)
         .and_then(|s| Ok(s.stability_measure()?))
         .map_err(|e| IdentificationError::ControllerDesign(e.to_string()))?;
-    if !(radius < 1.0) {
+    if radius.is_nan() || radius >= 1.0 {
         return Err(ClosedLoopExperimentError::Unstable { radius }.into());
     }
     Ok(k)
