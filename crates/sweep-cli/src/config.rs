@@ -29,6 +29,42 @@ pub struct IdentificationConfig {
     pub max_order: usize,
     /// Order selection rule (paper: minimum one-step RMSE J among stable models).
     pub selection: sysid::OrderSelection,
+    /// Where the design model comes from: `"arx"` (default, the paper's identification) or
+    /// `"linearized"` (the exact-ZOH linearized FEM, reduced; issue #15).
+    pub method: DesignModelMethod,
+    /// `linearized`: keep the stable states whose Hankel singular value exceeds this fraction
+    /// of the largest (unless `synthesis.order` forces the order).
+    pub hsv_tolerance: f64,
+    /// `"open-loop"` (default, the paper's) or `"closed-loop"`: the random input is a dither
+    /// added at the plant input while a stabilizing controller runs (issue #15).
+    pub experiment: Experiment,
+    /// `closed-loop`: the controller JSON (as `aeroctl design` writes it); when absent the
+    /// controller is designed on the linearized model (`identification.method = linearized`
+    /// with this scenario's `[synthesis]`).
+    pub controller: Option<std::path::PathBuf>,
+}
+
+/// `identification.experiment`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Experiment {
+    /// The plant driven by the random input alone (paper §III.C).
+    #[default]
+    OpenLoop,
+    /// `u_k = K y_k + d_k`: the dither `d_k` at the plant input, the controller in the loop.
+    ClosedLoop,
+}
+
+/// `identification.method`: the source of the design model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum DesignModelMethod {
+    /// ARX from the random-input experiment (paper §III.C).
+    #[default]
+    Arx,
+    /// Exact-ZOH discretization of the FEM linearized about the undeformed state, reduced by
+    /// balanced truncation of its stable part with the unstable part kept exactly.
+    Linearized,
 }
 
 impl Default for IdentificationConfig {
@@ -40,6 +76,10 @@ impl Default for IdentificationConfig {
             validation_samples: 2000,
             max_order: 15,
             selection: sysid::OrderSelection::Paper,
+            method: DesignModelMethod::Arx,
+            hsv_tolerance: 1e-3,
+            experiment: Experiment::OpenLoop,
+            controller: None,
         }
     }
 }
@@ -61,6 +101,21 @@ impl IdentificationConfig {
             return Err(ScenarioError::Key {
                 path: "identification.max_order".into(),
                 message: "0 is not allowed: expected an integer >= 1".into(),
+            });
+        }
+        if !(self.hsv_tolerance > 0.0 && self.hsv_tolerance < 1.0) {
+            return Err(ScenarioError::Key {
+                path: "identification.hsv_tolerance".into(),
+                message: format!(
+                    "{} is not allowed: expected a relative tolerance in (0, 1)",
+                    self.hsv_tolerance
+                ),
+            });
+        }
+        if self.controller.is_some() && self.experiment != Experiment::ClosedLoop {
+            return Err(ScenarioError::Key {
+                path: "identification.controller".into(),
+                message: "is only used by identification.experiment = \"closed-loop\"".into(),
             });
         }
         // Order n has N = T - n rows and 2n unknowns; a determined fit needs N >= 2n + 1,

@@ -5,12 +5,14 @@
 
 pub mod amplitude;
 pub mod chart;
+pub mod closed_loop_flutter;
 pub mod config;
 pub mod controller;
 pub mod design;
 pub mod error;
 pub mod experiment;
 pub mod identification;
+pub mod linearized;
 pub mod outcome;
 pub mod output;
 pub mod reproduce;

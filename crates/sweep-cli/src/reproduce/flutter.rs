@@ -3,9 +3,12 @@
 use super::claims::{approx, Claim, Verdict};
 use super::simulations::{Job, Simulations};
 use super::{fmt_opt, timed, CaseResults, Figure, Reading};
-use crate::design::{design, DesignReport};
+use crate::closed_loop_flutter::{closed_loop_flutter, ClosedLoopFlutter};
+use crate::config::Experiment;
+use crate::design::{design, design_linearized, DesignReport};
 use crate::identification::{identify, IdentificationReport};
 use crate::outcome::Outcome;
+use crate::structural::{suppression, Suppression};
 use crate::{Scenario, ScenarioError};
 use hinf::weights::Weight;
 use serde::Serialize;
@@ -31,6 +34,10 @@ fn fraction(ol: &Outcome, cl: &Outcome) -> Option<f64> {
 enum Run {
     OpenLoop,
     ClosedLoop,
+    /// The design on the ZOH-linearized FEM (issue #15), at the tip.
+    ModelBased,
+    /// The design from closed-loop identification (issue #15), at the tip.
+    ClosedLoopIdentified,
     /// The tip design with the actuator moved to `location` (m).
     ActuatorMoved {
         location: f64,
@@ -45,6 +52,8 @@ impl fmt::Display for Run {
         match self {
             Run::OpenLoop => write!(f, "open loop"),
             Run::ClosedLoop => write!(f, "closed loop"),
+            Run::ModelBased => write!(f, "closed loop, model-based"),
+            Run::ClosedLoopIdentified => write!(f, "closed loop, closed-loop identification"),
             Run::ActuatorMoved { location } => write!(f, "actuator {location}"),
             Run::DimensionalOpenLoop => write!(f, "open loop, p_inf = 1.88 Pa"),
         }
@@ -96,14 +105,14 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, ScenarioError> {
 
     // Linear flutter boundary: context for the λ reading (not a claim of the paper).
     let lambdas: Vec<f64> = (0..=80).map(|i| 10.0 * i as f64).collect();
-    match timed(&mut times, "linear flutter analysis", || {
+    let open_trace = timed(&mut times, "linear flutter analysis", || {
         beam_fem::flutter_analysis(&scenario.model(), &lambdas)
-    }) {
+    });
+    match &open_trace {
         Ok(f) => {
-            figures.push(Figure::flutter_trace("flutter_eigenvalue_trace.csv", &f));
             stages.insert(
                 "linear_flutter".into(),
-                serde_json::to_value(&f).unwrap_or_default(),
+                serde_json::to_value(f).unwrap_or_default(),
             );
         }
         Err(e) => {
@@ -200,11 +209,63 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, ScenarioError> {
         },
     );
 
+    // Past the paper (issue #15): the model-based design and the design from closed-loop
+    // identification, at the default reading λ = 600.
+    let model_based = timed(
+        &mut times,
+        "model-based design (ZOH linearized FEM, balanced truncation, synthesis)",
+        || design_linearized(&scenario).map_err(|e| e.to_string()),
+    );
+    let cl_id_scenario = closed_loop_identification(&scenario)?;
+    let cl_id = timed(
+        &mut times,
+        "closed-loop identification (controller from the linearized model) and synthesis",
+        || {
+            identify(&cl_id_scenario)
+                .map_err(|e| e.to_string())
+                .and_then(|id| {
+                    design(&cl_id_scenario, &id)
+                        .map(|d| (id, d))
+                        .map_err(|e| e.to_string())
+                })
+        },
+    );
+    let cl_flutter = model_based.as_ref().ok().map(|(_, d)| {
+        timed(
+            &mut times,
+            "closed-loop flutter analysis of the model-based design",
+            || closed_loop_flutter(&scenario, &d.controller, &lambdas).map_err(|e| e.to_string()),
+        )
+    });
+    if let Ok(f) = &open_trace {
+        let closed = match &cl_flutter {
+            Some(Ok(c)) => Some(c),
+            _ => None,
+        };
+        figures.push(Figure::flutter_trace(
+            "flutter_eigenvalue_trace.csv",
+            f,
+            closed,
+        ));
+    }
+
     let moved = match &d {
         Ok(_) => moved_actuators(&scenario)?,
         Err(_) => Vec::new(),
     };
     let mut jobs = design_jobs(&scenario, d.as_ref(), &moved);
+    for (run, design) in [
+        (Run::ModelBased, model_based.as_ref().ok().map(|(_, d)| d)),
+        (Run::ClosedLoopIdentified, cl_id.as_ref().ok().map(|(_, d)| d)),
+    ] {
+        if let Some(d) = design {
+            jobs.push(Job::new(
+                run,
+                scenario.clone(),
+                Some(d.controller.clone()),
+            ));
+        }
+    }
     // The dimensional reading of Table 2: p∞ = 1.88 Pa with a∞ from the (λ, μ) reading.
     if let Some(a_inf) = derived.as_ref().map(|f| f.a_inf) {
         let s = scenario.edited(|s| {
@@ -249,6 +310,74 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, ScenarioError> {
         &["y_open_loop_m", "y_closed_loop_m"],
     ));
 
+    let mb_outcome = out.get(&Run::ModelBased);
+    let mb = past_the_paper_reading(
+        "λ = 600 (Dowell), model-based [identification.method=linearized]",
+        ol,
+        mb_outcome,
+        model_based.as_ref().map(|(_, d)| d),
+    );
+    let mut mb_reading = mb.0;
+    if let Some(Ok(c)) = &cl_flutter {
+        let opt = |x: Option<f64>| x.map_or("beyond the grid".to_string(), |v| format!("{v:.2}"));
+        mb_reading.note.push_str(&format!(
+            "; closed-loop flutter boundary: stable for λ in ({}, {}), disk margins at λ = 600 \
+             {:.2} dB / {:.1}° (robust flutter speed needs 6 dB / 45°)",
+            opt(c.critical_lambda_below),
+            opt(c.critical_lambda_above),
+            c.at_design.gain_margin_db,
+            c.at_design.phase_margin_deg
+        ));
+    }
+    readings.push(mb_reading);
+    let clid_outcome = out.get(&Run::ClosedLoopIdentified);
+    let clid = past_the_paper_reading(
+        &format!(
+            "λ = 600 (Dowell), closed-loop identification [{}]",
+            CLOSED_LOOP_IDENTIFICATION.join(" ")
+        ),
+        ol,
+        clid_outcome,
+        cl_id.as_ref().map(|(_, d)| d),
+    );
+    readings.push(clid.0);
+    stages.insert(
+        "model_based".into(),
+        match &model_based {
+            Ok((m, d)) => serde_json::json!({
+                "reduction": m,
+                "design": d,
+                "suppression": mb.1,
+                "closed_loop_flutter": cl_flutter.as_ref().map(|c| match c {
+                    Ok(c) => serde_json::to_value(ClosedLoopSummary::from(c)).unwrap_or_default(),
+                    Err(e) => serde_json::json!({ "error": e }),
+                }),
+            }),
+            Err(e) => serde_json::json!({ "error": e }),
+        },
+    );
+    stages.insert(
+        "closed_loop_identification".into(),
+        match &cl_id {
+            Ok((id, d)) => serde_json::json!({
+                "overrides": CLOSED_LOOP_IDENTIFICATION,
+                "selection": id.selection,
+                "unstable_poles": d.limits.unstable_poles,
+                "design": d,
+                "suppression": clid.1,
+            }),
+            Err(e) => serde_json::json!({ "error": e }),
+        },
+    );
+    figures.push(Figure::series(
+        "flutter_suppression.csv",
+        &[Some(ol), mb_outcome, clid_outcome],
+        &[
+            "y_open_loop_m",
+            "y_model_based_m",
+            "y_closed_loop_identification_m",
+        ],
+    ));
     for a in &alternatives {
         readings.push(a.reading());
     }
@@ -686,9 +815,108 @@ fn end_to_end(
     }
 }
 
+/// The closed-loop identification of the default reading, as `--set` overrides (printed in
+/// the reading's label): the dither-driven experiment with the model-based controller in the
+/// loop; σ = 1e-4 N and 4000 samples as the open-loop default (the loop holds the beam in the
+/// linear regime), the order by the minimum one-step J among all models, since the open-loop
+/// plant is unstable (the paper's rule admits stable models only).
+const CLOSED_LOOP_IDENTIFICATION: [&str; 2] = [
+    "identification.experiment=closed-loop",
+    "identification.selection=min-one-step",
+];
+
+/// `s` under [`CLOSED_LOOP_IDENTIFICATION`] (typed edits; a test checks they are the overrides).
+fn closed_loop_identification(s: &Scenario) -> Result<Scenario, ScenarioError> {
+    s.edited(|s| {
+        s.identification.experiment = Experiment::ClosedLoop;
+        s.identification.selection = sysid::OrderSelection::MinOneStep;
+    })
+}
+
+/// A reading of the issue-#15 designs: the suppression figures as its note.
+fn past_the_paper_reading(
+    label: &str,
+    ol: &Outcome,
+    cl: Option<&Outcome>,
+    design: Result<&DesignReport, &String>,
+) -> (Reading, Option<Suppression>) {
+    let mut r = Reading::from_outcomes("flutter", label, ol, cl);
+    let s = match (ol.amplitude, cl.and_then(|c| c.series.as_ref())) {
+        (Some(a), Some(series)) if a > 0.0 => Some(suppression(a, series)),
+        _ => None,
+    };
+    let mut note = match &s {
+        Some(s) => format!(
+            "last half {:.2e} % and peak {:.3} % of the open-loop limit cycle (targets < {} %, < {} %), \
+             peak force {:.3e} N: {}",
+            100.0 * s.last_half_ratio,
+            100.0 * s.peak_ratio,
+            100.0 * crate::structural::SUPPRESSION_LAST_HALF,
+            100.0 * crate::structural::SUPPRESSION_ANY_TIME,
+            s.peak_force,
+            if s.suppressed { "**suppressed**" } else { "not suppressed" }
+        ),
+        None => "no closed-loop run".into(),
+    };
+    match design {
+        Ok(d) => note.push_str(&format!(
+            "; model order {}, controller order {}, γ = {:.4}; limits: ‖S‖∞ ≥ {:.3}, ‖T‖∞ ≥ {:.3} \
+             (achieved {:.3}, {:.3})",
+            d.model_order,
+            d.controller_order,
+            d.gamma,
+            d.limits.sensitivity_bound,
+            d.limits.complementary_bound,
+            d.sensitivity_peak,
+            d.complementary_peak
+        )),
+        Err(e) => note.push_str(&format!("; {e}")),
+    }
+    if !r.note.is_empty() {
+        note.push_str(&format!("; {}", r.note));
+    }
+    r.note = note;
+    (r, s)
+}
+
+/// The closed-loop flutter analysis without its trace (the trace is in the CSV).
+#[derive(Serialize)]
+struct ClosedLoopSummary {
+    design_lambda: f64,
+    stable_at_design: bool,
+    critical_lambda_below: Option<f64>,
+    critical_lambda_above: Option<f64>,
+    robust_lambda_below: Option<f64>,
+    robust_lambda_above: Option<f64>,
+}
+
+impl From<&ClosedLoopFlutter> for ClosedLoopSummary {
+    fn from(c: &ClosedLoopFlutter) -> Self {
+        Self {
+            design_lambda: c.design_lambda,
+            stable_at_design: c.stable_at_design,
+            critical_lambda_below: c.critical_lambda_below,
+            critical_lambda_above: c.critical_lambda_above,
+            robust_lambda_below: c.robust_lambda_below,
+            robust_lambda_above: c.robust_lambda_above,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Reference: the scenario loader, as for the alternative readings below: the typed edits
+    /// of the closed-loop-identification reading are the overrides its label prints.
+    #[test]
+    fn closed_loop_identification_is_the_scenario_its_overrides_load() {
+        let base = Scenario::load("flutter", &[]).unwrap();
+        let overrides: Vec<String> = CLOSED_LOOP_IDENTIFICATION.map(String::from).to_vec();
+        let loaded = Scenario::load("flutter", &overrides).unwrap();
+        assert_eq!(closed_loop_identification(&base).unwrap(), loaded);
+        assert_ne!(loaded, base);
+    }
 
     /// Reference: the scenario loader. Each alternative reading's typed edits give the same
     /// scenario as the `--set` overrides the report prints for it, so a reader who reruns a
