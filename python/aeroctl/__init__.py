@@ -19,6 +19,7 @@ from ._core import (
     SynthesisError,
     __version__,
 )
+from . import pipeline as _pipeline
 from .pipeline import (
     ArxModel,
     ArxResult,
@@ -43,29 +44,10 @@ from .pipeline import (
     sweep,
 )
 
+# The pipeline's names (listed once, in pipeline.__all__), then the errors.
 __all__ = [
     "__version__",
-    "Scenario",
-    "StateSpace",
-    "Controller",
-    "SimulationResult",
-    "ArxModel",
-    "ArxResult",
-    "IdentificationResult",
-    "HinfsynResult",
-    "modes",
-    "flutter",
-    "simulate",
-    "identify",
-    "design",
-    "hinfsyn",
-    "hinfstruct",
-    "arx",
-    "reproduce",
-    "sweep",
-    "grid_cases",
-    "run_case",
-    "read_rows",
+    *_pipeline.__all__,
     "ScenarioError",
     "InputError",
     "SimulationError",

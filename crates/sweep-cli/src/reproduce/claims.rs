@@ -81,6 +81,17 @@ impl Claim {
             error,
         )
     }
+
+    /// Each claim of `claims` (id, description) failed with `error`: a stage they all need
+    /// did not run.
+    pub fn failed_each<'a>(
+        claims: &'a [(&str, &str)],
+        error: &'a str,
+    ) -> impl Iterator<Item = Claim> + 'a {
+        claims
+            .iter()
+            .map(move |(id, description)| Claim::failed(id, description, "", "", error))
+    }
 }
 
 /// "≈" in the paper, read as agreement within this relative band (the paper reads amplitudes

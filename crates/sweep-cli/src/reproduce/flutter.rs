@@ -134,14 +134,12 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, ScenarioError> {
     let id = match id {
         Ok(id) => id,
         Err(e) => {
-            let msg = e.to_string();
-            for (cid, d) in [
+            let failed = [
                 ("flutter.dominant_frequency", "dominant frequency"),
                 ("flutter.selected_order", "selected order"),
                 ("flutter.suppression", "suppression"),
-            ] {
-                claims.push(Claim::failed(cid, d, "", "", &msg));
-            }
+            ];
+            claims.extend(Claim::failed_each(&failed, &e.to_string()));
             return Ok(
                 CaseResults::new("flutter", scenario, claims, readings, figures, stages)
                     .with_times(times),

@@ -131,13 +131,11 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, ScenarioError> {
     let id = match timed(&mut times, "identification", || identify(&scenario)) {
         Ok(id) => id,
         Err(e) => {
-            let msg = e.to_string();
-            for (cid, d) in [
+            let failed = [
                 ("harmonic.selected_order", "selected ARX order"),
                 ("harmonic.attenuation", "attenuation"),
-            ] {
-                claims.push(Claim::failed(cid, d, "", "", &msg));
-            }
+            ];
+            claims.extend(Claim::failed_each(&failed, &e.to_string()));
             return Ok(
                 CaseResults::new("harmonic", scenario, claims, readings, figures, stages)
                     .with_times(times),
