@@ -441,6 +441,17 @@ impl Model {
     /// Every non-inertial, non-external force at `(u, u̇)`:
     /// $C\dot u + (K_L + K_b)u + N(u)Gu - f_a(u, \dot u)$.
     pub fn internal_force(&self, u: &[f64], v: &[f64]) -> Result<Vec<f64>, FemError> {
+        self.at_state(u, v, |_, r| Ok(r))
+    }
+
+    /// The residual at `(u, u̇)` with no acceleration and no external load (the internal
+    /// force), in a fresh workspace, handed to `then` with the system it leaves loaded.
+    fn at_state<T>(
+        &self,
+        u: &[f64],
+        v: &[f64],
+        then: impl FnOnce(&mut FemDynamics<'_>, Vec<f64>) -> Result<T, FemError>,
+    ) -> Result<T, FemError> {
         self.check_state(u, v)?;
         let mut work = Workspace::new(self)?;
         let mut system = FemDynamics {
@@ -450,7 +461,7 @@ impl Model {
         let zero = vec![0.0; self.ndof];
         let mut r = vec![0.0; self.ndof];
         system.residual(u, v, &zero, &mut r)?;
-        Ok(r)
+        then(&mut system, r)
     }
 
     /// Dense Jacobians $(\partial/\partial u, \partial/\partial\dot u)$ of
@@ -461,15 +472,14 @@ impl Model {
         u: &[f64],
         v: &[f64],
     ) -> Result<(Mat<f64>, Mat<f64>), FemError> {
-        self.check_state(u, v)?;
-        let mut work = Workspace::new(self)?;
-        let mut system = FemDynamics {
-            model: self,
-            work: &mut work,
-        };
-        let zero = vec![0.0; self.ndof];
-        let mut r = vec![0.0; self.ndof];
-        system.residual(u, v, &zero, &mut r)?;
+        self.at_state(u, v, |system, _| self.jacobians_loaded(system))
+    }
+
+    /// [`Model::internal_force_jacobians`] of the state `system` was loaded at.
+    fn jacobians_loaded(
+        &self,
+        system: &mut FemDynamics<'_>,
+    ) -> Result<(Mat<f64>, Mat<f64>), FemError> {
         let mut jac = |c: TangentCoefficients| -> Result<Mat<f64>, FemError> {
             system.assemble_tangent(c)?;
             let w = &*system.work;
