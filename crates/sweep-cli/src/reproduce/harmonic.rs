@@ -433,6 +433,7 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, ScenarioError> {
     // Beyond the paper: one fixed-order controller for every actuator location (issue 14).
     super::robust::run(
         &scenario,
+        &id,
         ol,
         primary.as_ref(),
         &mut claims,

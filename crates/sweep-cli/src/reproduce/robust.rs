@@ -15,7 +15,7 @@ use super::simulations::{Job, Simulations};
 use super::{attenuation, fmt_opt, timed, Figure, StageTime};
 use crate::config::SynthesisMethod;
 use crate::design::{design, DesignReport};
-use crate::identification::identify;
+use crate::identification::{identify, IdentificationReport};
 use crate::outcome::Outcome;
 use crate::{Scenario, ScenarioError};
 use hinf::interconnect::Interconnection;
@@ -127,9 +127,13 @@ pub struct LocationResult {
 }
 
 /// The "beyond the paper" section: claims `robust.*`, the figure CSV and the stage JSON.
+/// `identified` is the harmonic scenario's identification: the robust design changes only
+/// `[synthesis]`, so its experiment is that one, and so is the model at the scenario's own
+/// actuator location.
 #[allow(clippy::too_many_arguments)]
 pub fn run(
     scenario: &Scenario,
+    identified: &IdentificationReport,
     ol: &Outcome,
     tip: Option<&StateSpace>,
     claims: &mut Vec<Claim>,
@@ -139,10 +143,8 @@ pub fn run(
 ) -> Result<(), ScenarioError> {
     let s = design_scenario(scenario)?;
     let at = |x: f64| scenario.edited(|s| s.actuator.location = x);
-    let nominal = identify(&s);
     let d: Result<DesignReport, String> = timed(times, "robust fixed-order synthesis", || {
-        let id = nominal.map_err(|e| e.to_string())?;
-        design(&s, &id).map_err(|e| e.to_string())
+        design(&s, identified).map_err(|e| e.to_string())
     });
     stages.insert(
         "robust_design".into(),
@@ -173,7 +175,13 @@ pub fn run(
     let models: Vec<Option<StateSpace>> = timed(times, "robust: models at 7 locations", || {
         scen.par_iter()
             .map(|sc| {
-                let id = identify(sc).ok()?;
+                let fresh;
+                let id = if sc == scenario {
+                    identified
+                } else {
+                    fresh = identify(sc).ok()?;
+                    &fresh
+                };
                 id.sweep.fit(order)?.model.to_state_space().ok()
             })
             .collect()
