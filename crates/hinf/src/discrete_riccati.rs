@@ -128,27 +128,28 @@ fn newton_from(
                 residual: rel,
             });
         }
-        // Smith: E = Σ (A_Kᵀ)^j Res A_K^j
-        let mut E = res;
-        let mut M = AK;
-        let mut converged = false;
-        for _ in 0..60 {
-            let dE = tr(M.as_ref()) * &E * &M;
-            let (d, e) = (dE.squared_norm_l2(), E.squared_norm_l2());
-            E += &dE;
-            if !(d.is_finite() && e.is_finite()) {
-                return None;
-            }
-            if d <= 1e-32 * e {
-                converged = true;
-                break;
-            }
-            M = &M * &M;
-        }
-        if !converged {
+        X = sym(&(&X + &stein(AK, res)?));
+    }
+    None
+}
+
+/// Solution `E = Σ_j (Mᵀ)^j F M^j` of the Stein equation `MᵀEM − E + F = 0` by Smith's
+/// squared series (`E ← E + M_kᵀ E M_k`, `M_{k+1} = M_k²`, so step `k` adds the terms
+/// `2^k … 2^{k+1} − 1`): converges exactly when `ρ(M) < 1`, to a relative change of 1e-16.
+/// `None` when it does not within 60 squarings or overflows.
+fn stein(mut M: Mat<f64>, F: Mat<f64>) -> Option<Mat<f64>> {
+    let mut E = F;
+    for _ in 0..60 {
+        let dE = tr(M.as_ref()) * &E * &M;
+        let (d, e) = (dE.squared_norm_l2(), E.squared_norm_l2());
+        E += &dE;
+        if !(d.is_finite() && e.is_finite()) {
             return None;
         }
-        X = sym(&(&X + &E));
+        if d <= 1e-32 * e {
+            return Some(E);
+        }
+        M = &M * &M;
     }
     None
 }
@@ -477,16 +478,111 @@ pub(crate) fn central_controller_with(
     xe: Option<XEquation>,
     y_start: Option<&Mat<f64>>,
 ) -> Result<CentralController, HinfError> {
+    controller_of_pair(p, gamma, riccati_pair(p, gamma, xe, None, y_start)?)
+}
+
+/// The X- and Y-equations at one γ, both admissible, and `ρ(XY)`: everything of the
+/// fixed-γ problem but the coupling condition `ρ(XY) < γ²` and the controller.
+pub(crate) struct RiccatiPair {
+    xe: XEquation,
+    ye: XEquation,
+    /// `ρ(XY)`.
+    pub(crate) rho: f64,
+}
+
+impl RiccatiPair {
+    pub(crate) fn x(&self) -> &Mat<f64> {
+        &self.xe.x.x
+    }
+    pub(crate) fn y(&self) -> &Mat<f64> {
+        &self.ye.x.x
+    }
+}
+
+/// [`RiccatiPair`] at γ: the X-equation given (by [`full_information`]) or solved (by
+/// Newton from `x_start` when given, else from scratch), the Y-equation by Newton from
+/// `y_start` when given. `NotAdmissible` when either equation or its sign conditions fail.
+pub(crate) fn riccati_pair(
+    p: &GeneralizedPlant,
+    gamma: f64,
+    xe: Option<XEquation>,
+    x_start: Option<&Mat<f64>>,
+    y_start: Option<&Mat<f64>>,
+) -> Result<RiccatiPair, HinfError> {
     let xe = match xe {
         Some(x) => x,
-        None => x_equation(p, gamma, "X", None)?,
+        None => x_equation(p, gamma, "X", x_start)?,
     };
     let ye = x_equation(&dual(p)?, gamma, "Y", y_start)?;
+    let rho = crate::linalg::spectral_radius(&(&xe.x.x * &ye.x.x)).ok_or(HinfError::EigenFailure)?;
+    Ok(RiccatiPair { xe, ye, rho })
+}
+
+/// `dX/dγ` of the stabilizing solution of the X-equation of `p` at γ: differentiating
+/// `X = AᵀXA + Q − Hᵀ R⁻¹ H` (`H = BᵀXA + Lᵀ`, `R = R₀(γ) + BᵀXB`,
+/// `R₀ = D₁ᵀD₁ − diag(γ²I, 0)`) gives, with `K = R⁻¹H` and `A_K = A − BK`, the Stein equation
+/// $$ X' = A_K^\top X' A_K + K^\top R_0' K, \qquad R_0' = -2\gamma\,\mathrm{diag}(I, 0), $$
+/// i.e. `X' = −2γ Σ_j (A_Kᵀ)^j K₁ᵀK₁ A_K^j` with `K₁` the disturbance rows of `K` (so `X`
+/// decreases with γ). `None` when the gain or the Stein series fails.
+fn gamma_derivative(p: &GeneralizedPlant, gamma: f64, X: &Mat<f64>) -> Option<Mat<f64>> {
+    let b = p.blocks();
+    let m1 = p.nw();
+    let D1 = hcat(&b.d11, &b.d12);
+    let B = hcat(&b.b1, &b.b2);
+    let mut R = tr(D1.as_ref()) * &D1 + tr(B.as_ref()) * X * &B;
+    for i in 0..m1 {
+        R[(i, i)] -= gamma * gamma;
+    }
+    let H = tr(B.as_ref()) * X * &b.a + tr(D1.as_ref()) * &b.c1;
+    let K = solve(&sym(&R), &H)?;
+    let AK = &b.a - &B * &K;
+    let K1 = K.as_ref().submatrix(0, 0, m1, K.ncols());
+    let F = scale(&(K1.transpose() * K1), -2.0 * gamma);
+    stein(AK, F).map(|e| sym(&e))
+}
+
+/// `dρ(XY)/dγ` at the pair's γ. With `X = RᵀR` (`R = diag(√s)Vᵀ` from `X = V diag(s) Vᵀ`),
+/// `ρ = λ_max(RYRᵀ)` with unit eigenvector `q`; `u = Rᵀq` and `v = YRᵀq` are right and left
+/// eigenvectors of `XY` with `vᵀu = ρ`, so for a simple eigenvalue
+/// $$ \rho' = \frac{v^\top (X'Y + XY') u}{v^\top u}
+///    = \frac{v^\top X' v}{\rho} + u^\top Y' u $$
+/// (`Yu = v` and `vᵀX = qᵀRYRᵀR = ρuᵀ`), with `X'`, `Y'` from [`gamma_derivative`] on the plant and
+/// on its dual. `None` when ρ = 0 or a factorization or Stein series fails.
+pub(crate) fn coupling_slope(p: &GeneralizedPlant, gamma: f64, pair: &RiccatiPair) -> Option<f64> {
+    let n = p.nstates();
+    let (X, Y) = (pair.x(), pair.y());
+    let ex = sym(X).self_adjoint_eigen(Side::Lower).ok()?;
+    let s = ex.S().column_vector();
+    let V = ex.U();
+    let R = Mat::from_fn(n, n, |i, j| s[i].max(0.0).sqrt() * V[(j, i)]);
+    let ey = sym(&(&R * Y * tr(R.as_ref()))).self_adjoint_eigen(Side::Lower).ok()?;
+    let l = ey.S().column_vector();
+    let k = (0..n).max_by(|&i, &j| l[i].total_cmp(&l[j]))?;
+    let rho = l[k];
+    if !(rho > 0.0 && rho.is_finite()) {
+        return None;
+    }
+    let q = ey.U().col(k).to_owned();
+    let u = tr(R.as_ref()) * &q;
+    let v = Y * &u;
+    let dX = gamma_derivative(p, gamma, X)?;
+    let dY = gamma_derivative(&dual(p).ok()?, gamma, Y)?;
+    let quad = |m: &Mat<f64>, x: &faer::Col<f64>| x.transpose() * m * x;
+    let d = quad(&dX, &v) / rho + quad(&dY, &u);
+    d.is_finite().then_some(d)
+}
+
+/// The coupling condition and the central controller of an admissible [`RiccatiPair`].
+pub(crate) fn controller_of_pair(
+    p: &GeneralizedPlant,
+    gamma: f64,
+    pair: RiccatiPair,
+) -> Result<CentralController, HinfError> {
+    let RiccatiPair { xe, ye, rho } = pair;
     let n = p.nstates();
     let X = xe.x.x.clone();
     let Y = ye.x.x.clone();
     let XY = &X * &Y;
-    let rho = crate::linalg::spectral_radius(&XY).ok_or(HinfError::EigenFailure)?;
     if rho.is_nan() || rho >= gamma * gamma {
         return Err(not_admissible(
             gamma,

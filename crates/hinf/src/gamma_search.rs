@@ -21,7 +21,9 @@
 //! the shortcuts of steps 1–3).
 #![allow(non_snake_case)]
 
-use crate::discrete_riccati::{central_controller_with, full_information, Conditioning, XEquation};
+use crate::discrete_riccati::{
+    controller_of_pair, coupling_slope, full_information, riccati_pair, Conditioning, XEquation,
+};
 use crate::full_information::full_information_bound;
 use crate::plant::GeneralizedPlant;
 use crate::problem::{prepare, verify, HinfsynOptions, HinfsynResult, Method, Prepared};
@@ -29,48 +31,155 @@ use crate::HinfError;
 use faer::Mat;
 use lti::StateSpace;
 
-/// Outcome of testing one γ.
-enum Trial {
-    /// Controller, conditioning, and the Y solution (Newton start of the next γ).
-    Verified(Box<(StateSpace, Conditioning, Mat<f64>)>),
-    Rejected(String),
+/// What a step found at an accepted γ: controller, conditioning, `X` and `Y` (Newton starts
+/// of the next Riccati equations).
+struct Found {
+    controller: StateSpace,
+    conditioning: Conditioning,
+    x: Mat<f64>,
+    y: Mat<f64>,
 }
 
-/// One γ of the search: the central controller must exist (both Riccati equations, their
-/// sign conditions and the coupling) and stabilize the prepared plant. With `full_check`
-/// the controller is also [`verify`]-ed at this γ; without it only the γ finally returned
-/// is (see [`riccati_search`]).
-fn try_gamma(
-    plant: &GeneralizedPlant,
-    prep: &Prepared,
+/// The coupling function `g(γ) = ln γ − ½ ln ρ(X(γ)Y(γ))` at a γ where both Riccati
+/// equations are admissible (`g > 0` iff the coupling condition `ρ(XY) < γ²` holds), and
+/// its derivative `g′ = 1/γ − ρ′/(2ρ)` ([`coupling_slope`]) when computed.
+#[derive(Debug, Clone, Copy)]
+struct Coupling {
     gamma: f64,
-    rel_tol: f64,
-    full_check: bool,
-    y_start: Option<&Mat<f64>>,
-    x: Option<XEquation>,
-) -> Result<Trial, HinfError> {
-    let c = match central_controller_with(&prep.plant, gamma, x, y_start) {
-        Ok(c) => c,
-        Err(HinfError::NotAdmissible { reason, .. }) => return Ok(Trial::Rejected(reason)),
-        Err(e) => return Err(e),
-    };
-    let cl = prep.plant.close_loop(&c.controller)?;
-    if !cl.is_stable()? {
-        return Ok(Trial::Rejected(format!(
-            "the central controller does not stabilize the plant (spectral measure {:.9}) although the Riccati tests passed",
-            cl.stability_measure()?
-        )));
+    g: f64,
+    slope: Option<f64>,
+}
+
+impl Coupling {
+    /// The function Newton's method works on, `q = γ²/ρ − 1 = e^{2g} − 1` (same sign
+    /// as `g`), and `dq/dγ`: where a Riccati solution blows up like `1/(γ − γ_level)`,
+    /// `1/ρ` and so `q` is close to linear in γ (`g` has a logarithmic singularity).
+    fn q(&self) -> (f64, f64) {
+        let e = (2.0 * self.g).exp();
+        (e - 1.0, 2.0 * e * self.slope.unwrap_or(f64::NAN))
     }
-    if full_check {
-        if let Err(reason) = verify(plant, prep, &c.controller, gamma, rel_tol)? {
-            return Ok(Trial::Rejected(reason));
+}
+
+/// The variable of [`coupling_newton`]: `s = √(γ − base)` when the search starts just
+/// above the level `base` where a Riccati equation is lost by a pair of symplectic
+/// eigenvalues meeting on the unit circle (its solution then behaves like
+/// `X₀ + X₁√(γ − base)`), else γ itself.
+#[derive(Debug, Clone, Copy)]
+struct Variable {
+    base: Option<f64>,
+}
+
+impl Variable {
+    fn of(&self, gamma: f64) -> f64 {
+        self.base.map_or(gamma, |b| (gamma - b).max(0.0).sqrt())
+    }
+    fn gamma(&self, s: f64) -> f64 {
+        self.base.map_or(s, |b| b + s * s)
+    }
+    /// `dγ/ds` at `s`.
+    fn dgamma(&self, s: f64) -> f64 {
+        if self.base.is_some() {
+            2.0 * s
+        } else {
+            1.0
         }
     }
-    Ok(Trial::Verified(Box::new((
-        c.controller,
-        c.conditioning,
-        c.y,
-    ))))
+    /// A valid `s` (positive in the square-root variable).
+    fn valid(&self, s: f64) -> bool {
+        s.is_finite() && (self.base.is_none() || s > 0.0)
+    }
+}
+
+/// Tests γ values on a prepared problem, keeping the Riccati solutions of the last γ where
+/// both equations were admissible as Newton starts for the next.
+struct Tester<'a> {
+    plant: &'a GeneralizedPlant,
+    prep: &'a Prepared,
+    rel_tol: f64,
+    /// [`verify`] every accepted step (not only the γ returned).
+    full_check: bool,
+    /// Start the X-equation from the last `X` too (the Y-equation always is). Off while
+    /// the X-equation may be near its own level, where its closed loop approaches the
+    /// unit circle and Newton slows down (doubling, ~15 steps, is then as fast).
+    warm_x: bool,
+    /// Compute [`Coupling::slope`] at accepted γ too (always at coupling failures).
+    slope_when_accepted: bool,
+    x_start: Option<Mat<f64>>,
+    y_start: Option<Mat<f64>>,
+}
+
+impl Tester<'_> {
+    /// One γ: the central controller must exist (both Riccati equations, their sign
+    /// conditions and the coupling) and stabilize the prepared plant; with `full_check`
+    /// it is also [`verify`]-ed at this γ. Returns the step and, when both Riccati
+    /// equations were admissible, the coupling function there.
+    fn test(
+        &mut self,
+        gamma: f64,
+        xe: Option<XEquation>,
+    ) -> Result<(Step<Found>, Option<Coupling>), HinfError> {
+        let p = &self.prep.plant;
+        let x_start = self.x_start.as_ref().filter(|_| self.warm_x);
+        let pair = match riccati_pair(p, gamma, xe, x_start, self.y_start.as_ref()) {
+            Ok(pair) => pair,
+            Err(HinfError::NotAdmissible { reason, .. }) => {
+                return Ok((Step::Rejected(reason), None))
+            }
+            Err(e) => return Err(e),
+        };
+        self.x_start = Some(pair.x().clone());
+        self.y_start = Some(pair.y().clone());
+        let holds = pair.rho < gamma * gamma;
+        let slope = (!holds || self.slope_when_accepted)
+            .then(|| coupling_slope(p, gamma, &pair))
+            .flatten()
+            .map(|d| 1.0 / gamma - d / (2.0 * pair.rho));
+        let coupling = Some(Coupling {
+            gamma,
+            g: if pair.rho > 0.0 {
+                gamma.ln() - 0.5 * pair.rho.ln()
+            } else {
+                f64::INFINITY
+            },
+            slope,
+        });
+        let reject = |r: String| Ok((Step::Rejected(r), coupling));
+        let c = match controller_of_pair(p, gamma, pair) {
+            Ok(c) => c,
+            Err(HinfError::NotAdmissible { reason, .. }) => return reject(reason),
+            Err(e) => return Err(e),
+        };
+        let cl = p.close_loop(&c.controller)?;
+        if !cl.is_stable()? {
+            return reject(format!(
+                "the central controller does not stabilize the plant (spectral measure {:.9}) although the Riccati tests passed",
+                cl.stability_measure()?
+            ));
+        }
+        if self.full_check {
+            if let Err(reason) = verify(self.plant, self.prep, &c.controller, gamma, self.rel_tol)? {
+                return reject(reason);
+            }
+        }
+        let f = indicator(&c.conditioning);
+        Ok((
+            Step::Accepted(
+                Found {
+                    controller: c.controller,
+                    conditioning: c.conditioning,
+                    x: c.x,
+                    y: c.y,
+                },
+                f,
+            ),
+            coupling,
+        ))
+    }
+
+    /// [`Self::test`] for [`bracket`].
+    fn step(&mut self, gamma: f64) -> Result<Step<Found>, HinfError> {
+        Ok(self.test(gamma, None)?.0)
+    }
 }
 
 /// γ search deciding each step by the Riccati conditions and closed-loop stability (which
@@ -259,9 +368,169 @@ fn bracket<T>(
     }))
 }
 
-/// What a full step found at an accepted γ: controller, conditioning, `Y` (the Newton start
-/// of the next `Y`-equation).
-type Found = (StateSpace, Conditioning, Mat<f64>);
+/// How [`coupling_newton`] ended.
+enum NewtonEnd {
+    Closed(Bracket<Found>),
+    /// No usable Newton step and nothing accepted to bisect against: the caller brackets
+    /// from `lo` with [`bracket`].
+    GaveUp { lo: f64, evaluations: usize },
+}
+
+/// Evaluations after which [`coupling_newton`] hands over to [`bracket`] (never reached
+/// on the random suite: it closes in 2–5).
+const NEWTON_EVALUATIONS: usize = 24;
+
+/// Step 4, when the coupling condition binds: γ_opt is the root of the coupling function
+/// `g(γ) = ln γ − ½ ln ρ(X(γ)Y(γ))` ([`Coupling`]), smooth and increasing above the levels
+/// where the X- and Y-equations are admissible, and known on both sides of the root (below
+/// it both equations are still admissible, only `ρ(XY) ≥ γ²`). Newton's method in
+/// `s = √(γ − base)`, `base` the proven lower bound: near the level where a Riccati
+/// equation is lost, its solution behaves like `X₀ + X₁√(γ − γ_level)` (a pair of
+/// symplectic eigenvalues meets on the unit circle), so `g` is close to linear in `s`
+/// where it is far from linear in γ.
+///
+/// Safeguards: the bracket `(lo, hi]` (`lo` rejected, `hi` accepted) is kept; a Newton
+/// step outside it, or missing (`g′` not available or not positive), bisects in `s`
+/// (before anything is accepted: the cap `gamma_max`, if any, else [`NewtonEnd::GaveUp`]).
+/// End game: when the estimated root is within `0.8 tol` of the side just evaluated, the
+/// next γ is `0.9 tol` across it, which closes the bracket (Newton's error is then of the
+/// order of the square of the step, far below tol).
+fn coupling_newton(
+    t: &mut Tester,
+    var: Variable,
+    mut lo: f64,
+    start: Option<Coupling>,
+    cap: Option<f64>,
+    tol: f64,
+    budget: usize,
+) -> Result<NewtonEnd, HinfError> {
+    // the highest rejected and the lowest accepted γ with the coupling function and its slope
+    let mut left = start.filter(|k| k.g < 0.0 && k.slope.is_some());
+    let mut right: Option<Coupling> = None;
+    let mut hi: Option<(f64, Found)> = None;
+    let mut evaluations = 0;
+    t.warm_x = true;
+    t.slope_when_accepted = true;
+    loop {
+        if let Some((h, _)) = &hi {
+            if h - lo <= tol * h {
+                let (h, at_hi) = hi.expect("checked");
+                return Ok(NewtonEnd::Closed(Bracket {
+                    lo,
+                    hi: h,
+                    at_hi,
+                    evaluations,
+                }));
+            }
+        }
+        let give_up = Ok(NewtonEnd::GaveUp { lo, evaluations });
+        if evaluations >= budget.min(NEWTON_EVALUATIONS)
+            || cap.is_some_and(|c| hi.is_none() && lo >= c)
+        {
+            return give_up;
+        }
+        let upper = hi.as_ref().map(|h| h.0).or(cap).unwrap_or(f64::INFINITY);
+        let root = match (left, right) {
+            (Some(l), Some(r)) => hermite_root(var, &l, &r),
+            (Some(k), None) | (None, Some(k)) => newton_root(var, &k),
+            (None, None) => f64::NAN,
+        };
+        // end game: the root within 0.8 tol of an end, test 0.9 tol across it
+        let aim = if root <= lo * (1.0 + 0.8 * tol) && left.is_some() {
+            lo * (1.0 + 0.9 * tol)
+        } else if hi.as_ref().is_some_and(|h| root >= h.0 * (1.0 - 0.8 * tol)) {
+            upper * (1.0 - 0.9 * tol)
+        } else {
+            root
+        };
+        let c = if aim > lo && aim < upper {
+            aim
+        } else if let Some((h, _)) = &hi {
+            // bisection in s
+            var.gamma(0.5 * (var.of(lo) + var.of(*h)))
+        } else if let Some(c) = cap {
+            c
+        } else if left.is_none() {
+            // nothing evaluated yet where both Riccati equations hold: upwards from `lo`
+            if lo > 0.0 {
+                2.0 * lo
+            } else {
+                1.0
+            }
+        } else {
+            return give_up;
+        };
+        evaluations += 1;
+        let (step, coupling) = t.test(c, None)?;
+        if std::env::var("HINF_DEBUG").is_ok() {
+            eprintln!("newton c {c} lo {lo} root {root} aim {aim} -> {} {coupling:?}", matches!(step, Step::Accepted(..)));
+        }
+        let coupling = coupling.filter(|k| k.slope.is_some_and(f64::is_finite) && k.g.is_finite());
+        match step {
+            Step::Accepted(found, _) => {
+                hi = Some((c, found));
+                if coupling.is_some_and(|k| k.g >= 0.0) {
+                    right = coupling;
+                }
+            }
+            Step::Rejected(_) => {
+                lo = c;
+                if coupling.is_some_and(|k| k.g < 0.0) {
+                    left = coupling;
+                }
+            }
+        }
+    }
+}
+
+/// Newton's root of `q` ([`Coupling::q`]) in the variable `var` from one point; NaN when
+/// the slope is missing or not positive.
+fn newton_root(var: Variable, k: &Coupling) -> f64 {
+    let s0 = var.of(k.gamma);
+    let (q, dq) = k.q();
+    let ds = dq * var.dgamma(s0);
+    if !(ds > 0.0) {
+        return f64::NAN;
+    }
+    let s1 = s0 - q / ds;
+    if var.valid(s1) {
+        var.gamma(s1)
+    } else {
+        f64::NAN
+    }
+}
+
+/// Root of the cubic Hermite interpolant of `q` ([`Coupling::q`]) in the variable `var`
+/// between a point below the root (`q < 0`) and one above (`q ≥ 0`), with both slopes: a
+/// sign change in between, located by bisection on the cubic (60 halvings, to rounding).
+/// Error `O(Δs⁴)`, against `O(Δs²)` for Newton from one end.
+fn hermite_root(var: Variable, l: &Coupling, r: &Coupling) -> f64 {
+    let (s0, s1) = (var.of(l.gamma), var.of(r.gamma));
+    let h = s1 - s0;
+    let ((q0, d0), (q1, d1)) = (l.q(), r.q());
+    if !(h > 0.0 && d0.is_finite() && d1.is_finite()) {
+        return f64::NAN;
+    }
+    // slopes in s, scaled to the unit interval
+    let (m0, m1) = (d0 * var.dgamma(s0) * h, d1 * var.dgamma(s1) * h);
+    let p = |u: f64| {
+        let (u2, u3) = (u * u, u * u * u);
+        (2.0 * u3 - 3.0 * u2 + 1.0) * q0
+            + (u3 - 2.0 * u2 + u) * m0
+            + (-2.0 * u3 + 3.0 * u2) * q1
+            + (u3 - u2) * m1
+    };
+    let (mut a, mut b) = (0.0, 1.0);
+    for _ in 0..60 {
+        let m = 0.5 * (a + b);
+        if p(m) < 0.0 {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    var.gamma(s0 + 0.5 * (a + b) * h)
+}
 
 /// Step 1 of the search: the frequency-domain full-information bound
 /// ([`full_information_bound`]), attained, so every γ below it is proven infeasible, and the
@@ -323,58 +592,62 @@ fn search(
     };
     let infeasible =
         |(lo, hi, reason): NoneAccepted| HinfError::GammaRangeInfeasible { lo, hi, reason };
-    // Y of the last accepted γ: Newton start of the next Y-equation
-    let mut y_start: Option<Mat<f64>> = None;
-    let mut full_step_with = |gamma: f64, x: Option<XEquation>| -> Result<Step<Found>, HinfError> {
-        Ok(
-            match try_gamma(plant, prep, gamma, tol, full, y_start.as_ref(), x)? {
-                Trial::Verified(b) => {
-                    let (k, cond, y) = *b;
-                    y_start = Some(y.clone());
-                    Step::Accepted((k, cond, y), indicator(&cond))
-                }
-                Trial::Rejected(r) => Step::Rejected(r),
-            },
-        )
+    let mut t = Tester {
+        plant,
+        prep,
+        rel_tol: tol,
+        full_check: full,
+        warm_x: false,
+        slope_when_accepted: false,
+        x_start: None,
+        y_start: None,
     };
     // the frequency-domain bounds computed on the way (proven lower bounds, unlike a
     // rejected step)
     let mut proven: Option<f64> = None;
     let found = if full {
         // the exact check decides every step: no shortcut through a necessary condition
-        bracket(range, tol, opts.max_iterations, |g| full_step_with(g, None))?
-            .map_err(infeasible)?
+        bracket(range, tol, opts.max_iterations, |g| t.step(g))?.map_err(infeasible)?
     } else {
         let start = full_information_start(prep, opts)?;
         let bound = start.bound;
         proven = Some(bound);
         let mut lo = range.lo.max(bound);
         let mut evaluations = start.evaluations;
+        // the coupling function where the coupling condition alone failed
+        let mut coupling: Option<Coupling> = None;
         // The whole problem at `near`, just above a proven lower bound `bound`: accepted,
         // γ_opt ∈ (bound, near]; rejected, `near` is the new lower end.
-        let mut just_above = |bound: f64,
+        let mut just_above = |t: &mut Tester,
+                              bound: f64,
                               near: f64,
                               x: Option<XEquation>,
                               lo: &mut f64,
-                              evaluations: &mut usize|
+                              coupling: &mut Option<Coupling>|
          -> Result<Option<Bracket<Found>>, HinfError> {
-            *evaluations += 1;
-            Ok(match full_step_with(near, x)? {
-                Step::Accepted(t, _) => Some(Bracket {
+            evaluations += 1;
+            let (step, k) = t.test(near, x)?;
+            if std::env::var("HINF_DEBUG").is_ok() {
+                if let Step::Rejected(r) = &step { eprintln!("just above {near}: {r} {k:?}"); }
+            }
+            Ok(match step {
+                Step::Accepted(f, _) => Some(Bracket {
                     lo: bound,
                     hi: near,
-                    at_hi: t,
-                    evaluations: *evaluations,
+                    at_hi: f,
+                    evaluations,
                 }),
                 Step::Rejected(_) => {
                     *lo = lo.max(near);
+                    *coupling = k.filter(|k| k.g < 0.0 && k.slope.is_some());
                     None
                 }
             })
         };
         // 2. Just above the full-information bound, where its X-equation is admissible.
+        let start_near_ok = start.near.is_some();
         let mut found = match start.near {
-            Some((near, x)) => just_above(bound, near, Some(x), &mut lo, &mut evaluations)?,
+            Some((near, x)) => just_above(&mut t, bound, near, Some(x), &mut lo, &mut coupling)?,
             None => None,
         };
         // 2b. Otherwise the output-estimation bound: the full-information bound of the dual
@@ -388,15 +661,17 @@ fn search(
             let near = estimation * (1.0 + 0.5 * tol);
             if estimation > lo && opts.gamma_max.is_none_or(|hi| near <= hi) {
                 lo = estimation;
-                found = just_above(estimation, near, None, &mut lo, &mut evaluations)?;
+                found = just_above(&mut t, estimation, near, None, &mut lo, &mut coupling)?;
             } else {
                 lo = lo.max(estimation);
             }
         }
+        let evaluations = evaluations;
+        if std::env::var("HINF_DEBUG").is_ok() {
+            eprintln!("bound {bound} estimation {estimation} lo {lo} near-x {} coupling {coupling:?} found {}", start_near_ok, found.is_some());
+        }
         match found {
             Some(b) => b,
-            // 3. Otherwise the coupling condition (or another way of losing a Riccati
-            //    equation) binds: the full search above the lower end reached.
             None => {
                 if opts.gamma_max.is_some_and(|hi| lo >= hi) {
                     return Err(HinfError::GammaRangeInfeasible {
@@ -407,22 +682,53 @@ fn search(
                         ),
                     });
                 }
-                let above = Range {
-                    lo,
-                    start: if range.grow && range.start <= lo {
-                        2.0 * lo
-                    } else {
-                        range.start
-                    },
-                    try_lo: range.try_lo.filter(|l| *l >= lo),
-                    ..range
-                };
                 let budget = opts.max_iterations.saturating_sub(evaluations).max(1);
-                let b = bracket(above, tol, budget, |g| full_step_with(g, None))?
-                    .map_err(infeasible)?;
-                Bracket {
-                    evaluations: b.evaluations + evaluations,
-                    ..b
+                // 3. The coupling condition alone failed at the lower end: Newton on the
+                //    coupling function (not below a user gamma_min, which `bracket` tries).
+                let newton = if opts.gamma_min.is_none_or(|m| m <= lo) {
+                    // the square-root variable when just above a bound where both Riccati
+                    // equations were admissible
+                    let var = Variable {
+                        base: coupling.map(|_| bound.max(estimation)),
+                    };
+                    coupling_newton(
+                        &mut t,
+                        var,
+                        lo,
+                        coupling,
+                        opts.gamma_max,
+                        tol,
+                        budget,
+                    )?
+                } else {
+                    NewtonEnd::GaveUp { lo, evaluations: 0 }
+                };
+                match newton {
+                    NewtonEnd::Closed(b) => Bracket {
+                        evaluations: b.evaluations + evaluations,
+                        ..b
+                    },
+                    // 4. Otherwise (another way of losing a Riccati equation binds, or no
+                    //    usable Newton step): bisection and secant above the lower end.
+                    NewtonEnd::GaveUp { lo: l, evaluations: e } => {
+                        let lo = lo.max(l);
+                        let above = Range {
+                            lo,
+                            start: if range.grow && range.start <= lo {
+                                2.0 * lo
+                            } else {
+                                range.start
+                            },
+                            try_lo: range.try_lo.filter(|l| *l >= lo),
+                            ..range
+                        };
+                        let budget = budget.saturating_sub(e).max(1);
+                        let b = bracket(above, tol, budget, |g| t.step(g))?.map_err(infeasible)?;
+                        Bracket {
+                            evaluations: b.evaluations + evaluations + e,
+                            ..b
+                        }
+                    }
                 }
             }
         }
@@ -433,16 +739,22 @@ fn search(
         None => full_information_bound(&prep.plant)?.gamma.max(0.0),
     };
     let mut iterations = found.evaluations;
-    let (mut k, mut cond, y) = found.at_hi;
-    y_start = Some(y);
+    let Found {
+        controller: mut k,
+        conditioning: mut cond,
+        x,
+        y,
+    } = found.at_hi;
+    t.x_start = Some(x);
+    t.y_start = Some(y);
     let mut gamma = hi_ok;
     if opts.design_margin > 0.0 {
         let g = hi_ok * (1.0 + opts.design_margin);
         iterations += 1;
-        if let Trial::Verified(b) = try_gamma(plant, prep, g, tol, full, y_start.as_ref(), None)? {
+        if let Step::Accepted(f, _) = t.step(g)? {
             gamma = g;
-            k = b.0;
-            cond = b.1;
+            k = f.controller;
+            cond = f.conditioning;
         }
     }
     // the γ returned is verified exactly (stability and lti's level-set H∞ norm)
