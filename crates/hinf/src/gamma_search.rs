@@ -436,10 +436,15 @@ fn coupling_newton(
             (None, None) => f64::NAN,
         };
         // end game: the root within 0.8 tol of an end, test 0.9 tol across it
-        let aim = if root <= lo * (1.0 + 0.8 * tol) && left.is_some() {
+        let near = |end: f64| (root - end).abs() <= 0.8 * tol * end;
+        let aim = if left.is_some() && near(lo) {
             lo * (1.0 + 0.9 * tol)
-        } else if hi.as_ref().is_some_and(|h| root >= h.0 * (1.0 - 0.8 * tol)) {
+        } else if hi.as_ref().is_some_and(|h| near(h.0)) {
             upper * (1.0 - 0.9 * tol)
+        } else if hi.is_none() {
+            // nothing accepted yet: at most ×4 up (far below the root, `q` is flat near
+            // −1 and its tangent can point far beyond γ_opt)
+            root.min(4.0 * lo)
         } else {
             root
         };

@@ -10,7 +10,8 @@
 //!    (only on the deficient side; `s` the gain scales of
 //!    [`crate::regularize::epsilon_scales`]) for ε = 10⁻², 10⁻³, … 10⁻⁸, each search capped
 //!    by the previous γ(ε) (γ(ε) decreases with ε), until γ(ε) stops moving (by less than
-//!    `rel_tol/10`) or a search fails; the controller of the smallest ε is returned, verified
+//!    `rel_tol/10`), or is within `rel_tol` of its extrapolation to ε → 0 (from three
+//!    points on), or a search fails; the controller of the smallest ε is returned, verified
 //!    on the plant as given (stable, `‖T_zw‖∞ ≤ γ(ε)(1 + rel_tol)`), and γ(ε) is
 //!    extrapolated to ε → 0 (Richardson with the order estimated from the last three points)
 //!    for `gamma_unregularized`;
@@ -185,7 +186,12 @@ fn epsilon_series(
         let moved = points.last().map(|&(_, prev)| prev - g);
         points.push((rel, g));
         best = Some(r);
-        if moved.is_some_and(|d| d <= 0.1 * tol * g) {
+        // converged: γ(ε) stopped moving, or (three points or more) it is within tol of
+        // its extrapolation to ε → 0 — a smaller ε would not improve the controller by
+        // more than the search tolerance
+        if moved.is_some_and(|d| d <= 0.1 * tol * g)
+            || (points.len() >= 3 && g - extrapolate_to_zero(&points, tol) <= tol * g)
+        {
             break;
         }
     }
