@@ -789,6 +789,25 @@ mod tests {
         assert!(s.spectral_radius < 1.0);
     }
 
+    // Reference (independent method): central finite differences of ρ(X(γ)Y(γ)) at
+    // γ ± 1e-4 γ, on the shifted 17-state benchmark at γ = 1 (γ_opt ≈ 0.811, both equations
+    // admissible). Truncation error ≈ ρ‴h²/6 ≈ 1e-8 relative for a smooth ρ, rounding
+    // ≈ (residual 1e-13)/(1e-4) = 1e-9; 1e-6 leaves a margin of 100.
+    #[test]
+    fn coupling_slope_matches_finite_differences() {
+        let sys = crate::hinfsyn::test_plants::benchmark_plant();
+        let p = GeneralizedPlant::new(sys, 1, 1).unwrap();
+        let (p, _, _) = crate::regularize::shift_regularize(&p).unwrap();
+        let g = 1.0;
+        let h = 1e-4 * g;
+        let rho = |g: f64| riccati_pair(&p, g, None, None, None).unwrap().rho;
+        let fd = (rho(g + h) - rho(g - h)) / (2.0 * h);
+        let pair = riccati_pair(&p, g, None, None, None).unwrap();
+        let d = coupling_slope(&p, g, &pair).unwrap();
+        assert!(d < 0.0, "rho(XY) decreases with gamma: {d}");
+        assert!((d - fd).abs() <= 1e-6 * fd.abs(), "slope {d} finite differences {fd}");
+    }
+
     // Reference (definition): `psd_ok` accepts λ_min ≥ −1e-9 max(‖M‖_F, 1) and refuses
     // below. M = diag(1, −1e-12) is PSD to rounding, diag(1, −1e-6) is not.
     #[test]

@@ -10,8 +10,13 @@
 //!    state-feedback part of the problem binds);
 //! 3. otherwise the same with the output-estimation bound (the full-information bound of the
 //!    dual plant, whose X-equation is the filtering equation), when it is higher;
-//! 4. otherwise (the coupling condition binds), bisection above the lower end reached, with a
-//!    safeguarded secant on the distance of the Riccati conditions to failure near γ_opt.
+//! 4. otherwise (the coupling condition binds), γ_opt is the root of the smooth coupling
+//!    function `q(γ) = γ²/ρ(X(γ)Y(γ)) − 1`, known on both sides of the root (below it both
+//!    Riccati equations still hold): safeguarded Newton (one point) or cubic Hermite
+//!    interpolation (both sides) with `dq/dγ` from `dX/dγ`, `dY/dγ` (Stein equations of
+//!    the Riccati closed loops), Riccati solves warm-started from the previous γ
+//!    ([`crate::gamma_search`]); bisection with a secant on the distance of the Riccati
+//!    conditions to failure only if that finds no usable step.
 //!
 //! A step accepts γ when the central controller exists and stabilizes the closed loop
 //! (which by the theorem gives `‖T_zw‖∞ < γ`); the γ returned is accepted only if, in
@@ -376,25 +381,24 @@ enum NewtonEnd {
     GaveUp { lo: f64, evaluations: usize },
 }
 
-/// Evaluations after which [`coupling_newton`] hands over to [`bracket`] (never reached
-/// on the random suite: it closes in 2–5).
+/// Evaluations after which [`coupling_newton`] hands over to [`bracket`] (not reached on
+/// the random suite, where it closes in 2–7).
 const NEWTON_EVALUATIONS: usize = 24;
 
 /// Step 4, when the coupling condition binds: γ_opt is the root of the coupling function
-/// `g(γ) = ln γ − ½ ln ρ(X(γ)Y(γ))` ([`Coupling`]), smooth and increasing above the levels
+/// `q(γ) = γ²/ρ(X(γ)Y(γ)) − 1` ([`Coupling::q`]), smooth and increasing above the levels
 /// where the X- and Y-equations are admissible, and known on both sides of the root (below
-/// it both equations are still admissible, only `ρ(XY) ≥ γ²`). Newton's method in
-/// `s = √(γ − base)`, `base` the proven lower bound: near the level where a Riccati
-/// equation is lost, its solution behaves like `X₀ + X₁√(γ − γ_level)` (a pair of
-/// symplectic eigenvalues meets on the unit circle), so `g` is close to linear in `s`
-/// where it is far from linear in γ.
+/// it both equations are still admissible, only `ρ(XY) ≥ γ²`). In the variable `var`
+/// ([`Variable`]): Newton's step from the one point known with its slope, or the root of
+/// the cubic Hermite interpolant once points with slopes are known on both sides.
 ///
-/// Safeguards: the bracket `(lo, hi]` (`lo` rejected, `hi` accepted) is kept; a Newton
-/// step outside it, or missing (`g′` not available or not positive), bisects in `s`
-/// (before anything is accepted: the cap `gamma_max`, if any, else [`NewtonEnd::GaveUp`]).
-/// End game: when the estimated root is within `0.8 tol` of the side just evaluated, the
-/// next γ is `0.9 tol` across it, which closes the bracket (Newton's error is then of the
-/// order of the square of the step, far below tol).
+/// Safeguards: the bracket `(lo, hi]` (`lo` rejected, `hi` accepted) is kept; a step
+/// outside it, or none (no slope, or not positive), bisects in `var`; before anything is
+/// accepted, a step goes at most ×4 up, and without any usable point the cap `gamma_max`
+/// (if any) or `2 lo` is tried. End game: when the estimated root is within `0.8 tol` of
+/// an end, the next γ is `0.9 tol` across it, which closes the bracket (the estimate's
+/// error is then of the order of the square of the last step, far below tol). Gives up
+/// ([`NewtonEnd::GaveUp`]) after [`NEWTON_EVALUATIONS`] or when no step is possible.
 fn coupling_newton(
     t: &mut Tester,
     var: Variable,
@@ -467,9 +471,6 @@ fn coupling_newton(
         };
         evaluations += 1;
         let (step, coupling) = t.test(c, None)?;
-        if std::env::var("HINF_DEBUG").is_ok() {
-            eprintln!("newton c {c} lo {lo} root {root} aim {aim} -> {} {coupling:?}", matches!(step, Step::Accepted(..)));
-        }
         let coupling = coupling.filter(|k| k.slope.is_some_and(f64::is_finite) && k.g.is_finite());
         match step {
             Step::Accepted(found, _) => {
@@ -632,9 +633,6 @@ fn search(
          -> Result<Option<Bracket<Found>>, HinfError> {
             evaluations += 1;
             let (step, k) = t.test(near, x)?;
-            if std::env::var("HINF_DEBUG").is_ok() {
-                if let Step::Rejected(r) = &step { eprintln!("just above {near}: {r} {k:?}"); }
-            }
             Ok(match step {
                 Step::Accepted(f, _) => Some(Bracket {
                     lo: bound,
@@ -650,7 +648,6 @@ fn search(
             })
         };
         // 2. Just above the full-information bound, where its X-equation is admissible.
-        let start_near_ok = start.near.is_some();
         let mut found = match start.near {
             Some((near, x)) => just_above(&mut t, bound, near, Some(x), &mut lo, &mut coupling)?,
             None => None,
@@ -672,9 +669,6 @@ fn search(
             }
         }
         let evaluations = evaluations;
-        if std::env::var("HINF_DEBUG").is_ok() {
-            eprintln!("bound {bound} estimation {estimation} lo {lo} near-x {} coupling {coupling:?} found {}", start_near_ok, found.is_some());
-        }
         match found {
             Some(b) => b,
             None => {
@@ -690,7 +684,7 @@ fn search(
                 let budget = opts.max_iterations.saturating_sub(evaluations).max(1);
                 // 3. The coupling condition alone failed at the lower end: Newton on the
                 //    coupling function (not below a user gamma_min, which `bracket` tries).
-                let newton = if opts.gamma_min.is_none_or(|m| m <= lo) {
+                let newton = if opts.gamma_min.is_none_or(|m| m < lo) {
                     // the square-root variable when just above a bound where both Riccati
                     // equations were admissible
                     let var = Variable {
@@ -789,6 +783,10 @@ fn search(
 }
 
 #[cfg(test)]
+#[path = "../tests/common/random_plants.rs"]
+mod random_plants;
+
+#[cfg(test)]
 mod tests {
     use super::*;
     use crate::hinfsyn;
@@ -855,6 +853,47 @@ mod tests {
         assert!(d.0 < 0.99 * d.1 && d.2 <= 3, "{d:?}");
         // and the same γ_opt
         assert!((g.1 - d.1).abs() <= tol * g.1, "{g:?} {d:?}");
+    }
+
+    // Reference (independent decision rule): the search with the exact check at every step
+    // (bisection, no Newton), as above, on plants of the random suite where the coupling
+    // condition binds: #00 (both Riccati equations admissible just above the lower bound:
+    // Newton in √(γ − bound) from there), #09 and #24 (the X-equation is lost above the
+    // full-information bound: Newton from above), #34 (24 states, ρ(XY) ≈ 40 γ² at the
+    // bound). Both brackets contain γ_opt and are at most rel_tol wide. The step counts
+    // are those measured (BENCHMARKS.md) plus one: the Newton phase must keep closing the
+    // bracket in a few steps, against 20–30 for the bisection it replaced.
+    #[test]
+    fn newton_on_the_coupling_function_agrees_with_exact_check_in_few_steps() {
+        for (index, most) in [(0, 9), (9, 9), (24, 9), (34, 7)] {
+            let sp = random_plants::suite_plant(index, random_plants::SUITE_SEED);
+            let p = GeneralizedPlant::new(sp.sys.clone(), sp.nmeas, sp.ncon).unwrap();
+            let (bound, gamma, steps) = assert_searches_agree(&p);
+            assert!(gamma > bound * (1.0 + 1e-3), "#{index}: the coupling condition binds");
+            assert!(steps <= most, "#{index}: {steps} steps");
+        }
+    }
+
+    // Reference (arithmetic): the cubic Hermite interpolant of a linear function is that
+    // function, so the root of q(γ) = γ − 1 from (0.5, −0.5, slope 1) and (2, 1, slope 1)
+    // is 1 (in γ, and in s = √(γ − 0.25) where q is not linear but the cubic still has its
+    // sign change bracketed, to the 60 halvings' 2⁻⁶⁰ of the interval); Newton's step
+    // from either point is exact in γ.
+    #[test]
+    fn hermite_and_newton_roots_of_a_linear_function() {
+        let at = |gamma: f64| Coupling {
+            gamma,
+            // q = γ²/ρ − 1 = γ − 1: e^{2g} = γ, dq/dγ = 2e^{2g} g′ = 1
+            g: 0.5 * gamma.ln(),
+            slope: Some(0.5 / gamma),
+        };
+        let (l, r) = (at(0.5), at(2.0));
+        let var = Variable { base: None };
+        assert!((hermite_root(var, &l, &r) - 1.0).abs() < 1e-15);
+        assert!((newton_root(var, &l) - 1.0).abs() < 1e-15);
+        assert!((newton_root(var, &r) - 1.0).abs() < 1e-15);
+        let root = hermite_root(Variable { base: Some(0.25) }, &l, &r);
+        assert!(root > 0.5 && root < 2.0 && (root - 1.0).abs() < 0.05, "{root}");
     }
 
     // Reference (the option's definition): the search never goes below a user gamma_min.

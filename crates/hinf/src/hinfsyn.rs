@@ -39,8 +39,13 @@
 //!    state-feedback part of the problem binds);
 //! 3. otherwise the same with the output-estimation bound (the full-information bound of the
 //!    dual plant, whose X-equation is the filtering equation), when it is higher;
-//! 4. otherwise (the coupling condition binds), bisection above the proven lower end, with a
-//!    safeguarded secant on the distance of the Riccati conditions to failure near γ_opt.
+//! 4. otherwise (the coupling condition binds), γ_opt is the root of the smooth coupling
+//!    function `q(γ) = γ²/ρ(X(γ)Y(γ)) − 1`, known on both sides of the root (below it both
+//!    Riccati equations still hold): safeguarded Newton (one point) or cubic Hermite
+//!    interpolation (both sides) with `dq/dγ` from `dX/dγ`, `dY/dγ` (Stein equations of
+//!    the Riccati closed loops), Riccati solves warm-started from the previous γ
+//!    ([`crate::gamma_search`]); bisection with a secant on the distance of the Riccati
+//!    conditions to failure only if that finds no usable step.
 //!
 //! A step accepts γ when the central controller exists and stabilizes the closed loop
 //! (which by the theorem gives `‖T_zw‖∞ < γ`); the γ returned is accepted only if, in
