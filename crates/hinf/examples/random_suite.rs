@@ -9,6 +9,7 @@
 //! cargo run --release -p hinf --all-features --example random_suite                  # table + summary
 //! cargo run --release -p hinf --example random_suite -- --export /tmp/suite.json     # plants for slycot
 //! cargo run --release -p hinf --example random_suite -- --json /tmp/ours.json        # results for slycot's side-by-side
+//! cargo run --release -p hinf --example random_suite -- --plant 47 --repeat 200     # one plant, timed (profiling)
 //! ```
 use hinf::{hinfsyn, HinfsynOptions};
 use std::time::Instant;
@@ -76,6 +77,15 @@ fn main() {
     }
     if let Some(i) = arg("--plant") {
         let p = &suite[i.parse::<usize>().unwrap()];
+        // `--repeat N`: N more runs, timed (for profiling one plant)
+        let repeat: usize = arg("--repeat").map_or(0, |n| n.parse().unwrap());
+        let t0 = Instant::now();
+        for _ in 0..repeat {
+            let _ = hinfsyn(&p.sys, p.nmeas, p.ncon, &HinfsynOptions::default());
+        }
+        if repeat > 0 {
+            eprintln!("{:.3} ms per run", t0.elapsed().as_secs_f64() * 1e3 / repeat as f64);
+        }
         let r = hinfsyn(&p.sys, p.nmeas, p.ncon, &HinfsynOptions::default());
         match r {
             Ok(r) => println!(
