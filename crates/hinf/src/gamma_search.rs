@@ -205,11 +205,24 @@ pub(crate) fn riccati_search_prepared(
     prep: &Prepared,
     opts: &HinfsynOptions,
 ) -> Result<HinfsynResult, HinfError> {
-    match search(plant, prep, opts, false) {
+    riccati_search_above(plant, prep, opts, None)
+}
+
+/// [`riccati_search_prepared`] with, optionally, a proven lower bound of γ_opt of the
+/// prepared problem known already (the ε-series passes that of the unregularized plant,
+/// which bounds every γ(ε) from below): the frequency-domain bounds and the steps just
+/// above them (steps 1–3) are skipped, the coupling search starts from `gamma_max`.
+pub(crate) fn riccati_search_above(
+    plant: &GeneralizedPlant,
+    prep: &Prepared,
+    opts: &HinfsynOptions,
+    known_lower: Option<f64>,
+) -> Result<HinfsynResult, HinfError> {
+    match search(plant, prep, opts, false, known_lower) {
         Err(HinfError::NotAdmissible { reason, .. })
             if reason.starts_with("final verification") =>
         {
-            search(plant, prep, opts, true)
+            search(plant, prep, opts, true, None)
         }
         r => r,
     }
@@ -587,6 +600,7 @@ fn search(
     prep: &Prepared,
     opts: &HinfsynOptions,
     full: bool,
+    known_lower: Option<f64>,
 ) -> Result<HinfsynResult, HinfError> {
     let tol = opts.rel_tol;
     let lo0 = opts.gamma_min.unwrap_or(0.0);
@@ -615,7 +629,14 @@ fn search(
         // the exact check decides every step: no shortcut through a necessary condition
         bracket(range, tol, opts.max_iterations, |g| t.step(g))?.map_err(infeasible)?
     } else {
-        let start = full_information_start(prep, opts)?;
+        let start = match known_lower {
+            Some(bound) => FullInformationStart {
+                bound,
+                evaluations: 0,
+                near: None,
+            },
+            None => full_information_start(prep, opts)?,
+        };
         let bound = start.bound;
         proven = Some(bound);
         let mut lo = range.lo.max(bound);
@@ -656,7 +677,7 @@ fn search(
         //     plant, whose X-equation is this plant's filtering equation — also attained,
         //     so also a proof — and the whole problem just above it, when it is higher.
         let mut estimation = 0.0;
-        if found.is_none() {
+        if found.is_none() && known_lower.is_none() {
             let dual = crate::discrete_riccati::dual(&prep.plant)?;
             estimation = full_information_bound(&dual)?.gamma;
             proven = Some(bound.max(estimation));
@@ -686,9 +707,11 @@ fn search(
                 //    coupling function (not below a user gamma_min, which `bracket` tries).
                 let newton = if opts.gamma_min.is_none_or(|m| m < lo) {
                     // the square-root variable when just above a bound where both Riccati
-                    // equations were admissible
+                    // equations were admissible, or from a known bound (the ε-series: the
+                    // bound of the plant as given, which the regularized γ_opt approaches)
                     let var = Variable {
-                        base: coupling.map(|_| bound.max(estimation)),
+                        base: (coupling.is_some() || known_lower.is_some())
+                            .then_some(bound.max(estimation)),
                     };
                     coupling_newton(
                         &mut t,
@@ -819,8 +842,8 @@ mod tests {
         let tol = opts.rel_tol;
         let prep = prepare(p, &opts).unwrap();
         let bound = full_information_bound(&prep.plant).unwrap().gamma;
-        let fast = search(p, &prep, &opts, false).unwrap();
-        let full = search(p, &prep, &opts, true).unwrap();
+        let fast = search(p, &prep, &opts, false, None).unwrap();
+        let full = search(p, &prep, &opts, true, None).unwrap();
         assert!(
             (fast.gamma - full.gamma).abs() <= (tol + 1e-12) * full.gamma,
             "fast {} full {}",

@@ -56,7 +56,7 @@
 #![allow(non_snake_case)]
 
 use crate::full_information::proven_lower_bound;
-use crate::gamma_search::{riccati_search, riccati_search_prepared};
+use crate::gamma_search::{riccati_search, riccati_search_above, riccati_search_prepared};
 use crate::plant::GeneralizedPlant;
 use crate::problem::{prepare_with, Prepared, Preprocess};
 pub use crate::problem::{HinfsynOptions, HinfsynResult, Method, Regularization, Route};
@@ -158,6 +158,7 @@ fn epsilon_series(
     let mut stopped = String::new();
     // Riccati steps of all the searches of the series
     let mut steps = 0;
+    let mut shortcut = false;
     for k in EPSILON_SERIES {
         let rel = 10f64.powi(-k);
         let pre = Preprocess::Epsilon {
@@ -171,8 +172,13 @@ fn epsilon_series(
             gamma_min: opts.gamma_min.filter(|lo| cap.is_none_or(|c| *lo < c)),
             ..opts.clone()
         };
+        // after the first ε, the search starts from the cap above the proven bound of the
+        // plant as given (γ(ε) ≥ γ_opt ≥ it), without the regularized plant's own bounds —
+        // unless the previous search was closed by them (≤ 3 steps: the full-information or
+        // output-estimation level binds, which the coupling search cannot locate)
+        let known = cap.map(|_| proven).filter(|_| !shortcut);
         let r = match prepare_with(p, &o, pre, o.check_assumptions)
-            .and_then(|prep| riccati_search_prepared(p, &prep, &o))
+            .and_then(|prep| riccati_search_above(p, &prep, &o, known))
         {
             Ok(r) => r,
             Err(e) => {
@@ -188,6 +194,7 @@ fn epsilon_series(
         };
         let g = r.gamma_bracket.1;
         steps += r.iterations;
+        shortcut = r.iterations <= 3;
         let moved = points.last().map(|&(_, prev)| prev - g);
         points.push((rel, g));
         best = Some(r);
