@@ -21,9 +21,12 @@ AB13DD's and a refined frequency grid's (AB13DD was found 0.7 % low on plant 79)
 bound of gamma_opt obtained without hinf. Written to
 tests/data/random_suite_reference.json (the golden file of tests/random_suite.rs).
 
-Timing: the verified bisection to relative 1e-6 from [0, hi] (hi grown x10 from 1), best of
+Timing (per plant, and per route of hinf's result and per class at the end): the verified bisection to relative 1e-6 from [0, hi] (hi grown x10 from 1), best of
 3, on the plant as given (regular) or at eps = 1e-6 (singular: one search, the cheapest a
-slycot user needs for one controller), beside hinf's time from `--ours FILE` (the example's
+slycot user needs for one controller); where that search finds no verified controller at
+all (SB10DD fails at every gamma, e.g. on n = 2 flexible plants at eps = 1e-6), the search
+that found the reference instead (SB10DD at the reference's eps, or bilinear SB10AD,
+whose calls are not counted) -- timing a failed search would compare hinf with nothing; beside hinf's time from `--ours FILE` (the example's
 `--json` output of the same run); single-threaded BLAS (OPENBLAS_NUM_THREADS=1).
 
 Usage (numpy, slycot 0.7.1):
@@ -218,6 +221,8 @@ def main():
         ours = {r["index"]: r for r in json.loads(pathlib.Path(args[args.index("--ours") + 1]).read_text())}
     timing = "--no-timing" not in args
     refs, ratios, calls_all = [], [], []
+    # (hinf Riccati steps, time ratio) per route of hinf's result and per plant class
+    groups = {}
     for pl in suite["plants"]:
         P = tuple(np.array(pl[k], dtype=float) for k in "abcd")
         nmeas, ncon = pl["nmeas"], pl["ncon"]
@@ -251,17 +256,35 @@ def main():
             best, how = norm, "bilinear sb10ad"
         line = f"{pl['label']}: reference {best} ({how}; bilinear sb10ad {norm})"
         if timing:
+            # the search timed must return a verified controller: SB10DD on `timed_P`
+            # (the plant, or eps = 1e-6) when it does, else the search that found the
+            # reference (SB10DD at the eps of the reference, or bilinear SB10AD)
+            timed = lambda: search(timed_P, P, nmeas, ncon)
+            what = "SB10DD" if timed_P is P else "SB10DD eps=1e-6"
+            if timed()[3] is None and how is not None:
+                if how.startswith("sb10dd eps="):
+                    eps = float(how.split("=")[1])
+                    Pr = regularize(P, nmeas, ncon, eps * s12 if sing12 else 0,
+                                    eps * s21 if sing21 else 0)
+                    timed = lambda: search(Pr, P, nmeas, ncon)
+                    what = f"SB10DD eps={eps:.0e} (eps=1e-6 found no controller)"
+                elif how == "bilinear sb10ad":
+                    timed = lambda: search_bilinear(P, nmeas, ncon, pl["dt"])
+                    what = "bilinear SB10AD (SB10DD found no controller)"
             runs = []
             for _ in range(3):
                 t0 = time.perf_counter()
-                g, norm, calls, _ = search(timed_P, P, nmeas, ncon)
+                g, norm, calls, _ = timed()
                 runs.append(time.perf_counter() - t0)
             t = min(runs)
             calls_all.append(calls)
-            line += f"; verified SB10DD bisection {1e3 * t:.2f} ms ({calls} calls)"
+            line += f"; verified {what} bisection {1e3 * t:.2f} ms ({calls} calls)"
             if pl["index"] in ours:
                 r = ours[pl["index"]]
                 ratios.append(r["seconds"] / t)
+                route = r["route"].split("=")[0]
+                for key in (f"route {route}", f"class {pl['class']}", "all"):
+                    groups.setdefault(key, []).append((r["iterations"], ratios[-1]))
                 line += f"; hinf {1e3 * r['seconds']:.2f} ms ({r['iterations']} steps), ratio {ratios[-1]:.3f}"
                 if best is not None:
                     line += f", hinf gamma - reference {(r['gamma'] - best) / best:+.2e}"
@@ -275,6 +298,13 @@ def main():
     if ratios:
         print(f"hinf time / verified SB10DD bisection: median {statistics.median(ratios):.3f}, "
               f"worst {max(ratios):.3f}, best {min(ratios):.3f} ({len(ratios)} plants)")
+    if groups:
+        print("group | plants | hinf steps median / max | hinf / verified SB10DD median / worst")
+        for key in sorted(groups):
+            st = [g[0] for g in groups[key]]
+            ra = [g[1] for g in groups[key]]
+            print(f"{key} | {len(st)} | {statistics.median(st):g} / {max(st)} | "
+                  f"{statistics.median(ra):.3f} / {max(ra):.3f}")
     if "--write-reference" in args:
         REF.write_text(json.dumps({
             "generated_by": "crates/hinf/benches/random_suite_slycot.py (slycot "

@@ -84,7 +84,10 @@ fn main() {
             let _ = hinfsyn(&p.sys, p.nmeas, p.ncon, &HinfsynOptions::default());
         }
         if repeat > 0 {
-            eprintln!("{:.3} ms per run", t0.elapsed().as_secs_f64() * 1e3 / repeat as f64);
+            eprintln!(
+                "{:.3} ms per run",
+                t0.elapsed().as_secs_f64() * 1e3 / repeat as f64
+            );
         }
         let r = hinfsyn(&p.sys, p.nmeas, p.ncon, &HinfsynOptions::default());
         match r {

@@ -514,7 +514,8 @@ pub(crate) fn riccati_pair(
         None => x_equation(p, gamma, "X", x_start)?,
     };
     let ye = x_equation(&dual(p)?, gamma, "Y", y_start)?;
-    let rho = crate::linalg::spectral_radius(&(&xe.x.x * &ye.x.x)).ok_or(HinfError::EigenFailure)?;
+    let rho =
+        crate::linalg::spectral_radius(&(&xe.x.x * &ye.x.x)).ok_or(HinfError::EigenFailure)?;
     Ok(RiccatiPair { xe, ye, rho })
 }
 
@@ -555,7 +556,9 @@ pub(crate) fn coupling_slope(p: &GeneralizedPlant, gamma: f64, pair: &RiccatiPai
     let s = ex.S().column_vector();
     let V = ex.U();
     let R = Mat::from_fn(n, n, |i, j| s[i].max(0.0).sqrt() * V[(j, i)]);
-    let ey = sym(&(&R * Y * tr(R.as_ref()))).self_adjoint_eigen(Side::Lower).ok()?;
+    let ey = sym(&(&R * Y * tr(R.as_ref())))
+        .self_adjoint_eigen(Side::Lower)
+        .ok()?;
     let l = ey.S().column_vector();
     let k = (0..n).max_by(|&i, &j| l[i].total_cmp(&l[j]))?;
     let rho = l[k];
@@ -805,7 +808,10 @@ mod tests {
         let pair = riccati_pair(&p, g, None, None, None).unwrap();
         let d = coupling_slope(&p, g, &pair).unwrap();
         assert!(d < 0.0, "rho(XY) decreases with gamma: {d}");
-        assert!((d - fd).abs() <= 1e-6 * fd.abs(), "slope {d} finite differences {fd}");
+        assert!(
+            (d - fd).abs() <= 1e-6 * fd.abs(),
+            "slope {d} finite differences {fd}"
+        );
     }
 
     // Reference (definition): `psd_ok` accepts λ_min ≥ −1e-9 max(‖M‖_F, 1) and refuses

@@ -162,7 +162,8 @@ impl Tester<'_> {
             ));
         }
         if self.full_check {
-            if let Err(reason) = verify(self.plant, self.prep, &c.controller, gamma, self.rel_tol)? {
+            if let Err(reason) = verify(self.plant, self.prep, &c.controller, gamma, self.rel_tol)?
+            {
                 return reject(reason);
             }
         }
@@ -388,10 +389,13 @@ fn bracket<T>(
 
 /// How [`coupling_newton`] ended.
 enum NewtonEnd {
-    Closed(Bracket<Found>),
+    Closed(Box<Bracket<Found>>),
     /// No usable Newton step and nothing accepted to bisect against: the caller brackets
     /// from `lo` with [`bracket`].
-    GaveUp { lo: f64, evaluations: usize },
+    GaveUp {
+        lo: f64,
+        evaluations: usize,
+    },
 }
 
 /// Evaluations after which [`coupling_newton`] hands over to [`bracket`] (not reached on
@@ -432,12 +436,12 @@ fn coupling_newton(
         if let Some((h, _)) = &hi {
             if h - lo <= tol * h {
                 let (h, at_hi) = hi.expect("checked");
-                return Ok(NewtonEnd::Closed(Bracket {
+                return Ok(NewtonEnd::Closed(Box::new(Bracket {
                     lo,
                     hi: h,
                     at_hi,
                     evaluations,
-                }));
+                })));
             }
         }
         let give_up = Ok(NewtonEnd::GaveUp { lo, evaluations });
@@ -508,7 +512,7 @@ fn newton_root(var: Variable, k: &Coupling) -> f64 {
     let s0 = var.of(k.gamma);
     let (q, dq) = k.q();
     let ds = dq * var.dgamma(s0);
-    if !(ds > 0.0) {
+    if ds.is_nan() || ds <= 0.0 {
         return f64::NAN;
     }
     let s1 = s0 - q / ds;
@@ -713,26 +717,21 @@ fn search(
                         base: (coupling.is_some() || known_lower.is_some())
                             .then_some(bound.max(estimation)),
                     };
-                    coupling_newton(
-                        &mut t,
-                        var,
-                        lo,
-                        coupling,
-                        opts.gamma_max,
-                        tol,
-                        budget,
-                    )?
+                    coupling_newton(&mut t, var, lo, coupling, opts.gamma_max, tol, budget)?
                 } else {
                     NewtonEnd::GaveUp { lo, evaluations: 0 }
                 };
                 match newton {
                     NewtonEnd::Closed(b) => Bracket {
                         evaluations: b.evaluations + evaluations,
-                        ..b
+                        ..*b
                     },
                     // 4. Otherwise (another way of losing a Riccati equation binds, or no
                     //    usable Newton step): bisection and secant above the lower end.
-                    NewtonEnd::GaveUp { lo: l, evaluations: e } => {
+                    NewtonEnd::GaveUp {
+                        lo: l,
+                        evaluations: e,
+                    } => {
                         let lo = lo.max(l);
                         let above = Range {
                             lo,
@@ -892,7 +891,10 @@ mod tests {
             let sp = random_plants::suite_plant(index, random_plants::SUITE_SEED);
             let p = GeneralizedPlant::new(sp.sys.clone(), sp.nmeas, sp.ncon).unwrap();
             let (bound, gamma, steps) = assert_searches_agree(&p);
-            assert!(gamma > bound * (1.0 + 1e-3), "#{index}: the coupling condition binds");
+            assert!(
+                gamma > bound * (1.0 + 1e-3),
+                "#{index}: the coupling condition binds"
+            );
             assert!(steps <= most, "#{index}: {steps} steps");
         }
     }
@@ -916,7 +918,10 @@ mod tests {
         assert!((newton_root(var, &l) - 1.0).abs() < 1e-15);
         assert!((newton_root(var, &r) - 1.0).abs() < 1e-15);
         let root = hermite_root(Variable { base: Some(0.25) }, &l, &r);
-        assert!(root > 0.5 && root < 2.0 && (root - 1.0).abs() < 0.05, "{root}");
+        assert!(
+            root > 0.5 && root < 2.0 && (root - 1.0).abs() < 0.05,
+            "{root}"
+        );
     }
 
     // Reference (the option's definition): the search never goes below a user gamma_min.

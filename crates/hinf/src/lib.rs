@@ -43,7 +43,6 @@ mod linalg;
 extern crate self as hinf;
 
 pub mod assumptions;
-pub mod balance;
 pub mod discrete_riccati;
 pub mod fixed_order;
 pub mod full_information;

@@ -5,13 +5,12 @@
 //! verification of a controller on the plant as given.
 #![allow(non_snake_case)]
 
-use crate::balance::balance_states;
 use crate::discrete_riccati::Conditioning;
 use crate::plant::GeneralizedPlant;
 use crate::regularize::{epsilon_regularize_parts, is_regular, shift_regularize};
 use crate::HinfError;
 use lti::StateSpace;
-use lti::{c2d, d2c, hinf_norm, Discretization};
+use lti::{balance_states, c2d, d2c, hinf_norm, Discretization};
 use serde::{Deserialize, Serialize};
 
 /// Synthesis method.

@@ -11,6 +11,7 @@
 //! change `x = D x̃` acts as `diag(D, D⁻¹)` on (state, costate), so coordinate `i` and its
 //! costate `n + i` get reciprocal factors ([`riccati_scaling`]).
 
+use crate::StateSpace;
 use faer::{Mat, MatRef};
 
 /// Power of two nearest to `√(r/c)`, or 1 if the change would not reduce `c f + r/f` by 5 %.
@@ -30,20 +31,35 @@ const MAX_SWEEPS: usize = 64;
 
 /// Balanced copy `D⁻¹ A D` of a square matrix and the diagonal of `D`.
 pub(crate) fn balance(a: MatRef<'_, f64>) -> (Mat<f64>, Vec<f64>) {
+    let (m, _, _, d) = balance_blocks(a, None, None);
+    (m, d)
+}
+
+/// [`balance`] of `A` with the rows of `B` and the columns of `C` counted in the row and
+/// column norms of each state: `(D⁻¹AD, D⁻¹B, CD, d)` (empty `B`, `C` when not given).
+fn balance_blocks(
+    a: MatRef<'_, f64>,
+    b: Option<MatRef<'_, f64>>,
+    c: Option<MatRef<'_, f64>>,
+) -> (Mat<f64>, Mat<f64>, Mat<f64>, Vec<f64>) {
     let n = a.nrows();
     let mut m = a.to_owned();
+    let mut b = b.map_or_else(|| Mat::zeros(n, 0), |b| b.to_owned());
+    let mut c = c.map_or_else(|| Mat::zeros(0, n), |c| c.to_owned());
     let mut d = vec![1.0; n];
     for _ in 0..MAX_SWEEPS {
         let mut changed = false;
         for i in 0..n {
-            let (mut c, mut r) = (0.0, 0.0);
+            let (mut cn, mut rn) = (0.0, 0.0);
             for j in 0..n {
                 if j != i {
-                    c += m[(j, i)].abs();
-                    r += m[(i, j)].abs();
+                    cn += m[(j, i)].abs();
+                    rn += m[(i, j)].abs();
                 }
             }
-            let f = factor(c, r);
+            cn += (0..c.nrows()).map(|k| c[(k, i)].abs()).sum::<f64>();
+            rn += (0..b.ncols()).map(|k| b[(i, k)].abs()).sum::<f64>();
+            let f = factor(cn, rn);
             if f != 1.0 {
                 changed = true;
                 d[i] *= f;
@@ -51,13 +67,34 @@ pub(crate) fn balance(a: MatRef<'_, f64>) -> (Mat<f64>, Vec<f64>) {
                     m[(j, i)] *= f;
                     m[(i, j)] /= f;
                 }
+                for k in 0..c.nrows() {
+                    c[(k, i)] *= f;
+                }
+                for k in 0..b.ncols() {
+                    b[(i, k)] /= f;
+                }
             }
         }
         if !changed {
             break;
         }
     }
-    (m, d)
+    (m, b, c, d)
+}
+
+/// Diagonal state balancing of a realization: `(T⁻¹AT, T⁻¹B, CT, D)` with
+/// `T = diag(t)`, powers of two, and `t`. Each state's factor equalizes the 1-norms of the
+/// off-diagonal column `i` of `[A; C]` and row `i` of `[A, B]` (as [`balance`] does for `A`
+/// alone). A state similarity leaves every transfer function — hence every closed loop —
+/// unchanged, and is exact in floating point; it keeps the Riccati equations of a badly
+/// scaled lightly damped realization from inheriting entries spread over many decades.
+pub fn balance_states(sys: &StateSpace) -> (StateSpace, Vec<f64>) {
+    let (a, b, c, t) = balance_blocks(sys.a.as_ref(), Some(sys.b.as_ref()), Some(sys.c.as_ref()));
+    match StateSpace::new(a, b, c, sys.d.clone(), sys.sample_time) {
+        Ok(out) => (out, t),
+        // powers of two cannot produce NaN, but could overflow for absurd data: keep the input
+        Err(_) => (sys.clone(), vec![1.0; sys.nstates()]),
+    }
 }
 
 /// State scaling `D` for a Riccati problem: balances the magnitude pattern of the
@@ -143,6 +180,42 @@ mod tests {
         let q = faer::mat![[2f64.powi(40)]];
         let d = riccati_scaling(a.as_ref(), b.as_ref(), q.as_ref());
         assert_eq!(d, vec![2f64.powi(-10)]);
+    }
+
+    // Reference: the state balancing is an exact similarity (powers of two): T⁻¹AT, T⁻¹B
+    // and CT reproduce entry by entry, D is untouched, and a realization whose B and C
+    // are scaled by 1e±6 gets comparable entries.
+    #[test]
+    fn state_balancing_is_an_exact_similarity_counting_b_and_c() {
+        let a = faer::mat![[0.5, 1e3], [1e-3, 0.2]];
+        let b = faer::mat![[1e6], [1.0]];
+        let c = faer::mat![[1e-6, 1.0]];
+        let d = faer::mat![[0.1]];
+        let sys = StateSpace::new(
+            a.clone(),
+            b.clone(),
+            c.clone(),
+            d.clone(),
+            crate::SampleTime::Discrete(0.1),
+        )
+        .unwrap();
+        let (bal, t) = balance_states(&sys);
+        for i in 0..2 {
+            assert_eq!(bal.b[(i, 0)], b[(i, 0)] / t[i]);
+            assert_eq!(bal.c[(0, i)], c[(0, i)] * t[i]);
+            for j in 0..2 {
+                assert_eq!(bal.a[(i, j)], a[(i, j)] * t[j] / t[i]);
+            }
+        }
+        assert_eq!(bal.d[(0, 0)], 0.1);
+        assert!(t.iter().any(|v| *v != 1.0), "{t:?}");
+        let spread = |m: &Mat<f64>| m.norm_max();
+        assert!(
+            spread(&bal.b) < 1e4 && spread(&bal.a) < 1e4,
+            "{:?} {:?}",
+            bal.a,
+            bal.b
+        );
     }
 
     // Reference: balancing is an exact similarity (powers of two), so D⁻¹ A D reproduces

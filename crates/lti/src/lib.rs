@@ -89,10 +89,12 @@ mod state_space_file;
 mod transfer_function;
 mod zeros;
 
+pub use balance::balance_states;
 pub use balred::{balanced_truncation, gramians, hankel_singular_values, BalancedTruncation};
 pub use c2d::{c2d, d2c, Discretization};
 pub use care::{care, care_with};
 pub use dare::{dare, dare_with};
+pub use dense::solve as checked_solve;
 pub use error::LtiError;
 pub use expm::expm;
 pub use faer::Mat;
