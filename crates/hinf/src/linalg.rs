@@ -60,14 +60,25 @@ pub fn sym(a: &Mat<f64>) -> Mat<f64> {
     Mat::from_fn(a.nrows(), a.ncols(), |i, j| 0.5 * (a[(i, j)] + a[(j, i)]))
 }
 
-/// Solve `a x = b`: lti's checked solve ([`lti::checked_solve`]: equilibrated LU with
-/// partial pivoting); `None` when `a` is numerically singular (a pivot ratio below `n ε`
-/// after equilibration) or the result is not finite.
+/// Solve `a x = b` by LU with partial pivoting; `None` when `a` is numerically singular
+/// (a pivot below `1e-14 ×` the largest) or the result is not finite.
 pub fn solve(a: &Mat<f64>, b: &Mat<f64>) -> Option<Mat<f64>> {
     if a.nrows() == 0 {
         return Some(zeros(0, b.ncols()));
     }
-    lti::checked_solve(a.as_ref(), b.as_ref(), "matrix", "").ok()
+    let lu = a.partial_piv_lu();
+    let u = lu.U();
+    let (mut umax, mut umin) = (0.0f64, f64::INFINITY);
+    for i in 0..u.nrows() {
+        let v = u[(i, i)].abs();
+        umax = umax.max(v);
+        umin = umin.min(v);
+    }
+    if umin.is_nan() || umin <= 1e-14 * umax {
+        return None;
+    }
+    let x = lu.solve(b);
+    all_finite(&x).then_some(x)
 }
 
 /// Solve `x a = b` (right division `b a⁻¹`).

@@ -145,9 +145,8 @@ fn equilibration(n: usize, abs: impl Fn(usize, usize) -> f64) -> (Vec<f64>, Vec<
 ///
 /// The system is equilibrated first (`(D_r A D_c)(D_c⁻¹ X) = D_r B`, exact powers of two), so
 /// the singularity test — the pivot ratio of the LU factor — is not fooled by badly scaled
-/// but regular matrices such as `jωI − A` of a physical model. (Public as
-/// [`crate::checked_solve`]: hinf's small solves use it too.)
-pub fn solve(
+/// but regular matrices such as `jωI − A` of a physical model.
+pub(crate) fn solve(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
     what: &str,

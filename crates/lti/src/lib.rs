@@ -94,7 +94,6 @@ pub use balred::{balanced_truncation, gramians, hankel_singular_values, Balanced
 pub use c2d::{c2d, d2c, Discretization};
 pub use care::{care, care_with};
 pub use dare::{dare, dare_with};
-pub use dense::solve as checked_solve;
 pub use error::LtiError;
 pub use expm::expm;
 pub use faer::Mat;
