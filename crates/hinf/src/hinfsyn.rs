@@ -10,7 +10,8 @@
 //!    (only on the deficient side; `s` the gain scales of
 //!    [`crate::regularize::epsilon_scales`]) for ε = 10⁻², 10⁻³, … 10⁻⁸, each search capped
 //!    by the previous γ(ε) (γ(ε) decreases with ε), until γ(ε) stops moving (by less than
-//!    `rel_tol/10`) or a search fails; the controller of the smallest ε is returned, verified
+//!    `rel_tol/10`), or is within `rel_tol` of its extrapolation to ε → 0 (from three
+//!    points on), or a search fails; the controller of the smallest ε is returned, verified
 //!    on the plant as given (stable, `‖T_zw‖∞ ≤ γ(ε)(1 + rel_tol)`), and γ(ε) is
 //!    extrapolated to ε → 0 (Richardson with the order estimated from the last three points)
 //!    for `gamma_unregularized`;
@@ -38,8 +39,13 @@
 //!    state-feedback part of the problem binds);
 //! 3. otherwise the same with the output-estimation bound (the full-information bound of the
 //!    dual plant, whose X-equation is the filtering equation), when it is higher;
-//! 4. otherwise (the coupling condition binds), bisection above the proven lower end, with a
-//!    safeguarded secant on the distance of the Riccati conditions to failure near γ_opt.
+//! 4. otherwise (the coupling condition binds), γ_opt is the root of the smooth coupling
+//!    function `q(γ) = γ²/ρ(X(γ)Y(γ)) − 1`, known on both sides of the root (below it both
+//!    Riccati equations still hold): safeguarded Newton (one point) or cubic Hermite
+//!    interpolation (both sides) with `dq/dγ` from `dX/dγ`, `dY/dγ` (Stein equations of
+//!    the Riccati closed loops), Riccati solves warm-started from the previous γ
+//!    ([`crate::gamma_search`]); bisection with a secant on the distance of the Riccati
+//!    conditions to failure only if that finds no usable step.
 //!
 //! A step accepts γ when the central controller exists and stabilizes the closed loop
 //! (which by the theorem gives `‖T_zw‖∞ < γ`); the γ returned is accepted only if, in
@@ -50,7 +56,7 @@
 #![allow(non_snake_case)]
 
 use crate::full_information::proven_lower_bound;
-use crate::gamma_search::{riccati_search, riccati_search_prepared};
+use crate::gamma_search::{riccati_search, riccati_search_above, riccati_search_prepared};
 use crate::plant::GeneralizedPlant;
 use crate::problem::{prepare_with, Prepared, Preprocess};
 pub use crate::problem::{HinfsynOptions, HinfsynResult, Method, Regularization, Route};
@@ -152,6 +158,7 @@ fn epsilon_series(
     let mut stopped = String::new();
     // Riccati steps of all the searches of the series
     let mut steps = 0;
+    let mut shortcut = false;
     for k in EPSILON_SERIES {
         let rel = 10f64.powi(-k);
         let pre = Preprocess::Epsilon {
@@ -165,8 +172,13 @@ fn epsilon_series(
             gamma_min: opts.gamma_min.filter(|lo| cap.is_none_or(|c| *lo < c)),
             ..opts.clone()
         };
+        // after the first ε, the search starts from the cap above the proven bound of the
+        // plant as given (γ(ε) ≥ γ_opt ≥ it), without the regularized plant's own bounds —
+        // unless the previous search was closed by them (≤ 3 steps: the full-information or
+        // output-estimation level binds, which the coupling search cannot locate)
+        let known = cap.map(|_| proven).filter(|_| !shortcut);
         let r = match prepare_with(p, &o, pre, o.check_assumptions)
-            .and_then(|prep| riccati_search_prepared(p, &prep, &o))
+            .and_then(|prep| riccati_search_above(p, &prep, &o, known))
         {
             Ok(r) => r,
             Err(e) => {
@@ -182,10 +194,16 @@ fn epsilon_series(
         };
         let g = r.gamma_bracket.1;
         steps += r.iterations;
+        shortcut = r.iterations <= 3;
         let moved = points.last().map(|&(_, prev)| prev - g);
         points.push((rel, g));
         best = Some(r);
-        if moved.is_some_and(|d| d <= 0.1 * tol * g) {
+        // converged: γ(ε) stopped moving, or (three points or more) it is within tol of
+        // its extrapolation to ε → 0 — a smaller ε would not improve the controller by
+        // more than the search tolerance
+        if moved.is_some_and(|d| d <= 0.1 * tol * g)
+            || (points.len() >= 3 && g - extrapolate_to_zero(&points, tol) <= tol * g)
+        {
             break;
         }
     }
