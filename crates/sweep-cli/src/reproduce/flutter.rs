@@ -254,14 +254,13 @@ pub fn run(overrides: &[String]) -> Result<CaseResults, ScenarioError> {
     let mut jobs = design_jobs(&scenario, d.as_ref(), &moved);
     for (run, design) in [
         (Run::ModelBased, model_based.as_ref().ok().map(|(_, d)| d)),
-        (Run::ClosedLoopIdentified, cl_id.as_ref().ok().map(|(_, d)| d)),
+        (
+            Run::ClosedLoopIdentified,
+            cl_id.as_ref().ok().map(|(_, d)| d),
+        ),
     ] {
         if let Some(d) = design {
-            jobs.push(Job::new(
-                run,
-                scenario.clone(),
-                Some(d.controller.clone()),
-            ));
+            jobs.push(Job::new(run, scenario.clone(), Some(d.controller.clone())));
         }
     }
     // The dimensional reading of Table 2: p∞ = 1.88 Pa with a∞ from the (λ, μ) reading.
