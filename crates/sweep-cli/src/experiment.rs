@@ -36,18 +36,7 @@ pub fn random_input_record(
     sigma: f64,
     samples: usize,
 ) -> Result<Record, FemError> {
-    if !(sigma.is_finite() && sigma > 0.0) {
-        return Err(FemError::InvalidParameter {
-            name: "identification.sigma".into(),
-            value: sigma.to_string(),
-            allowed: "a finite number > 0 (N)".into(),
-        });
-    }
-    let normal = Normal::new(0.0, sigma).map_err(|e| FemError::InvalidParameter {
-        name: "identification.sigma".into(),
-        value: sigma.to_string(),
-        allowed: e.to_string(),
-    })?;
+    let normal = dither(sigma)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let cfg = scenario.model();
     let mut sim = Simulator::new(&cfg)?;
@@ -68,6 +57,19 @@ pub fn random_input_record(
     })
 }
 
+/// The excitation `N(0, σ²)` of both experiments (`identification.sigma`, N).
+fn dither(sigma: f64) -> Result<Normal<f64>, FemError> {
+    let bad = |allowed: String| FemError::InvalidParameter {
+        name: "identification.sigma".into(),
+        value: sigma.to_string(),
+        allowed,
+    };
+    if !(sigma.is_finite() && sigma > 0.0) {
+        return Err(bad("a finite number > 0 (N)".into()));
+    }
+    Normal::new(0.0, sigma).map_err(|e| bad(e.to_string()))
+}
+
 /// Closed-loop experiment: the nonlinear FEM from rest with `u_k = K y_k + d_k`, the dither
 /// `d_k ~ N(0, σ²)` seeded by `seed`; records the total plant input `u_k` and `y_k`.
 ///
@@ -84,11 +86,7 @@ pub fn closed_loop_record(
     sigma: f64,
     samples: usize,
 ) -> Result<Record, ClosedLoopExperimentError> {
-    let normal = Normal::new(0.0, sigma).map_err(|e| FemError::InvalidParameter {
-        name: "identification.sigma".into(),
-        value: sigma.to_string(),
-        allowed: e.to_string(),
-    })?;
+    let normal = dither(sigma)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let cfg = scenario.model();
     let mut k = crate::controller::RunningController::new(controller.clone(), cfg.sampling.dt)?;
