@@ -84,7 +84,7 @@ fn balance_blocks(
 
 /// Diagonal state balancing of a realization: `(T⁻¹AT, T⁻¹B, CT, D)` with
 /// `T = diag(t)`, powers of two, and `t`. Each state's factor equalizes the 1-norms of the
-/// off-diagonal column `i` of `[A; C]` and row `i` of `[A, B]` (as [`balance`] does for `A`
+/// off-diagonal column `i` of `[A; C]` and row `i` of `[A, B]` (as the matrix balancing `balance` does for `A`
 /// alone). A state similarity leaves every transfer function — hence every closed loop —
 /// unchanged, and is exact in floating point; it keeps the Riccati equations of a badly
 /// scaled lightly damped realization from inheriting entries spread over many decades.

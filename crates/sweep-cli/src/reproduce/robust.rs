@@ -56,7 +56,7 @@ pub fn output_weight(theta0: f64) -> Weight {
 
 /// The robust design's scenario: the harmonic scenario `harmonic` with the fixed-order method
 /// at [`ORDER`], the `sensitivity` interconnection, [`output_weight`] at the disturbance's
-/// frequency, the gain [`W_U`] and one design model per location of [`DESIGN_LOCATIONS`].
+/// frequency, the gain `W_U` and one design model per location of [`DESIGN_LOCATIONS`].
 pub fn design_scenario(harmonic: &Scenario) -> Result<Scenario, ScenarioError> {
     harmonic.edited(|s| {
         let y = &mut s.synthesis;
