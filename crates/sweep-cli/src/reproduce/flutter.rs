@@ -816,10 +816,13 @@ fn end_to_end(
 /// the reading's label): the dither-driven experiment with the model-based controller in the
 /// loop; σ = 1e-4 N and 4000 samples as the open-loop default (the loop holds the beam in the
 /// linear regime), the order by the minimum one-step J among all models, since the open-loop
-/// plant is unstable (the paper's rule admits stable models only).
-const CLOSED_LOOP_IDENTIFICATION: [&str; 2] = [
+/// plant is unstable (the paper's rule admits stable models only), over orders up to 20: the
+/// order-15 model of the default sweep misses the unstable pair of the exact ZOH linearization
+/// by 0.11 % in |z|, order 20 is within 0.012 % (`tests/flutter_suppression.rs`).
+const CLOSED_LOOP_IDENTIFICATION: [&str; 3] = [
     "identification.experiment=closed-loop",
     "identification.selection=min-one-step",
+    "identification.max_order=20",
 ];
 
 /// `s` under [`CLOSED_LOOP_IDENTIFICATION`] (typed edits; a test checks they are the overrides).
@@ -827,6 +830,7 @@ fn closed_loop_identification(s: &Scenario) -> Result<Scenario, ScenarioError> {
     s.edited(|s| {
         s.identification.experiment = Experiment::ClosedLoop;
         s.identification.selection = sysid::OrderSelection::MinOneStep;
+        s.identification.max_order = 20;
     })
 }
 
