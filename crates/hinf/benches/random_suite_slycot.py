@@ -116,6 +116,27 @@ def regularize(P, nmeas, ncon, e12, e21):
             np.block([[D11, D12], [D21, D22]]))
 
 
+def bisect(step):
+    """The verified bisection shared by both routes: `step(g)` is the verified norm of the
+    controller at gamma g, or None. hi grows x10 from 1 until a step is accepted (16 times
+    at most), then [lo, hi] is halved (geometrically while hi/lo > 4) to relative TOL; returns
+    the smallest accepted gamma, or None when no gamma up to 1e15 is accepted."""
+    lo, hi = 0.0, 1.0
+    for _ in range(16):
+        if step(hi) is not None:
+            break
+        lo, hi = hi, 10 * hi
+    else:
+        return None
+    while hi - lo > TOL * hi:
+        mid = 0.5 * (lo + hi) if lo == 0 or hi / lo <= 4 else np.sqrt(lo * hi)
+        if step(mid) is None:
+            lo = mid
+        else:
+            hi = mid
+    return hi
+
+
 def search(Ps, P, nmeas, ncon):
     """Verified SB10DD bisection on Ps, norms checked on P: (gamma, best norm, calls)."""
     A, B, C, D = Ps
@@ -136,21 +157,7 @@ def search(Ps, P, nmeas, ncon):
             last["K"], last["norm"] = r[1:5], v
         return v
 
-    lo, hi, best = 0.0, 1.0, None
-    for _ in range(16):
-        best = step(hi)
-        if best is not None:
-            break
-        lo, hi = hi, 10 * hi
-    if best is None:
-        return None, None, calls, None
-    while hi - lo > TOL * hi:
-        mid = 0.5 * (lo + hi) if lo == 0 or hi / lo <= 4 else np.sqrt(lo * hi)
-        g = step(mid)
-        if g is None:
-            lo = mid
-        else:
-            hi, best = mid, min(best, g)
+    hi = bisect(step)
     # the norm of the controller returned (that of the smallest accepted gamma)
     return hi, last.get("norm"), calls, last.get("K")
 
@@ -195,21 +202,7 @@ def search_bilinear(P, nmeas, ncon, dt):
             last["K"], last["norm"] = K, v
         return v
 
-    lo, hi, best = 0.0, 1.0, None
-    for _ in range(16):
-        best = step(hi)
-        if best is not None:
-            break
-        lo, hi = hi, 10 * hi
-    if best is None:
-        return None, None, 0, None
-    while hi - lo > TOL * hi:
-        mid = 0.5 * (lo + hi) if lo == 0 or hi / lo <= 4 else np.sqrt(lo * hi)
-        g = step(mid)
-        if g is None:
-            lo = mid
-        else:
-            hi, best = mid, min(best, g)
+    hi = bisect(step)
     return hi, last.get("norm"), 0, last.get("K")
 
 
