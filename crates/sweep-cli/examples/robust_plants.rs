@@ -19,7 +19,7 @@ fn main() -> anyhow::Result<()> {
         .into()
     });
     let base = Scenario::load("harmonic", &[])?;
-    let s = robust::design_scenario(&base)?;
+    let s = robust::design_scenario(&base, &robust::RobustWeights::default())?;
     let order = identification::identify(&s)?.selection.order;
     let settings = s.robust_scenarios()?;
     let plants = design_models(&settings, order, &|g| generalized_plant(&s, g))?;

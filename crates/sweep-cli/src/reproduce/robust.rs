@@ -14,13 +14,13 @@ use super::claims::{Claim, Verdict};
 use super::simulations::{Job, Simulations};
 use super::{attenuation, fmt_opt, timed, Figure, StageTime};
 use crate::config::SynthesisMethod;
-use crate::design::{design, DesignReport};
+use crate::design::{design_for_model, loop_sensitivity, DesignReport};
 use crate::identification::{identify, IdentificationReport};
 use crate::outcome::Outcome;
 use crate::{Scenario, ScenarioError};
 use hinf::interconnect::Interconnection;
-use hinf::{sensitivity, GeneralizedPlant, Weight};
-use lti::{hinf_norm, Mat, StateSpace};
+use hinf::Weight;
+use lti::{hinf_norm, StateSpace};
 use rayon::prelude::*;
 use std::fmt;
 
@@ -28,43 +28,109 @@ use std::fmt;
 pub const DESIGN_LOCATIONS: [f64; 4] = [0.5, 0.7, 0.9, 1.0];
 /// Actuator locations of the evaluation (m): the design set and 0.6, 0.8, 0.95.
 pub const EVAL_LOCATIONS: [f64; 7] = [0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 1.0];
-/// Controller order (the issue allows ≤ 6).
-pub const ORDER: usize = 4;
 /// Targets of the issue: tip attenuation and peak sensitivity at every location.
 pub const TARGET_ATTENUATION: f64 = 100.0;
 pub const TARGET_PEAK_SENSITIVITY: f64 = 6.0;
-/// Sensitivity floor of the output weight: `|W_y| ≥ 1/M` everywhere.
-const M_FLOOR: f64 = 5.0;
-/// `|W_y|` at the disturbance frequency.
-const PEAK: f64 = 300.0;
-/// Pole radius of the weight's resonance (its half-width, `(1 − r)/dt` ≈ 1 rad/s).
-const RADIUS: f64 = 0.995;
-/// Control weight (a gain: |K S| ≤ γ / W_U).
-const W_U: f64 = 0.01;
+/// The issue's bound on the controller order.
+pub const MAX_ORDER: usize = 6;
 
-/// `W_y(q) = (1/M) + (PEAK − 1/M) · R(q)`, `R(q) = (1 − r²)/2 · (q² − 1)/(q² − 2 r cos θ₀ q + r²)`,
-/// a resonator with `R(e^{jθ₀}) = 1` (to O((1 − r)²)) at the disturbance's `θ₀` rad/sample.
-pub fn output_weight(theta0: f64) -> Weight {
-    let (r, c) = (RADIUS, theta0.cos());
-    let g = (PEAK - 1.0 / M_FLOOR) * (1.0 - r * r) / 2.0;
-    let f = 1.0 / M_FLOOR;
-    Weight::Discrete {
-        num: vec![f + g, -2.0 * r * c * f, f * r * r - g],
-        den: vec![1.0, -2.0 * r * c, r * r],
+/// The weights and controller order of the robust design: `sensitivity` interconnection,
+/// `T_zw = [W_y S; W_u K S]`, with
+///
+/// `W_y(q) = 1/M + (P − 1/M) · R(q)`, `R(q) = (1 − r²)/2 · (q² − 1)/(q² − 2 r cos θ₀ q + r²)`,
+///
+/// a floor `1/M` plus a resonator with `R(e^{jθ₀}) = 1` (to O((1 − r)²)) at the disturbance's
+/// `θ₀` rad/sample, and the gain `W_u`. A closed-loop norm `γ ≤ 1` then means, on every design
+/// model, `‖S‖∞ ≤ M`, `|S(e^{jθ₀})| ≤ 1/P` and `|K S| ≤ 1/W_u`; for `γ > 1` each bound is
+/// `γ` times weaker (`‖S‖∞ ≤ γ M`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobustWeights {
+    /// Sensitivity floor `M` of the output weight (`|W_y| ≥ 1/M` everywhere).
+    pub m_floor: f64,
+    /// `|W_y(e^{jθ₀})| = P`: the design asks for `|S(e^{jθ₀})| ≤ γ / P`.
+    pub peak: f64,
+    /// Pole radius `r` of the resonance: half-width `(1 − r)/dt` rad/s, and a time constant of
+    /// about `1/(1 − r)` samples for the closed-loop poles it induces near `e^{±jθ₀}`.
+    pub radius: f64,
+    /// Control weight (a gain).
+    pub w_u: f64,
+    /// Controller order `k` of `hinfstruct`.
+    pub order: usize,
+}
+
+impl Default for RobustWeights {
+    fn default() -> Self {
+        RobustWeights {
+            m_floor: 5.0,
+            peak: 300.0,
+            radius: 0.995,
+            w_u: 0.01,
+            order: 4,
+        }
+    }
+}
+
+impl RobustWeights {
+    /// Each parameter in its allowed range: `M > 0`, `P > 1/M`, `0 < r < 1`, `W_u ≥ 0` (all
+    /// finite) and `order ≤` [`MAX_ORDER`].
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        let bad = |name: &str, value: String, allowed: &str| {
+            Err(ScenarioError::Key {
+                path: format!("robust.{name}"),
+                message: format!("{value} is not allowed: expected {allowed}"),
+            })
+        };
+        let w = self;
+        if !(w.m_floor.is_finite() && w.m_floor > 0.0) {
+            return bad("m_floor", w.m_floor.to_string(), "a finite M > 0");
+        }
+        if !(w.peak.is_finite() && w.peak > 1.0 / w.m_floor) {
+            return bad("peak", w.peak.to_string(), "a finite peak > 1/M");
+        }
+        if !(w.radius > 0.0 && w.radius < 1.0) {
+            return bad("radius", w.radius.to_string(), "0 < r < 1");
+        }
+        if !(w.w_u.is_finite() && w.w_u >= 0.0) {
+            return bad("w_u", w.w_u.to_string(), "a finite W_u >= 0");
+        }
+        if w.order > MAX_ORDER {
+            return bad(
+                "order",
+                w.order.to_string(),
+                &format!("a controller order <= {MAX_ORDER} (issue 14)"),
+            );
+        }
+        Ok(())
+    }
+
+    /// `W_y` at the disturbance's `theta0` rad/sample (type docs).
+    pub fn output_weight(&self, theta0: f64) -> Weight {
+        let (r, c) = (self.radius, theta0.cos());
+        let f = 1.0 / self.m_floor;
+        let g = (self.peak - f) * (1.0 - r * r) / 2.0;
+        Weight::Discrete {
+            num: vec![f + g, -2.0 * r * c * f, f * r * r - g],
+            den: vec![1.0, -2.0 * r * c, r * r],
+        }
     }
 }
 
 /// The robust design's scenario: the harmonic scenario `harmonic` with the fixed-order method
-/// at [`ORDER`], the `sensitivity` interconnection, [`output_weight`] at the disturbance's
-/// frequency, the gain `W_U` and one design model per location of [`DESIGN_LOCATIONS`].
-pub fn design_scenario(harmonic: &Scenario) -> Result<Scenario, ScenarioError> {
+/// at `weights.order`, the `sensitivity` interconnection, [`RobustWeights::output_weight`] at
+/// the disturbance's frequency, the gain `W_u` and one design model per location of
+/// [`DESIGN_LOCATIONS`].
+pub fn design_scenario(
+    harmonic: &Scenario,
+    weights: &RobustWeights,
+) -> Result<Scenario, ScenarioError> {
+    weights.validate()?;
     harmonic.edited(|s| {
         let y = &mut s.synthesis;
         y.method = SynthesisMethod::FixedOrder;
-        y.controller_order = ORDER;
+        y.controller_order = weights.order;
         y.interconnection = Interconnection::Sensitivity;
-        y.w_y = output_weight(s.disturbance.omega_per_sample);
-        y.w_u = Weight::Gain { value: W_U };
+        y.w_y = weights.output_weight(s.disturbance.omega_per_sample);
+        y.w_u = Weight::Gain { value: weights.w_u };
         y.robust_over = [(
             "actuator.location".to_string(),
             DESIGN_LOCATIONS.map(toml::Value::Float).to_vec(),
@@ -73,24 +139,76 @@ pub fn design_scenario(harmonic: &Scenario) -> Result<Scenario, ScenarioError> {
     })
 }
 
+/// `scenario` with its actuator at `x` m.
+pub fn at_location(scenario: &Scenario, x: f64) -> Result<Scenario, ScenarioError> {
+    scenario.edited(|s| s.actuator.location = x)
+}
+
+/// One location's design problem alone, for the full-order optimum: the robust design
+/// scenario `robust` ([`design_scenario`]) with the Riccati method and no `robust_over`.
+pub fn single_location_scenario(robust: &Scenario) -> Result<Scenario, ScenarioError> {
+    robust.edited(|s| {
+        s.synthesis.method = SynthesisMethod::Riccati;
+        s.synthesis.robust_over = Default::default();
+    })
+}
+
+/// The identified models (ARX of `order`) of the scenarios `at` (one per actuator location),
+/// in parallel; `identified` is reused for the scenario `scenario` itself. `None` where the
+/// identification fails or has no fit of that order.
+pub fn location_models(
+    scenario: &Scenario,
+    identified: &IdentificationReport,
+    at: &[Scenario],
+    order: usize,
+) -> Vec<Option<StateSpace>> {
+    at.par_iter()
+        .map(|sc| {
+            let fresh;
+            let id = if sc == scenario {
+                identified
+            } else {
+                fresh = identify(sc).ok()?;
+                &fresh
+            };
+            id.sweep.fit(order)?.model.to_state_space().ok()
+        })
+        .collect()
+}
+
+/// Peak sensitivity, where it peaks, and the disk margin of one loop.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct LoopMargins {
+    /// `‖S‖∞`.
+    pub peak_sensitivity: f64,
+    /// Frequency of the peak of `|S|` (Hz).
+    pub peak_frequency_hz: f64,
+    /// Balanced disk margin `α = 1/‖S − 1/2‖∞`.
+    pub disk_margin: f64,
+    /// `|S(e^{jθ₀})|` at the disturbance's frequency: the linear model's predicted tip
+    /// attenuation is its inverse.
+    pub tone_sensitivity: f64,
+}
+
 /// `‖S‖∞` and the balanced disk margin `α = 1/‖S − 1/2‖∞` (Seiler, Packard & Gahinet 2020;
 /// gain margin `[(2 − α)/(2 + α), (2 + α)/(2 − α)]`, phase margin `2 atan(α/2)`) of the loop
-/// `u = K y` on `g`; `None` when the loop is unstable.
-pub fn loop_margins(g: &StateSpace, k: &StateSpace) -> Option<(f64, f64)> {
-    let t = g.sample_time;
-    let one = StateSpace::static_gain(Mat::from_fn(1, 1, |_, _| 1.0), t).ok()?;
-    let zero = StateSpace::static_gain(Mat::from_fn(1, 1, |_, _| 0.0), t).ok()?;
-    let p = sensitivity(g, &one, &zero).ok()?;
-    let cl = p.close_loop(k).ok()?;
-    if !cl.is_stable().ok()? {
+/// `u = K y` on `g`, and `|S|` at `theta0` rad/sample; `None` when the loop is unstable.
+pub fn loop_margins(g: &StateSpace, k: &StateSpace, theta0: f64) -> Option<LoopMargins> {
+    let s = loop_sensitivity(g, k).ok()?;
+    if !s.is_stable().ok()? {
         return None;
     }
-    let s = hinf_norm(&cl, 1e-8).ok()?.value;
-    let mut sys = p.sys.clone();
-    sys.d[(0, 0)] -= 0.5;
-    let half = GeneralizedPlant::new(sys, 1, 1).ok()?.close_loop(k).ok()?;
+    let peak = hinf_norm(&s, 1e-8).ok()?;
+    let mut half = s.clone();
+    half.d[(0, 0)] -= 0.5;
     let d = hinf_norm(&half, 1e-8).ok()?.value;
-    Some((s, 1.0 / d))
+    let tone = s.eval(lti::Complex64::from_polar(1.0, theta0)).ok()?[(0, 0)].norm();
+    Some(LoopMargins {
+        tone_sensitivity: tone,
+        peak_sensitivity: peak.value,
+        peak_frequency_hz: peak.peak_frequency / (2.0 * std::f64::consts::PI),
+        disk_margin: 1.0 / d,
+    })
 }
 
 /// The simulations of the study: at each evaluation location, the robust controller and the
@@ -120,72 +238,81 @@ pub struct LocationResult {
     pub robust_stable: bool,
     pub tip_attenuation: Option<f64>,
     pub tip_stable: bool,
-    /// On the identified model at this location.
-    pub peak_sensitivity: Option<f64>,
-    pub disk_margin: Option<f64>,
+    /// The robust loop on the identified model at this location (`None`: unstable there).
+    pub margins: Option<LoopMargins>,
     pub tip_peak_sensitivity: Option<f64>,
+    /// The full-order H∞ optimum with the same weights on this location's model alone
+    /// (`hinfsyn`): `γ_opt > 1` proves that no controller of any order meets the weighted
+    /// targets at this location.
+    pub full_order_gamma: Option<f64>,
+    /// `‖S‖∞` of that full-order design on the same model.
+    pub full_order_peak_sensitivity: Option<f64>,
 }
 
-/// The "beyond the paper" section: claims `robust.*`, the figure CSV and the stage JSON.
-/// `identified` is the harmonic scenario's identification: the robust design changes only
-/// `[synthesis]`, so its experiment is that one, and so is the model at the scenario's own
-/// actuator location.
-#[allow(clippy::too_many_arguments)]
-pub fn run(
+impl LocationResult {
+    pub fn peak_sensitivity(&self) -> Option<f64> {
+        self.margins.map(|m| m.peak_sensitivity)
+    }
+    pub fn disk_margin(&self) -> Option<f64> {
+        self.margins.map(|m| m.disk_margin)
+    }
+}
+
+/// The robust study: the design over [`DESIGN_LOCATIONS`] and its evaluation at every
+/// location of [`EVAL_LOCATIONS`] (empty when the design failed).
+#[derive(Debug, Clone)]
+pub struct RobustStudy {
+    pub weights: RobustWeights,
+    pub design: Result<DesignReport, String>,
+    pub rows: Vec<LocationResult>,
+}
+
+/// Design the robust controller with `weights` and evaluate it (and the tip-only design `tip`,
+/// when given) on the nonlinear FEM and on the identified model at every evaluation location;
+/// beside it, the full-order optimum of each location alone. `identified` is the harmonic
+/// scenario's identification: the robust design changes only `[synthesis]`, so its experiment
+/// is that one, and so is the model at the scenario's own actuator location. `ol` is the open
+/// loop, the reference of every attenuation (neither the disturbance nor the sensor moves).
+pub fn study(
     scenario: &Scenario,
     identified: &IdentificationReport,
     ol: &Outcome,
     tip: Option<&StateSpace>,
-    claims: &mut Vec<Claim>,
-    figures: &mut Vec<Figure>,
-    stages: &mut serde_json::Map<String, serde_json::Value>,
+    weights: &RobustWeights,
     times: &mut Vec<StageTime>,
-) -> Result<(), ScenarioError> {
-    let s = design_scenario(scenario)?;
-    let at = |x: f64| scenario.edited(|s| s.actuator.location = x);
-    let d: Result<DesignReport, String> = timed(times, "robust fixed-order synthesis", || {
-        design(&s, identified).map_err(|e| e.to_string())
+) -> Result<RobustStudy, ScenarioError> {
+    let s = design_scenario(scenario, weights)?;
+    let at = |x: f64| at_location(scenario, x);
+    let design: Result<DesignReport, String> = timed(times, "robust fixed-order synthesis", || {
+        crate::design::design(&s, identified).map_err(|e| e.to_string())
     });
-    stages.insert(
-        "robust_design".into(),
-        match &d {
-            Ok(d) => serde_json::to_value(d).unwrap_or_default(),
-            Err(e) => serde_json::json!({ "error": e }),
-        },
-    );
-    let k = match &d {
-        Ok(d) => d.controller.clone(),
-        Err(e) => {
-            claims.push(Claim::failed(
-                "robust.design",
-                "one fixed-order controller over the actuator locations",
-                "future work (§V)",
-                "",
-                e,
-            ));
-            return Ok(());
-        }
+    let Ok(d) = &design else {
+        return Ok(RobustStudy {
+            weights: *weights,
+            design,
+            rows: Vec::new(),
+        });
     };
-    // models at every evaluation location (for ‖S‖∞), in parallel
+    let k = d.controller.clone();
+    let theta0 = scenario.disturbance.omega_per_sample;
     let scen: Vec<Scenario> = EVAL_LOCATIONS
         .iter()
         .map(|&x| at(x))
         .collect::<Result<_, _>>()?;
-    let order = d.as_ref().map(|d| d.model_order).unwrap_or(0);
-    let models: Vec<Option<StateSpace>> = timed(times, "robust: models at 7 locations", || {
-        scen.par_iter()
-            .map(|sc| {
-                let fresh;
-                let id = if sc == scenario {
-                    identified
-                } else {
-                    fresh = identify(sc).ok()?;
-                    &fresh
-                };
-                id.sweep.fit(order)?.model.to_state_space().ok()
-            })
-            .collect()
-    });
+    let order = d.model_order;
+    let alone = single_location_scenario(&s)?;
+    // models at every evaluation location (for ‖S‖∞) and their full-order optima, in parallel
+    let models: Vec<Option<(StateSpace, Option<DesignReport>)>> =
+        timed(times, "robust: models at 7 locations", || {
+            location_models(scenario, identified, &scen, order)
+                .into_par_iter()
+                .map(|g| {
+                    let g = g?;
+                    let full = design_for_model(&alone, g.clone(), order).ok();
+                    Some((g, full))
+                })
+                .collect()
+        });
     let mut jobs = Vec::new();
     for (&location, sc) in EVAL_LOCATIONS.iter().zip(&scen) {
         jobs.push(Job::new(
@@ -204,28 +331,80 @@ pub fn run(
     let out = timed(times, "robust: nonlinear FEM simulations", || {
         Simulations::run(jobs)
     });
-    let mut rows = Vec::new();
-    for (i, &location) in EVAL_LOCATIONS.iter().enumerate() {
-        let r = out.get(&Run::Robust { location });
-        let t = out.get(&Run::TipDesign { location });
-        let m = models[i].as_ref();
-        let margins = m.and_then(|g| loop_margins(g, &k));
-        rows.push(LocationResult {
-            location,
-            in_design_set: DESIGN_LOCATIONS.contains(&location),
-            robust_attenuation: r.and_then(|o| attenuation(ol, o)),
-            robust_stable: r.is_some_and(|o| o.stable),
-            tip_attenuation: t.and_then(|o| attenuation(ol, o)),
-            tip_stable: t.is_some_and(|o| o.stable),
-            peak_sensitivity: margins.map(|m| m.0),
-            disk_margin: margins.map(|m| m.1),
-            tip_peak_sensitivity: m
-                .zip(tip)
-                .and_then(|(g, t)| loop_margins(g, t))
-                .map(|m| m.0),
-        });
-    }
-    let dr = d.as_ref().expect("designed");
+    let rows = EVAL_LOCATIONS
+        .iter()
+        .zip(&models)
+        .map(|(&location, m)| {
+            let r = out.get(&Run::Robust { location });
+            let t = out.get(&Run::TipDesign { location });
+            let g = m.as_ref().map(|m| &m.0);
+            let full = m.as_ref().and_then(|m| m.1.as_ref());
+            LocationResult {
+                location,
+                in_design_set: DESIGN_LOCATIONS.contains(&location),
+                robust_attenuation: r.and_then(|o| attenuation(ol, o)),
+                robust_stable: r.is_some_and(|o| o.stable),
+                tip_attenuation: t.and_then(|o| attenuation(ol, o)),
+                tip_stable: t.is_some_and(|o| o.stable),
+                margins: g.and_then(|g| loop_margins(g, &k, theta0)),
+                tip_peak_sensitivity: g
+                    .zip(tip)
+                    .and_then(|(g, t)| loop_margins(g, t, theta0))
+                    .map(|m| m.peak_sensitivity),
+                full_order_gamma: full.map(|f| f.gamma),
+                full_order_peak_sensitivity: full.map(|f| f.sensitivity_peak),
+            }
+        })
+        .collect();
+    Ok(RobustStudy {
+        weights: *weights,
+        design,
+        rows,
+    })
+}
+
+/// The "beyond the paper" section: claims `robust.*`, the figure CSV and the stage JSON, of
+/// the study with the default [`RobustWeights`].
+#[allow(clippy::too_many_arguments)]
+pub fn run(
+    scenario: &Scenario,
+    identified: &IdentificationReport,
+    ol: &Outcome,
+    tip: Option<&StateSpace>,
+    claims: &mut Vec<Claim>,
+    figures: &mut Vec<Figure>,
+    stages: &mut serde_json::Map<String, serde_json::Value>,
+    times: &mut Vec<StageTime>,
+) -> Result<(), ScenarioError> {
+    let st = study(
+        scenario,
+        identified,
+        ol,
+        tip,
+        &RobustWeights::default(),
+        times,
+    )?;
+    stages.insert(
+        "robust_design".into(),
+        match &st.design {
+            Ok(d) => serde_json::to_value(d).unwrap_or_default(),
+            Err(e) => serde_json::json!({ "error": e }),
+        },
+    );
+    let dr = match &st.design {
+        Ok(d) => d,
+        Err(e) => {
+            claims.push(Claim::failed(
+                "robust.design",
+                "one fixed-order controller over the actuator locations",
+                "future work (§V)",
+                "",
+                e,
+            ));
+            return Ok(());
+        }
+    };
+    let rows = &st.rows;
     claims.push(Claim::new(
         "robust.design",
         "one controller of order <= 6 designed over x_c = 0.5, 0.7, 0.9, 1.0 m (hinfstruct)",
@@ -291,15 +470,15 @@ pub fn run(
         "robust.peak_sensitivity",
         "peak sensitivity ||S||_inf <= 6 on the identified model at every location",
         "future work (§V)",
-        list(&|r| fmt_opt(r.peak_sensitivity, 2)),
+        list(&|r| fmt_opt(r.peak_sensitivity(), 2)),
         "",
         Verdict::from_bool(rows.iter().all(|r| {
-            r.peak_sensitivity
+            r.peak_sensitivity()
                 .is_some_and(|s| s <= TARGET_PEAK_SENSITIVITY)
         })),
         format!(
             "disk margin alpha: {}; tip-only design ||S||_inf: {}",
-            list(&|r| fmt_opt(r.disk_margin, 3)),
+            list(&|r| fmt_opt(r.disk_margin(), 3)),
             list(&|r| fmt_opt(r.tip_peak_sensitivity, 2))
         ),
     ));
@@ -307,15 +486,15 @@ pub fn run(
         "actuator_location_m,in_design_set,attenuation_robust,attenuation_tip_design,peak_sensitivity_robust,disk_margin_robust,peak_sensitivity_tip_design\n",
     );
     let num = |v: Option<f64>| v.map(|v| format!("{v:e}")).unwrap_or_default();
-    for r in &rows {
+    for r in rows {
         csv.push_str(&format!(
             "{},{},{},{},{},{},{}\n",
             r.location,
             r.in_design_set,
             num(r.robust_attenuation),
             num(r.tip_attenuation),
-            num(r.peak_sensitivity),
-            num(r.disk_margin),
+            num(r.peak_sensitivity()),
+            num(r.disk_margin()),
             num(r.tip_peak_sensitivity)
         ));
     }
@@ -325,7 +504,7 @@ pub fn run(
     });
     stages.insert(
         "robust_locations".into(),
-        serde_json::to_value(&rows).unwrap_or_default(),
+        serde_json::to_value(rows).unwrap_or_default(),
     );
     Ok(())
 }
@@ -340,18 +519,20 @@ mod tests {
     #[test]
     fn design_scenario_is_the_documented_overrides() {
         let base = Scenario::load("harmonic", &[]).unwrap();
-        let Weight::Discrete { num, den } = output_weight(base.disturbance.omega_per_sample) else {
+        let w = RobustWeights::default();
+        let Weight::Discrete { num, den } = w.output_weight(base.disturbance.omega_per_sample)
+        else {
             panic!("output_weight is discrete");
         };
         let overrides = [
             "synthesis.method=fixed-order".to_string(),
-            format!("synthesis.controller_order={ORDER}"),
+            format!("synthesis.controller_order={}", w.order),
             "synthesis.interconnection=sensitivity".into(),
             format!("synthesis.w_y={{ kind = \"discrete\", num = {num:?}, den = {den:?} }}"),
-            format!("synthesis.w_u={{ kind = \"gain\", value = {W_U} }}"),
+            format!("synthesis.w_u={{ kind = \"gain\", value = {} }}", w.w_u),
             "synthesis.robust_over={ \"actuator.location\" = [0.5, 0.7, 0.9, 1.0] }".into(),
         ];
         let loaded = Scenario::load("harmonic", &overrides).unwrap();
-        assert_eq!(design_scenario(&base).unwrap(), loaded);
+        assert_eq!(design_scenario(&base, &w).unwrap(), loaded);
     }
 }
