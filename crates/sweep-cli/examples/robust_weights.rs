@@ -166,7 +166,9 @@ fn main() -> anyhow::Result<()> {
         Err(e) => anyhow::bail!("design failed: {e}"),
     }
     let opt = |v: Option<f64>, p: usize| v.map_or("-".into(), |v| format!("{v:.p$}"));
-    println!("x_c   stable  atten   tip_att  ||S||  f_S(Hz)  disk   1/|S(th0)|  full_gamma  full_||S||");
+    println!(
+        "x_c   stable  atten   tip_att  ||S||  f_S(Hz)  disk   1/|S(th0)|  full_gamma  full_||S||"
+    );
     for r in &st.rows {
         let m = r.margins;
         println!(

@@ -2,13 +2,25 @@
 //!
 //! The tip-only H∞ design destabilizes the beam when the actuator moves inboard (mode 2's
 //! input gain changes sign at its node, x ≈ 0.78 L). Here one controller of order
-//! [`ORDER`] is designed by `hinf::hinfstruct` over the design models at
-//! [`DESIGN_LOCATIONS`] with the `sensitivity` interconnection, whose output weight has a
-//! floor `1/M` (bounds ‖S‖∞) and a sharp peak at the disturbance frequency (the internal-model
-//! principle: a pure tone is rejected by a controller pole pair at its frequency). It is
-//! evaluated on the nonlinear FEM at every location of [`EVAL_LOCATIONS`] (three not in the
-//! design set), with the tip-only design beside it, and on the identified model at each
-//! location (‖S‖∞, disk margin).
+//! [`RobustWeights::order`] is designed by `hinf::hinfstruct` over the design models at
+//! [`DESIGN_LOCATIONS`] with the `sensitivity` interconnection, `T_zw = [W_y S; W_u K S]`. The
+//! output weight has a floor `1/M` (bounds ‖S‖∞) and a sharp peak `P` at the disturbance
+//! frequency θ₀ (the internal-model principle: a pure tone is rejected by a controller pole
+//! pair at its frequency), so that `max_i ‖T_zw,i‖∞ = γ ≤ 1` certifies `‖S‖∞ ≤ M` and
+//! `|S(e^{jθ₀})| ≤ 1/P` on every design model ([`RobustWeights`]). It is evaluated on the
+//! nonlinear FEM at every location of [`EVAL_LOCATIONS`] (three not in the design set), with
+//! the tip-only design beside it, and on the identified model at each location (‖S‖∞ and where
+//! it peaks, disk margin, `|S(e^{jθ₀})|`), beside the full-order optimum of each location alone.
+//!
+//! The resonance's width matters as much as its height: away from θ₀ a second-order
+//! resonator falls off as `|W_y(e^{jθ})| ≈ P (1 − r)/|θ − θ₀|`, so the weight asks for
+//! `|S| < 1` over `|θ − θ₀| ≲ P (1 − r)` rad/sample. With `P (1 − r)` of order one (the first
+//! weights, `P = 300`, `r = 0.995`: 1.5 rad/sample, nearly the whole band) the Bode integral
+//! makes `|S|` large elsewhere and even the full-order optimum of each location alone has
+//! γ_opt = 2.2–2.8 > 1 (measured, BENCHMARKS.md); the defaults keep `P (1 − r) = 0.15`.
+//! A narrow weight asks for a deep notch of S, not for a slow loop: the FEM's attenuation
+//! (sine fit over the last quarter of the record, after 1500 samples ≫ `1/(1 − r)` = 1000)
+//! matches `1/|S(e^{jθ₀})|` of the identified model to < 0.1 % at every location.
 
 use super::claims::{Claim, Verdict};
 use super::simulations::{Job, Simulations};
@@ -61,10 +73,10 @@ pub struct RobustWeights {
 impl Default for RobustWeights {
     fn default() -> Self {
         RobustWeights {
-            m_floor: 5.0,
-            peak: 300.0,
-            radius: 0.995,
-            w_u: 0.01,
+            m_floor: 6.0,
+            peak: 150.0,
+            radius: 0.999,
+            w_u: 0.001,
             order: 4,
         }
     }
@@ -391,97 +403,11 @@ pub fn run(
             Err(e) => serde_json::json!({ "error": e }),
         },
     );
-    let dr = match &st.design {
-        Ok(d) => d,
-        Err(e) => {
-            claims.push(Claim::failed(
-                "robust.design",
-                "one fixed-order controller over the actuator locations",
-                "future work (§V)",
-                "",
-                e,
-            ));
-            return Ok(());
-        }
-    };
+    claims.extend(study_claims(&st));
+    if st.design.is_err() {
+        return Ok(());
+    }
     let rows = &st.rows;
-    claims.push(Claim::new(
-        "robust.design",
-        "one controller of order <= 6 designed over x_c = 0.5, 0.7, 0.9, 1.0 m (hinfstruct)",
-        "future work (§V)",
-        format!(
-            "order {}, max_i ||T_zw,i||_inf = {:.4}",
-            dr.controller_order, dr.gamma
-        ),
-        "",
-        Verdict::from_bool(dr.controller_order <= 6),
-        format!(
-            "winning start: {}",
-            dr.fixed_order
-                .as_ref()
-                .map(|f| f.winning_start.clone())
-                .unwrap_or_default()
-        ),
-    ));
-    let list = |f: &dyn Fn(&LocationResult) -> String| {
-        rows.iter()
-            .map(|r| format!("{}: {}", r.location, f(r)))
-            .collect::<Vec<_>>()
-            .join("; ")
-    };
-    claims.push(Claim::new(
-        "robust.stable_everywhere",
-        "the robust controller is stable on the nonlinear FEM at x_c = 0.5 … 1.0 m",
-        "future work (§V)",
-        list(&|r| {
-            if r.robust_stable {
-                "stable".into()
-            } else {
-                "unstable".into()
-            }
-        }),
-        "",
-        Verdict::from_bool(rows.iter().all(|r| r.robust_stable)),
-        format!(
-            "tip-only design: {}",
-            list(&|r| if r.tip_stable {
-                "stable".into()
-            } else {
-                "unstable".into()
-            })
-        ),
-    ));
-    claims.push(Claim::new(
-        "robust.attenuation",
-        "tip attenuation >= 100 at every actuator location (internal-model principle)",
-        "future work (§V)",
-        list(&|r| fmt_opt(r.robust_attenuation, 1)),
-        "",
-        Verdict::from_bool(rows.iter().all(|r| {
-            r.robust_attenuation
-                .is_some_and(|a| a >= TARGET_ATTENUATION)
-        })),
-        format!(
-            "tip-only design: {}",
-            list(&|r| fmt_opt(r.tip_attenuation, 1))
-        ),
-    ));
-    claims.push(Claim::new(
-        "robust.peak_sensitivity",
-        "peak sensitivity ||S||_inf <= 6 on the identified model at every location",
-        "future work (§V)",
-        list(&|r| fmt_opt(r.peak_sensitivity(), 2)),
-        "",
-        Verdict::from_bool(rows.iter().all(|r| {
-            r.peak_sensitivity()
-                .is_some_and(|s| s <= TARGET_PEAK_SENSITIVITY)
-        })),
-        format!(
-            "disk margin alpha: {}; tip-only design ||S||_inf: {}",
-            list(&|r| fmt_opt(r.disk_margin(), 3)),
-            list(&|r| fmt_opt(r.tip_peak_sensitivity, 2))
-        ),
-    ));
     let mut csv = String::from(
         "actuator_location_m,in_design_set,attenuation_robust,attenuation_tip_design,peak_sensitivity_robust,disk_margin_robust,peak_sensitivity_tip_design\n",
     );
@@ -509,6 +435,129 @@ pub fn run(
     Ok(())
 }
 
+/// The claims `robust.*` of a study, each judged against the issue's targets
+/// ([`MAX_ORDER`], [`TARGET_ATTENUATION`], [`TARGET_PEAK_SENSITIVITY`]) at every location.
+pub fn study_claims(st: &RobustStudy) -> Vec<Claim> {
+    let dr = match &st.design {
+        Ok(d) => d,
+        Err(e) => {
+            return vec![Claim::failed(
+                "robust.design",
+                "one fixed-order controller over the actuator locations",
+                "future work (§V)",
+                "",
+                e,
+            )]
+        }
+    };
+    let w = &st.weights;
+    let rows = &st.rows;
+    // every evaluation location has its row (an empty list must not pass `all`)
+    let every = |ok: &dyn Fn(&LocationResult) -> bool| {
+        rows.len() == EVAL_LOCATIONS.len() && rows.iter().all(ok)
+    };
+    // γ ≤ 1 certifies the targets on the design models only if the weights encode them
+    let certifies =
+        dr.gamma <= 1.0 && w.m_floor <= TARGET_PEAK_SENSITIVITY && w.peak >= TARGET_ATTENUATION;
+    let mut claims = Vec::new();
+    claims.push(Claim::new(
+        "robust.design",
+        &format!(
+            "one controller of order <= {MAX_ORDER} designed over x_c = 0.5, 0.7, 0.9, 1.0 m \
+             (hinfstruct) with max_i ||T_zw,i||_inf <= 1 under weights that encode the targets"
+        ),
+        "future work (§V)",
+        format!(
+            "order {}, max_i ||T_zw,i||_inf = {:.4}",
+            dr.controller_order, dr.gamma
+        ),
+        "",
+        Verdict::from_bool(dr.controller_order <= MAX_ORDER && certifies),
+        format!(
+            "weights: sensitivity floor 1/M, M = {}; resonance peak P = {} at the tone, pole radius {}; W_u = {}: gamma <= 1 means ||S||_inf <= gamma M = {:.2} and |S(e^jth0)| <= gamma/P = {:.2e} on every design model; winning start: {}",
+            w.m_floor,
+            w.peak,
+            w.radius,
+            w.w_u,
+            dr.gamma * w.m_floor,
+            dr.gamma / w.peak,
+            dr.fixed_order
+                .as_ref()
+                .map(|f| f.winning_start.clone())
+                .unwrap_or_default()
+        ),
+    ));
+    let list = |f: &dyn Fn(&LocationResult) -> String| {
+        rows.iter()
+            .map(|r| format!("{}: {}", r.location, f(r)))
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
+    claims.push(Claim::new(
+        "robust.stable_everywhere",
+        "the robust controller is stable on the nonlinear FEM at x_c = 0.5 … 1.0 m",
+        "future work (§V)",
+        list(&|r| {
+            if r.robust_stable {
+                "stable".into()
+            } else {
+                "unstable".into()
+            }
+        }),
+        "",
+        Verdict::from_bool(every(&|r| r.robust_stable)),
+        format!(
+            "tip-only design: {}",
+            list(&|r| if r.tip_stable {
+                "stable".into()
+            } else {
+                "unstable".into()
+            })
+        ),
+    ));
+    claims.push(Claim::new(
+        "robust.attenuation",
+        &format!(
+            "tip attenuation >= {TARGET_ATTENUATION} at every actuator location (internal-model \
+             principle)"
+        ),
+        "future work (§V)",
+        list(&|r| fmt_opt(r.robust_attenuation, 1)),
+        "",
+        Verdict::from_bool(every(&|r| {
+            r.robust_attenuation
+                .is_some_and(|a| a >= TARGET_ATTENUATION)
+        })),
+        format!(
+            "linear model 1/|S(e^jth0)|: {}; tip-only design: {}",
+            list(&|r| fmt_opt(r.margins.map(|m| 1.0 / m.tone_sensitivity), 1)),
+            list(&|r| fmt_opt(r.tip_attenuation, 1))
+        ),
+    ));
+    claims.push(Claim::new(
+        "robust.peak_sensitivity",
+        &format!(
+            "peak sensitivity ||S||_inf <= {TARGET_PEAK_SENSITIVITY} on the identified model at \
+             every location"
+        ),
+        "future work (§V)",
+        list(&|r| fmt_opt(r.peak_sensitivity(), 2)),
+        "",
+        Verdict::from_bool(every(&|r| {
+            r.peak_sensitivity()
+                .is_some_and(|s| s <= TARGET_PEAK_SENSITIVITY)
+        })),
+        format!(
+            "at (Hz): {}; disk margin alpha: {}; tip-only design ||S||_inf: {}; full-order optimum of each location alone with the same weights, gamma_opt: {} (<= 1: the weighted targets are reachable there)",
+            list(&|r| fmt_opt(r.margins.map(|m| m.peak_frequency_hz), 1)),
+            list(&|r| fmt_opt(r.disk_margin(), 3)),
+            list(&|r| fmt_opt(r.tip_peak_sensitivity, 2)),
+            list(&|r| fmt_opt(r.full_order_gamma, 3))
+        ),
+    ));
+    claims
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -534,5 +583,160 @@ mod tests {
         ];
         let loaded = Scenario::load("harmonic", &overrides).unwrap();
         assert_eq!(design_scenario(&base, &w).unwrap(), loaded);
+    }
+
+    /// Each weight parameter out of range is an error naming it, the value and what is
+    /// allowed; the defaults are valid.
+    #[test]
+    fn weights_out_of_range_name_the_parameter() {
+        let d = RobustWeights::default();
+        assert!(d.validate().is_ok());
+        let cases = [
+            (
+                RobustWeights { radius: 1.0, ..d },
+                "robust.radius",
+                "0 < r < 1",
+            ),
+            (
+                RobustWeights { m_floor: -1.0, ..d },
+                "robust.m_floor",
+                "M > 0",
+            ),
+            (RobustWeights { peak: 0.1, ..d }, "robust.peak", "> 1/M"),
+            (RobustWeights { w_u: f64::NAN, ..d }, "robust.w_u", ">= 0"),
+            (RobustWeights { order: 7, ..d }, "robust.order", "<= 6"),
+        ];
+        for (w, key, allowed) in cases {
+            let e = w.validate().unwrap_err().to_string();
+            assert!(e.contains(key) && e.contains(allowed), "{e}");
+            let base = Scenario::load("harmonic", &[]).unwrap();
+            assert!(design_scenario(&base, &w).is_err());
+        }
+    }
+
+    /// Reference: the closed form of the resonator on the unit circle,
+    /// `R(e^{jθ₀}) = 1/(1 − jε)`, `ε = (1 − r) cot θ₀ / (1 + r)` (substitute `z = e^{jθ₀}` in
+    /// `R`), so `|W_y(e^{jθ₀})| = |1/M + (P − 1/M)/(1 − jε)|` to round-off; and the floor
+    /// `|W_y| ≥ 1/M` everywhere because `Re R ≥ 0` on the circle (R is a positive-real
+    /// band-pass), checked on 2001 frequencies.
+    #[test]
+    fn output_weight_has_its_floor_and_peak() {
+        let w = RobustWeights::default();
+        let (theta0, dt) = (std::f64::consts::FRAC_PI_3, 5e-3);
+        let ss = w
+            .output_weight(theta0)
+            .to_ss(lti::SampleTime::Discrete(dt))
+            .unwrap();
+        let at = |th: f64| ss.eval(lti::Complex64::from_polar(1.0, th)).unwrap()[(0, 0)].norm();
+        let f = 1.0 / w.m_floor;
+        let eps = (1.0 - w.radius) / (1.0 + w.radius) / theta0.tan();
+        let r0 = lti::Complex64::new(1.0, 0.0) / lti::Complex64::new(1.0, -eps);
+        let exact = (f + (w.peak - f) * r0).norm();
+        assert!(
+            (at(theta0) - exact).abs() <= 1e-9 * exact,
+            "{} vs {exact}",
+            at(theta0)
+        );
+        for i in 0..=2000 {
+            let th = std::f64::consts::PI * i as f64 / 2000.0;
+            assert!(at(th) >= f * (1.0 - 1e-12), "|W_y| = {} at {th}", at(th));
+        }
+    }
+
+    /// A study whose every location meets the targets, from a real (tiny) design report.
+    fn passing_study() -> RobustStudy {
+        let s = Scenario::load("harmonic", &[]).unwrap();
+        let g = StateSpace::new(
+            lti::Mat::from_fn(1, 1, |_, _| 0.5),
+            lti::Mat::from_fn(1, 1, |_, _| 1.0),
+            lti::Mat::from_fn(1, 1, |_, _| 1.0),
+            lti::Mat::from_fn(1, 1, |_, _| 0.0),
+            lti::SampleTime::Discrete(5e-3),
+        )
+        .unwrap();
+        let mut d = design_for_model(&s, g, 1).unwrap();
+        d.gamma = 0.9;
+        d.controller_order = 4;
+        let m = LoopMargins {
+            peak_sensitivity: 3.0,
+            peak_frequency_hz: 10.0,
+            disk_margin: 0.4,
+            tone_sensitivity: 1e-3,
+        };
+        let rows = EVAL_LOCATIONS
+            .iter()
+            .map(|&location| LocationResult {
+                location,
+                in_design_set: DESIGN_LOCATIONS.contains(&location),
+                robust_attenuation: Some(300.0),
+                robust_stable: true,
+                tip_attenuation: None,
+                tip_stable: false,
+                margins: Some(m),
+                tip_peak_sensitivity: None,
+                full_order_gamma: Some(0.4),
+                full_order_peak_sensitivity: Some(2.0),
+            })
+            .collect();
+        RobustStudy {
+            weights: RobustWeights::default(),
+            design: Ok(d),
+            rows,
+        }
+    }
+
+    fn verdicts(st: &RobustStudy) -> Vec<(String, Verdict)> {
+        study_claims(st)
+            .into_iter()
+            .map(|c| (c.id, c.verdict))
+            .collect()
+    }
+
+    /// The claims `robust.*` judge the issue's targets: all pass on a study meeting them, and
+    /// each fails alone when one location (or the design) misses its target by a little.
+    #[test]
+    fn robust_claims_reflect_the_targets() {
+        let ok = passing_study();
+        let ids = [
+            "robust.design",
+            "robust.stable_everywhere",
+            "robust.attenuation",
+            "robust.peak_sensitivity",
+        ];
+        let all_pass: Vec<(String, Verdict)> = ids
+            .iter()
+            .map(|i| (i.to_string(), Verdict::from_bool(true)))
+            .collect();
+        assert_eq!(verdicts(&ok), all_pass);
+        let fails_only = |st: RobustStudy, id: &str| {
+            for (i, v) in verdicts(&st) {
+                assert_eq!(v, Verdict::from_bool(i != id), "{i} with {id} broken");
+            }
+        };
+        let mut st = ok.clone();
+        st.rows[3].robust_attenuation = Some(0.99 * TARGET_ATTENUATION);
+        fails_only(st, "robust.attenuation");
+        let mut st = ok.clone();
+        st.rows[5].margins.as_mut().unwrap().peak_sensitivity = 1.01 * TARGET_PEAK_SENSITIVITY;
+        fails_only(st, "robust.peak_sensitivity");
+        let mut st = ok.clone();
+        st.rows[6].robust_stable = false;
+        fails_only(st, "robust.stable_everywhere");
+        let mut st = ok.clone();
+        st.design.as_mut().unwrap().controller_order = MAX_ORDER + 1;
+        fails_only(st, "robust.design");
+        let mut st = ok.clone();
+        st.design.as_mut().unwrap().gamma = 1.01;
+        fails_only(st, "robust.design");
+        // weights that do not encode the targets certify nothing, whatever γ
+        let mut st = ok.clone();
+        st.weights.m_floor = 1.1 * TARGET_PEAK_SENSITIVITY;
+        fails_only(st, "robust.design");
+        // a missing location is not a pass
+        let mut st = ok.clone();
+        st.rows.pop();
+        for (i, v) in verdicts(&st) {
+            assert_eq!(v, Verdict::from_bool(i == "robust.design"), "{i}");
+        }
     }
 }
