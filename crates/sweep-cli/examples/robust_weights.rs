@@ -172,7 +172,7 @@ fn main() -> anyhow::Result<()> {
     for r in &st.rows {
         let m = r.margins;
         println!(
-            "{:<5} {:<7} {:<7} {:<8} {:<6} {:<8} {:<6} {:<11} {:<11} {}",
+            "{:<5} {:<7} {:<7} {:<8} {:<6} {:<8} {:<6} {:<11} {:<11} {:<11} {:<10} {:<9} {}",
             r.location,
             r.robust_stable,
             opt(r.robust_attenuation, 1),
@@ -183,6 +183,9 @@ fn main() -> anyhow::Result<()> {
             opt(m.map(|m| 1.0 / m.tone_sensitivity), 1),
             opt(r.full_order_gamma, 3),
             opt(r.full_order_peak_sensitivity, 2),
+            opt(r.linearized_margins.map(|m| m.peak_sensitivity), 2),
+            opt(r.linearized_margins.map(|m| m.disk_margin), 3),
+            opt(r.linearized_margins.map(|m| 1.0 / m.tone_sensitivity), 1),
         );
     }
     for t in &times {

@@ -28,6 +28,7 @@ use super::{attenuation, fmt_opt, timed, Figure, StageTime};
 use crate::config::SynthesisMethod;
 use crate::design::{design_for_model, loop_sensitivity, DesignReport};
 use crate::identification::{identify, IdentificationReport};
+use crate::linearized::zoh_plant;
 use crate::outcome::Outcome;
 use crate::{Scenario, ScenarioError};
 use hinf::interconnect::Interconnection;
@@ -252,6 +253,10 @@ pub struct LocationResult {
     pub tip_stable: bool,
     /// The robust loop on the identified model at this location (`None`: unstable there).
     pub margins: Option<LoopMargins>,
+    /// The robust loop on the exact ZOH model of the FEM linearized about the undeformed
+    /// beam at this location (`linearized::zoh_plant`), a model independent of the
+    /// identification (`None`: unstable there).
+    pub linearized_margins: Option<LoopMargins>,
     pub tip_peak_sensitivity: Option<f64>,
     /// The full-order H∞ optimum with the same weights on this location's model alone
     /// (`hinfsyn`): `γ_opt > 1` proves that no controller of any order meets the weighted
@@ -343,10 +348,14 @@ pub fn study(
     let out = timed(times, "robust: nonlinear FEM simulations", || {
         Simulations::run(jobs)
     });
+    let zoh: Vec<_> = timed(times, "robust: linearized models at 7 locations", || {
+        scen.par_iter().map(zoh_plant).collect()
+    });
     let rows = EVAL_LOCATIONS
         .iter()
         .zip(&models)
-        .map(|(&location, m)| {
+        .zip(&zoh)
+        .map(|((&location, m), zoh)| {
             let r = out.get(&Run::Robust { location });
             let t = out.get(&Run::TipDesign { location });
             let g = m.as_ref().map(|m| &m.0);
@@ -359,6 +368,7 @@ pub fn study(
                 tip_attenuation: t.and_then(|o| attenuation(ol, o)),
                 tip_stable: t.is_some_and(|o| o.stable),
                 margins: g.and_then(|g| loop_margins(g, &k, theta0)),
+                linearized_margins: zoh.as_ref().ok().and_then(|g| loop_margins(g, &k, theta0)),
                 tip_peak_sensitivity: g
                     .zip(tip)
                     .and_then(|(g, t)| loop_margins(g, t, theta0))
@@ -548,11 +558,13 @@ pub fn study_claims(st: &RobustStudy) -> Vec<Claim> {
                 .is_some_and(|s| s <= TARGET_PEAK_SENSITIVITY)
         })),
         format!(
-            "at (Hz): {}; disk margin alpha: {}; tip-only design ||S||_inf: {}; full-order optimum of each location alone with the same weights, gamma_opt: {} (<= 1: the weighted targets are reachable there)",
+            "at (Hz): {}; disk margin alpha: {}; tip-only design ||S||_inf: {}; full-order optimum of each location alone with the same weights, gamma_opt: {} (<= 1: the weighted targets are reachable there); on the exact ZOH linearized FEM, ||S||_inf: {}, disk margin alpha: {}",
             list(&|r| fmt_opt(r.margins.map(|m| m.peak_frequency_hz), 1)),
             list(&|r| fmt_opt(r.disk_margin(), 3)),
             list(&|r| fmt_opt(r.tip_peak_sensitivity, 2)),
-            list(&|r| fmt_opt(r.full_order_gamma, 3))
+            list(&|r| fmt_opt(r.full_order_gamma, 3)),
+            list(&|r| fmt_opt(r.linearized_margins.map(|m| m.peak_sensitivity), 2)),
+            list(&|r| fmt_opt(r.linearized_margins.map(|m| m.disk_margin), 3))
         ),
     ));
     claims
@@ -673,6 +685,7 @@ mod tests {
                 tip_attenuation: None,
                 tip_stable: false,
                 margins: Some(m),
+                linearized_margins: Some(m),
                 tip_peak_sensitivity: None,
                 full_order_gamma: Some(0.4),
                 full_order_peak_sensitivity: Some(2.0),
