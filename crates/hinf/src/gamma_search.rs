@@ -18,12 +18,13 @@
 //!    ([`crate::gamma_search`]); bisection with a secant on the distance of the Riccati
 //!    conditions to failure only if that finds no usable step.
 //!
-//! A step accepts γ when the central controller exists and stabilizes the closed loop
-//! (which by the theorem gives `‖T_zw‖∞ < γ`); the γ returned is accepted only if, in
-//! addition, `‖T_zw‖∞ ≤ γ (1 + rel_tol)` by lti's level-set algorithm on the plant as given
-//! — solvers are known to report success with destabilizing controllers near γ_opt. If that
-//! final check fails, the search is redone with the exact check at every step (and without
-//! the shortcuts of steps 1–3).
+//! A step accepts γ when the central controller exists (both Riccati equations with their
+//! sign conditions, and the coupling), which by the theorem gives a stabilizing controller
+//! with `‖T_zw‖∞ < γ`; the γ returned is accepted only if, in addition, its closed loop on
+//! the plant as given is Schur stable with `‖T_zw‖∞ ≤ γ (1 + rel_tol)` by lti's level-set
+//! algorithm — solvers are known to report success with destabilizing controllers near
+//! γ_opt. If that final check fails, the search is redone with the exact check at every
+//! step (and without the shortcuts of steps 1–3).
 #![allow(non_snake_case)]
 
 use crate::discrete_riccati::{
@@ -115,8 +116,7 @@ struct Tester<'a> {
 
 impl Tester<'_> {
     /// One γ: the central controller must exist (both Riccati equations, their sign
-    /// conditions and the coupling) and stabilize the prepared plant; with `full_check`
-    /// it is also [`verify`]-ed at this γ. Returns the step and, when both Riccati
+    /// conditions and the coupling); with `full_check` it is also [`verify`]-ed at this γ. Returns the step and, when both Riccati
     /// equations were admissible, the coupling function there.
     fn test(
         &mut self,
@@ -154,13 +154,11 @@ impl Tester<'_> {
             Err(HinfError::NotAdmissible { reason, .. }) => return reject(reason),
             Err(e) => return Err(e),
         };
-        let cl = p.close_loop(&c.controller)?;
-        if !cl.is_stable()? {
-            return reject(format!(
-                "the central controller does not stabilize the plant (spectral measure {:.9}) although the Riccati tests passed",
-                cl.stability_measure()?
-            ));
-        }
+        // No closed-loop eigenvalues here: the Riccati conditions imply that the central
+        // controller stabilizes (and `‖T_zw‖∞ < γ`), and the closed loop of the controller
+        // returned is checked by `verify`, which the exact search applies to every step.
+        // The check of every step this replaced (a 2n-state eigenvalue problem, 15–18 % of
+        // a search) never rejected a step on the random suite (BENCHMARKS.md, session 6).
         if self.full_check {
             if let Err(reason) = verify(self.plant, self.prep, &c.controller, gamma, self.rel_tol)?
             {
@@ -188,8 +186,8 @@ impl Tester<'_> {
     }
 }
 
-/// γ search deciding each step by the Riccati conditions and closed-loop stability (which
-/// by the theorem imply `‖T_zw‖∞ < γ`), then the exact [`verify`] of the γ returned. If that
+/// γ search deciding each step by the Riccati conditions (which by the theorem imply a
+/// stabilizing controller with `‖T_zw‖∞ < γ`), then the exact [`verify`] of the γ returned. If that
 /// verification fails (never observed: it guards against solvers that report success near
 /// γ_opt with a controller that misses the bound), the whole search is repeated with
 /// [`verify`] deciding every step.
@@ -219,13 +217,85 @@ pub(crate) fn riccati_search_above(
     opts: &HinfsynOptions,
     known_lower: Option<f64>,
 ) -> Result<HinfsynResult, HinfError> {
-    match search(plant, prep, opts, false, known_lower) {
-        Err(HinfError::NotAdmissible { reason, .. })
-            if reason.starts_with("final verification") =>
-        {
-            search(plant, prep, opts, true, None)
-        }
-        r => r,
+    let fast = search(plant, prep, opts, false, known_lower)?;
+    match fast.verified(plant, prep, opts.rel_tol)? {
+        Ok(r) => Ok(r),
+        Err(_) => riccati_search_exact(plant, prep, opts),
+    }
+}
+
+/// The search with [`verify`] deciding every step, without the shortcuts through the
+/// frequency-domain bounds: the fallback when the controller of the fast search does not
+/// verify.
+pub(crate) fn riccati_search_exact(
+    plant: &GeneralizedPlant,
+    prep: &Prepared,
+    opts: &HinfsynOptions,
+) -> Result<HinfsynResult, HinfError> {
+    search(plant, prep, opts, true, None)?
+        .verified(plant, prep, opts.rel_tol)?
+        .map_err(|(gamma, reason)| HinfError::NotAdmissible {
+            gamma,
+            reason: format!("final verification: {reason}"),
+        })
+}
+
+/// The fast search of [`riccati_search_above`] without the exact check of its controller
+/// on the plant as given, which the caller does ([`Candidate::verified`]) — the ε-series
+/// verifies only the controller it returns.
+pub(crate) fn riccati_candidate_above(
+    plant: &GeneralizedPlant,
+    prep: &Prepared,
+    opts: &HinfsynOptions,
+    known_lower: Option<f64>,
+) -> Result<Candidate, HinfError> {
+    search(plant, prep, opts, false, known_lower)
+}
+
+/// What a γ search found, before the exact check of its controller on the plant as given.
+pub(crate) struct Candidate {
+    /// Controller of the prepared problem at `gamma`.
+    controller: StateSpace,
+    conditioning: Conditioning,
+    gamma: f64,
+    /// `(lo, hi]` of the search.
+    pub(crate) bracket: (f64, f64),
+    pub(crate) iterations: usize,
+    /// Proven lower bound of γ_opt of the prepared problem.
+    pub(crate) proven: f64,
+    /// Closed by a frequency-domain bound (steps 1–3 of the module docs), not by the
+    /// coupling search.
+    pub(crate) closed_by_bound: bool,
+}
+
+impl Candidate {
+    /// The exact check ([`verify`]) of the controller on the plant as given, and the
+    /// result; `Err((γ, reason))` when it fails.
+    pub(crate) fn verified(
+        self,
+        plant: &GeneralizedPlant,
+        prep: &Prepared,
+        tol: f64,
+    ) -> Result<Result<HinfsynResult, (f64, String)>, HinfError> {
+        let (controller, closed_loop, closed_loop_norm) =
+            match verify(plant, prep, &self.controller, self.gamma, tol)? {
+                Ok(v) => v,
+                Err(reason) => return Ok(Err((self.gamma, reason))),
+            };
+        Ok(Ok(HinfsynResult {
+            controller,
+            closed_loop,
+            gamma: self.gamma,
+            closed_loop_norm,
+            gamma_bracket: self.bracket,
+            iterations: self.iterations,
+            conditioning: self.conditioning,
+            method: Method::Riccati,
+            preprocessing: prep.notes.clone(),
+            route: prep.route,
+            gamma_unregularized: self.bracket.1,
+            gamma_lower_bound: self.proven,
+        }))
     }
 }
 
@@ -605,7 +675,7 @@ fn search(
     opts: &HinfsynOptions,
     full: bool,
     known_lower: Option<f64>,
-) -> Result<HinfsynResult, HinfError> {
+) -> Result<Candidate, HinfError> {
     let tol = opts.rel_tol;
     let lo0 = opts.gamma_min.unwrap_or(0.0);
     let range = Range {
@@ -629,6 +699,7 @@ fn search(
     // the frequency-domain bounds computed on the way (proven lower bounds, unlike a
     // rejected step)
     let mut proven: Option<f64> = None;
+    let mut closed_by_bound = false;
     let found = if full {
         // the exact check decides every step: no shortcut through a necessary condition
         bracket(range, tol, opts.max_iterations, |g| t.step(g))?.map_err(infeasible)?
@@ -695,7 +766,10 @@ fn search(
         }
         let evaluations = evaluations;
         match found {
-            Some(b) => b,
+            Some(b) => {
+                closed_by_bound = true;
+                b
+            }
             None => {
                 if opts.gamma_max.is_some_and(|hi| lo >= hi) {
                     return Err(HinfError::GammaRangeInfeasible {
@@ -778,29 +852,14 @@ fn search(
             cond = f.conditioning;
         }
     }
-    // the γ returned is verified exactly (stability and lti's level-set H∞ norm)
-    let (controller, closed_loop, closed_loop_norm) = match verify(plant, prep, &k, gamma, tol)? {
-        Ok(v) => v,
-        Err(reason) => {
-            return Err(HinfError::NotAdmissible {
-                gamma,
-                reason: format!("final verification: {reason}"),
-            })
-        }
-    };
-    Ok(HinfsynResult {
-        controller,
-        closed_loop,
-        gamma,
-        closed_loop_norm,
-        gamma_bracket: (lo, hi_ok),
-        iterations,
+    Ok(Candidate {
+        controller: k,
         conditioning: cond,
-        method: Method::Riccati,
-        preprocessing: prep.notes.clone(),
-        route: prep.route,
-        gamma_unregularized: hi_ok,
-        gamma_lower_bound: proven,
+        gamma,
+        bracket: (lo, hi_ok),
+        iterations,
+        proven,
+        closed_by_bound,
     })
 }
 
@@ -841,8 +900,14 @@ mod tests {
         let tol = opts.rel_tol;
         let prep = prepare(p, &opts).unwrap();
         let bound = full_information_bound(&prep.plant).unwrap().gamma;
-        let fast = search(p, &prep, &opts, false, None).unwrap();
-        let full = search(p, &prep, &opts, true, None).unwrap();
+        let run = |full| {
+            search(p, &prep, &opts, full, None)
+                .unwrap()
+                .verified(p, &prep, tol)
+                .unwrap()
+                .unwrap()
+        };
+        let (fast, full) = (run(false), run(true));
         assert!(
             (fast.gamma - full.gamma).abs() <= (tol + 1e-12) * full.gamma,
             "fast {} full {}",

@@ -47,16 +47,20 @@
 //!    ([`crate::gamma_search`]); bisection with a secant on the distance of the Riccati
 //!    conditions to failure only if that finds no usable step.
 //!
-//! A step accepts γ when the central controller exists and stabilizes the closed loop
-//! (which by the theorem gives `‖T_zw‖∞ < γ`); the γ returned is accepted only if, in
-//! addition, `‖T_zw‖∞ ≤ γ (1 + rel_tol)` by lti's level-set algorithm on the plant as given
-//! — solvers are known to report success with destabilizing controllers near γ_opt. If that
-//! final check fails, the search is redone with the exact check at every step (and without
-//! the shortcuts of steps 1–3).
+//! A step accepts γ when the central controller exists (both Riccati equations with their
+//! sign conditions, and the coupling), which by the theorem gives a stabilizing controller
+//! with `‖T_zw‖∞ < γ`; the γ returned is accepted only if, in addition, its closed loop on
+//! the plant as given is Schur stable with `‖T_zw‖∞ ≤ γ (1 + rel_tol)` by lti's level-set
+//! algorithm — solvers are known to report success with destabilizing controllers near
+//! γ_opt. If that final check fails, the search is redone with the exact check at every
+//! step (and without the shortcuts of steps 1–3).
 #![allow(non_snake_case)]
 
 use crate::full_information::proven_lower_bound;
-use crate::gamma_search::{riccati_search, riccati_search_above, riccati_search_prepared};
+use crate::gamma_search::{
+    riccati_candidate_above, riccati_search, riccati_search_exact, riccati_search_prepared,
+    Candidate,
+};
 use crate::plant::GeneralizedPlant;
 use crate::problem::{prepare_with, Prepared, Preprocess};
 pub use crate::problem::{HinfsynOptions, HinfsynResult, Method, Regularization, Route};
@@ -143,7 +147,21 @@ fn auto(p: &GeneralizedPlant, opts: &HinfsynOptions) -> Result<HinfsynResult, Hi
 /// Relative ε of the [`Regularization::Auto`] series: 10⁻² down to 10⁻⁸.
 const EPSILON_SERIES: std::ops::RangeInclusive<i32> = 2..=8;
 
+/// One search of the ε-series: its relative ε, problem, options and what it found (not
+/// yet verified on the plant as given).
+struct EpsilonSearch {
+    rel: f64,
+    prep: Prepared,
+    opts: HinfsynOptions,
+    candidate: Candidate,
+}
+
 /// Step 2 of [`Regularization::Auto`] (module docs); `base` is the unregularized problem.
+///
+/// Only the controller returned is verified on the plant as given (the other searches
+/// only locate γ(ε), which the Riccati conditions decide on the regularized problem):
+/// that of the smallest ε first; if it fails, that ε is searched again with the exact
+/// check at every step, and if that fails too, the next larger ε is tried the same way.
 fn epsilon_series(
     p: &GeneralizedPlant,
     base: &Prepared,
@@ -154,7 +172,7 @@ fn epsilon_series(
     let proven = proven_lower_bound(&base.plant)?;
     // (relative ε, γ(ε) = upper end of its bracket)
     let mut points: Vec<(f64, f64)> = Vec::new();
-    let mut best: Option<HinfsynResult> = None;
+    let mut searches: Vec<EpsilonSearch> = Vec::new();
     let mut stopped = String::new();
     // Riccati steps of all the searches of the series
     let mut steps = 0;
@@ -174,15 +192,15 @@ fn epsilon_series(
         };
         // after the first ε, the search starts from the cap above the proven bound of the
         // plant as given (γ(ε) ≥ γ_opt ≥ it), without the regularized plant's own bounds —
-        // unless the previous search was closed by them (≤ 3 steps: the full-information or
+        // unless the previous search was closed by them (the full-information or
         // output-estimation level binds, which the coupling search cannot locate)
         let known = cap.map(|_| proven).filter(|_| !shortcut);
-        let r = match prepare_with(p, &o, pre, o.check_assumptions)
-            .and_then(|prep| riccati_search_above(p, &prep, &o, known))
-        {
-            Ok(r) => r,
+        let found = prepare_with(p, &o, pre, o.check_assumptions)
+            .and_then(|prep| riccati_candidate_above(p, &prep, &o, known).map(|c| (prep, c)));
+        let (prep, candidate) = match found {
+            Ok(f) => f,
             Err(e) => {
-                if best.is_none() {
+                if searches.is_empty() {
                     return Err(HinfError::NotAdmissible {
                         gamma: f64::NAN,
                         reason: format!("at relative epsilon {rel:e}: {e}"),
@@ -192,12 +210,17 @@ fn epsilon_series(
                 break;
             }
         };
-        let g = r.gamma_bracket.1;
-        steps += r.iterations;
-        shortcut = r.iterations <= 3;
+        let g = candidate.bracket.1;
+        steps += candidate.iterations;
+        shortcut = candidate.closed_by_bound;
         let moved = points.last().map(|&(_, prev)| prev - g);
         points.push((rel, g));
-        best = Some(r);
+        searches.push(EpsilonSearch {
+            rel,
+            prep,
+            opts: o,
+            candidate,
+        });
         // converged: γ(ε) stopped moving, or (three points or more) it is within tol of
         // its extrapolation to ε → 0 — a smaller ε would not improve the controller by
         // more than the search tolerance
@@ -207,13 +230,44 @@ fn epsilon_series(
             break;
         }
     }
-    let mut r = best.expect("the loop returns or stores a result");
-    let &(rel, g) = points.last().expect("one point per stored result");
+    let mut failed = Vec::new();
+    let mut chosen = None;
+    while let Some(s) = searches.pop() {
+        // (result, Riccati steps beyond those of the series)
+        let r = match s.candidate.verified(p, &s.prep, tol)? {
+            Ok(r) => Ok((r, 0)),
+            Err(_) => riccati_search_exact(p, &s.prep, &s.opts).map(|r| {
+                let n = r.iterations;
+                (r, n)
+            }),
+        };
+        match r {
+            Ok((r, extra)) => {
+                steps += extra;
+                chosen = Some((s.rel, r));
+                break;
+            }
+            Err(e) => failed.push(format!("relative epsilon {:e}: {e}", s.rel)),
+        }
+    }
+    let Some((rel, mut r)) = chosen else {
+        return Err(HinfError::NotAdmissible {
+            gamma: f64::NAN,
+            reason: format!(
+                "no controller of the epsilon series verifies on the plant as given: {}",
+                failed.join("; ")
+            ),
+        });
+    };
+    let g = r.gamma_bracket.1;
     let g0 = extrapolate_to_zero(&points, tol).clamp(proven.min(g), g);
     let list: Vec<String> = points
         .iter()
         .map(|(e, g)| format!("{e:.0e}: {g:.9e}"))
         .collect();
+    if !failed.is_empty() {
+        stopped += &format!("; did not verify: {}", failed.join("; "));
+    }
     r.preprocessing.push(format!(
         "epsilon series (relative eps: gamma) {}{stopped}; extrapolated gamma(0) = {g0:.9e}, proven lower bound {proven:.9e}",
         list.join(", ")

@@ -34,6 +34,18 @@ fn row_is_zero(m: &Mat<f64>, i: usize) -> bool {
     (0..m.ncols()).all(|j| m[(i, j)] == 0.0)
 }
 
+/// The error of [`shift_regularize`] when the block of `assumption` (`"D12 has full column
+/// rank"`) is deficient and nothing can be shifted (`why`).
+fn not_shiftable(assumption: &str, why: &str) -> HinfError {
+    let block = &assumption[..3];
+    HinfError::AssumptionFailed {
+        assumption: assumption.into(),
+        detail: format!(
+            "{block} is rank deficient and {why}, so the exact shift does not apply; use regularization = epsilon or method = lmi"
+        ),
+    }
+}
+
 /// Apply the exact shift regularization; returns the new plant and the number of row and
 /// column shifts applied. Errors name the block that cannot be regularized this way.
 pub fn shift_regularize(
@@ -58,12 +70,10 @@ pub fn shift_regularize(
         let s = &cur.sys;
         let rows: Vec<usize> = (0..nz).filter(|&i| row_is_zero(&s.d, i)).collect();
         if rows.is_empty() {
-            return Err(HinfError::AssumptionFailed {
-                assumption: "D12 has full column rank".into(),
-                detail: "D12 is rank deficient and no performance output is strictly proper, so the exact shift \
-                         does not apply; use regularization = epsilon or method = lmi"
-                    .into(),
-            });
+            return Err(not_shiftable(
+                "D12 has full column rank",
+                "no performance output is strictly proper",
+            ));
         }
         let (mut C, mut D) = (s.c.clone(), s.d.clone());
         for &i in &rows {
@@ -92,12 +102,10 @@ pub fn shift_regularize(
             .filter(|&j| (0..s.noutputs()).all(|i| s.d[(i, j)] == 0.0))
             .collect();
         if cols.is_empty() {
-            return Err(HinfError::AssumptionFailed {
-                assumption: "D21 has full row rank".into(),
-                detail: "D21 is rank deficient and no disturbance column has zero feedthrough, so the exact shift \
-                         does not apply; use regularization = epsilon or method = lmi"
-                    .into(),
-            });
+            return Err(not_shiftable(
+                "D21 has full row rank",
+                "no disturbance column has zero feedthrough",
+            ));
         }
         let (mut B, mut D) = (s.b.clone(), s.d.clone());
         for &j in &cols {
