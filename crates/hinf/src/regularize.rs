@@ -34,6 +34,38 @@ fn row_is_zero(m: &Mat<f64>, i: usize) -> bool {
     (0..m.ncols()).all(|j| m[(i, j)] == 0.0)
 }
 
+/// One output shift: every row `i` of the first `nrows` outputs with zero feedthrough,
+/// `z_i = C_i x`, becomes `q z_i = C_i A x + C_i B [w; u]`. `None` when there is no such row.
+fn shift_proper_rows(s: &StateSpace, nrows: usize) -> Option<StateSpace> {
+    let rows: Vec<usize> = (0..nrows).filter(|&i| row_is_zero(&s.d, i)).collect();
+    if rows.is_empty() {
+        return None;
+    }
+    let n = s.nstates();
+    let (mut C, mut D) = (s.c.clone(), s.d.clone());
+    for &i in &rows {
+        let ci = s.c.as_ref().submatrix(i, 0, 1, n).to_owned();
+        C.as_mut()
+            .submatrix_mut(i, 0, 1, n)
+            .copy_from(&(&ci * &s.a));
+        D.as_mut()
+            .submatrix_mut(i, 0, 1, s.ninputs())
+            .copy_from(&(&ci * &s.b));
+    }
+    StateSpace::new(s.a.clone(), s.b.clone(), C, D, s.sample_time).ok()
+}
+
+/// `(Aᵀ, Cᵀ, Bᵀ, Dᵀ)`: inputs and outputs exchanged.
+fn transpose(s: &StateSpace) -> Result<StateSpace, HinfError> {
+    Ok(StateSpace::new(
+        s.a.transpose().to_owned(),
+        s.c.transpose().to_owned(),
+        s.b.transpose().to_owned(),
+        s.d.transpose().to_owned(),
+        s.sample_time,
+    )?)
+}
+
 /// The error of [`shift_regularize`] when the block of `assumption` (`"D12 has full column
 /// rank"`) is deficient and nothing can be shifted (`why`).
 fn not_shiftable(assumption: &str, why: &str) -> HinfError {
@@ -67,29 +99,13 @@ pub fn shift_regularize(
         if rank(&b.d12, RANK_TOL) == p.ncon {
             break;
         }
-        let s = &cur.sys;
-        let rows: Vec<usize> = (0..nz).filter(|&i| row_is_zero(&s.d, i)).collect();
-        if rows.is_empty() {
-            return Err(not_shiftable(
+        let shifted = shift_proper_rows(&cur.sys, nz).ok_or_else(|| {
+            not_shiftable(
                 "D12 has full column rank",
                 "no performance output is strictly proper",
-            ));
-        }
-        let (mut C, mut D) = (s.c.clone(), s.d.clone());
-        for &i in &rows {
-            let ci = s.c.as_ref().submatrix(i, 0, 1, n).to_owned();
-            let new_c = &ci * &s.a;
-            let new_d = &ci * &s.b;
-            C.as_mut().submatrix_mut(i, 0, 1, n).copy_from(&new_c);
-            D.as_mut()
-                .submatrix_mut(i, 0, 1, s.ninputs())
-                .copy_from(&new_d);
-        }
-        cur = GeneralizedPlant::new(
-            StateSpace::new(s.a.clone(), s.b.clone(), C, D, s.sample_time)?,
-            p.nmeas,
-            p.ncon,
-        )?;
+            )
+        })?;
+        cur = GeneralizedPlant::new(shifted, p.nmeas, p.ncon)?;
         row_shifts += 1;
     }
     for _ in 0..=n {
@@ -97,31 +113,14 @@ pub fn shift_regularize(
         if rank(&b.d21, RANK_TOL) == p.nmeas {
             break;
         }
-        let s = &cur.sys;
-        let cols: Vec<usize> = (0..nw)
-            .filter(|&j| (0..s.noutputs()).all(|i| s.d[(i, j)] == 0.0))
-            .collect();
-        if cols.is_empty() {
-            return Err(not_shiftable(
+        // a column shift is the row shift of the transposed system
+        let shifted = shift_proper_rows(&transpose(&cur.sys)?, nw).ok_or_else(|| {
+            not_shiftable(
                 "D21 has full row rank",
                 "no disturbance column has zero feedthrough",
-            ));
-        }
-        let (mut B, mut D) = (s.b.clone(), s.d.clone());
-        for &j in &cols {
-            let bj = s.b.as_ref().submatrix(0, j, n, 1).to_owned();
-            let new_b = &s.a * &bj;
-            let new_d = &s.c * &bj;
-            B.as_mut().submatrix_mut(0, j, n, 1).copy_from(&new_b);
-            D.as_mut()
-                .submatrix_mut(0, j, s.noutputs(), 1)
-                .copy_from(&new_d);
-        }
-        cur = GeneralizedPlant::new(
-            StateSpace::new(s.a.clone(), B, s.c.clone(), D, s.sample_time)?,
-            p.nmeas,
-            p.ncon,
-        )?;
+            )
+        })?;
+        cur = GeneralizedPlant::new(transpose(&shifted)?, p.nmeas, p.ncon)?;
         col_shifts += 1;
     }
     if !is_regular(&cur) {
