@@ -49,6 +49,8 @@ pub enum Stop {
     LineSearch,
     Stalled,
     Iterations,
+    /// Stopped by the caller (a start that lost the race of [`super::hinfstruct()`]).
+    Raced,
 }
 
 /// The end of a run.
@@ -74,130 +76,197 @@ pub fn minimize<E>(
     x0: Vec<f64>,
     s: &Settings,
 ) -> Result<Outcome, E> {
-    let n = x0.len();
-    let mut x = x0;
-    let (mut f, mut g) = eval(&x)?;
-    let mut evaluations = 1;
-    // inverse Hessian, row-major
-    let mut h = vec![0.0; n * n];
-    let identity = |h: &mut Vec<f64>, c: f64| {
-        h.iter_mut().for_each(|v| *v = 0.0);
-        (0..n).for_each(|i| h[i * n + i] = c);
-    };
-    identity(&mut h, 1.0);
-    let mut hull: Vec<(Vec<f64>, Vec<f64>)> = vec![(x.clone(), g.clone())];
-    let mut history: Vec<f64> = vec![f];
-    let mut optimality = f64::INFINITY;
-    let mut iterations = 0;
-    let stop = loop {
-        if f <= s.target {
-            break Stop::Target;
+    let mut run = Bfgs::new(&mut eval, x0)?;
+    let stop = run.iterate(&mut eval, s)?;
+    Ok(run.outcome(stop))
+}
+
+/// A BFGS run that can be paused at an iteration count and resumed: [`Bfgs::iterate`] up to
+/// `max_iterations` iterations *in total*, so a run paused at `M` and resumed follows exactly
+/// the iterates of an uninterrupted one (the same bits).
+#[derive(Debug, Clone)]
+pub struct Bfgs {
+    x: Vec<f64>,
+    f: f64,
+    g: Vec<f64>,
+    /// Inverse Hessian, row-major.
+    h: Vec<f64>,
+    /// The last ≤ HULL_SIZE iterates and their gradients.
+    hull: Vec<(Vec<f64>, Vec<f64>)>,
+    /// `f` at every iterate.
+    history: Vec<f64>,
+    optimality: f64,
+    iterations: usize,
+    evaluations: usize,
+}
+
+impl Bfgs {
+    /// Start at `x0` (one evaluation).
+    pub fn new<E>(
+        mut eval: impl FnMut(&[f64]) -> Result<(f64, Vec<f64>), E>,
+        x0: Vec<f64>,
+    ) -> Result<Self, E> {
+        let n = x0.len();
+        let (f, g) = eval(&x0)?;
+        let mut h = vec![0.0; n * n];
+        (0..n).for_each(|i| h[i * n + i] = 1.0);
+        Ok(Self {
+            hull: vec![(x0.clone(), g.clone())],
+            x: x0,
+            f,
+            g,
+            h,
+            history: vec![f],
+            optimality: f64::INFINITY,
+            iterations: 0,
+            evaluations: 1,
+        })
+    }
+
+    /// `f` at the current iterate.
+    pub fn f(&self) -> f64 {
+        self.f
+    }
+
+    /// The current iterate, `f` there, and the counts so far.
+    pub fn outcome(&self, stop: Stop) -> Outcome {
+        Outcome {
+            x: self.x.clone(),
+            f: self.f,
+            iterations: self.iterations,
+            evaluations: self.evaluations,
+            optimality: self.optimality,
+            stop,
         }
-        // optimality measure on the gradients near x
-        let near: Vec<Vec<f64>> = hull
-            .iter()
-            .filter(|(y, _)| {
-                let d2: f64 = y.iter().zip(&x).map(|(a, b)| (a - b) * (a - b)).sum();
-                d2.sqrt() <= s.sample_radius * (1.0 + dot(&x, &x).sqrt())
-            })
-            .map(|(_, g)| g.clone())
-            .collect();
-        optimality = min_norm_in_hull(&near).0;
-        if optimality <= s.opt_tol * f.abs().max(1.0) {
-            break Stop::Optimal;
-        }
-        if iterations >= s.max_iterations {
-            break Stop::Iterations;
-        }
-        if history.len() > STALL {
-            let old = history[history.len() - 1 - STALL];
-            if old - f <= s.f_tol * f.abs().max(f64::MIN_POSITIVE) {
-                break Stop::Stalled;
+    }
+
+    /// Iterate until a stopping test holds, `s.max_iterations` counting every iteration of
+    /// this run (module docs).
+    pub fn iterate<E>(
+        &mut self,
+        mut eval: impl FnMut(&[f64]) -> Result<(f64, Vec<f64>), E>,
+        s: &Settings,
+    ) -> Result<Stop, E> {
+        let n = self.x.len();
+        let identity = |h: &mut Vec<f64>, c: f64| {
+            h.iter_mut().for_each(|v| *v = 0.0);
+            (0..n).for_each(|i| h[i * n + i] = c);
+        };
+        let Self {
+            x,
+            f,
+            g,
+            h,
+            hull,
+            history,
+            optimality,
+            iterations,
+            evaluations,
+        } = self;
+        let stop = loop {
+            if *f <= s.target {
+                break Stop::Target;
             }
-        }
-        let mut d: Vec<f64> = (0..n).map(|i| -dot(&h[i * n..(i + 1) * n], &g)).collect();
-        let mut slope = dot(&g, &d);
-        if slope.is_nan() || slope >= 0.0 {
-            // the inverse Hessian lost definiteness to rounding: restart from steepest descent
-            identity(&mut h, 1.0);
-            d = g.iter().map(|v| -v).collect();
-            slope = dot(&g, &d);
-            if slope.is_nan() || slope >= 0.0 {
+            // optimality measure on the gradients near x
+            let near: Vec<Vec<f64>> = hull
+                .iter()
+                .filter(|(y, _)| {
+                    let d2: f64 = y.iter().zip(x.iter()).map(|(a, b)| (a - b) * (a - b)).sum();
+                    d2.sqrt() <= s.sample_radius * (1.0 + dot(x, x).sqrt())
+                })
+                .map(|(_, g)| g.clone())
+                .collect();
+            *optimality = min_norm_in_hull(&near).0;
+            if *optimality <= s.opt_tol * f.abs().max(1.0) {
                 break Stop::Optimal;
             }
-        }
-        // weak Wolfe line search
-        let (mut lo, mut hi, mut t) = (0.0f64, f64::INFINITY, 1.0f64);
-        let mut accepted: Option<(f64, f64, Vec<f64>)> = None;
-        let mut best_armijo: Option<(f64, f64, Vec<f64>)> = None;
-        let mut expansions = 0;
-        for _ in 0..MAX_BISECT + MAX_EXPAND {
-            let xt: Vec<f64> = x.iter().zip(&d).map(|(a, b)| a + t * b).collect();
-            let (ft, gt) = eval(&xt)?;
-            evaluations += 1;
-            // NaN or +∞ (an unstable loop) fails Armijo too
-            let armijo = ft < f + C1 * t * slope;
-            if !armijo {
-                hi = t;
-            } else if dot(&gt, &d) < C2 * slope {
-                lo = t;
-                best_armijo = Some((t, ft, gt));
-            } else {
-                accepted = Some((t, ft, gt));
-                break;
+            if *iterations >= s.max_iterations {
+                break Stop::Iterations;
             }
-            if hi.is_finite() {
-                t = 0.5 * (lo + hi);
-                if hi - lo <= 1e-14 * hi {
+            if history.len() > STALL {
+                let old = history[history.len() - 1 - STALL];
+                if old - *f <= s.f_tol * f.abs().max(f64::MIN_POSITIVE) {
+                    break Stop::Stalled;
+                }
+            }
+            let mut d: Vec<f64> = (0..n).map(|i| -dot(&h[i * n..(i + 1) * n], g)).collect();
+            let mut slope = dot(g, &d);
+            if slope.is_nan() || slope >= 0.0 {
+                // the inverse Hessian lost definiteness to rounding: restart from steepest
+                // descent
+                identity(h, 1.0);
+                d = g.iter().map(|v| -v).collect();
+                slope = dot(g, &d);
+                if slope.is_nan() || slope >= 0.0 {
+                    break Stop::Optimal;
+                }
+            }
+            // weak Wolfe line search
+            let (mut lo, mut hi, mut t) = (0.0f64, f64::INFINITY, 1.0f64);
+            let mut accepted: Option<(f64, f64, Vec<f64>)> = None;
+            let mut best_armijo: Option<(f64, f64, Vec<f64>)> = None;
+            let mut expansions = 0;
+            for _ in 0..MAX_BISECT + MAX_EXPAND {
+                let xt: Vec<f64> = x.iter().zip(&d).map(|(a, b)| a + t * b).collect();
+                let (ft, gt) = eval(&xt)?;
+                *evaluations += 1;
+                // NaN or +∞ (an unstable loop) fails Armijo too
+                let armijo = ft < *f + C1 * t * slope;
+                if !armijo {
+                    hi = t;
+                } else if dot(&gt, &d) < C2 * slope {
+                    lo = t;
+                    best_armijo = Some((t, ft, gt));
+                } else {
+                    accepted = Some((t, ft, gt));
                     break;
                 }
-            } else {
-                expansions += 1;
-                if expansions > MAX_EXPAND {
-                    break;
+                if hi.is_finite() {
+                    t = 0.5 * (lo + hi);
+                    if hi - lo <= 1e-14 * hi {
+                        break;
+                    }
+                } else {
+                    expansions += 1;
+                    if expansions > MAX_EXPAND {
+                        break;
+                    }
+                    t = 2.0 * lo;
                 }
-                t = 2.0 * lo;
             }
-        }
-        let Some((t, ft, gt)) = accepted.or(best_armijo) else {
-            break Stop::LineSearch;
+            let Some((t, ft, gt)) = accepted.or(best_armijo) else {
+                break Stop::LineSearch;
+            };
+            *iterations += 1;
+            let step: Vec<f64> = d.iter().map(|v| t * v).collect();
+            let y: Vec<f64> = gt.iter().zip(g.iter()).map(|(a, b)| a - b).collect();
+            let sy = dot(&step, &y);
+            if sy > 0.0 {
+                if *iterations == 1 {
+                    // scale the first inverse Hessian as Nocedal–Wright (6.20)
+                    identity(h, sy / dot(&y, &y));
+                }
+                // H ← (I − ρ s yᵀ) H (I − ρ y sᵀ) + ρ s sᵀ
+                let rho = 1.0 / sy;
+                let hy: Vec<f64> = (0..n).map(|i| dot(&h[i * n..(i + 1) * n], &y)).collect();
+                let yhy = dot(&y, &hy);
+                for i in 0..n {
+                    for j in 0..n {
+                        h[i * n + j] += -rho * (step[i] * hy[j] + hy[i] * step[j])
+                            + (rho * rho * yhy + rho) * step[i] * step[j];
+                    }
+                }
+            }
+            x.iter_mut().zip(&step).for_each(|(a, b)| *a += b);
+            (*f, *g) = (ft, gt);
+            history.push(*f);
+            hull.push((x.clone(), g.clone()));
+            if hull.len() > HULL_SIZE {
+                hull.remove(0);
+            }
         };
-        iterations += 1;
-        let step: Vec<f64> = d.iter().map(|v| t * v).collect();
-        let y: Vec<f64> = gt.iter().zip(&g).map(|(a, b)| a - b).collect();
-        let sy = dot(&step, &y);
-        if sy > 0.0 {
-            if iterations == 1 {
-                // scale the first inverse Hessian as Nocedal–Wright (6.20)
-                identity(&mut h, sy / dot(&y, &y));
-            }
-            // H ← (I − ρ s yᵀ) H (I − ρ y sᵀ) + ρ s sᵀ
-            let rho = 1.0 / sy;
-            let hy: Vec<f64> = (0..n).map(|i| dot(&h[i * n..(i + 1) * n], &y)).collect();
-            let yhy = dot(&y, &hy);
-            for i in 0..n {
-                for j in 0..n {
-                    h[i * n + j] += -rho * (step[i] * hy[j] + hy[i] * step[j])
-                        + (rho * rho * yhy + rho) * step[i] * step[j];
-                }
-            }
-        }
-        x.iter_mut().zip(&step).for_each(|(a, b)| *a += b);
-        (f, g) = (ft, gt);
-        history.push(f);
-        hull.push((x.clone(), g.clone()));
-        if hull.len() > HULL_SIZE {
-            hull.remove(0);
-        }
-    };
-    Ok(Outcome {
-        x,
-        f,
-        iterations,
-        evaluations,
-        optimality,
-        stop,
-    })
+        Ok(stop)
+    }
 }
 
 #[cfg(test)]
@@ -231,6 +300,37 @@ mod tests {
         assert!(
             (o.x[0] - 1.0).abs() <= 1e-6 && (o.x[1] - 1.0).abs() <= 1e-6,
             "{o:?}"
+        );
+    }
+
+    // Reference: the uninterrupted run. A run paused after 7 iterations and resumed must
+    // follow the same iterates bit for bit (racing starts relies on it).
+    #[test]
+    fn paused_run_resumes_exactly() {
+        let f = |x: &[f64]| {
+            let (a, b) = (x[0], x[1]);
+            Ok::<_, ()>((
+                (1.0 - a).powi(2) + 100.0 * (b - a * a).powi(2),
+                vec![
+                    -2.0 * (1.0 - a) - 400.0 * a * (b - a * a),
+                    200.0 * (b - a * a),
+                ],
+            ))
+        };
+        let whole = minimize(f, vec![-1.2, 1.0], &settings()).unwrap();
+        let mut run = Bfgs::new(f, vec![-1.2, 1.0]).unwrap();
+        let paused = Settings {
+            max_iterations: 7,
+            ..settings()
+        };
+        assert_eq!(run.iterate(f, &paused).unwrap(), Stop::Iterations);
+        let stop = run.iterate(f, &settings()).unwrap();
+        let resumed = run.outcome(stop);
+        assert_eq!(resumed.x, whole.x);
+        assert_eq!(resumed.f.to_bits(), whole.f.to_bits());
+        assert_eq!(
+            (resumed.iterations, resumed.evaluations, resumed.stop),
+            (whole.iterations, whole.evaluations, whole.stop)
         );
     }
 

@@ -78,6 +78,15 @@ impl AffineLoop {
         }
     }
 
+    /// The sample time in seconds (the loops inside the optimizer are discrete; 1 for a
+    /// continuous one, which is never evaluated on the unit circle).
+    pub fn dt(&self) -> f64 {
+        match self.sample_time {
+            SampleTime::Discrete(dt) => dt,
+            SampleTime::Continuous => 1.0,
+        }
+    }
+
     /// The closed loop for `K̂`.
     pub fn close(&self, kh: &Mat<f64>) -> ClosedLoop {
         let (n, k) = (self.a.nrows(), self.shape.order);
@@ -139,8 +148,13 @@ impl AffineLoop {
         }
     }
 
-    /// `∂σ_max T(e^{jω dt}) / ∂K̂` at `ω = peak.omega`, row-major (module docs).
-    pub fn hinf_gradient(&self, cl: &ClosedLoop, omega: f64) -> Result<Vec<f64>, HinfError> {
+    /// `σ = σ_max T(e^{jω dt})` by a dense solve and `∂σ/∂K̂` (row-major, module docs): at
+    /// the peak frequency, the norm and its gradient.
+    pub fn peak_gradient(
+        &self,
+        cl: &ClosedLoop,
+        omega: f64,
+    ) -> Result<(f64, Vec<f64>), HinfError> {
         let nk = cl.a.nrows();
         let (n, k) = (self.a.nrows(), self.shape.order);
         let (nu, ny) = (self.shape.ncon, self.shape.nmeas);
@@ -170,6 +184,7 @@ impl AffineLoop {
             return Err(HinfError::EigenFailure);
         }
         let svd = t.svd().map_err(|_| HinfError::EigenFailure)?;
+        let sigma = svd.S().column_vector()[0].re;
         let (u, v) = (svd.U().col(0).to_owned(), svd.V().col(0).to_owned());
         // q = M⁻¹ B_cl v = X v;  r = M⁻ᴴ C_clᵀ u
         let q: Vec<c64> = (0..nk)
@@ -201,7 +216,7 @@ impl AffineLoop {
                 }
             })
             .collect();
-        Ok(outer_re(&alpha, &beta))
+        Ok((sigma, outer_re(&alpha, &beta)))
     }
 
     /// Spectral radius of `A_cl` and its gradient (module docs).
@@ -342,7 +357,9 @@ mod tests {
             (pk, cl)
         };
         let (pk, cl) = hinf(&x);
-        let g = lp.hinf_gradient(&cl, pk.omega).unwrap();
+        let (s0, g) = lp.peak_gradient(&cl, pk.omega).unwrap();
+        // the dense value at the peak is the norm (1e-12: both are the same σ_max)
+        assert!((s0 - pk.value).abs() <= 1e-12 * pk.value, "{s0} vs {}", pk.value);
         let (_, gr) = lp.spectral_radius(&cl).unwrap();
         let rho = |x: &[f64]| lp.spectral_radius(&lp.close(&s.khat(x))).unwrap().0;
         let h = 1e-6;

@@ -55,6 +55,7 @@ pub mod bfgs;
 pub mod closed_loop;
 pub mod controller;
 pub mod min_norm;
+pub mod modal;
 pub mod starts;
 
 use crate::plant::GeneralizedPlant;
@@ -62,6 +63,7 @@ use crate::HinfError;
 use bfgs::{minimize, Settings, Stop};
 use closed_loop::AffineLoop;
 use controller::{shift_feedthrough, Shape};
+use modal::ModalLoop;
 use lti::{c2d, d2c, hinf_norm, Discretization, StateSpace};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -85,6 +87,13 @@ pub struct HinfstructOptions {
     pub opt_tol: f64,
     /// Stop after 15 iterations with a relative decrease of `f` below this (default 1e-10).
     pub f_tol: f64,
+    /// Race the starts (default 100): every start runs this many iterations of the H∞
+    /// phase, then only the [`race_keep`](Self::race_keep) best go on (0: no race, every
+    /// start to its end). On the harmonic design the winner is among the two best after 100
+    /// iterations (BENCHMARKS.md), and the race saves most of the work of the others.
+    pub race_iterations: usize,
+    /// Starts that go on after the race (default 2).
+    pub race_keep: usize,
     /// Relative radius of the iterates whose gradients enter the optimality measure
     /// (default 1e-4, HANSO's `evaldist`).
     pub sample_radius: f64,
@@ -105,6 +114,8 @@ impl Default for HinfstructOptions {
             max_iterations: 500,
             opt_tol: 1e-6,
             f_tol: 1e-10,
+            race_iterations: 100,
+            race_keep: 2,
             sample_radius: 1e-4,
             norm_tol: 1e-9,
             min_stability_margin: 1e-6,
@@ -120,6 +131,13 @@ impl HinfstructOptions {
         };
         if self.max_iterations == 0 {
             return bad("max_iterations", "0".into(), ">= 1");
+        }
+        if self.race_iterations > 0 && self.race_keep == 0 {
+            return bad(
+                "race_keep",
+                "0".into(),
+                ">= 1 (or race_iterations = 0 for no race)",
+            );
         }
         for (name, v, lo, hi) in [
             ("opt_tol", self.opt_tol, 0.0, 1.0),
@@ -252,48 +270,142 @@ impl Objective<'_> {
         Ok(best)
     }
 
-    fn hinf(&self, x: &[f64]) -> Result<(f64, Vec<f64>), HinfError> {
+    /// `(f, ∇f)` with each plant's peak located by the modal search from its pole angles
+    /// and the frequencies `extra[i]` ([`modal`]), valued by a dense solve there; lti's
+    /// level-set `hinf_norm` where the modal form is untrustworthy (its value at the argmax
+    /// disagrees with the dense one by more than 1e-6). A lower bound of the true `f` when a
+    /// peak is missed, which [`Objective::certify`] detects.
+    fn hinf(&self, x: &[f64], extra: &[Vec<f64>]) -> Result<(f64, Vec<f64>), HinfError> {
+        let mut best: Option<(f64, Vec<f64>)> = None;
+        for (v, g) in self.peaks(x, extra)? {
+            let Some(g) = g else {
+                return Ok((f64::INFINITY, Vec::new()));
+            };
+            if best.as_ref().is_none_or(|b| v > b.0) {
+                best = Some((v, g));
+            }
+        }
+        Ok(best.expect("at least one plant"))
+    }
+
+    /// Each plant's `(‖T_i‖∞ estimate, gradient)`; `(∞, None)` for an unstable loop (the
+    /// plants after it are not evaluated).
+    fn peaks(
+        &self,
+        x: &[f64],
+        extra: &[Vec<f64>],
+    ) -> Result<Vec<(f64, Option<Vec<f64>>)>, HinfError> {
         let kh = self.shape.khat(x);
-        let mut best: Option<(f64, f64, usize, closed_loop::ClosedLoop)> = None;
+        let mut out = Vec::with_capacity(self.loops.len());
+        let unstable = (f64::INFINITY, None);
         for (i, lp) in self.loops.iter().enumerate() {
             let cl = lp.close(&kh);
             if !cl.a.is_all_finite() {
-                return Ok((f64::INFINITY, Vec::new()));
+                out.push(unstable);
+                return Ok(out);
             }
-            if self.min_margin > 0.0 && cl.a.nrows() > 0 {
-                let rho = crate::linalg::spectral_radius(&cl.a).ok_or(HinfError::EigenFailure)?;
-                if rho > 1.0 - self.min_margin {
-                    return Ok((f64::INFINITY, Vec::new()));
-                }
-            }
-            let Some(pk) = lp.hinf(&cl, self.norm_tol)? else {
-                return Ok((f64::INFINITY, Vec::new()));
+            let modal = ModalLoop::new(&cl, lp.dt());
+            let rho = match &modal {
+                Some(m) => m.spectral_radius(),
+                None => crate::linalg::spectral_radius(&cl.a).ok_or(HinfError::EigenFailure)?,
             };
-            if best.as_ref().is_none_or(|b| pk.value > b.0) {
-                best = Some((pk.value, pk.omega, i, cl));
+            if !(rho < 1.0 && rho <= 1.0 - self.min_margin) {
+                out.push(unstable);
+                return Ok(out);
             }
+            let located = match &modal {
+                Some(m) => {
+                    let (w, s_modal) = m.peak(&extra[i]);
+                    let (s, g) = lp.peak_gradient(&cl, w)?;
+                    ((s - s_modal).abs() <= 1e-6 * s).then_some((s, g))
+                }
+                None => None,
+            };
+            let (s, g) = match located {
+                Some(sg) => sg,
+                None => {
+                    let Some(pk) = lp.hinf(&cl, self.norm_tol)? else {
+                        out.push(unstable);
+                        return Ok(out);
+                    };
+                    lp.peak_gradient(&cl, pk.omega)?
+                }
+            };
+            out.push((s, Some(g)));
         }
-        let (f, omega, i, cl) = best.expect("at least one plant");
-        Ok((f, self.loops[i].hinf_gradient(&cl, omega)?))
+        Ok(out)
+    }
+
+    /// Certify the located peaks at `x` by lti's level-set `hinf_norm`: a plant whose norm
+    /// exceeds its located peak by more than the norm tolerance gets the certified peak
+    /// frequency added to `extra[i]`. Returns the certified `f` and whether a peak was missed.
+    fn certify(&self, x: &[f64], extra: &mut [Vec<f64>]) -> Result<(f64, bool), HinfError> {
+        let located = self.peaks(x, extra)?;
+        if located.len() < self.loops.len() || located.iter().any(|(_, g)| g.is_none()) {
+            return Ok((f64::INFINITY, false));
+        }
+        let kh = self.shape.khat(x);
+        let (mut f, mut missed) = (0.0f64, false);
+        for (i, lp) in self.loops.iter().enumerate() {
+            let Some(pk) = lp.hinf(&lp.close(&kh), self.norm_tol)? else {
+                return Ok((f64::INFINITY, false));
+            };
+            if pk.value > located[i].0 * (1.0 + 4.0 * self.norm_tol) {
+                extra[i].push(pk.omega);
+                missed = true;
+            }
+            f = f.max(pk.value.max(located[i].0));
+        }
+        Ok((f, missed))
     }
 }
 
 /// Restarts of the H∞ phase after a failed line search.
 const RESTARTS: usize = 5;
 
-/// One start, both phases.
-fn run_start(
-    obj: &Objective<'_>,
-    x0: Vec<f64>,
-    opts: &HinfstructOptions,
-) -> Result<(bfgs::Outcome, f64, usize), HinfError> {
-    let base = Settings {
+/// A start after its stabilization phase and the first part of its H∞ phase (up to the
+/// race, [`HinfstructOptions::race_iterations`]).
+enum Started {
+    /// It never stabilized every plant: the stabilization outcome.
+    Unstabilized(bfgs::Outcome, f64, usize),
+    /// The H∞ phase, paused: the run, the peaks the certificate added, `ρ` and the
+    /// iterations of the stabilization phase.
+    Running {
+        run: bfgs::Bfgs,
+        extra: Vec<Vec<f64>>,
+        rho: f64,
+        iters: usize,
+    },
+}
+
+impl Started {
+    /// `f` to rank the starts by at the race (`∞` if not stabilized).
+    fn f(&self) -> f64 {
+        match self {
+            Started::Unstabilized(..) => f64::INFINITY,
+            Started::Running { run, .. } => run.f(),
+        }
+    }
+}
+
+fn hinf_settings(opts: &HinfstructOptions) -> Settings {
+    Settings {
         max_iterations: opts.max_iterations,
         opt_tol: opts.opt_tol,
         f_tol: opts.f_tol,
         sample_radius: opts.sample_radius,
         target: f64::NEG_INFINITY,
-    };
+    }
+}
+
+/// One start up to the race: the stabilization phase, then at most `race_iterations`
+/// iterations of the H∞ phase (all of them when racing is off), its end certified.
+fn begin_start(
+    obj: &Objective<'_>,
+    x0: Vec<f64>,
+    opts: &HinfstructOptions,
+) -> Result<Started, HinfError> {
+    let base = hinf_settings(opts);
     let target = 1.0 - opts.min_stability_margin.max(1e-9);
     let (rho0, _) = obj.spectral_radius(&x0)?;
     let (x, rho, iters) = if rho0 < target {
@@ -308,7 +420,7 @@ fn run_start(
         (o.x, o.f, o.iterations)
     };
     if rho.is_nan() || rho >= target {
-        return Ok((
+        return Ok(Started::Unstabilized(
             bfgs::Outcome {
                 x,
                 f: f64::INFINITY,
@@ -321,26 +433,89 @@ fn run_start(
             iters,
         ));
     }
+    let mut extra = vec![Vec::new(); obj.loops.len()];
+    let mut run = bfgs::Bfgs::new(|x| obj.hinf(x, &extra), x)?;
+    if opts.race_iterations > 0 {
+        let s = Settings {
+            max_iterations: opts.race_iterations.min(opts.max_iterations),
+            ..base
+        };
+        run.iterate(|x| obj.hinf(x, &extra), &s)?;
+        // rank by a certified value: a missed peak joins the candidates (the run goes on
+        // with the corrected objective; a resulting line-search failure restarts it below)
+        let x = run.outcome(Stop::Iterations).x;
+        obj.certify(&x, &mut extra)?;
+    }
+    Ok(Started::Running {
+        run,
+        extra,
+        rho,
+        iters,
+    })
+}
+
+/// The rest of a start's H∞ phase after the race: to its stopping test, then restarts.
+fn finish_start(
+    obj: &Objective<'_>,
+    started: Started,
+    opts: &HinfstructOptions,
+) -> Result<(bfgs::Outcome, f64, usize), HinfError> {
+    let base = hinf_settings(opts);
+    let (mut run, mut extra, rho, iters) = match started {
+        Started::Unstabilized(o, rho, iters) => return Ok((o, rho, iters)),
+        Started::Running {
+            run,
+            extra,
+            rho,
+            iters,
+        } => (run, extra, rho, iters),
+    };
+    let stop = run.iterate(|x| obj.hinf(x, &extra), &base)?;
+    let mut o = run.outcome(stop);
     // BFGS restarted from its last point with a fresh inverse Hessian while a run ends in a
     // failed line search and the restart still gains (the inverse Hessian built near one kink
-    // can be useless near the next; HANSO restarts likewise), at most RESTARTS times
-    let mut o = minimize(|x| obj.hinf(x), x, &base)?;
+    // can be useless near the next; HANSO restarts likewise), at most RESTARTS times; and
+    // whenever the certificate of the run's end finds a peak the modal search missed (the
+    // objective then changes: the new peak joins the candidates)
     for _ in 0..RESTARTS {
-        if o.stop != Stop::LineSearch {
+        let (certified, missed) = obj.certify(&o.x, &mut extra)?;
+        o.f = certified;
+        if !missed && o.stop != Stop::LineSearch {
             break;
         }
-        let r = minimize(|x| obj.hinf(x), o.x.clone(), &base)?;
+        let r = minimize(|x| obj.hinf(x, &extra), o.x.clone(), &base)?;
         let gained = o.f - r.f > opts.f_tol * o.f;
         let (iterations, evaluations) =
             (o.iterations + r.iterations, o.evaluations + r.evaluations);
         o = if r.f <= o.f { r } else { o };
         o.iterations = iterations;
         o.evaluations = evaluations;
-        if !gained {
+        if !gained && !missed {
             break;
         }
     }
+    o.f = obj.certify(&o.x, &mut extra)?.0;
     Ok((o, rho, iters))
+}
+
+/// Stopped at the race: the run's state there, its `f` certified.
+fn raced_out(
+    obj: &Objective<'_>,
+    started: Started,
+) -> Result<(bfgs::Outcome, f64, usize), HinfError> {
+    match started {
+        Started::Unstabilized(o, rho, iters) => Ok((o, rho, iters)),
+        Started::Running {
+            run,
+            mut extra,
+            rho,
+            iters,
+        } => {
+            let mut o = run.outcome(Stop::Raced);
+            o.f = obj.certify(&o.x, &mut extra)?.0;
+            Ok((o, rho, iters))
+        }
+    }
 }
 
 /// The controller of parameters `x` for the plants (with their `D₂₂`).
@@ -480,9 +655,30 @@ pub fn hinfstruct_from(
         norm_tol: opts.norm_tol,
         min_margin: opts.min_stability_margin,
     };
-    let runs: Vec<Result<(bfgs::Outcome, f64, usize), HinfError>> = starts
+    // every start up to the race, then the best `race_keep` (ties to the earlier start)
+    // to the end: the same survivors for any number of threads
+    let begun: Vec<Result<Started, HinfError>> = starts
         .par_iter()
-        .map(|s| run_start(&obj, s.params.clone(), opts))
+        .map(|s| begin_start(&obj, s.params.clone(), opts))
+        .collect();
+    let mut rank: Vec<usize> = (0..begun.len()).collect();
+    let key = |i: usize| begun[i].as_ref().map_or(f64::INFINITY, Started::f);
+    rank.sort_by(|&i, &j| key(i).total_cmp(&key(j)).then(i.cmp(&j)));
+    let keep = if opts.race_iterations == 0 {
+        begun.len()
+    } else {
+        opts.race_keep
+    };
+    let mut survives = vec![false; begun.len()];
+    rank.iter().take(keep).for_each(|&i| survives[i] = true);
+    let runs: Vec<Result<(bfgs::Outcome, f64, usize), HinfError>> = begun
+        .into_par_iter()
+        .zip(survives)
+        .map(|(b, keep)| match b {
+            Ok(b) if keep => finish_start(&obj, b, opts),
+            Ok(b) => raced_out(&obj, b),
+            Err(e) => Err(e),
+        })
         .collect();
     let mut reports = Vec::with_capacity(runs.len());
     let mut best_rho = f64::INFINITY;

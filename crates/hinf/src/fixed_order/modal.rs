@@ -1,0 +1,165 @@
+//! The closed loop's frequency response in modal coordinates, for locating the H∞ peak
+//! inside the optimizer.
+//!
+//! With the eigendecomposition `A_cl = V Λ V⁻¹` (computed anyway: its spectral radius decides
+//! stability),
+//! $$ T(z) = D_{cl} + \sum_{k=1}^{n} \frac{(C_{cl} v_k)\,(w_k^\top B_{cl})}{z - \lambda_k},
+//!    \qquad W^\top = V^{-1}, $$
+//! costs `O(n · n_z · n_w)` per frequency instead of the `O(n³)` of a dense solve (or the
+//! `O(n²)` of a Hessenberg one). A peak of `σ_max T(e^{jω dt})` of a lightly damped loop sits
+//! near the angle `arg λ_k / dt` of a pole, with half-width about `|ln |λ_k|| / dt`, so the
+//! peak is searched by [`lti::local_peak`] from every pole angle (and from `ω = 0`, `π/dt`
+//! and frequencies the caller supplies), in the manner of the start of
+//! Bruinsma–Steinbuch's level-set method (Bruinsma & Steinbuch 1990), without its
+//! eigenvalue-problem certificate.
+//!
+//! The result is only used to *locate* the peak: its value is recomputed by a dense solve
+//! at the argmax (in [`super::closed_loop::AffineLoop::peak_gradient`]), which also exposes
+//! an ill-conditioned eigenbasis (the two values disagree). A peak that no candidate leads
+//! to is possible in principle (a broad maximum far from every pole angle); the caller
+//! certifies the end of every run with `lti::hinf_norm`'s level-set method and adds any
+//! missed peak to the candidates ([`super::run_start`]).
+#![allow(non_snake_case)]
+
+use super::closed_loop::ClosedLoop;
+use faer::{c64, Mat};
+use lti::local_peak;
+
+/// Largest `n_z · n_w` whose transfer matrix is accumulated on the stack.
+const SMALL: usize = 16;
+
+/// A loop in modal coordinates (see the module docs).
+pub struct ModalLoop {
+    /// Eigenvalues `λ_k` of `A_cl`.
+    pub poles: Vec<c64>,
+    /// Residues `R_k = (C_cl v_k)(w_kᵀ B_cl)`, `n_z × n_w` each, row-major, one after the
+    /// other.
+    residues: Vec<c64>,
+    /// `D_cl`, row-major.
+    d: Vec<f64>,
+    nz: usize,
+    nw: usize,
+    dt: f64,
+}
+
+impl ModalLoop {
+    /// The modal form of `cl` (sample time `dt`), `None` when the eigendecomposition fails
+    /// or its eigenbasis is numerically singular.
+    pub fn new(cl: &ClosedLoop, dt: f64) -> Option<Self> {
+        let n = cl.a.nrows();
+        let (nz, nw) = (cl.c.nrows(), cl.b.ncols());
+        let d: Vec<f64> = (0..nz * nw).map(|k| cl.d[(k / nw, k % nw)]).collect();
+        if n == 0 {
+            return Some(Self {
+                poles: Vec::new(),
+                residues: Vec::new(),
+                d,
+                nz,
+                nw,
+                dt,
+            });
+        }
+        let e = cl.a.eigen().ok()?;
+        let poles: Vec<c64> = (0..n).map(|k| e.S().column_vector()[k]).collect();
+        let v = e.U();
+        let cc = Mat::<c64>::from_fn(nz, n, |i, j| c64::new(cl.c[(i, j)], 0.0));
+        let bc = Mat::<c64>::from_fn(n, nw, |i, j| c64::new(cl.b[(i, j)], 0.0));
+        let cv = &cc * v;
+        let wb = faer::linalg::solvers::Solve::solve(&v.partial_piv_lu(), &bc);
+        let mut residues = Vec::with_capacity(n * nz * nw);
+        for k in 0..n {
+            for i in 0..nz {
+                for j in 0..nw {
+                    residues.push(cv[(i, k)] * wb[(k, j)]);
+                }
+            }
+        }
+        if !(residues.iter().all(|r| r.is_finite()) && poles.iter().all(|p| p.is_finite())) {
+            return None;
+        }
+        Some(Self {
+            poles,
+            residues,
+            d,
+            nz,
+            nw,
+            dt,
+        })
+    }
+
+    /// `max_k |λ_k|` (0 without states).
+    pub fn spectral_radius(&self) -> f64 {
+        self.poles.iter().map(|p| p.norm()).fold(0.0, f64::max)
+    }
+
+    /// `σ_max T(e^{jω dt})` from the modal sum (no allocation for `n_z n_w ≤ 16`: it runs
+    /// hundreds of times per evaluation).
+    pub fn sigma(&self, omega: f64) -> f64 {
+        let z = c64::from_polar(1.0, omega * self.dt);
+        let m = self.nz * self.nw;
+        let mut small = [c64::new(0.0, 0.0); SMALL];
+        let mut large = Vec::new();
+        let g: &mut [c64] = if m <= SMALL {
+            &mut small[..m]
+        } else {
+            large.resize(m, c64::new(0.0, 0.0));
+            &mut large
+        };
+        for (gi, &di) in g.iter_mut().zip(&self.d) {
+            *gi = c64::new(di, 0.0);
+        }
+        for (p, r) in self.poles.iter().zip(self.residues.chunks_exact(m.max(1))) {
+            let inv = (z - p).inv();
+            for (gi, ri) in g.iter_mut().zip(r) {
+                *gi += ri * inv;
+            }
+        }
+        if self.nz == 1 || self.nw == 1 {
+            // rank one: σ_max is the Euclidean norm
+            g.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt()
+        } else {
+            Mat::<c64>::from_fn(self.nz, self.nw, |i, j| g[i * self.nw + j])
+                .singular_values()
+                .ok()
+                .and_then(|s| s.first().copied())
+                .unwrap_or(f64::NAN)
+        }
+    }
+
+    /// The largest local maximum of `σ_max` found from the candidates (module docs) and
+    /// the frequencies `extra`: `(ω, σ)`.
+    pub fn peak(&self, extra: &[f64]) -> (f64, f64) {
+        let w_max = std::f64::consts::PI / self.dt;
+        // (ω, first step) of each candidate; the ends of the range get a step of 1 % of it
+        let mut cands: Vec<(f64, f64)> = self
+            .poles
+            .iter()
+            .filter(|p| p.im >= 0.0)
+            .map(|p| (p.arg().abs() / self.dt, p.norm().ln().abs() / self.dt))
+            .collect();
+        cands.extend(extra.iter().map(|&w| (w, 1e-3 * w_max)));
+        cands.push((0.0, 1e-2 * w_max));
+        cands.push((w_max, 1e-2 * w_max));
+        let (mut best_w, mut best_s) = (0.0, f64::NEG_INFINITY);
+        // every candidate is climbed from, even one inside a range another climb went
+        // through: next to a lightly damped pole a nearby zero splits the resonance into
+        // two close peaks, and a climb from the pole angle can reach the lower one
+        for (w, h) in cands {
+            if !w.is_finite() {
+                continue;
+            }
+            let s = self.sigma(w);
+            let h = h.clamp(1e-9 * w_max, 0.25 * w_max);
+            let Ok((w, s, _)) =
+                local_peak(|w| Ok::<_, ()>(self.sigma(w)), w.min(w_max), s, h, w_max)
+            else {
+                continue;
+            };
+            // NaN never wins; ties keep the earlier candidate (deterministic)
+            if s > best_s {
+                (best_w, best_s) = (w, s);
+            }
+        }
+        (best_w, best_s)
+    }
+}
