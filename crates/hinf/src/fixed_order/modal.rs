@@ -163,3 +163,63 @@ impl ModalLoop {
         (best_w, best_s)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fixed_order::closed_loop::AffineLoop;
+    use crate::fixed_order::controller::Shape;
+    use lti::{hinf_norm, SampleTime, StateSpace, TransferFunction};
+
+    /// A lightly damped resonance (poles at radius 0.98) with weights, closed by an order-1
+    /// controller: a 4-state loop whose peak is narrow (half-width ≈ 0.4 rad/s).
+    fn closed_loop() -> (ClosedLoop, StateSpace) {
+        let t = SampleTime::Discrete(0.05);
+        let g = TransferFunction::siso(vec![0.3, 0.1], vec![1.0, -1.8, 0.9604], t)
+            .unwrap()
+            .to_ss()
+            .unwrap();
+        let wy = StateSpace::static_gain(Mat::from_fn(1, 1, |_, _| 2.0), t).unwrap();
+        let wu = StateSpace::static_gain(Mat::from_fn(1, 1, |_, _| 0.5), t).unwrap();
+        let p = crate::weighted(&g, &wy, &wu).unwrap();
+        let s = Shape {
+            order: 1,
+            nmeas: 1,
+            ncon: 1,
+        };
+        let cl = AffineLoop::new(&p, s).close(&s.khat(&[-0.1, 0.2, 0.3, 0.4]));
+        let sys =
+            StateSpace::new(cl.a.clone(), cl.b.clone(), cl.c.clone(), cl.d.clone(), t).unwrap();
+        (cl, sys)
+    }
+
+    // Reference: lti's dense evaluation of the same loop. The eigenbasis of this loop is well
+    // conditioned, so the modal sum agrees to a few hundred ε relative (1e-11).
+    #[test]
+    fn modal_response_matches_the_dense_solve() {
+        let (cl, sys) = closed_loop();
+        let m = ModalLoop::new(&cl, 0.05).unwrap();
+        assert!(sys.is_stable().unwrap());
+        for k in 0..=100 {
+            let w = std::f64::consts::PI / 0.05 * k as f64 / 100.0;
+            let g = sys.eval(sys.frequency_point(w)).unwrap();
+            let r = g.singular_values().unwrap()[0];
+            let s = m.sigma(w);
+            assert!((s - r).abs() <= 1e-11 * r, "ω = {w}: {s} vs {r}");
+        }
+    }
+
+    // Reference: lti::hinf_norm (level-set method, certified to 1e-12). The peak found from
+    // the pole angles is an attained value: within 1e-9 of the norm below it (the parabolic
+    // refinement's accuracy), and never above its certified bound.
+    #[test]
+    fn peak_from_the_pole_angles_is_the_norm() {
+        let (cl, sys) = closed_loop();
+        let m = ModalLoop::new(&cl, 0.05).unwrap();
+        let h = hinf_norm(&sys, 1e-12).unwrap();
+        let (w, s) = m.peak(&[]);
+        assert!(s <= h.value * (1.0 + 1e-11), "{s} > {}", h.value);
+        assert!(s >= h.value * (1.0 - 1e-9), "{s} vs {} at {w}", h.value);
+        assert!((m.spectral_radius() - sys.stability_measure().unwrap()).abs() <= 1e-12);
+    }
+}
