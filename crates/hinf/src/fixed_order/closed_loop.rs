@@ -150,11 +150,7 @@ impl AffineLoop {
 
     /// `σ = σ_max T(e^{jω dt})` by a dense solve and `∂σ/∂K̂` (row-major, module docs): at
     /// the peak frequency, the norm and its gradient.
-    pub fn peak_gradient(
-        &self,
-        cl: &ClosedLoop,
-        omega: f64,
-    ) -> Result<(f64, Vec<f64>), HinfError> {
+    pub fn peak_gradient(&self, cl: &ClosedLoop, omega: f64) -> Result<(f64, Vec<f64>), HinfError> {
         let nk = cl.a.nrows();
         let (n, k) = (self.a.nrows(), self.shape.order);
         let (nu, ny) = (self.shape.ncon, self.shape.nmeas);
@@ -359,7 +355,11 @@ mod tests {
         let (pk, cl) = hinf(&x);
         let (s0, g) = lp.peak_gradient(&cl, pk.omega).unwrap();
         // the dense value at the peak is the norm (1e-12: both are the same σ_max)
-        assert!((s0 - pk.value).abs() <= 1e-12 * pk.value, "{s0} vs {}", pk.value);
+        assert!(
+            (s0 - pk.value).abs() <= 1e-12 * pk.value,
+            "{s0} vs {}",
+            pk.value
+        );
         let (_, gr) = lp.spectral_radius(&cl).unwrap();
         let rho = |x: &[f64]| lp.spectral_radius(&lp.close(&s.khat(x))).unwrap().0;
         let h = 1e-6;

@@ -19,6 +19,18 @@
 //!    smallest vector in the convex hull of the gradients at nearby iterates
 //!    ([`min_norm`]), reported with the result.
 //!
+//! **Evaluation.** Inside the optimizer each plant's peak is *located* by a search from the
+//! closed-loop pole angles on the modal form of `A_cl` ([`modal`]; the eigendecomposition
+//! also decides stability), and *valued* with its gradient by one dense solve at the argmax —
+//! a fraction of the cost of the level-set `lti::hinf_norm` (an eigenproblem of twice the
+//! size, a pole scan and a polish). The end of every run is certified by `lti::hinf_norm`;
+//! a peak the search missed joins that start's candidate frequencies and the run restarts.
+//!
+//! **Race.** All starts run [`HinfstructOptions::race_iterations`] iterations of the H∞
+//! phase; only the [`HinfstructOptions::race_keep`] best (by certified `f`, ties to the
+//! earlier start) go on. BFGS is resumable ([`bfgs::Bfgs`]), so a survivor follows exactly
+//! the iterates it would follow without the race.
+//!
 //! Starts run in parallel on rayon's current pool; each is sequential and deterministic,
 //! results are collected in start order and the best is chosen with ties to the first, so
 //! the controller has the same bits for any number of threads. The winner is verified on
@@ -63,8 +75,8 @@ use crate::HinfError;
 use bfgs::{minimize, Settings, Stop};
 use closed_loop::AffineLoop;
 use controller::{shift_feedthrough, Shape};
-use modal::ModalLoop;
 use lti::{c2d, d2c, hinf_norm, Discretization, StateSpace};
+use modal::ModalLoop;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 pub use starts::StartKind;
@@ -249,6 +261,9 @@ fn check_plants(plants: &[GeneralizedPlant]) -> Result<(), HinfError> {
     Ok(())
 }
 
+/// One plant's located peak value and its gradient (`None`: the loop is unstable).
+type Located = (f64, Option<Vec<f64>>);
+
 /// The two objectives over all loops; `(f, ∇f)` of the active (first maximal) plant.
 struct Objective<'a> {
     loops: &'a [AffineLoop],
@@ -290,11 +305,7 @@ impl Objective<'_> {
 
     /// Each plant's `(‖T_i‖∞ estimate, gradient)`; `(∞, None)` for an unstable loop (the
     /// plants after it are not evaluated).
-    fn peaks(
-        &self,
-        x: &[f64],
-        extra: &[Vec<f64>],
-    ) -> Result<Vec<(f64, Option<Vec<f64>>)>, HinfError> {
+    fn peaks(&self, x: &[f64], extra: &[Vec<f64>]) -> Result<Vec<Located>, HinfError> {
         let kh = self.shape.khat(x);
         let mut out = Vec::with_capacity(self.loops.len());
         let unstable = (f64::INFINITY, None);
@@ -373,6 +384,8 @@ enum Started {
     Running {
         run: bfgs::Bfgs,
         extra: Vec<Vec<f64>>,
+        /// The certified `f` at the race.
+        at_race: f64,
         rho: f64,
         iters: usize,
     },
@@ -383,7 +396,7 @@ impl Started {
     fn f(&self) -> f64 {
         match self {
             Started::Unstabilized(..) => f64::INFINITY,
-            Started::Running { run, .. } => run.f(),
+            Started::Running { at_race, .. } => *at_race,
         }
     }
 }
@@ -435,6 +448,7 @@ fn begin_start(
     }
     let mut extra = vec![Vec::new(); obj.loops.len()];
     let mut run = bfgs::Bfgs::new(|x| obj.hinf(x, &extra), x)?;
+    let mut at_race = run.f();
     if opts.race_iterations > 0 {
         let s = Settings {
             max_iterations: opts.race_iterations.min(opts.max_iterations),
@@ -444,11 +458,12 @@ fn begin_start(
         // rank by a certified value: a missed peak joins the candidates (the run goes on
         // with the corrected objective; a resulting line-search failure restarts it below)
         let x = run.outcome(Stop::Iterations).x;
-        obj.certify(&x, &mut extra)?;
+        at_race = obj.certify(&x, &mut extra)?.0;
     }
     Ok(Started::Running {
         run,
         extra,
+        at_race,
         rho,
         iters,
     })
@@ -468,6 +483,7 @@ fn finish_start(
             extra,
             rho,
             iters,
+            ..
         } => (run, extra, rho, iters),
     };
     let stop = run.iterate(|x| obj.hinf(x, &extra), &base)?;
@@ -510,6 +526,7 @@ fn raced_out(
             mut extra,
             rho,
             iters,
+            ..
         } => {
             let mut o = run.outcome(Stop::Raced);
             o.f = obj.certify(&o.x, &mut extra)?.0;
