@@ -27,8 +27,8 @@
 //! a peak the search missed joins that start's candidate frequencies and the run restarts.
 //!
 //! **Race.** All starts run [`HinfstructOptions::race_iterations`] iterations of the H∞
-//! phase; only the [`HinfstructOptions::race_keep`] best (by certified `f`, ties to the
-//! earlier start) go on. BFGS is resumable ([`bfgs::Bfgs`]), so a survivor follows exactly
+//! phase; only those within [`HinfstructOptions::race_ratio`] of the best (by certified `f`)
+//! go on. BFGS is resumable ([`bfgs::Bfgs`]), so a survivor follows exactly
 //! the iterates it would follow without the race.
 //!
 //! Starts run in parallel on rayon's current pool; each is sequential and deterministic,
@@ -100,12 +100,14 @@ pub struct HinfstructOptions {
     /// Stop after 15 iterations with a relative decrease of `f` below this (default 1e-10).
     pub f_tol: f64,
     /// Race the starts (default 100): every start runs this many iterations of the H∞
-    /// phase, then only the [`race_keep`](Self::race_keep) best go on (0: no race, every
-    /// start to its end). On the harmonic design the winner is among the two best after 100
-    /// iterations (BENCHMARKS.md), and the race saves most of the work of the others.
+    /// phase, then only those within [`race_ratio`](Self::race_ratio) of the best go on
+    /// (0: no race, every start to its end). On the harmonic designs every winner was within
+    /// 1.2× of the best after 100 iterations while most other starts were 3–50× above it
+    /// (BENCHMARKS.md), so the race saves most of their work.
     pub race_iterations: usize,
-    /// Starts that go on after the race (default 2).
-    pub race_keep: usize,
+    /// A start goes on after the race when its certified `f` is at most this times the best
+    /// (default 1.5, ≥ 1).
+    pub race_ratio: f64,
     /// Relative radius of the iterates whose gradients enter the optimality measure
     /// (default 1e-4, HANSO's `evaldist`).
     pub sample_radius: f64,
@@ -127,7 +129,7 @@ impl Default for HinfstructOptions {
             opt_tol: 1e-6,
             f_tol: 1e-10,
             race_iterations: 100,
-            race_keep: 2,
+            race_ratio: 1.5,
             sample_radius: 1e-4,
             norm_tol: 1e-9,
             min_stability_margin: 1e-6,
@@ -144,12 +146,8 @@ impl HinfstructOptions {
         if self.max_iterations == 0 {
             return bad("max_iterations", "0".into(), ">= 1");
         }
-        if self.race_iterations > 0 && self.race_keep == 0 {
-            return bad(
-                "race_keep",
-                "0".into(),
-                ">= 1 (or race_iterations = 0 for no race)",
-            );
+        if !(self.race_ratio.is_finite() && self.race_ratio >= 1.0) {
+            return bad("race_ratio", self.race_ratio.to_string(), ">= 1 (finite)");
         }
         for (name, v, lo, hi) in [
             ("opt_tol", self.opt_tol, 0.0, 1.0),
@@ -672,22 +670,21 @@ pub fn hinfstruct_from(
         norm_tol: opts.norm_tol,
         min_margin: opts.min_stability_margin,
     };
-    // every start up to the race, then the best `race_keep` (ties to the earlier start)
-    // to the end: the same survivors for any number of threads
+    // every start up to the race, then those within `race_ratio` of the best: decided on
+    // values that do not depend on the number of threads
     let begun: Vec<Result<Started, HinfError>> = starts
         .par_iter()
         .map(|s| begin_start(&obj, s.params.clone(), opts))
         .collect();
-    let mut rank: Vec<usize> = (0..begun.len()).collect();
-    let key = |i: usize| begun[i].as_ref().map_or(f64::INFINITY, Started::f);
-    rank.sort_by(|&i, &j| key(i).total_cmp(&key(j)).then(i.cmp(&j)));
-    let keep = if opts.race_iterations == 0 {
-        begun.len()
-    } else {
-        opts.race_keep
-    };
-    let mut survives = vec![false; begun.len()];
-    rank.iter().take(keep).for_each(|&i| survives[i] = true);
+    let at_race: Vec<f64> = begun
+        .iter()
+        .map(|b| b.as_ref().map_or(f64::INFINITY, Started::f))
+        .collect();
+    let best = at_race.iter().copied().fold(f64::INFINITY, f64::min);
+    let survives: Vec<bool> = at_race
+        .iter()
+        .map(|&f| opts.race_iterations == 0 || !best.is_finite() || f <= opts.race_ratio * best)
+        .collect();
     let runs: Vec<Result<(bfgs::Outcome, f64, usize), HinfError>> = begun
         .into_par_iter()
         .zip(survives)
