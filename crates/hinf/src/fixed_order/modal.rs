@@ -18,7 +18,7 @@
 //! an ill-conditioned eigenbasis (the two values disagree). A peak that no candidate leads
 //! to is possible in principle (a broad maximum far from every pole angle); the caller
 //! certifies the end of every run with `lti::hinf_norm`'s level-set method and adds any
-//! missed peak to the candidates ([`super::run_start`]).
+//! missed peak to the candidates (`finish_start` in [`super`]).
 #![allow(non_snake_case)]
 
 use super::closed_loop::ClosedLoop;
