@@ -283,19 +283,22 @@ mod tests {
         }
     }
 
+    /// Rosenbrock's function and its gradient.
+    fn rosenbrock(x: &[f64]) -> Result<(f64, Vec<f64>), ()> {
+        let (a, b) = (x[0], x[1]);
+        Ok((
+            (1.0 - a).powi(2) + 100.0 * (b - a * a).powi(2),
+            vec![
+                -2.0 * (1.0 - a) - 400.0 * a * (b - a * a),
+                200.0 * (b - a * a),
+            ],
+        ))
+    }
+
     // Reference (analytic): Rosenbrock's minimum 0 at (1, 1), from (−1.2, 1).
     #[test]
     fn smooth_rosenbrock() {
-        let f = |x: &[f64]| {
-            let (a, b) = (x[0], x[1]);
-            Ok::<_, ()>((
-                (1.0 - a).powi(2) + 100.0 * (b - a * a).powi(2),
-                vec![
-                    -2.0 * (1.0 - a) - 400.0 * a * (b - a * a),
-                    200.0 * (b - a * a),
-                ],
-            ))
-        };
+        let f = rosenbrock;
         let o = minimize(f, vec![-1.2, 1.0], &settings()).unwrap();
         assert!(
             (o.x[0] - 1.0).abs() <= 1e-6 && (o.x[1] - 1.0).abs() <= 1e-6,
@@ -307,16 +310,7 @@ mod tests {
     // follow the same iterates bit for bit (racing starts relies on it).
     #[test]
     fn paused_run_resumes_exactly() {
-        let f = |x: &[f64]| {
-            let (a, b) = (x[0], x[1]);
-            Ok::<_, ()>((
-                (1.0 - a).powi(2) + 100.0 * (b - a * a).powi(2),
-                vec![
-                    -2.0 * (1.0 - a) - 400.0 * a * (b - a * a),
-                    200.0 * (b - a * a),
-                ],
-            ))
-        };
+        let f = rosenbrock;
         let whole = minimize(f, vec![-1.2, 1.0], &settings()).unwrap();
         let mut run = Bfgs::new(f, vec![-1.2, 1.0]).unwrap();
         let paused = Settings {
