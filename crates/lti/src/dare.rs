@@ -10,11 +10,10 @@
 //! solve the Stein equation `A_kᵀ E A_k − E + Res(X_k) = 0` and set `X_{k+1} = X_k + E`
 //! (the Fréchet derivative of `Res` at `X` is `E ↦ A_kᵀ E A_k − E`).
 
-use crate::dense::{eigenvalues, solve, symmetrize};
+use crate::dense::{solve, symmetrize};
 use crate::doubling::{graph_rcond, sda};
-use crate::lyapunov::dlyap;
 use crate::riccati::{
-    check_data, pencil_solution, scale_problem, symplectic_pencil, unscale_solution, Domain,
+    pencil_solution, refined_solution, scale_problem, Data, Domain, Equation, Evaluation, Problem,
     RiccatiMethod, RiccatiOptions, RiccatiSolution,
 };
 use crate::LtiError;
@@ -22,46 +21,33 @@ use faer::{Mat, MatRef};
 
 const EQ: &str = "DARE";
 
-struct Eval {
-    gain: Mat<f64>,
-    closed_loop: Mat<f64>,
-    res: Mat<f64>,
-    rel: f64,
-}
+/// The discrete-time equation in the shared Riccati machinery.
+struct Dare;
 
-fn evaluate(
-    a: MatRef<'_, f64>,
-    b: MatRef<'_, f64>,
-    q: MatRef<'_, f64>,
-    r: MatRef<'_, f64>,
-    s: MatRef<'_, f64>,
-    x: &Mat<f64>,
-) -> Result<Eval, LtiError> {
-    let xb = x * b;
-    let g = r + b.transpose() * &xb; // R + BᵀXB
-    let h = xb.transpose() * a + s.transpose(); // BᵀXA + Sᵀ
-    let gain = solve(
-        symmetrize(&g).as_ref(),
-        h.as_ref(),
-        "R + BᵀXB",
-        "the DARE gain is undefined (singular R + BᵀXB)",
-    )
-    .map_err(|e| LtiError::NoStabilizingSolution {
-        equation: EQ,
-        reason: e.to_string(),
-    })?;
-    let atxa = a.transpose() * x * a;
-    let cross = h.transpose() * &gain; // (AᵀXB + S) K
-    let res = &atxa - x - &cross + q;
-    let scale = atxa.norm_l2() + x.norm_l2() + cross.norm_l2() + q.norm_l2();
-    let rel = res.norm_l2() / scale.max(f64::MIN_POSITIVE);
-    let closed_loop = a - b * &gain;
-    Ok(Eval {
-        gain,
-        closed_loop,
-        res: symmetrize(&res),
-        rel,
-    })
+impl Equation for Dare {
+    const DOMAIN: Domain = Domain::Discrete;
+
+    fn evaluate(d: Data<'_>, x: &Mat<f64>) -> Result<Evaluation, LtiError> {
+        let (a, b) = (d.a, d.b);
+        let xb = x * b;
+        let g = d.r + b.transpose() * &xb; // R + BᵀXB
+        let h = xb.transpose() * a + d.s.transpose(); // BᵀXA + Sᵀ
+        let gain = solve(
+            symmetrize(&g).as_ref(),
+            h.as_ref(),
+            "R + BᵀXB",
+            "the DARE gain is undefined (singular R + BᵀXB)",
+        )
+        .map_err(|e| LtiError::NoStabilizingSolution {
+            equation: EQ,
+            reason: e.to_string(),
+        })?;
+        let atxa = a.transpose() * x * a;
+        let cross = h.transpose() * &gain; // (AᵀXB + S) K
+        let res = &atxa - x - &cross + d.q;
+        let scale = atxa.norm_l2() + x.norm_l2() + cross.norm_l2() + d.q.norm_l2();
+        Ok(Evaluation::new(d, gain, res, scale))
+    }
 }
 
 /// Solve the DARE for its stabilizing solution.
@@ -103,13 +89,12 @@ pub fn dare_with(
     options: &RiccatiOptions,
 ) -> Result<RiccatiSolution, LtiError> {
     options.validate()?;
-    let (n, m) = check_data(a, b, q, r, s)?;
-    let s_mat = s.map(|s| s.to_owned()).unwrap_or_else(|| Mat::zeros(n, m));
-    let s = s_mat.as_ref();
+    let problem = Problem::new(a, b, q, r, s)?;
+    let data = problem.data();
     match options.method {
         RiccatiMethod::Auto => {
-            solve_by(a, b, q, r, s, options, RiccatiMethod::Doubling).or_else(|doubling| {
-                solve_by(a, b, q, r, s, options, RiccatiMethod::Qz).map_err(|qz| {
+            solve_by(data, options, RiccatiMethod::Doubling).or_else(|doubling| {
+                solve_by(data, options, RiccatiMethod::Qz).map_err(|qz| {
                     LtiError::NoStabilizingSolution {
                         equation: EQ,
                         reason: format!("doubling: {doubling}; QZ: {qz}"),
@@ -117,116 +102,79 @@ pub fn dare_with(
                 })
             })
         }
-        method => solve_by(a, b, q, r, s, options, method),
+        method => solve_by(data, options, method),
     }
 }
 
-/// One method: subspace solution in balanced coordinates, Newton refinement, checks in the
-/// caller's coordinates.
+/// One method: subspace solution in balanced coordinates, then the shared Newton refinement
+/// and checks in the caller's coordinates.
 fn solve_by(
-    a: MatRef<'_, f64>,
-    b: MatRef<'_, f64>,
-    q: MatRef<'_, f64>,
-    r: MatRef<'_, f64>,
-    s: MatRef<'_, f64>,
+    data: Data<'_>,
     options: &RiccatiOptions,
     method: RiccatiMethod,
 ) -> Result<RiccatiSolution, LtiError> {
-    let (n, m) = (a.nrows(), b.ncols());
     // Solve in balanced state coordinates, report in the caller's.
-    let (a0, b0, q0, s0) = (a, b, q, s);
-    let sc = scale_problem(a, b, q, s);
-    let (a, b, q, s) = (sc.a.as_ref(), sc.b.as_ref(), sc.q.as_ref(), sc.s.as_ref());
-    let (mut x, rcond) = match method {
+    let sc = scale_problem(data);
+    let (x, rcond) = match method {
         RiccatiMethod::Doubling => {
-            let x = sda(a, b, q, r, s)?;
+            let x = sda(sc.data())?;
             let rcond = graph_rcond(&x)?;
             (x, rcond)
         }
-        _ => {
-            let (mm, ll) = symplectic_pencil(a, b, q, r, s);
-            pencil_solution(mm, ll, n, m, Domain::Discrete, EQ)?
-        }
+        _ => pencil_solution(sc.data(), Domain::Discrete)?,
     };
-    let mut ev = evaluate(a, b, q, r, s, &x)?;
-    for _ in 0..options.newton_steps {
-        if ev.rel <= options.newton_tolerance {
-            break;
-        }
-        let Ok(e) = dlyap(ev.closed_loop.transpose(), ev.res.as_ref()) else {
-            break;
-        };
-        let x_new = symmetrize(&(&x + &e));
-        let Ok(ev_new) = evaluate(a, b, q, r, s, &x_new) else {
-            break;
-        };
-        if !(ev_new.rel < 0.5 * ev.rel) {
-            if ev_new.rel < ev.rel {
-                x = x_new;
-            }
-            break;
-        }
-        x = x_new;
-        ev = ev_new;
-    }
-    let x = unscale_solution(&x, &sc.d);
-    let ev = evaluate(a0, b0, q0, r, s0, &x)?;
-    let poles = eigenvalues(ev.closed_loop.as_ref(), "closed-loop poles A − BK")?;
-    let rho = poles.iter().map(|z| z.norm()).fold(0.0, f64::max);
-    if !(rho < 1.0) {
-        return Err(LtiError::NoStabilizingSolution {
-            equation: EQ,
-            reason: format!(
-                "the computed solution gives spectral radius {rho} of A − BK (must be < 1)"
-            ),
-        });
-    }
-    if !(ev.rel <= options.accept_residual) {
-        return Err(LtiError::NoStabilizingSolution {
-            equation: EQ,
-            reason: format!(
-                "relative residual {:e} after Newton refinement exceeds {:e} (RiccatiOptions::accept_residual)",
-                ev.rel, options.accept_residual
-            ),
-        });
-    }
-    Ok(RiccatiSolution {
-        x,
-        gain: ev.gain,
-        residual: ev.rel,
-        rcond,
-        closed_loop_poles: poles,
-        method,
-    })
+    refined_solution::<Dare>(data, &sc, x, rcond, method, options)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    fn with(method: RiccatiMethod) -> RiccatiOptions {
+        RiccatiOptions {
+            method,
+            ..RiccatiOptions::default()
+        }
+    }
+
+    /// The DARE of `(a, b, q, r)` without cross weight, by `method` (`Qz`: what [`dare`] does).
+    fn solve(
+        a: &Mat<f64>,
+        b: &Mat<f64>,
+        q: &Mat<f64>,
+        r: &Mat<f64>,
+        method: RiccatiMethod,
+    ) -> Result<RiccatiSolution, LtiError> {
+        dare_with(
+            a.as_ref(),
+            b.as_ref(),
+            q.as_ref(),
+            r.as_ref(),
+            None,
+            &with(method),
+        )
+    }
+
     // Reference (analytic, derived in the test comment of the issue and re-derived here):
     // A = 1, B = [1 1], Q = 1, R = diag(1, −4). With M = R + BᵀPB,
     // [P P] M⁻¹ [P P]ᵀ = 3P²/(3P + 4) must equal Q = 1, so 3P² − 3P − 4 = 0 and
     // P = 1/2 ± √(19/12); the + root gives A − BK = 4/(3P + 4) ≈ 0.43 (stabilizing), the − root
-    // 2.3 (not). Tolerance: a few ulps of P ≈ 1.76.
+    // 2.3 (not). Tolerance: a few ulps of P ≈ 1.76; by QZ (what `dare` does) and by doubling.
     #[test]
     fn indefinite_r_scalar_case() {
-        let sol = dare(
-            faer::mat![[1.0]].as_ref(),
-            faer::mat![[1.0, 1.0]].as_ref(),
-            faer::mat![[1.0]].as_ref(),
-            faer::mat![[1.0, 0.0], [0.0, -4.0]].as_ref(),
-            None,
-        )
-        .unwrap();
+        let r = faer::mat![[1.0, 0.0], [0.0, -4.0]];
+        let (one, b) = (faer::mat![[1.0]], faer::mat![[1.0, 1.0]]);
         let p = 0.5 + (19.0f64 / 12.0).sqrt();
-        assert!(
-            (sol.x[(0, 0)] - p).abs() < 8.0 * f64::EPSILON * p,
-            "{}",
-            sol.x[(0, 0)]
-        );
-        assert!((sol.closed_loop_poles[0].re - 4.0 / (3.0 * p + 4.0)).abs() < 1e-14);
-        assert!(sol.residual < 1e-15);
+        for method in [RiccatiMethod::Qz, RiccatiMethod::Doubling] {
+            let sol = solve(&one, &b, &one, &r, method).unwrap();
+            assert!(
+                (sol.x[(0, 0)] - p).abs() < 8.0 * f64::EPSILON * p,
+                "{method:?}: {}",
+                sol.x[(0, 0)]
+            );
+            assert!((sol.closed_loop_poles[0].re - 4.0 / (3.0 * p + 4.0)).abs() < 1e-14);
+            assert!(sol.residual < 1e-15, "{method:?}: {}", sol.residual);
+        }
     }
 
     // Reference (analytic): nilpotent (singular) A = [[0, 1], [0, 0]], B = e₂, Q = I, R = 1.
@@ -254,29 +202,22 @@ mod tests {
 
     // Reference (analytic): singular R (the D₁₂ = 0 case). A = 1/2, B = 1, Q = 1, R = 0:
     // X = X/4 − (X/2)² / X + 1 = 1, K = (R + X)⁻¹ X/2 = 1/2, A − BK = 0 (deadbeat).
+    // Doubling needs R⁻¹ and refuses with a typed error; Auto falls back to QZ and finds X = 1.
     #[test]
-    fn singular_r() {
-        let sol = dare(
-            faer::mat![[0.5]].as_ref(),
-            faer::mat![[1.0]].as_ref(),
-            faer::mat![[1.0]].as_ref(),
-            faer::mat![[0.0]].as_ref(),
-            None,
-        )
-        .unwrap();
-        assert!(
-            (sol.x[(0, 0)] - 1.0).abs() < 4.0 * f64::EPSILON,
-            "{:?}",
-            sol.x
-        );
-        assert!((sol.gain[(0, 0)] - 0.5).abs() < 4.0 * f64::EPSILON);
-        assert!(sol.closed_loop_poles[0].norm() < 1e-14);
-    }
-
-    fn with(method: RiccatiMethod) -> RiccatiOptions {
-        RiccatiOptions {
-            method,
-            ..RiccatiOptions::default()
+    fn singular_r_by_qz_and_auto_doubling_is_typed() {
+        let (a, one, r) = (faer::mat![[0.5]], faer::mat![[1.0]], faer::mat![[0.0]]);
+        let e = solve(&a, &one, &one, &r, RiccatiMethod::Doubling);
+        assert!(matches!(e, Err(LtiError::Singular { .. })), "{e:?}");
+        for method in [RiccatiMethod::Qz, RiccatiMethod::Auto] {
+            let sol = solve(&a, &one, &one, &r, method).unwrap();
+            assert_eq!(sol.method, RiccatiMethod::Qz);
+            assert!(
+                (sol.x[(0, 0)] - 1.0).abs() < 4.0 * f64::EPSILON,
+                "{method:?}: {:?}",
+                sol.x
+            );
+            assert!((sol.gain[(0, 0)] - 0.5).abs() < 4.0 * f64::EPSILON);
+            assert!(sol.closed_loop_poles[0].norm() < 1e-14);
         }
     }
 
@@ -285,13 +226,13 @@ mod tests {
     // a − bk = 2/(1 + x) = 2/(3 + √5) ≈ 0.38). Tolerance: a few ulps of x ≈ 4.24.
     #[test]
     fn doubling_scalar_analytic_root() {
-        let sol = dare_with(
-            faer::mat![[2.0]].as_ref(),
-            faer::mat![[1.0]].as_ref(),
-            faer::mat![[1.0]].as_ref(),
-            faer::mat![[1.0]].as_ref(),
-            None,
-            &with(RiccatiMethod::Doubling),
+        let one = faer::mat![[1.0]];
+        let sol = solve(
+            &faer::mat![[2.0]],
+            &one,
+            &one,
+            &one,
+            RiccatiMethod::Doubling,
         )
         .unwrap();
         let x = 2.0 + 5f64.sqrt();
@@ -302,28 +243,6 @@ mod tests {
         );
         assert!((sol.closed_loop_poles[0].re - 2.0 / (1.0 + x)).abs() < 1e-14);
         assert_eq!(sol.method, RiccatiMethod::Doubling);
-    }
-
-    // Reference (analytic): the indefinite-R case of `indefinite_r_scalar_case`,
-    // P = 1/2 + √(19/12), now by doubling. Same tolerance.
-    #[test]
-    fn doubling_indefinite_r_scalar_case() {
-        let sol = dare_with(
-            faer::mat![[1.0]].as_ref(),
-            faer::mat![[1.0, 1.0]].as_ref(),
-            faer::mat![[1.0]].as_ref(),
-            faer::mat![[1.0, 0.0], [0.0, -4.0]].as_ref(),
-            None,
-            &with(RiccatiMethod::Doubling),
-        )
-        .unwrap();
-        let p = 0.5 + (19.0f64 / 12.0).sqrt();
-        assert!(
-            (sol.x[(0, 0)] - p).abs() < 8.0 * f64::EPSILON * p,
-            "{:?}",
-            sol.x
-        );
-        assert!(sol.residual < 1e-15, "{}", sol.residual);
     }
 
     // Reference (analytic): the static state-feedback H∞ X-equation (γ = 5) a = 0.9,
@@ -337,20 +256,9 @@ mod tests {
     fn doubling_indefinite_r_gamma_5() {
         let (a, b, q) = (faer::mat![[0.9]], faer::mat![[1.0, 1.0]], faer::mat![[1.0]]);
         let r = faer::mat![[-25.0, 0.0], [0.0, 1.0]];
-        let solve = |method| {
-            dare_with(
-                a.as_ref(),
-                b.as_ref(),
-                q.as_ref(),
-                r.as_ref(),
-                None,
-                &with(method),
-            )
-            .unwrap()
-        };
         let x = (19.25 + 2770.5625f64.sqrt()) / 48.0;
         for method in [RiccatiMethod::Doubling, RiccatiMethod::Qz] {
-            let sol = solve(method);
+            let sol = solve(&a, &b, &q, &r, method).unwrap();
             assert!(
                 (sol.x[(0, 0)] - x).abs() < 16.0 * f64::EPSILON * x,
                 "{method:?}: {:?} vs {x}",
@@ -364,50 +272,19 @@ mod tests {
         }
     }
 
-    // Reference (analytic, `singular_r`): A = 1/2, B = 1, Q = 1, R = 0 has X = 1. Doubling
-    // needs R⁻¹ and refuses with a typed error; Auto falls back to QZ and finds X = 1.
+    // Reference: A = 2 unstable, B = 0 is not stabilizable (the symplectic eigenvalues 2 and
+    // 1/2 do not split with a graph subspace): every method must refuse with a typed error,
+    // QZ (what `dare` does) with NoStabilizingSolution.
     #[test]
-    fn doubling_singular_r_is_typed_and_auto_falls_back() {
-        let (a, b, q, r) = (
-            faer::mat![[0.5]],
-            faer::mat![[1.0]],
-            faer::mat![[1.0]],
-            faer::mat![[0.0]],
-        );
-        let solve = |method| {
-            dare_with(
-                a.as_ref(),
-                b.as_ref(),
-                q.as_ref(),
-                r.as_ref(),
-                None,
-                &with(method),
-            )
-        };
-        let e = solve(RiccatiMethod::Doubling);
-        assert!(matches!(e, Err(LtiError::Singular { .. })), "{e:?}");
-        let sol = solve(RiccatiMethod::Auto).unwrap();
-        assert_eq!(sol.method, RiccatiMethod::Qz);
+    fn not_stabilizable_is_typed() {
+        let (a, b, one) = (faer::mat![[2.0]], faer::mat![[0.0]], faer::mat![[1.0]]);
+        let e = solve(&a, &b, &one, &one, RiccatiMethod::Qz);
         assert!(
-            (sol.x[(0, 0)] - 1.0).abs() < 4.0 * f64::EPSILON,
-            "{:?}",
-            sol.x
+            matches!(e, Err(LtiError::NoStabilizingSolution { .. })),
+            "{e:?}"
         );
-    }
-
-    // Reference: A = 2, B = 0 is not stabilizable (the symplectic eigenvalues 2 and 1/2 do
-    // not split with a graph subspace): every method must refuse with a typed error.
-    #[test]
-    fn doubling_not_stabilizable_is_typed() {
         for method in [RiccatiMethod::Doubling, RiccatiMethod::Auto] {
-            let e = dare_with(
-                faer::mat![[2.0]].as_ref(),
-                faer::mat![[0.0]].as_ref(),
-                faer::mat![[1.0]].as_ref(),
-                faer::mat![[1.0]].as_ref(),
-                None,
-                &with(method),
-            );
+            let e = solve(&a, &b, &one, &one, method);
             assert!(
                 matches!(
                     e,
@@ -416,6 +293,8 @@ mod tests {
                 "{method:?}: {e:?}"
             );
         }
+        let e = solve(&a, &faer::mat![[1.0, 0.0]], &one, &one, RiccatiMethod::Qz);
+        assert!(matches!(e, Err(LtiError::Dimension { .. })));
     }
 
     // Reference: the fully refined solution (default newton_tolerance 4ε). With
@@ -454,43 +333,5 @@ mod tests {
                 ..
             })
         ));
-    }
-
-    // The CARE has no doubling solver: asking for it is a typed parameter error.
-    #[test]
-    fn care_refuses_doubling() {
-        let e = crate::care_with(
-            faer::mat![[-1.0]].as_ref(),
-            faer::mat![[1.0]].as_ref(),
-            faer::mat![[1.0]].as_ref(),
-            faer::mat![[1.0]].as_ref(),
-            None,
-            &with(RiccatiMethod::Doubling),
-        );
-        assert!(matches!(e, Err(LtiError::InvalidParameter { .. })), "{e:?}");
-    }
-
-    // Reference: A = 2 unstable, B = 0: not stabilizable, so no stabilizing solution.
-    #[test]
-    fn not_stabilizable_is_typed() {
-        let e = dare(
-            faer::mat![[2.0]].as_ref(),
-            faer::mat![[0.0]].as_ref(),
-            faer::mat![[1.0]].as_ref(),
-            faer::mat![[1.0]].as_ref(),
-            None,
-        );
-        assert!(
-            matches!(e, Err(LtiError::NoStabilizingSolution { .. })),
-            "{e:?}"
-        );
-        let e = dare(
-            faer::mat![[2.0]].as_ref(),
-            faer::mat![[1.0, 0.0]].as_ref(),
-            faer::mat![[1.0]].as_ref(),
-            faer::mat![[1.0]].as_ref(),
-            None,
-        );
-        assert!(matches!(e, Err(LtiError::Dimension { .. })));
     }
 }

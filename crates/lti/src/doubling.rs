@@ -18,10 +18,11 @@
 //! the result by Newton's method and checks stability and the residual exactly as for QZ.
 
 use crate::dense::{solve, symmetrize, SolveWorkspace};
+use crate::riccati::Data;
 use crate::LtiError;
 use faer::linalg::matmul::matmul;
 use faer::reborrow::ReborrowMut;
-use faer::{Accum, Mat, MatRef, Par, Side};
+use faer::{Accum, Mat, Par, Side};
 
 /// Doubling steps before giving up. Convergence is quadratic with rate `ρ(A − BK)²ᵏ`: with
 /// `ρ = 1 − δ`, `ρ^(2^k) < ε` once `2^k δ > ln(1/ε) ≈ 36`, so 50 steps only fail when the
@@ -43,13 +44,8 @@ const INFINITY_BITS: u64 = f64::INFINITY.to_bits();
 const MIN_POSITIVE_BITS: u64 = f64::MIN_POSITIVE.to_bits();
 
 /// The doubling limit `X = lim H_k` (not yet refined, not yet checked for stability).
-pub(crate) fn sda(
-    a: MatRef<'_, f64>,
-    b: MatRef<'_, f64>,
-    q: MatRef<'_, f64>,
-    r: MatRef<'_, f64>,
-    s: MatRef<'_, f64>,
-) -> Result<Mat<f64>, LtiError> {
+pub(crate) fn sda(data: Data<'_>) -> Result<Mat<f64>, LtiError> {
+    let Data { a, b, q, r, s } = data;
     let n = a.nrows();
     let m = b.ncols();
     // R⁻¹ [Bᵀ Sᵀ] in one factorization.

@@ -50,7 +50,7 @@
 use crate::dense::{check_finite, eigenvalues, sigma_max_c, singular_values, solve};
 use crate::lyapunov::{dlyap, lyap};
 use crate::peak::local_peak;
-use crate::riccati::{compress, scale_problem, symplectic_pencil};
+use crate::riccati::{compress, extended_pencil, scale_problem, Data, Domain};
 use crate::{LtiError, SampleTime, StateSpace};
 use faer::Mat;
 use num_complex::Complex64 as C64;
@@ -514,20 +514,20 @@ fn level_set_pencil(sys: &StateSpace, gamma: f64) -> Result<(Mat<f64>, Mat<f64>)
     let q = -(c.transpose() * c);
     let s = -(c.transpose() * d);
     let r = Mat::<f64>::identity(m, m) * faer::Scale(gamma * gamma) - d.transpose() * d;
-    let sc = scale_problem(sys.a.as_ref(), sys.b.as_ref(), q.as_ref(), s.as_ref());
-    let (mm, ll) = symplectic_pencil(
-        sc.a.as_ref(),
-        sc.b.as_ref(),
-        sc.q.as_ref(),
-        r.as_ref(),
-        sc.s.as_ref(),
-    );
+    let sc = scale_problem(Data {
+        a: sys.a.as_ref(),
+        b: sys.b.as_ref(),
+        q: q.as_ref(),
+        r: r.as_ref(),
+        s: s.as_ref(),
+    });
+    let (mm, ll) = extended_pencil(sc.data(), Domain::Discrete);
     compress(mm, ll, sys.nstates(), m, "H∞ level set (symplectic pencil)")
 }
 
 /// Sorted frequencies `ω = θ/dt ∈ [0, π/dt]` with `e^{jθ}` a generalized eigenvalue of the
 /// symplectic pencil of the Popov function `γ²I − G(z⁻¹)ᵀG(z)`, i.e. of the DARE pencil with
-/// `Q = −CᵀC`, `S = −CᵀD`, `R = γ²I − DᵀD` (see [`crate::riccati::symplectic_pencil`]).
+/// `Q = −CᵀC`, `S = −CᵀD`, `R = γ²I − DᵀD` (see [`crate::riccati::extended_pencil`]).
 fn unit_circle_eigenvalues(sys: &StateSpace, gamma: f64, dt: f64) -> Result<Vec<f64>, LtiError> {
     let (mc, lc) = level_set_pencil(sys, gamma)?;
     let pairs = match cayley_eigenvalues(&mc, &lc)? {

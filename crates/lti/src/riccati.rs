@@ -14,7 +14,10 @@
 //! structure-preserving doubling iteration (module `doubling`); refinement and checks
 //! are shared.
 
-use crate::dense::{max_imag, real_part, singular_values, solve_c, symmetrize, to_complex};
+use crate::dense::{
+    eigenvalues, max_imag, real_part, singular_values, solve_c, symmetrize, to_complex,
+};
+use crate::lyapunov::{dlyap, lyap};
 use crate::schur::{qz, reorder};
 use crate::LtiError;
 use faer::{Mat, MatRef};
@@ -62,6 +65,144 @@ pub(crate) enum Domain {
     Discrete,
 }
 
+impl Domain {
+    /// The equation's name in error messages.
+    pub(crate) fn equation(self) -> &'static str {
+        match self {
+            Domain::Continuous => "CARE",
+            Domain::Discrete => "DARE",
+        }
+    }
+
+    /// The Newton correction `E` at `X_k`: the Fréchet derivative of `Res` at `X_k` is
+    /// `E ↦ A_kᵀE + EA_k` (CARE, a Lyapunov equation) or `E ↦ A_kᵀEA_k − E` (DARE, a Stein
+    /// equation), with `A_k = A − BK(X_k)`; `E` solves `derivative(E) + Res(X_k) = 0`.
+    fn newton_correction(self, ev: &Evaluation) -> Result<Mat<f64>, LtiError> {
+        match self {
+            Domain::Continuous => lyap(ev.closed_loop.transpose(), ev.res.as_ref()),
+            Domain::Discrete => dlyap(ev.closed_loop.transpose(), ev.res.as_ref()),
+        }
+    }
+
+    /// How stable the closed-loop `poles` are, as `(name, value, bound)`: stable iff
+    /// `value < bound` (spectral abscissa < 0, or spectral radius < 1).
+    fn stability(self, poles: &[Complex64]) -> (&'static str, f64, f64) {
+        match self {
+            Domain::Continuous => (
+                "spectral abscissa",
+                poles.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max),
+                0.0,
+            ),
+            Domain::Discrete => (
+                "spectral radius",
+                poles.iter().map(|z| z.norm()).fold(0.0, f64::max),
+                1.0,
+            ),
+        }
+    }
+}
+
+/// The equation at a candidate solution `X`: the gain `K(X)`, the closed loop `A − BK` and the
+/// residual `Res(X)` (symmetrized) with its size relative to the equation's terms.
+pub(crate) struct Evaluation {
+    pub gain: Mat<f64>,
+    pub closed_loop: Mat<f64>,
+    pub res: Mat<f64>,
+    pub rel: f64,
+}
+
+impl Evaluation {
+    /// From the gain, the residual and the sum `scale` of the Frobenius norms of the terms.
+    pub(crate) fn new(d: Data<'_>, gain: Mat<f64>, res: Mat<f64>, scale: f64) -> Self {
+        let rel = res.norm_l2() / scale.max(f64::MIN_POSITIVE);
+        let closed_loop = d.a - d.b * &gain;
+        Evaluation {
+            gain,
+            closed_loop,
+            res: symmetrize(&res),
+            rel,
+        }
+    }
+}
+
+/// What one algebraic Riccati equation adds to the shared machinery: its stability domain
+/// and its residual.
+pub(crate) trait Equation {
+    const DOMAIN: Domain;
+    /// Gain, closed loop and residual of the equation with data `d` at `x`.
+    fn evaluate(d: Data<'_>, x: &Mat<f64>) -> Result<Evaluation, LtiError>;
+}
+
+/// Newton refinement of a subspace solution `x` of the `scaled` problem, then the checks in
+/// the caller's coordinates (data `d`): `A − BK` stable and the relative residual at most
+/// `accept_residual`.
+///
+/// Refinement stops at `newton_tolerance`, after `newton_steps`, or as soon as a step fails
+/// to halve the residual (keeping that step only if it reduced it): Newton converges
+/// quadratically from a good start, so a step that does not halve the residual has reached
+/// rounding level.
+pub(crate) fn refined_solution<E: Equation>(
+    d: Data<'_>,
+    scaled: &Scaled<'_>,
+    mut x: Mat<f64>,
+    rcond: f64,
+    method: RiccatiMethod,
+    options: &RiccatiOptions,
+) -> Result<RiccatiSolution, LtiError> {
+    let equation = E::DOMAIN.equation();
+    let ds = scaled.data();
+    let mut ev = E::evaluate(ds, &x)?;
+    for _ in 0..options.newton_steps {
+        if ev.rel <= options.newton_tolerance {
+            break;
+        }
+        let Ok(e) = E::DOMAIN.newton_correction(&ev) else {
+            break;
+        };
+        let x_new = symmetrize(&(&x + &e));
+        let Ok(ev_new) = E::evaluate(ds, &x_new) else {
+            break;
+        };
+        if !(ev_new.rel < 0.5 * ev.rel) {
+            if ev_new.rel < ev.rel {
+                x = x_new;
+            }
+            break;
+        }
+        x = x_new;
+        ev = ev_new;
+    }
+    let x = unscale_solution(&x, &scaled.d);
+    let ev = E::evaluate(d, &x)?;
+    let poles = eigenvalues(ev.closed_loop.as_ref(), "closed-loop poles A − BK")?;
+    let (measure, value, bound) = E::DOMAIN.stability(&poles);
+    if !(value < bound) {
+        return Err(LtiError::NoStabilizingSolution {
+            equation,
+            reason: format!(
+                "the computed solution gives {measure} {value} of A − BK (must be < {bound})"
+            ),
+        });
+    }
+    if !(ev.rel <= options.accept_residual) {
+        return Err(LtiError::NoStabilizingSolution {
+            equation,
+            reason: format!(
+                "relative residual {:e} after Newton refinement exceeds {:e} (RiccatiOptions::accept_residual)",
+                ev.rel, options.accept_residual
+            ),
+        });
+    }
+    Ok(RiccatiSolution {
+        x,
+        gain: ev.gain,
+        residual: ev.rel,
+        rcond,
+        closed_loop_poles: poles,
+        method,
+    })
+}
+
 /// Eliminate the last `k` (input) columns of the `(2n + k)`-dimensional extended pencil by an
 /// orthogonal compression: with `[B; −S; R] = Q [R₀; 0]`, the `2n × 2n` pencil
 /// `Wᵀ M[:, :2n] − λ Wᵀ L[:, :2n]`, `W` = the last `2n` columns of `Q`, has the same finite
@@ -103,52 +244,73 @@ pub(crate) fn compress(
     ))
 }
 
-/// The extended symplectic pencil of the DARE (see [`crate::dare`]):
-/// `M = [[A, 0, B], [−Q, I, −S], [Sᵀ, 0, R]]`, `L = [[I, 0, 0], [0, Aᵀ, 0], [0, −Bᵀ, 0]]`.
-/// Its finite eigenvalues are the zeros of the Popov function
-/// `Φ(z) = [(z⁻¹I − A)⁻¹B; I]ᵀ [[Q, S], [Sᵀ, R]] [(zI − A)⁻¹B; I]`.
-pub(crate) fn symplectic_pencil(
-    a: MatRef<'_, f64>,
-    b: MatRef<'_, f64>,
-    q: MatRef<'_, f64>,
-    r: MatRef<'_, f64>,
-    s: MatRef<'_, f64>,
-) -> (Mat<f64>, Mat<f64>) {
-    let (n, m) = (a.nrows(), b.ncols());
+/// The data `(A, B, Q, R, S)` of one Riccati equation (`S = 0` when the caller gave none).
+#[derive(Clone, Copy)]
+pub(crate) struct Data<'a> {
+    pub a: MatRef<'a, f64>,
+    pub b: MatRef<'a, f64>,
+    pub q: MatRef<'a, f64>,
+    pub r: MatRef<'a, f64>,
+    pub s: MatRef<'a, f64>,
+}
+
+/// The extended pencil `M − λL` of the equation of `domain` in the variables `(x, λ, u)`.
+///
+/// The state and input block columns of `M`, `[A; −Q; Sᵀ]` and `[B; −S; R]`, are those of
+/// both equations; the costate column and `L` tell them apart:
+/// - CARE (Hamiltonian): `M[:, λ] = [0; −Aᵀ; Bᵀ]`, `L = diag(I, I, 0)`;
+/// - DARE (symplectic): `M[:, λ] = [0; I; 0]`, `L = [[I, 0, 0], [0, Aᵀ, 0], [0, −Bᵀ, 0]]`,
+///   whose finite eigenvalues are the zeros of the Popov function
+///   `Φ(z) = [(z⁻¹I − A)⁻¹B; I]ᵀ [[Q, S], [Sᵀ, R]] [(zI − A)⁻¹B; I]`.
+pub(crate) fn extended_pencil(d: Data<'_>, domain: Domain) -> (Mat<f64>, Mat<f64>) {
+    let (n, m) = (d.a.nrows(), d.b.ncols());
     let dim = 2 * n + m;
     let mut mm = Mat::<f64>::zeros(dim, dim);
     let mut ll = Mat::<f64>::zeros(dim, dim);
-    mm.as_mut().submatrix_mut(0, 0, n, n).copy_from(a);
-    mm.as_mut().submatrix_mut(0, 2 * n, n, m).copy_from(b);
-    mm.as_mut().submatrix_mut(n, 0, n, n).copy_from(-q);
-    mm.as_mut().submatrix_mut(n, 2 * n, n, m).copy_from(-s);
+    mm.as_mut().submatrix_mut(0, 0, n, n).copy_from(d.a);
+    mm.as_mut().submatrix_mut(0, 2 * n, n, m).copy_from(d.b);
+    mm.as_mut().submatrix_mut(n, 0, n, n).copy_from(-d.q);
+    mm.as_mut().submatrix_mut(n, 2 * n, n, m).copy_from(-d.s);
     mm.as_mut()
         .submatrix_mut(2 * n, 0, m, n)
-        .copy_from(s.transpose());
-    mm.as_mut().submatrix_mut(2 * n, 2 * n, m, m).copy_from(r);
+        .copy_from(d.s.transpose());
+    mm.as_mut().submatrix_mut(2 * n, 2 * n, m, m).copy_from(d.r);
     for i in 0..n {
-        mm[(n + i, n + i)] = 1.0;
         ll[(i, i)] = 1.0;
     }
-    ll.as_mut()
-        .submatrix_mut(n, n, n, n)
-        .copy_from(a.transpose());
-    ll.as_mut()
-        .submatrix_mut(2 * n, n, m, n)
-        .copy_from(-b.transpose());
+    match domain {
+        Domain::Continuous => {
+            mm.as_mut()
+                .submatrix_mut(n, n, n, n)
+                .copy_from(-d.a.transpose());
+            mm.as_mut()
+                .submatrix_mut(2 * n, n, m, n)
+                .copy_from(d.b.transpose());
+            for i in n..2 * n {
+                ll[(i, i)] = 1.0;
+            }
+        }
+        Domain::Discrete => {
+            for i in n..2 * n {
+                mm[(i, i)] = 1.0;
+            }
+            ll.as_mut()
+                .submatrix_mut(n, n, n, n)
+                .copy_from(d.a.transpose());
+            ll.as_mut()
+                .submatrix_mut(2 * n, n, m, n)
+                .copy_from(-d.b.transpose());
+        }
+    }
     (mm, ll)
 }
 
-/// Stabilizing `X` from the extended pencil `(m, l)` of size `2n + k` (last `k` columns are
-/// the input block to compress). Returns `(X, rcond)`.
-pub(crate) fn pencil_solution(
-    m: Mat<f64>,
-    l: Mat<f64>,
-    n: usize,
-    k: usize,
-    domain: Domain,
-    equation: &'static str,
-) -> Result<(Mat<f64>, f64), LtiError> {
+/// Stabilizing `X` from the stable deflating subspace of the [`extended_pencil`] of `d`
+/// (its input block compressed away). Returns `(X, rcond)`.
+pub(crate) fn pencil_solution(d: Data<'_>, domain: Domain) -> Result<(Mat<f64>, f64), LtiError> {
+    let (n, k) = (d.a.nrows(), d.b.ncols());
+    let equation = domain.equation();
+    let (m, l) = extended_pencil(d, domain);
     let (mc, lc) = compress(m, l, n, k, equation)?;
     let mut f = qz(
         to_complex(mc.as_ref()).as_ref(),
@@ -229,27 +391,49 @@ fn real_and_imag_stack(u: MatRef<'_, Complex64>) -> Mat<f64> {
     })
 }
 
-/// Check `A` n×n, `B` n×m, `Q` n×n symmetric, `R` m×m symmetric, `S` n×m; all finite.
-pub(crate) fn check_data(
-    a: MatRef<'_, f64>,
-    b: MatRef<'_, f64>,
-    q: MatRef<'_, f64>,
-    r: MatRef<'_, f64>,
-    s: Option<MatRef<'_, f64>>,
-) -> Result<(usize, usize), LtiError> {
-    use crate::dense::{check, check_symmetric};
-    let n = a.nrows();
-    let m = b.ncols();
-    check("A", a, n, n)?;
-    check("B", b, n, m)?;
-    check("Q", q, n, n)?;
-    check("R", r, m, m)?;
-    if let Some(s) = s {
-        check("S", s, n, m)?;
+/// The checked data of one call, owning the cross weight `S` (zero when the caller gave none).
+pub(crate) struct Problem<'a> {
+    a: MatRef<'a, f64>,
+    b: MatRef<'a, f64>,
+    q: MatRef<'a, f64>,
+    r: MatRef<'a, f64>,
+    s: Mat<f64>,
+}
+
+impl<'a> Problem<'a> {
+    /// Check `A` n×n, `B` n×m, `Q` n×n symmetric, `R` m×m symmetric, `S` n×m; all finite.
+    pub(crate) fn new(
+        a: MatRef<'a, f64>,
+        b: MatRef<'a, f64>,
+        q: MatRef<'a, f64>,
+        r: MatRef<'a, f64>,
+        s: Option<MatRef<'_, f64>>,
+    ) -> Result<Self, LtiError> {
+        use crate::dense::{check, check_symmetric};
+        let n = a.nrows();
+        let m = b.ncols();
+        check("A", a, n, n)?;
+        check("B", b, n, m)?;
+        check("Q", q, n, n)?;
+        check("R", r, m, m)?;
+        if let Some(s) = s {
+            check("S", s, n, m)?;
+        }
+        check_symmetric("Q", q)?;
+        check_symmetric("R", r)?;
+        let s = s.map(|s| s.to_owned()).unwrap_or_else(|| Mat::zeros(n, m));
+        Ok(Problem { a, b, q, r, s })
     }
-    check_symmetric("Q", q)?;
-    check_symmetric("R", r)?;
-    Ok((n, m))
+
+    pub(crate) fn data(&self) -> Data<'_> {
+        Data {
+            a: self.a,
+            b: self.b,
+            q: self.q,
+            r: self.r,
+            s: self.s.as_ref(),
+        }
+    }
 }
 
 /// Options of [`crate::dare_with`] and [`crate::care_with`].
@@ -318,26 +502,37 @@ impl RiccatiOptions {
 /// A Riccati problem in scaled state coordinates `x = D x̃` (see
 /// [`crate::balance::riccati_scaling`]): `Ã = D⁻¹AD`, `B̃ = D⁻¹B`, `Q̃ = DQD`, `S̃ = DS`,
 /// whose solution is `X̃ = DXD`. Powers of two keep the transformation exact.
-pub(crate) struct Scaled {
+pub(crate) struct Scaled<'a> {
     pub a: Mat<f64>,
     pub b: Mat<f64>,
     pub q: Mat<f64>,
+    pub r: MatRef<'a, f64>,
     pub s: Mat<f64>,
     pub d: Vec<f64>,
 }
 
-pub(crate) fn scale_problem(
-    a: MatRef<'_, f64>,
-    b: MatRef<'_, f64>,
-    q: MatRef<'_, f64>,
-    s: MatRef<'_, f64>,
-) -> Scaled {
+impl Scaled<'_> {
+    /// The scaled data `(Ã, B̃, Q̃, R, S̃)`.
+    pub(crate) fn data(&self) -> Data<'_> {
+        Data {
+            a: self.a.as_ref(),
+            b: self.b.as_ref(),
+            q: self.q.as_ref(),
+            r: self.r,
+            s: self.s.as_ref(),
+        }
+    }
+}
+
+pub(crate) fn scale_problem(data: Data<'_>) -> Scaled<'_> {
+    let Data { a, b, q, r, s } = data;
     let d = crate::balance::riccati_scaling(a, b, q);
     let (n, m) = (a.nrows(), b.ncols());
     Scaled {
         a: Mat::from_fn(n, n, |i, j| a[(i, j)] * d[j] / d[i]),
         b: Mat::from_fn(n, m, |i, j| b[(i, j)] / d[i]),
         q: Mat::from_fn(n, n, |i, j| q[(i, j)] * d[i] * d[j]),
+        r,
         s: Mat::from_fn(n, m, |i, j| s[(i, j)] * d[i]),
         d,
     }
