@@ -152,12 +152,55 @@ pub(crate) fn solve(
     what: &str,
     why: &str,
 ) -> Result<Mat<f64>, LtiError> {
+    solve_equilibrated(a, b, what, why)
+}
+
+/// An entry type of [`solve`] / [`solve_c`]: the magnitude the equilibration and the pivot
+/// test read, and the exact scaling by the power-of-two equilibration factors.
+trait Entry: faer::traits::ComplexField + Copy {
+    fn magnitude(self) -> f64;
+    /// `(D_r A D_c)_{ij}` from `a_{ij}`, `r_i`, `c_j`.
+    fn equilibrate(self, r: f64, c: f64) -> Self;
+    fn times(self, s: f64) -> Self;
+}
+
+impl Entry for f64 {
+    fn magnitude(self) -> f64 {
+        self.abs()
+    }
+    fn equilibrate(self, r: f64, c: f64) -> Self {
+        self * r * c
+    }
+    fn times(self, s: f64) -> Self {
+        self * s
+    }
+}
+
+impl Entry for C64 {
+    fn magnitude(self) -> f64 {
+        self.norm()
+    }
+    fn equilibrate(self, r: f64, c: f64) -> Self {
+        self * (r * c)
+    }
+    fn times(self, s: f64) -> Self {
+        self * s
+    }
+}
+
+/// `A X = B` by LU with partial pivoting of the equilibrated `D_r A D_c` (real or complex).
+fn solve_equilibrated<T: Entry>(
+    a: MatRef<'_, T>,
+    b: MatRef<'_, T>,
+    what: &str,
+    why: &str,
+) -> Result<Mat<T>, LtiError> {
     let n = a.nrows();
-    let (r, c) = equilibration(n, |i, j| a[(i, j)].abs());
-    let ae = Mat::from_fn(n, n, |i, j| a[(i, j)] * r[i] * c[j]);
+    let (r, c) = equilibration(n, |i, j| a[(i, j)].magnitude());
+    let ae = Mat::from_fn(n, n, |i, j| a[(i, j)].equilibrate(r[i], c[j]));
     let lu = ae.partial_piv_lu();
     let u = lu.U();
-    let rc = pivot_ratio((0..n).map(|i| u[(i, i)].abs()));
+    let rc = pivot_ratio((0..n).map(|i| u[(i, i)].magnitude()));
     let singular = || LtiError::Singular {
         what: what.to_string(),
         rcond: rc,
@@ -166,9 +209,9 @@ pub(crate) fn solve(
     if !(rc > singular_threshold(n)) {
         return Err(singular());
     }
-    let be = Mat::from_fn(n, b.ncols(), |i, j| b[(i, j)] * r[i]);
+    let be = Mat::from_fn(n, b.ncols(), |i, j| b[(i, j)].times(r[i]));
     let y = lu.solve(&be);
-    let x = Mat::from_fn(n, b.ncols(), |i, j| y[(i, j)] * c[i]);
+    let x = Mat::from_fn(n, b.ncols(), |i, j| y[(i, j)].times(c[i]));
     if !x.is_all_finite() {
         return Err(singular());
     }
@@ -485,27 +528,7 @@ pub(crate) fn solve_c(
     what: &str,
     why: &str,
 ) -> Result<Mat<C64>, LtiError> {
-    let n = a.nrows();
-    let (r, c) = equilibration(n, |i, j| a[(i, j)].norm());
-    let ae = Mat::from_fn(n, n, |i, j| a[(i, j)] * (r[i] * c[j]));
-    let lu = ae.partial_piv_lu();
-    let u = lu.U();
-    let rc = pivot_ratio((0..n).map(|i| u[(i, i)].norm()));
-    let singular = || LtiError::Singular {
-        what: what.to_string(),
-        rcond: rc,
-        why: why.to_string(),
-    };
-    if !(rc > singular_threshold(n)) {
-        return Err(singular());
-    }
-    let be = Mat::from_fn(n, b.ncols(), |i, j| b[(i, j)] * r[i]);
-    let y = lu.solve(&be);
-    let x = Mat::from_fn(n, b.ncols(), |i, j| y[(i, j)] * c[i]);
-    if !x.is_all_finite() {
-        return Err(singular());
-    }
-    Ok(x)
+    solve_equilibrated(a, b, what, why)
 }
 
 /// Eigenvalues of a real square matrix (after diagonal balancing, see [`crate::balance`]).
