@@ -822,16 +822,23 @@ mod tests {
         }
     }
 
+    /// The LU workspace of the `n × n` tridiagonal matrix with the given `(i, j, value)`
+    /// entries, loaded and not yet factored.
+    fn loaded_tridiagonal(n: usize, entries: &[(usize, usize, f64)]) -> BandedLu {
+        let mut a = Banded::zeros(n, 1, 1);
+        for &(i, j, v) in entries {
+            a.add(i, j, v);
+        }
+        let mut lu = BandedLu::new(n, 1, 1);
+        lu.load(&[(1.0, &a)]);
+        lu
+    }
+
     // Reference: a zero leading pivot forces the pivoting path (permutation of the identity
     // solved exactly).
     #[test]
     fn zero_pivot_uses_partial_pivoting() {
-        let mut a = Banded::zeros(3, 1, 1);
-        a.add(0, 1, 1.0);
-        a.add(1, 0, 1.0);
-        a.add(2, 2, 2.0);
-        let mut lu = BandedLu::new(3, 1, 1);
-        lu.load(&[(1.0, &a)]);
+        let mut lu = loaded_tridiagonal(3, &[(0, 1, 1.0), (1, 0, 1.0), (2, 2, 2.0)]);
         lu.factor().unwrap();
         assert!(lu.is_pivoted());
         let mut b = vec![3.0, 5.0, 4.0];
@@ -842,12 +849,7 @@ mod tests {
     // Reference: a singular matrix (zero column) must be reported, not divided by.
     #[test]
     fn singular_is_an_error() {
-        let mut a = Banded::zeros(4, 1, 1);
-        a.add(0, 0, 1.0);
-        a.add(1, 1, 1.0);
-        a.add(3, 3, 1.0);
-        let mut lu = BandedLu::new(4, 1, 1);
-        lu.load(&[(1.0, &a)]);
+        let mut lu = loaded_tridiagonal(4, &[(0, 0, 1.0), (1, 1, 1.0), (3, 3, 1.0)]);
         assert!(matches!(lu.factor(), Err(FemError::LinearAlgebra(_))));
     }
 }
