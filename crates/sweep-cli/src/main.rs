@@ -50,6 +50,16 @@ impl Common {
     fn afford(&self, estimate: &resources::Estimate) -> Result<()> {
         Ok(estimate.check(&Limits::command_line(self.yes))?)
     }
+
+    /// [`emit`] under --out and --json.
+    fn emit<T: serde::Serialize>(&self, files: &[(&str, &str)], report: &T) -> Result<bool> {
+        emit(self.out.as_deref(), self.json, files, report)
+    }
+
+    /// [`Self::emit`] for a command whose one output file is its JSON report, `name`.
+    fn emit_json<T: serde::Serialize>(&self, name: &str, report: &T) -> Result<bool> {
+        self.emit(&[(name, &serde_json::to_string_pretty(report)?)], report)
+    }
 }
 
 #[derive(Subcommand)]
@@ -255,6 +265,23 @@ fn identify(scenario: &Scenario) -> Result<identification::IdentificationReport>
     })
 }
 
+/// A command's outputs: `files` written into `out` (when given), then `report` printed as
+/// JSON on stdout when `json`. Returns `json`: the caller prints its table only without it.
+fn emit<T: serde::Serialize>(
+    out: Option<&Path>,
+    json: bool,
+    files: &[(&str, &str)],
+    report: &T,
+) -> Result<bool> {
+    if let Some(dir) = out {
+        write_files(dir, files)?;
+    }
+    if json {
+        print_json(report)?;
+    }
+    Ok(json)
+}
+
 /// Write `files` (name, contents) into `dir` as one set: all of them or none.
 fn write_files(dir: &Path, files: &[(&str, &str)]) -> Result<()> {
     let mut set = OutputSet::new(dir)?;
@@ -305,14 +332,8 @@ fn run(cli: Cli) -> Result<()> {
                 }
                 other => other.into(),
             })?;
-            if let Some(dir) = &common.out {
-                write_files(
-                    dir,
-                    &[("modes.json", &serde_json::to_string_pretty(&report)?)],
-                )?;
-            }
-            if common.json {
-                return print_json(&report);
+            if common.emit_json("modes.json", &report)? {
+                return Ok(());
             }
             println!(
                 "natural frequencies ({} elements, clamp {:?})",
@@ -348,14 +369,8 @@ fn run(cli: Cli) -> Result<()> {
             let closed = sweep_cli::closed_loop_flutter::closed_loop_flutter(&scenario, &k, &grid)
                 .with_context(|| format!("--controller {}", path.display()))?;
             let both = serde_json::json!({ "open_loop": open, "closed_loop": closed });
-            if let Some(dir) = &common.out {
-                write_files(
-                    dir,
-                    &[("flutter.json", &serde_json::to_string_pretty(&both)?)],
-                )?;
-            }
-            if common.json {
-                return print_json(&both);
+            if common.emit_json("flutter.json", &both)? {
+                return Ok(());
             }
             let opt =
                 |x: Option<f64>| x.map_or("none on the grid".to_string(), |v| format!("{v:.4}"));
@@ -400,14 +415,8 @@ fn run(cli: Cli) -> Result<()> {
             let scenario = common.scenario()?;
             common.afford(&resources::flutter(&scenario, points))?;
             let result = structural::flutter(&scenario, lambda_max, points)?;
-            if let Some(dir) = &common.out {
-                write_files(
-                    dir,
-                    &[("flutter.json", &serde_json::to_string_pretty(&result)?)],
-                )?;
-            }
-            if common.json {
-                return print_json(&result);
+            if common.emit_json("flutter.json", &result)? {
+                return Ok(());
             }
             println!(
                 "linear flutter ({})",
@@ -437,11 +446,8 @@ fn run(cli: Cli) -> Result<()> {
                 k.as_ref().map_or(0, |k| k.nstates()),
             ))?;
             let report = structural::simulate(&scenario, k.as_ref())?;
-            if let Some(dir) = &common.out {
-                write_files(dir, &[("simulate.csv", &report.series.to_csv())])?;
-            }
-            if common.json {
-                return print_json(&report);
+            if common.emit(&[("simulate.csv", &report.series.to_csv())], &report)? {
+                return Ok(());
             }
             let s = &report.steady_state;
             println!(
@@ -466,21 +472,18 @@ fn run(cli: Cli) -> Result<()> {
             let scenario = common.scenario()?;
             common.afford(&resources::identify(&scenario))?;
             let report = identify(&scenario)?;
-            if let Some(dir) = &common.out {
-                write_files(
-                    dir,
-                    &[
-                        ("identification.csv", &report.estimation.to_csv()),
-                        ("validation.csv", &report.validation.to_csv()),
-                        (
-                            "identification.json",
-                            &serde_json::to_string_pretty(&report)?,
-                        ),
-                    ],
-                )?;
-            }
-            if common.json {
-                return print_json(&report);
+            if common.emit(
+                &[
+                    ("identification.csv", &report.estimation.to_csv()),
+                    ("validation.csv", &report.validation.to_csv()),
+                    (
+                        "identification.json",
+                        &serde_json::to_string_pretty(&report)?,
+                    ),
+                ],
+                &report,
+            )? {
+                return Ok(());
             }
             print!(
                 "{}",
@@ -598,15 +601,15 @@ fn run(cli: Cli) -> Result<()> {
                 ),
             };
             let file = ControllerFile::new(&report.controller, info);
-            if let Some(dir) = &common.out {
-                write_files(dir, &[("controller.json", &file.to_json_pretty()?)])?;
-            }
-            if common.json {
-                return print_json(&serde_json::json!({
+            if common.emit(
+                &[("controller.json", &file.to_json_pretty()?)],
+                &serde_json::json!({
                     "design": report,
                     "reduction": reduction,
                     "controller": file,
-                }));
+                }),
+            )? {
+                return Ok(());
             }
             println!(
                 "model order {} ({source}), interconnection {:?}, method {:?}",
@@ -712,11 +715,11 @@ fn run(cli: Cli) -> Result<()> {
                 interconnection: None,
             };
             let file = ControllerFile::new(&r.controller, info);
-            if let Some(dir) = &out {
-                write_files(dir, &[("controller.json", &file.to_json_pretty()?)])?;
-            }
-            if json {
-                return print_json(&serde_json::json!({
+            if emit(
+                out.as_deref(),
+                json,
+                &[("controller.json", &file.to_json_pretty()?)],
+                &serde_json::json!({
                     "controller": file,
                     "gamma": r.gamma,
                     "gamma_opt_bracket": r.gamma_bracket,
@@ -726,7 +729,9 @@ fn run(cli: Cli) -> Result<()> {
                     "route": r.route,
                     "gamma_unregularized": r.gamma_unregularized,
                     "gamma_lower_bound": r.gamma_lower_bound,
-                }));
+                }),
+            )? {
+                return Ok(());
             }
             println!(
                 "gamma_opt in ({:.6}, {:.6}], controller at gamma = {:.6}, ||T_zw||_inf = {:.6}, {} states (route {}, gamma of the plant as given {:.6}, proven lower bound {:.6})",
