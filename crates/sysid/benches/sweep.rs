@@ -7,9 +7,12 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use faer::Par;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
 use std::hint::black_box;
-use sysid::{fit_arx, sweep, sweep_with, ArxStructure, IoData, SweepOptions};
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+use common::{gaussian, simulate, two_mode_system, up_to};
+use sysid::{fit_arx, sweep, sweep_with, ArxStructure, IoData};
 
 const T: usize = 10_000;
 const N_MAX: usize = 20;
@@ -17,37 +20,18 @@ const N_MAX: usize = 20;
 /// The two-mode 4th-order system of `tests/identification.rs` (poles 0.98 e^{±0.2i},
 /// 0.95 e^{±0.9i}), Gaussian input σ = 1, white output noise σ = 0.01.
 fn record(seed: u64) -> IoData {
-    let pair = |r: f64, th: f64| [r * r, -2.0 * r * th.cos()];
-    let (p, q) = (pair(0.98, 0.2), pair(0.95, 0.9));
-    let monic = [
-        p[0] * q[0],
-        p[1] * q[0] + q[1] * p[0],
-        p[0] + q[0] + p[1] * q[1],
-        p[1] + q[1],
-    ];
-    let a: Vec<f64> = monic.iter().map(|c| -c).collect();
-    let b = [0.3, -0.2, 0.5, 1.0];
+    let (a, b) = two_mode_system();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let normal = Normal::new(0.0, 1.0).unwrap();
-    let u: Vec<f64> = (0..T).map(|_| normal.sample(&mut rng)).collect();
-    let mut y = vec![0.0; T];
-    for k in 0..T - 4 {
-        y[k + 4] = (0..4).map(|i| a[i] * y[k + i] + b[i] * u[k + i]).sum();
-    }
-    let y = y
-        .iter()
-        .map(|y| y + 0.01 * normal.sample(&mut rng))
-        .collect();
+    let u = gaussian(&mut rng, T, 1.0);
+    let v = gaussian(&mut rng, T, 0.01);
+    let y = simulate(&a, &b, &u, &vec![0.0; T], &v);
     IoData::new(u, y, 1e-3).unwrap()
 }
 
 fn bench(c: &mut Criterion) {
     let estimation = record(1);
     let validation = record(2);
-    let options = SweepOptions {
-        max_order: N_MAX,
-        ..Default::default()
-    };
+    let options = up_to(N_MAX);
     let mut group = c.benchmark_group("arx_sweep_1_20_T1e4");
     // What numpy's loop computes: θ and J for every order.
     group.bench_function("sweep", |bch| {

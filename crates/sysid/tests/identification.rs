@@ -1,56 +1,14 @@
 //! Identification on data from known systems (analytic test models kept as code).
 
+mod common;
+use common::{gaussian, simulate, two_mode_system, up_to};
 use faer::Par;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
 use sysid::{
     fit_arx, select_order, sweep, sweep_with, ArxStructure, IoData, OrderSelection, SweepOptions,
     SysidError,
 };
-
-/// Denominator coefficients `a_0..a_{n−1}` of `Π (q² − 2 r cos θ q + r²)` in the paper's sign
-/// convention `q^n − Σ a_i q^i`: two lightly damped pole pairs, like the beam's first two modes.
-fn two_mode_system() -> (Vec<f64>, Vec<f64>) {
-    let pair = |r: f64, th: f64| [r * r, -2.0 * r * th.cos()]; // q² + c1 q + c0 → [c0, c1]
-    let (p, q) = (pair(0.98, 0.2), pair(0.95, 0.9));
-    // (q² + p1 q + p0)(q² + q1 q + q0) = q⁴ + (p1+q1) q³ + (p0+q0+p1 q1) q² + (p1 q0+q1 p0) q + p0 q0
-    let monic = [
-        p[0] * q[0],
-        p[1] * q[0] + q[1] * p[0],
-        p[0] + q[0] + p[1] * q[1],
-        p[1] + q[1],
-    ];
-    let a = monic.iter().map(|c| -c).collect();
-    let b = vec![0.3, -0.2, 0.5, 1.0];
-    (a, b)
-}
-
-/// Simulate `y_{k+n} = Σ a_i y_{k+i} + Σ b_i u_{k+i} + e_{k+n}` from rest (ARX with equation
-/// error `e`), then add white measurement noise `v` to the output.
-fn simulate(
-    a: &[f64],
-    b: &[f64],
-    u: &[f64],
-    equation_noise: &[f64],
-    output_noise: &[f64],
-) -> Vec<f64> {
-    let n = a.len();
-    let mut y = vec![0.0; u.len()];
-    for k in 0..u.len() - n {
-        let mut v = equation_noise[k + n];
-        for i in 0..n {
-            v += a[i] * y[k + i] + b[i] * u[k + i];
-        }
-        y[k + n] = v;
-    }
-    y.iter().zip(output_noise).map(|(y, v)| y + v).collect()
-}
-
-fn gaussian(rng: &mut ChaCha8Rng, len: usize, sigma: f64) -> Vec<f64> {
-    let normal = Normal::new(0.0, sigma).unwrap();
-    (0..len).map(|_| normal.sample(rng)).collect()
-}
 
 fn noise_free_record(len: usize, seed: u64) -> (IoData, Vec<f64>, Vec<f64>) {
     let (a, b) = two_mode_system();
@@ -76,15 +34,7 @@ fn exact_recovery_from_noise_free_data() {
     assert!(fit.one_step_rmse < 1e-12);
     // The same from the sweep (order 4 reached by leading columns + Givens rows from order 8),
     // and the poles are those of the generating pairs: radii 0.98 and 0.95.
-    let result = sweep(
-        &data,
-        None,
-        &SweepOptions {
-            max_order: 8,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let result = sweep(&data, None, &up_to(8)).unwrap();
     let swept = result.fit(4).unwrap();
     for (x, r) in swept
         .model
@@ -183,10 +133,7 @@ fn parallel_sweep_is_identical_to_the_sequential_one() {
     let e = gaussian(&mut rng, len, 0.05);
     let y = simulate(&a, &b, &u, &e, &vec![0.0; len]);
     let (estimation, validation) = IoData::new(u, y, 1e-3).unwrap().split(0.7).unwrap();
-    let options = SweepOptions {
-        max_order: 20,
-        ..Default::default()
-    };
+    let options = up_to(20);
     let seq = sweep(&estimation, Some(&validation), &options).unwrap();
     for threads in [2, 4] {
         let par = sweep_with(
@@ -209,15 +156,7 @@ fn one_step_rmse_is_the_papers_j() {
     let e = gaussian(&mut rng, 1500, 0.1);
     let y = simulate(&a, &b, &u, &e, &vec![0.0; 1500]);
     let data = IoData::new(u, y, 1e-3).unwrap();
-    let result = sweep(
-        &data,
-        None,
-        &SweepOptions {
-            max_order: 6,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let result = sweep(&data, None, &up_to(6)).unwrap();
     for fit in &result.fits {
         let n = fit.order;
         let pred = fit.model.predict(&data.u, &data.y);
@@ -340,15 +279,7 @@ fn free_run_validation_on_held_out_data() {
     // the validation record exactly (fit 100 % up to rounding), a low order does not.
     let (est, ..) = noise_free_record(2000, 5);
     let (val, ..) = noise_free_record(1000, 6);
-    let result = sweep(
-        &est,
-        Some(&val),
-        &SweepOptions {
-            max_order: 6,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let result = sweep(&est, Some(&val), &up_to(6)).unwrap();
     let v4 = result.fit(4).unwrap().validation.clone().unwrap();
     assert_eq!(v4.samples, 1000 - 4);
     assert!(
@@ -372,15 +303,7 @@ fn selection_rules_and_reasons() {
     let y = simulate(&a, &b, &u, &e, &vec![0.0; 6000]);
     let data = IoData::new(u, y, 1e-3).unwrap();
     let (est, val) = data.split(0.7).unwrap();
-    let result = sweep(
-        &est,
-        Some(&val),
-        &SweepOptions {
-            max_order: 8,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let result = sweep(&est, Some(&val), &up_to(8)).unwrap();
     for rule in [
         OrderSelection::Paper,
         OrderSelection::MinValidation,
@@ -399,15 +322,7 @@ fn selection_rules_and_reasons() {
     let aic = select_order(&result, OrderSelection::Aic).unwrap();
     assert!((4..=6).contains(&aic.order), "{aic:?}");
     // Without a validation record the validation rule has nothing to go on.
-    let no_val = sweep(
-        &est,
-        None,
-        &SweepOptions {
-            max_order: 3,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let no_val = sweep(&est, None, &up_to(3)).unwrap();
     assert!(matches!(
         select_order(&no_val, OrderSelection::MinValidation),
         Err(SysidError::NoEligibleOrder { .. })
@@ -418,15 +333,7 @@ fn selection_rules_and_reasons() {
 fn bad_input_is_reported() {
     let (data, ..) = noise_free_record(100, 2);
     // Too few samples: order 20 needs T > 20 + 40.
-    let e = sweep(
-        &data.split(0.5).unwrap().0,
-        None,
-        &SweepOptions {
-            max_order: 20,
-            ..Default::default()
-        },
-    )
-    .unwrap_err();
+    let e = sweep(&data.split(0.5).unwrap().0, None, &up_to(20)).unwrap_err();
     assert!(
         matches!(
             e,
@@ -500,15 +407,7 @@ fn zero_and_constant_input_are_rank_deficient() {
     let zero = vec![0.0; len];
     let y = simulate(&a, &b, &zero, &e, &zero);
     let data = IoData::new(zero.clone(), y, 1e-3).unwrap();
-    let err = sweep(
-        &data,
-        None,
-        &SweepOptions {
-            max_order: 3,
-            ..Default::default()
-        },
-    )
-    .unwrap_err();
+    let err = sweep(&data, None, &up_to(3)).unwrap_err();
     match err {
         SysidError::RankDeficient {
             order,
@@ -527,15 +426,7 @@ fn zero_and_constant_input_are_rank_deficient() {
     let constant = vec![2.5; len];
     let y = simulate(&a, &b, &constant, &e, &zero);
     let data = IoData::new(constant, y, 1e-3).unwrap();
-    let result = sweep(
-        &data,
-        None,
-        &SweepOptions {
-            max_order: 4,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let result = sweep(&data, None, &up_to(4)).unwrap();
     assert_eq!(
         result.fits.iter().map(|f| f.order).collect::<Vec<_>>(),
         vec![1]
@@ -583,15 +474,7 @@ fn zero_and_constant_input_are_rank_deficient() {
 #[test]
 fn results_serialize_to_json() {
     let (data, ..) = noise_free_record(300, 8);
-    let result = sweep(
-        &data,
-        None,
-        &SweepOptions {
-            max_order: 3,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let result = sweep(&data, None, &up_to(3)).unwrap();
     let text = serde_json::to_string(&result).unwrap();
     let back: sysid::SweepResult = serde_json::from_str(&text).unwrap();
     // serde_json's default float parser may be off by one ulp, so compare to 1e-15 relative.

@@ -3,7 +3,10 @@
 
 use faer::Mat;
 use lti::{c2d, lsim, Discretization, SampleTime, StateSpace};
-use sysid::{sweep, IoData, SweepOptions};
+use sysid::{sweep, IoData};
+
+mod common;
+use common::up_to;
 
 /// `ẍ_i + 2ζ_i ω_i ẋ_i + ω_i² x_i = φ_i u`, `y = Σ x_i` (modal form, states `[x_i, ẋ_i]`).
 fn two_modes(modes: &[(f64, f64, f64)]) -> StateSpace {
@@ -40,15 +43,7 @@ fn natural_frequencies_and_decay_rates_of_zoh_sampled_modes() {
     let sim = lsim(&sys, um.as_ref(), None).unwrap();
     let y: Vec<f64> = (0..t).map(|k| sim.y[(k, 0)]).collect();
     let data = IoData::new(u, y, dt).unwrap();
-    let result = sweep(
-        &data,
-        None,
-        &SweepOptions {
-            max_order: 4,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let result = sweep(&data, None, &up_to(4)).unwrap();
     let fit = result.fit(4).unwrap();
     assert!(fit.stable);
     let mut found: Vec<(f64, f64)> = fit
