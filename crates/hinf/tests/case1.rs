@@ -7,7 +7,8 @@
 
 mod common;
 use common::case1_plant;
-use hinf::{hinfsyn, weighted, HinfsynOptions, PlantFile, Weight};
+use common::plants::paper_weighted;
+use hinf::{hinfsyn, HinfsynOptions, PlantFile};
 use lti::{SampleTime, TransferFunction};
 use serde_json::Value;
 
@@ -54,12 +55,7 @@ fn generate_case1_plant() {
         .unwrap()
         .to_ss()
         .unwrap();
-    let p = weighted(
-        &g,
-        &Weight::paper_wy().to_ss(t).unwrap(),
-        &Weight::paper_wu().to_ss(t).unwrap(),
-    )
-    .unwrap();
+    let p = paper_weighted(&g, t).unwrap();
     let mut file = serde_json::to_value(PlantFile::from_state_space(&p.sys)).unwrap();
     file["nmeas"] = 1.into();
     file["ncon"] = 1.into();

@@ -31,6 +31,22 @@ fn dgkf_cost(b: &PlantBlocks, r: &hinf::H2synResult) -> f64 {
     (tr(&t1) + tr(&t2)).sqrt()
 }
 
+/// The continuous H2-optimal controller of `b` (one measurement, one control), checked for
+/// a stable closed loop and its norm against the independent [`dgkf_cost`] (1e-10 relative:
+/// the same two Riccati solutions, with residuals ~1e-15, enter both by different formulas).
+fn checked_h2syn(b: &PlantBlocks) -> hinf::H2synResult {
+    let p = GeneralizedPlant::from_blocks(b, SampleTime::Continuous).unwrap();
+    let r = h2syn(&p.sys, 1, 1).unwrap();
+    assert!(r.closed_loop.is_stable().unwrap());
+    let c = dgkf_cost(b, &r);
+    assert!(
+        (c - r.h2_norm).abs() <= 1e-10 * r.h2_norm,
+        "{c} vs {}",
+        r.h2_norm
+    );
+    r
+}
+
 /// SGC97 Ex. 7 reports the H2 optimum as 7.7484 (5 digits: asserted to half a unit in the
 /// last place, ±5e-5). python-control's h2syn on the same plant prints 7.748350599360575;
 /// two CARE solutions with residuals ~1e-15 reproduce it to 1e-9 relative (asserted:
@@ -38,22 +54,13 @@ fn dgkf_cost(b: &PlantBlocks, r: &hinf::H2synResult) -> f64 {
 /// paper's rounding). Measured: 7.7483505993606 (see the printout).
 #[test]
 fn sgc97_ex7_h2_optimum() {
-    let b = sgc97_ex7_h2();
-    let p = GeneralizedPlant::from_blocks(&b, SampleTime::Continuous).unwrap();
-    let r = h2syn(&p.sys, 1, 1).unwrap();
+    let r = checked_h2syn(&sgc97_ex7_h2());
     println!("SGC97 Ex. 7 H2: {:.13}", r.h2_norm);
     assert!((r.h2_norm - 7.7484).abs() <= 5e-5, "{}", r.h2_norm);
     assert!((r.h2_norm - 7.748350599360575).abs() <= 1e-9 * 7.748350599360575);
-    assert!(r.closed_loop.is_stable().unwrap());
     assert!(
         r.controller.d.norm_l2() == 0.0,
         "the H2-optimal controller is strictly proper"
-    );
-    let c = dgkf_cost(&b, &r);
-    assert!(
-        (c - r.h2_norm).abs() <= 1e-10 * r.h2_norm,
-        "{c} vs {}",
-        r.h2_norm
     );
 }
 
@@ -77,8 +84,7 @@ fn zhou_doyle_h2_example() {
         b2,
         d12,
     };
-    let p = GeneralizedPlant::from_blocks(&b, SampleTime::Continuous).unwrap();
-    let r = h2syn(&p.sys, 1, 1).unwrap();
+    let r = checked_h2syn(&b);
     let mut poles: Vec<f64> = r
         .controller
         .a
@@ -99,13 +105,6 @@ fn zhou_doyle_h2_example() {
     {
         assert!((got - want).abs() <= tol, "{got} vs {want}");
     }
-    assert!(r.closed_loop.is_stable().unwrap());
-    let c = dgkf_cost(&b, &r);
-    assert!(
-        (c - r.h2_norm).abs() <= 1e-10 * r.h2_norm,
-        "{c} vs {}",
-        r.h2_norm
-    );
 }
 
 /// The documented requirements are reported by name: D₁₁ ≠ 0, rank-deficient D₁₂ or D₂₁.

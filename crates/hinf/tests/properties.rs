@@ -2,9 +2,9 @@
 //! achieves its γ; the paper-style singular problem is solved through the exact shift.
 
 mod common;
-use common::plants::modal_plant;
+use common::plants::{modal_plant, paper_weighted};
 use faer::{c64, Mat};
-use hinf::{hinfsyn, weighted, HinfsynOptions, Weight};
+use hinf::{hinfsyn, HinfsynOptions};
 use lti::{hinf_norm, SampleTime, StateSpace};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -123,9 +123,7 @@ fn paper_style_singular_problem_and_bad_scaling() {
     let dt = 0.005;
     let g = modal_plant(2, dt);
     let t = SampleTime::Discrete(dt);
-    let wy = Weight::paper_wy().to_ss(t).unwrap();
-    let wu = Weight::paper_wu().to_ss(t).unwrap();
-    let p = weighted(&g, &wy, &wu).unwrap();
+    let p = paper_weighted(&g, t).unwrap();
     let r = hinfsyn(&p.sys, 1, 1, &HinfsynOptions::default()).unwrap();
     println!("paper-style: gamma {} notes {:?}", r.gamma, r.preprocessing);
     assert!(r.preprocessing.iter().any(|s| s.contains("shift")));
@@ -159,12 +157,7 @@ fn bad_input_is_reported() {
         Err(hinf::HinfError::Partition { .. })
     ));
     let t = SampleTime::Discrete(0.01);
-    let p = weighted(
-        &g,
-        &Weight::paper_wy().to_ss(t).unwrap(),
-        &Weight::paper_wu().to_ss(t).unwrap(),
-    )
-    .unwrap();
+    let p = paper_weighted(&g, t).unwrap();
     let opts = HinfsynOptions {
         gamma_min: Some(2.0),
         gamma_max: Some(1.0),
@@ -200,12 +193,7 @@ fn bad_input_is_reported() {
         SampleTime::Continuous,
     )
     .unwrap();
-    assert!(weighted(
-        &gc,
-        &Weight::paper_wy().to_ss(t).unwrap(),
-        &Weight::paper_wu().to_ss(t).unwrap()
-    )
-    .is_err());
+    assert!(paper_weighted(&gc, t).is_err());
     // plant file with a ragged matrix
     let e = hinf::hinfsyn_from_json(
         r#"{"a":[[0.5]],"b":[[1,1]],"c":[[1],[1]],"d":[[0,1],[1]],"dt":1}"#,
@@ -227,12 +215,7 @@ fn controller_reduction_reports_the_closed_loop_effect() {
     let dt = 0.005;
     let g = modal_plant(2, dt);
     let t = SampleTime::Discrete(dt);
-    let p = weighted(
-        &g,
-        &Weight::paper_wy().to_ss(t).unwrap(),
-        &Weight::paper_wu().to_ss(t).unwrap(),
-    )
-    .unwrap();
+    let p = paper_weighted(&g, t).unwrap();
     let opts = HinfsynOptions {
         design_margin: 0.05,
         ..Default::default()

@@ -1,16 +1,26 @@
 //! Published H∞ examples reproduced by `hinfsyn` (sources in tests/data/published-vectors.json).
 
 mod common;
-use common::{blocks_from, mat, plant_from, vectors};
+use common::{blocks_from, controller_from, plant_from, vectors};
 use hinf::{hinfsyn, GeneralizedPlant, HinfsynOptions};
 use lti::hinf_norm;
 use lti::{SampleTime, StateSpace};
 
-fn verify(p: &StateSpace, nmeas: usize, ncon: usize, r: &hinf::HinfsynResult) {
+/// `p` closed by `k` (`nmeas` measurements, `ncon` controls): whether the loop is stable,
+/// and its H∞ norm by lti's `hinf_norm` (1e-10 relative).
+fn closed_loop(p: &StateSpace, nmeas: usize, ncon: usize, k: &StateSpace) -> (bool, f64) {
     let gp = GeneralizedPlant::new(p.clone(), nmeas, ncon).unwrap();
-    let cl = gp.close_loop(&r.controller).unwrap();
-    assert!(cl.is_stable().unwrap(), "closed loop unstable");
-    let nrm = hinf_norm(&cl, 1e-10).unwrap().value;
+    let cl = gp.close_loop(k).unwrap();
+    (
+        cl.is_stable().unwrap(),
+        hinf_norm(&cl, 1e-10).unwrap().value,
+    )
+}
+
+/// Our controller stabilizes `p` and achieves its γ (to the 1e-6 bisection tolerance).
+fn verify(p: &StateSpace, nmeas: usize, ncon: usize, r: &hinf::HinfsynResult) {
+    let (stable, nrm) = closed_loop(p, nmeas, ncon, &r.controller);
+    assert!(stable, "closed loop unstable");
     assert!(
         nrm <= r.gamma * (1.0 + 1e-6),
         "norm {nrm} > gamma {}",
@@ -54,20 +64,9 @@ fn sb10fd_example_continuous() {
     verify(&p, 2, 2, &r);
     // the published SB10FD controller at γ = 15 is admissible: its closed loop is stable
     // with norm ≤ 15, so γ_opt ≤ that norm (independent check of our γ_opt).
-    let e = &d["expected"];
-    let k = StateSpace::new(
-        mat(&e["AK"]),
-        mat(&e["BK"]),
-        mat(&e["CK"]),
-        mat(&e["DK"]),
-        SampleTime::Continuous,
-    )
-    .unwrap();
-    let cl = GeneralizedPlant::new(p, 2, 2)
-        .unwrap()
-        .close_loop(&k)
-        .unwrap();
-    let n_pub = hinf_norm(&cl, 1e-10).unwrap().value;
+    let k = controller_from(&d["expected"], SampleTime::Continuous);
+    let (stable, n_pub) = closed_loop(&p, 2, 2, &k);
+    assert!(stable, "the published SB10FD controller must stabilize");
     println!("published SB10FD controller closed-loop norm {n_pub}");
     assert!(n_pub <= 15.0 * (1.0 + 1e-3));
     assert!(r.gamma <= n_pub * (1.0 + 1e-6));
@@ -83,20 +82,9 @@ fn one_state_python_control_example() {
     let d = &v["vectors"]["T5"]["data"];
     let p = plant_from(d, SampleTime::Continuous);
     let r = hinfsyn(&p, 1, 1, &HinfsynOptions::default()).unwrap();
-    let e = &d["expected_hinf_K"];
-    let k = StateSpace::new(
-        mat(&e["A"]),
-        mat(&e["B"]),
-        mat(&e["C"]),
-        mat(&e["D"]),
-        SampleTime::Continuous,
-    )
-    .unwrap();
-    let cl = GeneralizedPlant::new(p.clone(), 1, 1)
-        .unwrap()
-        .close_loop(&k)
-        .unwrap();
-    let n_pub = hinf_norm(&cl, 1e-10).unwrap().value;
+    // The published K = −1/(s+3) as a system {A, B, C, D}.
+    let k = plant_from(&d["expected_hinf_K"], SampleTime::Continuous);
+    let (_, n_pub) = closed_loop(&p, 1, 1, &k);
     println!(
         "T5: gamma {} bracket {:?}; published K gives {n_pub}",
         r.gamma, r.gamma_bracket

@@ -2,7 +2,7 @@
 //! Source: SLICOT SB10DD.html example, vector T1 of tests/data/published-vectors.json.
 
 mod common;
-use common::{mat, plant_from, vectors};
+use common::{controller_from, plant_from, vectors};
 use faer::c64;
 use hinf::discrete_riccati::central_controller;
 use hinf::GeneralizedPlant;
@@ -14,14 +14,7 @@ fn t1() -> (GeneralizedPlant, StateSpace) {
     let d = &v["vectors"]["T1"]["data"];
     let sys = plant_from(d, SampleTime::Discrete(1.0));
     let e = &d["expected"];
-    let k = StateSpace::new(
-        mat(&e["AK"]),
-        mat(&e["BK"]),
-        mat(&e["CK"]),
-        mat(&e["DK"]),
-        SampleTime::Discrete(1.0),
-    )
-    .unwrap();
+    let k = controller_from(e, SampleTime::Discrete(1.0));
     (GeneralizedPlant::new(sys, 2, 2).unwrap(), k)
 }
 

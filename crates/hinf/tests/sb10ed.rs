@@ -2,9 +2,9 @@
 //! Source: SLICOT SB10ED.html example, vector T3 of tests/data/published-vectors.json.
 
 mod common;
-use common::{mat, plant_from, vectors};
+use common::{controller_from, plant_from, vectors};
 use hinf::h2syn;
-use lti::{SampleTime, StateSpace};
+use lti::SampleTime;
 
 /// The controller matrices equal the published ones to their 4 printed decimals (same
 /// formulas, so the same realization). Note: the feedthrough term F₀ = −R_x⁻¹(B₂ᵀXB₁ + D₁₂ᵀD₁₁)
@@ -17,14 +17,7 @@ fn h2_controller_matches_sb10ed() {
     let sys = plant_from(d, SampleTime::Discrete(1.0));
     let r = h2syn(&sys, 2, 2).unwrap();
     let e = &d["expected"];
-    let k_pub = StateSpace::new(
-        mat(&e["AK"]),
-        mat(&e["BK"]),
-        mat(&e["CK"]),
-        mat(&e["DK"]),
-        SampleTime::Discrete(1.0),
-    )
-    .unwrap();
+    let k_pub = controller_from(e, SampleTime::Discrete(1.0));
     let k = &r.controller;
     let mut worst = 0.0f64;
     for (a, b) in [

@@ -40,9 +40,23 @@ pub fn mat(v: &Value) -> Mat<f64> {
     Mat::from_fn(r, c, |i, j| rows[i][j])
 }
 
-/// A published plant `{A, B, C, D}` (whole matrices) with sample time `t`.
+/// A published system `{A, B, C, D}` (whole matrices: a plant, or a controller so given) with
+/// sample time `t`.
 pub fn plant_from(d: &Value, t: lti::SampleTime) -> lti::StateSpace {
     lti::StateSpace::new(mat(&d["A"]), mat(&d["B"]), mat(&d["C"]), mat(&d["D"]), t).unwrap()
+}
+
+/// A published controller `{AK, BK, CK, DK}` (the `expected` entry of a vector) with sample
+/// time `t`.
+pub fn controller_from(e: &Value, t: lti::SampleTime) -> lti::StateSpace {
+    lti::StateSpace::new(
+        mat(&e["AK"]),
+        mat(&e["BK"]),
+        mat(&e["CK"]),
+        mat(&e["DK"]),
+        t,
+    )
+    .unwrap()
 }
 
 /// A published plant given by its partitioned blocks `A, B1, B2, C1, C2, D11, …, D22`.

@@ -27,6 +27,20 @@ pub fn modal_plant(modes: usize, dt: f64) -> StateSpace {
     StateSpace::new(a, b, c, Mat::zeros(1, 1), SampleTime::Discrete(dt)).unwrap()
 }
 
+/// `g` in the paper's `weighted` interconnection (D₁₂ = D₂₁ = 0) with its W_y and W_u
+/// sampled at `t`.
+#[allow(dead_code)] // not every test binary that includes this file uses it
+pub fn paper_weighted(
+    g: &StateSpace,
+    t: SampleTime,
+) -> Result<hinf::GeneralizedPlant, hinf::HinfError> {
+    hinf::weighted(
+        g,
+        &hinf::Weight::paper_wy().to_ss(t).unwrap(),
+        &hinf::Weight::paper_wu().to_ss(t).unwrap(),
+    )
+}
+
 /// The γ-search benchmark plant (benches/gamma_search.rs): `modal_plant(7, 0.005)` with the
 /// paper's W_y and W_u, `weighted` interconnection (D₁₂ = D₂₁ = 0), 17 states, one
 /// measurement and one control.
@@ -34,11 +48,5 @@ pub fn modal_plant(modes: usize, dt: f64) -> StateSpace {
 pub fn benchmark_plant() -> StateSpace {
     let dt = 0.005;
     let t = SampleTime::Discrete(dt);
-    hinf::weighted(
-        &modal_plant(7, dt),
-        &hinf::Weight::paper_wy().to_ss(t).unwrap(),
-        &hinf::Weight::paper_wu().to_ss(t).unwrap(),
-    )
-    .unwrap()
-    .sys
+    paper_weighted(&modal_plant(7, dt), t).unwrap().sys
 }
