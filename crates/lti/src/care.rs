@@ -100,14 +100,7 @@ mod tests {
             method,
             ..RiccatiOptions::default()
         };
-        care_with(
-            a.as_ref(),
-            b.as_ref(),
-            q.as_ref(),
-            r.as_ref(),
-            None,
-            &options,
-        )
+        crate::riccati::solve_owned(care_with, [a, b, q, r], &options)
     }
 
     // Reference: scalar CARE 2 a x − x²/r + q = 0 → x = r (a + √(a² + q/r)) (analytic), by

@@ -145,14 +145,7 @@ mod tests {
         r: &Mat<f64>,
         method: RiccatiMethod,
     ) -> Result<RiccatiSolution, LtiError> {
-        dare_with(
-            a.as_ref(),
-            b.as_ref(),
-            q.as_ref(),
-            r.as_ref(),
-            None,
-            &with(method),
-        )
+        crate::riccati::solve_owned(dare_with, [a, b, q, r], &with(method))
     }
 
     // Reference (analytic, derived in the test comment of the issue and re-derived here):
@@ -308,17 +301,11 @@ mod tests {
         let q = Mat::<f64>::identity(3, 3);
         let r = faer::mat![[1.0, 0.0], [0.0, -100.0]];
         let solve = |newton_tolerance| {
-            dare_with(
-                a.as_ref(),
-                b.as_ref(),
-                q.as_ref(),
-                r.as_ref(),
-                None,
-                &RiccatiOptions {
-                    newton_tolerance,
-                    ..with(RiccatiMethod::Doubling)
-                },
-            )
+            let options = RiccatiOptions {
+                newton_tolerance,
+                ..with(RiccatiMethod::Doubling)
+            };
+            crate::riccati::solve_owned(dare_with, [&a, &b, &q, &r], &options)
         };
         let full = solve(4.0 * f64::EPSILON).unwrap();
         let quick = solve(1e-10).unwrap();

@@ -542,3 +542,31 @@ pub(crate) fn scale_problem(data: Data<'_>) -> Scaled<'_> {
 pub(crate) fn unscale_solution(x: &Mat<f64>, d: &[f64]) -> Mat<f64> {
     Mat::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)] / (d[i] * d[j]))
 }
+
+/// [`crate::care_with`] or [`crate::dare_with`].
+#[cfg(test)]
+pub(crate) type Solver = fn(
+    MatRef<'_, f64>,
+    MatRef<'_, f64>,
+    MatRef<'_, f64>,
+    MatRef<'_, f64>,
+    Option<MatRef<'_, f64>>,
+    &RiccatiOptions,
+) -> Result<RiccatiSolution, LtiError>;
+
+/// `solver` on owned matrices without cross weight, by `method` (unit tests).
+#[cfg(test)]
+pub(crate) fn solve_owned(
+    solver: Solver,
+    [a, b, q, r]: [&Mat<f64>; 4],
+    options: &RiccatiOptions,
+) -> Result<RiccatiSolution, LtiError> {
+    solver(
+        a.as_ref(),
+        b.as_ref(),
+        q.as_ref(),
+        r.as_ref(),
+        None,
+        options,
+    )
+}
