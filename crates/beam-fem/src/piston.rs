@@ -331,6 +331,9 @@ fn element_tangents_avx(
     element_tangents(t, dp, ck, cc, ke)
 }
 
+// The `_avx` functions are deliberate twins of the portable entry points: the same signature
+// and the same inlined kernel body, compiled once more under `target_feature(avx)` so the
+// dispatch can pick the vectorized build at run time (`duplicates` lists the pair).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 fn element_loads_avx(
