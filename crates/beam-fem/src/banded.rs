@@ -269,15 +269,7 @@ impl BandedLu {
         self.factored = false;
         for &(c, a) in terms {
             assert!(a.n == self.n && a.kl == self.kl && a.ku == self.ku);
-            let w = a.width();
-            for i in 0..self.n {
-                let j0 = i.saturating_sub(self.kl);
-                let j1 = (i + self.ku).min(self.n - 1);
-                for j in j0..=j1 {
-                    let k = self.idx(i, j);
-                    self.ab[k] += c * a.data[i * w + j + a.kl - i];
-                }
-            }
+            self.add_banded(c, a);
         }
     }
 
