@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
 
@@ -424,6 +424,14 @@ def design(
     )
 
 
+def _from_report(cls: Any, report: Mapping[str, Any], **given: Any) -> Any:
+    """The result dataclass ``cls`` with the fields in ``given`` as given and every other field
+    taken from the Rust JSON report ``report`` under its own name (a missing key is a
+    ``KeyError``: the report and the dataclass must agree)."""
+    names = [f.name for f in fields(cls) if f.name not in given]
+    return cls(**given, **{n: report[n] for n in names})
+
+
 @dataclass
 class HinfsynResult:
     """python-control's ``K, CL, gam, rcond = hinfsyn(P, nmeas, ncon)`` in spirit: unpacks as
@@ -471,17 +479,12 @@ def hinfsyn(
         *mats, float(dt), nmeas, ncon, method, rel_tol, design_margin, regularization
     )
     r = json.loads(text)
-    return HinfsynResult(
+    return _from_report(
+        HinfsynResult,
+        r,
         controller=Controller(*kmats, float(dt), gamma=r["gamma"], method=r["method"]),
         closed_loop=_ss(clmats, float(dt)),
-        gamma=r["gamma"],
         gamma_bracket=tuple(r["gamma_opt_bracket"]),
-        closed_loop_norm=r["closed_loop_norm"],
-        iterations=r["iterations"],
-        preprocessing=r["preprocessing"],
-        route=r["route"],
-        gamma_unregularized=r["gamma_unregularized"],
-        gamma_lower_bound=r["gamma_lower_bound"],
     )
 
 
@@ -536,15 +539,10 @@ def hinfstruct(
         mats, float(dt), nmeas, ncon, order, random_starts, seed, reduced_starts, max_iterations
     )
     r = json.loads(text)
-    return HinfstructResult(
+    return _from_report(
+        HinfstructResult,
+        r,
         controller=Controller(*kmats, float(dt), gamma=r["gamma"], method="fixed-order"),
-        gamma=r["gamma"],
-        plants=r["plants"],
-        winning_start=r["winning_start"],
-        starts=r["starts"],
-        iterations=r["iterations"],
-        optimality=r["optimality"],
-        notes=r["notes"],
     )
 
 
