@@ -155,6 +155,17 @@ pub fn identify(scenario: &Scenario) -> Result<IdentificationReport, Identificat
     })
 }
 
+/// The ARX model of order `order` identified on `scenario` (a [`crate::synthesis::ModelSource`]:
+/// the design models of `synthesis.robust_over`); `Err` says why there is none.
+pub fn model_at_order(scenario: &Scenario, order: usize) -> Result<sysid::ArxModel, String> {
+    let id = identify(scenario).map_err(|e| e.to_string())?;
+    let fit = id
+        .sweep
+        .fit(order)
+        .ok_or_else(|| format!("model order {order} was not identified"))?;
+    Ok(fit.model.clone())
+}
+
 /// The controller of the closed-loop experiment: `identification.controller` or, without
 /// one, the design on the linearized model; refused unless it stabilizes the linearized plant
 /// (the exact ZOH model at the scenario's flow).
@@ -167,7 +178,7 @@ pub fn experiment_controller(scenario: &Scenario) -> Result<lti::StateSpace, Ide
         None => {
             let mut s = scenario.clone();
             s.identification.method = crate::config::DesignModelMethod::Linearized;
-            crate::design::design_linearized(&s)
+            crate::synthesis::design_linearized(&s, &model_at_order)
                 .map_err(|e| IdentificationError::ControllerDesign(e.to_string()))?
                 .1
                 .controller
@@ -176,7 +187,7 @@ pub fn experiment_controller(scenario: &Scenario) -> Result<lti::StateSpace, Ide
     crate::controller::RunningController::new(k.clone(), scenario.sampling.dt).map_err(key)?;
     let g = crate::linearized::zoh_plant(scenario)
         .map_err(|e| IdentificationError::ControllerDesign(e.to_string()))?;
-    let radius = crate::design::loop_sensitivity(&g, &k)
+    let radius = crate::synthesis::loop_sensitivity(&g, &k)
         .and_then(|s| Ok(s.stability_measure()?))
         .map_err(|e| IdentificationError::ControllerDesign(e.to_string()))?;
     if radius.is_nan() || radius >= 1.0 {

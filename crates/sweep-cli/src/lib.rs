@@ -21,5 +21,6 @@ pub mod scenario;
 pub mod structural;
 pub mod sweep;
 pub mod sweep_arguments;
+pub mod synthesis;
 
 pub use scenario::{Scenario, ScenarioError};
