@@ -64,7 +64,7 @@ pub struct DesignReport {
     /// States of the implemented controller.
     pub controller_order: usize,
     /// Unstable poles, non-minimum-phase zeros of the design model and the lower bounds they
-    /// put on ‖S‖∞, ‖T‖∞ (issue #15).
+    /// put on ‖S‖∞, ‖T‖∞ (`hinf::performance_limits`).
     pub limits: hinf::PerformanceLimits,
     /// ‖S‖∞ and ‖T‖∞ achieved by the controller on the design model (∞ when it does not
     /// stabilize it), beside the bounds.

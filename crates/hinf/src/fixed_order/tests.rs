@@ -45,7 +45,7 @@ fn static_feedback_smooth_analytic_optimum() {
 // Reference (analytic): plants a = 0.9 and a = −0.9 with r = 10 and one static gain. For
 // k < 0 the second plant's norm is larger and falls with k, for k > 0 the first one's is
 // larger and rises, so the max has its minimum at the kink k = 0, f = 1/(1 − 0.9) = 10 — a
-// nonsmooth optimum (two active plants). To 1e-4 as the issue asks.
+// nonsmooth optimum (two active plants). To 1e-4.
 #[test]
 fn two_plants_nonsmooth_analytic_optimum() {
     let plants = [scalar_plant(0.9, 10.0), scalar_plant(-0.9, 10.0)];

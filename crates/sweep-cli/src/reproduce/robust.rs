@@ -1,4 +1,5 @@
-//! Beyond the paper (issue 14): one low-order controller for every actuator location.
+//! Beyond the paper (its §V names robust design as future work): one low-order controller for
+//! every actuator location.
 //!
 //! The tip-only H∞ design destabilizes the beam when the actuator moves inboard (mode 2's
 //! input gain changes sign at its node, x ≈ 0.78 L). Here one controller of order
@@ -41,10 +42,13 @@ use std::fmt;
 pub const DESIGN_LOCATIONS: [f64; 4] = [0.5, 0.7, 0.9, 1.0];
 /// Actuator locations of the evaluation (m): the design set and 0.6, 0.8, 0.95.
 pub const EVAL_LOCATIONS: [f64; 7] = [0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 1.0];
-/// Targets of the issue: tip attenuation and peak sensitivity at every location.
+/// Targets of the robust design: tip attenuation (a pure tone: the internal-model principle
+/// allows far more than the paper's 28×) and peak sensitivity (‖S‖∞ ≤ M = 6 guarantees a gain
+/// margin of at least M/(M − 1) = 1.2 and a phase margin of at least 2 asin(1/(2M)) ≈ 9.6°) at
+/// every location.
 pub const TARGET_ATTENUATION: f64 = 100.0;
 pub const TARGET_PEAK_SENSITIVITY: f64 = 6.0;
-/// The issue's bound on the controller order.
+/// The bound on the controller order of the robust design ("low order": at most 6 states).
 pub const MAX_ORDER: usize = 6;
 
 /// The weights and controller order of the robust design: `sensitivity` interconnection,
@@ -110,7 +114,7 @@ impl RobustWeights {
             return bad(
                 "order",
                 w.order.to_string(),
-                &format!("a controller order <= {MAX_ORDER} (issue 14)"),
+                &format!("a controller order <= {MAX_ORDER} (the robust design is low-order)"),
             );
         }
         Ok(())
@@ -445,7 +449,7 @@ pub fn run(
     Ok(())
 }
 
-/// The claims `robust.*` of a study, each judged against the issue's targets
+/// The claims `robust.*` of a study, each judged against the targets
 /// ([`MAX_ORDER`], [`TARGET_ATTENUATION`], [`TARGET_PEAK_SENSITIVITY`]) at every location.
 pub fn study_claims(st: &RobustStudy) -> Vec<Claim> {
     let dr = match &st.design {
@@ -705,7 +709,7 @@ mod tests {
             .collect()
     }
 
-    /// The claims `robust.*` judge the issue's targets: all pass on a study meeting them, and
+    /// The claims `robust.*` judge the targets: all pass on a study meeting them, and
     /// each fails alone when one location (or the design) misses its target by a little.
     #[test]
     fn robust_claims_reflect_the_targets() {
