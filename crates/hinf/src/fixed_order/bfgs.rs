@@ -18,6 +18,14 @@
 //! stabilization phase stops as soon as every loop is stable); or the line search found no
 //! decrease; or no relative decrease above `f_tol` in [`STALL`] iterations; or the
 //! iteration limit.
+//!
+//! **Bounded evaluations.** The objective is called as `eval(x, bound)`: where the value at
+//! `x` is at least `bound`, it may return any value `≥ bound` without a gradient (an empty
+//! vector). The line search passes the Armijo threshold `f(x) + c₁ t s` — a trial point above
+//! it is rejected whatever its exact value — so for `f = maxᵢ fᵢ` the caller can stop at the
+//! first `fᵢ ≥ bound`. With exact values the iterates are those of exact evaluations (the
+//! same decisions are taken; test `bounded_evaluations_follow_the_exact_iterates`); only
+//! the cost of rejected trial points falls. Elsewhere `bound = ∞`.
 
 use super::min_norm::min_norm_in_hull;
 
@@ -69,10 +77,11 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// Minimize `f` from `x0` (where `f` must be finite). `eval(x)` returns `(f, ∇f)`; `∇f` is
-/// only read where `f` is finite.
+/// Minimize `f` from `x0` (where `f` must be finite). `eval(x, bound)` returns `(f, ∇f)`, or
+/// any value `≥ bound` where `f ≥ bound` (module docs); `∇f` is only read where `f` is finite
+/// and below the bound.
 pub fn minimize<E>(
-    mut eval: impl FnMut(&[f64]) -> Result<(f64, Vec<f64>), E>,
+    mut eval: impl FnMut(&[f64], f64) -> Result<(f64, Vec<f64>), E>,
     x0: Vec<f64>,
     s: &Settings,
 ) -> Result<Outcome, E> {
@@ -103,11 +112,11 @@ pub struct Bfgs {
 impl Bfgs {
     /// Start at `x0` (one evaluation).
     pub fn new<E>(
-        mut eval: impl FnMut(&[f64]) -> Result<(f64, Vec<f64>), E>,
+        mut eval: impl FnMut(&[f64], f64) -> Result<(f64, Vec<f64>), E>,
         x0: Vec<f64>,
     ) -> Result<Self, E> {
         let n = x0.len();
-        let (f, g) = eval(&x0)?;
+        let (f, g) = eval(&x0, f64::INFINITY)?;
         let mut h = vec![0.0; n * n];
         (0..n).for_each(|i| h[i * n + i] = 1.0);
         Ok(Self {
@@ -144,7 +153,7 @@ impl Bfgs {
     /// this run (module docs).
     pub fn iterate<E>(
         &mut self,
-        mut eval: impl FnMut(&[f64]) -> Result<(f64, Vec<f64>), E>,
+        mut eval: impl FnMut(&[f64], f64) -> Result<(f64, Vec<f64>), E>,
         s: &Settings,
     ) -> Result<Stop, E> {
         let n = self.x.len();
@@ -208,10 +217,12 @@ impl Bfgs {
             let mut expansions = 0;
             for _ in 0..MAX_BISECT + MAX_EXPAND {
                 let xt: Vec<f64> = x.iter().zip(&d).map(|(a, b)| a + t * b).collect();
-                let (ft, gt) = eval(&xt)?;
+                // a value at or above the Armijo threshold is rejected whatever it is exactly
+                let threshold = *f + C1 * t * slope;
+                let (ft, gt) = eval(&xt, threshold)?;
                 *evaluations += 1;
                 // NaN or +∞ (an unstable loop) fails Armijo too
-                let armijo = ft < *f + C1 * t * slope;
+                let armijo = ft < threshold;
                 if !armijo {
                     hi = t;
                 } else if dot(&gt, &d) < C2 * slope {
@@ -298,7 +309,7 @@ mod tests {
     // Reference (analytic): Rosenbrock's minimum 0 at (1, 1), from (−1.2, 1).
     #[test]
     fn smooth_rosenbrock() {
-        let f = rosenbrock;
+        let f = |x: &[f64], _: f64| rosenbrock(x);
         let o = minimize(f, vec![-1.2, 1.0], &settings()).unwrap();
         assert!(
             (o.x[0] - 1.0).abs() <= 1e-6 && (o.x[1] - 1.0).abs() <= 1e-6,
@@ -310,7 +321,7 @@ mod tests {
     // follow the same iterates bit for bit (racing starts relies on it).
     #[test]
     fn paused_run_resumes_exactly() {
-        let f = rosenbrock;
+        let f = |x: &[f64], _: f64| rosenbrock(x);
         let whole = minimize(f, vec![-1.2, 1.0], &settings()).unwrap();
         let mut run = Bfgs::new(f, vec![-1.2, 1.0]).unwrap();
         let paused = Settings {
@@ -332,9 +343,63 @@ mod tests {
     // x = 0 (the subdifferential there contains 0). The stop certifies 0 in the hull of the
     // gradients within the sample radius δ, so f − f* ≤ L·δ (Lipschitz constant L ≤ 2.2):
     // with δ = 1e-8 the minimum must be reached to 1e-6.
+    // Reference: the same run with exact evaluations. f = max of three convex quadratics
+    // (nonsmooth where two are equal); the bounded evaluator stops at the first piece at or
+    // above the bound, as hinfstruct's does over the plants. Same bits, fewer pieces valued.
+    #[test]
+    fn bounded_evaluations_follow_the_exact_iterates() {
+        let piece = |i: usize, x: &[f64]| {
+            let c = [(1.0, -0.5, 0.0), (-0.7, 0.9, 0.3), (0.2, 0.4, -0.6)][i];
+            let (a, b) = (x[0] - c.0, x[1] - c.1);
+            let w = 1.0 + i as f64;
+            (
+                w * (a * a + 2.0 * b * b) + c.2,
+                vec![2.0 * w * a, 4.0 * w * b],
+            )
+        };
+        let exact = |x: &[f64], _: f64| {
+            let mut best = piece(0, x);
+            for i in 1..3 {
+                let p = piece(i, x);
+                if p.0 > best.0 {
+                    best = p;
+                }
+            }
+            Ok::<_, ()>(best)
+        };
+        let skipped = std::cell::Cell::new(0);
+        let bounded = |x: &[f64], bound: f64| {
+            let mut best: Option<(f64, Vec<f64>)> = None;
+            for i in 0..3 {
+                let p = piece(i, x);
+                if p.0 >= bound {
+                    skipped.set(skipped.get() + 2 - i);
+                    return Ok::<_, ()>((p.0, Vec::new()));
+                }
+                if best.as_ref().is_none_or(|b| p.0 > b.0) {
+                    best = Some(p);
+                }
+            }
+            Ok(best.unwrap())
+        };
+        let s = Settings {
+            max_iterations: 200,
+            ..settings()
+        };
+        let a = minimize(exact, vec![2.0, -1.5], &s).unwrap();
+        let b = minimize(bounded, vec![2.0, -1.5], &s).unwrap();
+        assert_eq!(a.x, b.x);
+        assert_eq!(a.f.to_bits(), b.f.to_bits());
+        assert_eq!(
+            (a.iterations, a.evaluations, a.stop),
+            (b.iterations, b.evaluations, b.stop)
+        );
+        assert!(skipped.get() > 0, "no trial point was rejected early");
+    }
+
     #[test]
     fn nonsmooth_max_of_linear_functions() {
-        let f = |x: &[f64]| {
+        let f = |x: &[f64], _: f64| {
             let (a, b) = (x[0].abs(), 2.0 * x[1].abs());
             let g = if a >= b {
                 vec![x[0].signum() + 0.1, 0.0]

@@ -27,6 +27,7 @@ use super::controller::Shape;
 use super::small_eigen::{NoConvergence, SmallEigen};
 use crate::plant::GeneralizedPlant;
 use crate::HinfError;
+use faer::linalg::solvers::PartialPivLu;
 use faer::{c64, Mat};
 use lti::{hinf_norm, LtiError, SampleTime, StateSpace};
 use std::cell::RefCell;
@@ -94,44 +95,60 @@ impl AffineLoop {
         }
     }
 
-    /// The closed loop for `K̂`.
+    /// The closed loop for `K̂` (the block formulas of the module docs, as plain loops:
+    /// it runs for every plant at every evaluation, and faer's products of these small
+    /// blocks each allocate).
     pub fn close(&self, kh: &Mat<f64>) -> ClosedLoop {
         let (n, k) = (self.a.nrows(), self.shape.order);
         let (nu, ny) = (self.shape.ncon, self.shape.nmeas);
-        let khr = kh.as_ref();
-        let dk = khr.submatrix(0, 0, nu, ny);
-        let ck = khr.submatrix(0, ny, nu, k);
-        let bk = khr.submatrix(nu, 0, k, ny);
-        let ak = khr.submatrix(nu, ny, k, k);
         let (nw, nz) = (self.b1.ncols(), self.c1.nrows());
-        let b2dk = &self.b2 * dk;
-        let d12dk = &self.d12 * dk;
-        let mut a = Mat::zeros(n + k, n + k);
-        a.as_mut()
-            .submatrix_mut(0, 0, n, n)
-            .copy_from(&self.a + &b2dk * &self.c2);
-        a.as_mut()
-            .submatrix_mut(0, n, n, k)
-            .copy_from(&self.b2 * ck);
-        a.as_mut()
-            .submatrix_mut(n, 0, k, n)
-            .copy_from(bk * &self.c2);
-        a.as_mut().submatrix_mut(n, n, k, k).copy_from(ak);
-        let mut b = Mat::zeros(n + k, nw);
-        b.as_mut()
-            .submatrix_mut(0, 0, n, nw)
-            .copy_from(&self.b1 + &b2dk * &self.d21);
-        b.as_mut()
-            .submatrix_mut(n, 0, k, nw)
-            .copy_from(bk * &self.d21);
-        let mut c = Mat::zeros(nz, n + k);
-        c.as_mut()
-            .submatrix_mut(0, 0, nz, n)
-            .copy_from(&self.c1 + &d12dk * &self.c2);
-        c.as_mut()
-            .submatrix_mut(0, n, nz, k)
-            .copy_from(&self.d12 * ck);
-        let d = &self.d11 + &d12dk * &self.d21;
+        // K̂ = [D_K C_K; B_K A_K]: rows 0..nu then nu..nu+k, columns 0..ny then ny..ny+k
+        let kk = |i: usize, j: usize| kh[(i, j)];
+        // B₂ D_K (n × ny) and D₁₂ D_K (nz × ny)
+        let b2dk = Mat::<f64>::from_fn(n, ny, |i, j| {
+            (0..nu).map(|l| self.b2[(i, l)] * kk(l, j)).sum()
+        });
+        let d12dk = Mat::<f64>::from_fn(nz, ny, |i, j| {
+            (0..nu).map(|l| self.d12[(i, l)] * kk(l, j)).sum()
+        });
+        let a = Mat::<f64>::from_fn(n + k, n + k, |i, j| match (i < n, j < n) {
+            // A + B₂ D_K C₂
+            (true, true) => {
+                self.a[(i, j)] + (0..ny).map(|l| b2dk[(i, l)] * self.c2[(l, j)]).sum::<f64>()
+            }
+            // B₂ C_K
+            (true, false) => (0..nu).map(|l| self.b2[(i, l)] * kk(l, ny + j - n)).sum(),
+            // B_K C₂
+            (false, true) => (0..ny).map(|l| kk(nu + i - n, l) * self.c2[(l, j)]).sum(),
+            // A_K
+            (false, false) => kk(nu + i - n, ny + j - n),
+        });
+        let b = Mat::<f64>::from_fn(n + k, nw, |i, j| {
+            if i < n {
+                self.b1[(i, j)]
+                    + (0..ny)
+                        .map(|l| b2dk[(i, l)] * self.d21[(l, j)])
+                        .sum::<f64>()
+            } else {
+                (0..ny).map(|l| kk(nu + i - n, l) * self.d21[(l, j)]).sum()
+            }
+        });
+        let c = Mat::<f64>::from_fn(nz, n + k, |i, j| {
+            if j < n {
+                self.c1[(i, j)]
+                    + (0..ny)
+                        .map(|l| d12dk[(i, l)] * self.c2[(l, j)])
+                        .sum::<f64>()
+            } else {
+                (0..nu).map(|l| self.d12[(i, l)] * kk(l, ny + j - n)).sum()
+            }
+        });
+        let d = Mat::<f64>::from_fn(nz, nw, |i, j| {
+            self.d11[(i, j)]
+                + (0..ny)
+                    .map(|l| d12dk[(i, l)] * self.d21[(l, j)])
+                    .sum::<f64>()
+        });
         ClosedLoop { a, b, c, d }
     }
 
@@ -155,12 +172,14 @@ impl AffineLoop {
         }
     }
 
-    /// `σ = σ_max T(e^{jω dt})` by a dense solve and `∂σ/∂K̂` (row-major, module docs): at
-    /// the peak frequency, the norm and its gradient.
-    pub fn peak_gradient(&self, cl: &ClosedLoop, omega: f64) -> Result<(f64, Vec<f64>), HinfError> {
+    /// `T(z₀) = D_cl + C_cl M⁻¹ B_cl` at `ω` by a dense solve: `(LU of M, M⁻¹ B_cl, T)`.
+    #[allow(clippy::type_complexity)]
+    fn response(
+        &self,
+        cl: &ClosedLoop,
+        omega: f64,
+    ) -> Result<(PartialPivLu<c64>, Mat<c64>, Mat<c64>), HinfError> {
         let nk = cl.a.nrows();
-        let (n, k) = (self.a.nrows(), self.shape.order);
-        let (nu, ny) = (self.shape.ncon, self.shape.nmeas);
         let z = match self.sample_time {
             SampleTime::Discrete(dt) => c64::from_polar(1.0, omega * dt),
             SampleTime::Continuous => c64::new(0.0, omega),
@@ -186,6 +205,22 @@ impl AffineLoop {
         if !t.is_all_finite() {
             return Err(HinfError::EigenFailure);
         }
+        Ok((lu, x, t))
+    }
+
+    /// `σ_max T(e^{jω dt})` by a dense solve (no gradient).
+    pub fn sigma(&self, cl: &ClosedLoop, omega: f64) -> Result<f64, HinfError> {
+        let (_, _, t) = self.response(cl, omega)?;
+        largest_singular_value(&t)
+    }
+
+    /// `σ = σ_max T(e^{jω dt})` by a dense solve and `∂σ/∂K̂` (row-major, module docs): at
+    /// the peak frequency, the norm and its gradient.
+    pub fn peak_gradient(&self, cl: &ClosedLoop, omega: f64) -> Result<(f64, Vec<f64>), HinfError> {
+        let nk = cl.a.nrows();
+        let (n, k) = (self.a.nrows(), self.shape.order);
+        let (nu, ny) = (self.shape.ncon, self.shape.nmeas);
+        let (lu, x, t) = self.response(cl, omega)?;
         let svd = lti::decompositions::svd_c64(t.as_ref()).map_err(|_| HinfError::EigenFailure)?;
         let sigma = svd.S().column_vector()[0].re;
         let (u, v) = (svd.U().col(0).to_owned(), svd.V().col(0).to_owned());
@@ -297,6 +332,23 @@ impl AffineLoop {
             Ok((rmax, vec![0.0; self.shape.len()]))
         }
     }
+}
+
+/// `σ_max` of a small complex matrix (the Euclidean norm when it is a row or a column).
+fn largest_singular_value(t: &Mat<c64>) -> Result<f64, HinfError> {
+    if t.nrows() == 1 || t.ncols() == 1 {
+        let mut s = 0.0;
+        for j in 0..t.ncols() {
+            for i in 0..t.nrows() {
+                s += t[(i, j)].norm_sqr();
+            }
+        }
+        return Ok(s.sqrt());
+    }
+    lti::decompositions::singular_values_c64(t.as_ref())
+        .ok()
+        .and_then(|s| s.first().copied())
+        .ok_or(HinfError::EigenFailure)
 }
 
 /// `Re(α_i β_j)`, row-major.

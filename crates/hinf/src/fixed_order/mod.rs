@@ -25,6 +25,9 @@
 //! a fraction of the cost of the level-set `lti::hinf_norm` (an eigenproblem of twice the
 //! size, a pole scan and a polish). The end of every run is certified by `lti::hinf_norm`;
 //! a peak the search missed joins that start's candidate frequencies and the run restarts.
+//! A trial point of the line search only has to be shown above the Armijo threshold
+//! ([`bfgs`]'s bounded evaluation): the dense `σ` of the last active plant at its last peak
+//! frequency, or the first plant found above it, rejects it without valuing the others.
 //!
 //! **Race.** The starts run in rounds of [`HinfstructOptions::race_iterations`] iterations
 //! of the H∞ phase; after each round only those within [`HinfstructOptions::race_ratio`] of
@@ -78,6 +81,7 @@ use crate::HinfError;
 use bfgs::{minimize, Settings, Stop};
 use closed_loop::AffineLoop;
 use controller::{shift_feedthrough, Shape};
+use faer::Mat;
 use lti::{c2d, d2c, hinf_norm, Discretization, StateSpace};
 use modal::ModalLoop;
 use rayon::prelude::*;
@@ -264,8 +268,25 @@ fn check_plants(plants: &[GeneralizedPlant]) -> Result<(), HinfError> {
     Ok(())
 }
 
-/// One plant's located peak value and its gradient (`None`: the loop is unstable).
-type Located = (f64, Option<Vec<f64>>);
+/// One plant's located peak: `(value, ω, gradient)` (gradient `None`: the loop is unstable;
+/// empty: only known to be at or above the bound of a bounded evaluation).
+type Located = (f64, f64, Option<Vec<f64>>);
+
+/// What a run's evaluations tell its next ones (only the cost depends on it, never a value):
+/// the last active plant, evaluated first, and every plant's last peak frequency.
+struct Hint {
+    first: usize,
+    omega: Vec<f64>,
+}
+
+impl Hint {
+    fn new(plants: usize) -> Self {
+        Self {
+            first: 0,
+            omega: vec![f64::NAN; plants],
+        }
+    }
+}
 
 /// The two objectives over all loops; `(f, ∇f)` of the active (first maximal) plant.
 struct Objective<'a> {
@@ -276,16 +297,40 @@ struct Objective<'a> {
 }
 
 impl Objective<'_> {
-    fn spectral_radius(&self, x: &[f64]) -> Result<(f64, Vec<f64>), HinfError> {
+    /// The plants in the order of evaluation: `first` (the last active one: the likeliest to
+    /// exceed a bound), then the others in their order.
+    fn order(&self, first: usize) -> impl Iterator<Item = usize> {
+        let first = first.min(self.loops.len() - 1);
+        std::iter::once(first).chain((0..self.loops.len()).filter(move |&i| i != first))
+    }
+
+    /// `(max_i ρ(A_cl,i), gradient)` with [`bfgs`]'s bounded evaluation: the first plant
+    /// with `ρ_i ≥ bound` ends it (the hint's `first` is updated to the active plant).
+    fn spectral_radius(
+        &self,
+        x: &[f64],
+        bound: f64,
+        hint: &mut Hint,
+    ) -> Result<(f64, Vec<f64>), HinfError> {
         let kh = self.shape.khat(x);
-        let mut best = (f64::NEG_INFINITY, Vec::new());
-        for lp in self.loops {
-            let (r, g) = lp.spectral_radius(&lp.close(&kh))?;
-            if r > best.0 {
-                best = (r, g);
+        let mut best: Option<(usize, f64, Vec<f64>)> = None;
+        for i in self.order(hint.first) {
+            let (r, g) = self.loops[i].spectral_radius(&self.loops[i].close(&kh))?;
+            if r.is_nan() || r >= bound {
+                hint.first = i;
+                return Ok((r, Vec::new()));
+            }
+            // the maximum, ties to the lowest index (the same as evaluating in order)
+            if best
+                .as_ref()
+                .is_none_or(|b| r > b.1 || (r == b.1 && i < b.0))
+            {
+                best = Some((i, r, g));
             }
         }
-        Ok(best)
+        let (i, r, g) = best.expect("at least one plant");
+        hint.first = i;
+        Ok((r, g))
     }
 
     /// `(f, ∇f)` with each plant's peak located by the modal search from its pole angles
@@ -293,59 +338,122 @@ impl Objective<'_> {
     /// level-set `hinf_norm` where the modal form is untrustworthy (its value at the argmax
     /// disagrees with the dense one by more than 1e-6). A lower bound of the true `f` when a
     /// peak is missed, which [`Objective::certify`] detects.
-    fn hinf(&self, x: &[f64], extra: &[Vec<f64>]) -> Result<(f64, Vec<f64>), HinfError> {
-        let mut best: Option<(f64, Vec<f64>)> = None;
-        for (v, g) in self.peaks(x, extra)? {
+    ///
+    /// [`bfgs`]'s bounded evaluation: any attained `σ_max T_i(e^{jω dt})` is a lower bound of
+    /// `f` (of the norm when the loop is stable; `f = ∞` otherwise), so the dense `σ` of the
+    /// last active plant at its last peak frequency (one solve, no eigenvalues) can already
+    /// reach `bound`; otherwise the plants are evaluated, that one first, and the first at or
+    /// above `bound` (or unstable) ends it.
+    fn hinf(
+        &self,
+        x: &[f64],
+        extra: &[Vec<f64>],
+        bound: f64,
+        hint: &mut Hint,
+    ) -> Result<(f64, Vec<f64>), HinfError> {
+        let kh = self.shape.khat(x);
+        let first = hint.first.min(self.loops.len() - 1);
+        let w = hint.omega[first];
+        if bound.is_finite() && w.is_finite() {
+            let lp = &self.loops[first];
+            let cl = lp.close(&kh);
+            if cl.a.is_all_finite() {
+                if let Ok(s) = lp.sigma(&cl, w) {
+                    if s >= bound {
+                        return Ok((s, Vec::new()));
+                    }
+                }
+            }
+        }
+        let mut best: Option<(usize, f64, Vec<f64>)> = None;
+        for i in self.order(first) {
+            let (v, w, g) = self.located(i, &kh, &extra[i], bound)?;
             let Some(g) = g else {
                 return Ok((f64::INFINITY, Vec::new()));
             };
-            if best.as_ref().is_none_or(|b| v > b.0) {
-                best = Some((v, g));
+            if v.is_nan() || v >= bound {
+                hint.first = i;
+                return Ok((v, Vec::new()));
+            }
+            hint.omega[i] = w;
+            if best
+                .as_ref()
+                .is_none_or(|b| v > b.1 || (v == b.1 && i < b.0))
+            {
+                best = Some((i, v, g));
             }
         }
-        Ok(best.expect("at least one plant"))
+        let (i, v, g) = best.expect("at least one plant");
+        hint.first = i;
+        Ok((v, g))
     }
 
-    /// Each plant's `(‖T_i‖∞ estimate, gradient)`; `(∞, None)` for an unstable loop (the
-    /// plants after it are not evaluated).
+    /// Plant `i`'s `(‖T_i‖∞ estimate, ω, gradient)` at `K̂ = kh` ([`Objective::hinf`]);
+    /// `(∞, NaN, None)` for an unstable loop. With a finite `bound` the peak search may end
+    /// at the first attained `σ ≥ bound` (dense-checked like the peak).
+    fn located(
+        &self,
+        i: usize,
+        kh: &Mat<f64>,
+        extra: &[f64],
+        bound: f64,
+    ) -> Result<Located, HinfError> {
+        let lp = &self.loops[i];
+        let unstable = (f64::INFINITY, f64::NAN, None);
+        let cl = lp.close(kh);
+        if !cl.a.is_all_finite() {
+            return Ok(unstable);
+        }
+        let modal = ModalLoop::new(&cl, lp.dt());
+        let rho = match &modal {
+            Some(m) => m.spectral_radius(),
+            None => crate::linalg::spectral_radius(&cl.a).ok_or(HinfError::EigenFailure)?,
+        };
+        if !(rho < 1.0 && rho <= 1.0 - self.min_margin) {
+            return Ok(unstable);
+        }
+        let located = match &modal {
+            Some(m) => {
+                let (w, s_modal) = m.peak(extra, bound);
+                let (s, g) = lp.peak_gradient(&cl, w)?;
+                let trusted = (s - s_modal).abs() <= 1e-6 * s;
+                if trusted && s_modal >= bound && s < bound {
+                    // the search stopped on a modal value the dense one puts just below the
+                    // bound: search on to the end
+                    let (w, s_modal) = m.peak(extra, f64::INFINITY);
+                    let (s, g) = lp.peak_gradient(&cl, w)?;
+                    ((s - s_modal).abs() <= 1e-6 * s).then_some((s, w, g))
+                } else {
+                    trusted.then_some((s, w, g))
+                }
+            }
+            None => None,
+        };
+        let (s, w, g) = match located {
+            Some(swg) => swg,
+            None => {
+                let Some(pk) = lp.hinf(&cl, self.norm_tol)? else {
+                    return Ok(unstable);
+                };
+                let (s, g) = lp.peak_gradient(&cl, pk.omega)?;
+                (s, pk.omega, g)
+            }
+        };
+        Ok((s, w, Some(g)))
+    }
+
+    /// Each plant's `(‖T_i‖∞ estimate, gradient)` in order; `(∞, None)` for an unstable loop
+    /// (the plants after it are not evaluated).
     fn peaks(&self, x: &[f64], extra: &[Vec<f64>]) -> Result<Vec<Located>, HinfError> {
         let kh = self.shape.khat(x);
         let mut out = Vec::with_capacity(self.loops.len());
-        let unstable = (f64::INFINITY, None);
-        for (i, lp) in self.loops.iter().enumerate() {
-            let cl = lp.close(&kh);
-            if !cl.a.is_all_finite() {
-                out.push(unstable);
-                return Ok(out);
+        for (i, e) in extra.iter().enumerate().take(self.loops.len()) {
+            let l = self.located(i, &kh, e, f64::INFINITY)?;
+            let unstable = l.2.is_none();
+            out.push(l);
+            if unstable {
+                break;
             }
-            let modal = ModalLoop::new(&cl, lp.dt());
-            let rho = match &modal {
-                Some(m) => m.spectral_radius(),
-                None => crate::linalg::spectral_radius(&cl.a).ok_or(HinfError::EigenFailure)?,
-            };
-            if !(rho < 1.0 && rho <= 1.0 - self.min_margin) {
-                out.push(unstable);
-                return Ok(out);
-            }
-            let located = match &modal {
-                Some(m) => {
-                    let (w, s_modal) = m.peak(&extra[i]);
-                    let (s, g) = lp.peak_gradient(&cl, w)?;
-                    ((s - s_modal).abs() <= 1e-6 * s).then_some((s, g))
-                }
-                None => None,
-            };
-            let (s, g) = match located {
-                Some(sg) => sg,
-                None => {
-                    let Some(pk) = lp.hinf(&cl, self.norm_tol)? else {
-                        out.push(unstable);
-                        return Ok(out);
-                    };
-                    lp.peak_gradient(&cl, pk.omega)?
-                }
-            };
-            out.push((s, Some(g)));
         }
         Ok(out)
     }
@@ -355,7 +463,7 @@ impl Objective<'_> {
     /// frequency added to `extra[i]`. Returns the certified `f` and whether a peak was missed.
     fn certify(&self, x: &[f64], extra: &mut [Vec<f64>]) -> Result<(f64, bool), HinfError> {
         let located = self.peaks(x, extra)?;
-        if located.len() < self.loops.len() || located.iter().any(|(_, g)| g.is_none()) {
+        if located.len() < self.loops.len() || located.iter().any(|(_, _, g)| g.is_none()) {
             return Ok((f64::INFINITY, false));
         }
         let kh = self.shape.khat(x);
@@ -421,7 +529,7 @@ fn begin_start(
 ) -> Result<Run, HinfError> {
     let base = hinf_settings(opts);
     let target = 1.0 - opts.min_stability_margin.max(1e-9);
-    let (rho0, _) = obj.spectral_radius(&x0)?;
+    let (rho0, _) = obj.spectral_radius(&x0, f64::INFINITY, &mut Hint::new(0))?;
     let (x, rho, iters) = if rho0 < target {
         (x0, rho0, 0)
     } else {
@@ -430,7 +538,8 @@ fn begin_start(
             f_tol: 0.0,
             ..base
         };
-        let o = minimize(|x| obj.spectral_radius(x), x0, &s)?;
+        let mut hint = Hint::new(obj.loops.len());
+        let o = minimize(|x, b| obj.spectral_radius(x, b, &mut hint), x0, &s)?;
         (o.x, o.f, o.iterations)
     };
     if rho.is_nan() || rho >= target {
@@ -445,7 +554,8 @@ fn begin_start(
         return Ok(Run::Done(o, rho, iters));
     }
     let extra = vec![Vec::new(); obj.loops.len()];
-    let run = bfgs::Bfgs::new(|x| obj.hinf(x, &extra), x)?;
+    let mut hint = Hint::new(obj.loops.len());
+    let run = bfgs::Bfgs::new(|x, b| obj.hinf(x, &extra, b, &mut hint), x)?;
     Ok(Run::Paused {
         at: run.f(),
         run,
@@ -479,7 +589,8 @@ fn advance(
         max_iterations: limit.min(opts.max_iterations),
         ..hinf_settings(opts)
     };
-    let stop = run.iterate(|x| obj.hinf(x, &extra), &s)?;
+    let mut hint = Hint::new(obj.loops.len());
+    let stop = run.iterate(|x, b| obj.hinf(x, &extra, b, &mut hint), &s)?;
     if stop == Stop::Iterations && limit < opts.max_iterations {
         let at = obj.certify(&run.outcome(stop).x, &mut extra)?.0;
         return Ok(Run::Paused {
@@ -512,7 +623,8 @@ fn finish(
         if !missed && o.stop != Stop::LineSearch {
             break;
         }
-        let r = minimize(|x| obj.hinf(x, extra), o.x.clone(), &base)?;
+        let mut hint = Hint::new(obj.loops.len());
+        let r = minimize(|x, b| obj.hinf(x, extra, b, &mut hint), o.x.clone(), &base)?;
         let gained = o.f - r.f > opts.f_tol * o.f;
         let (iterations, evaluations) =
             (o.iterations + r.iterations, o.evaluations + r.evaluations);

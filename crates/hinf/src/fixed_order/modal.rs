@@ -169,8 +169,9 @@ impl ModalLoop {
     }
 
     /// The largest local maximum of `σ_max` found from the candidates (module docs) and
-    /// the frequencies `extra`: `(ω, σ)`.
-    pub fn peak(&self, extra: &[f64]) -> (f64, f64) {
+    /// the frequencies `extra`: `(ω, σ)`. The search ends at the first climb that reaches
+    /// `bound` (`σ` there is then a lower bound of the norm at or above it; `∞`: no bound).
+    pub fn peak(&self, extra: &[f64], bound: f64) -> (f64, f64) {
         let w_max = std::f64::consts::PI / self.dt;
         // (ω, first step) of each candidate; the ends of the range get a step of 1 % of it
         let mut cands: Vec<(f64, f64)> = self
@@ -200,6 +201,9 @@ impl ModalLoop {
             // NaN never wins; ties keep the earlier candidate (deterministic)
             if s > best_s {
                 (best_w, best_s) = (w, s);
+            }
+            if best_s >= bound {
+                break;
             }
         }
         (best_w, best_s)
@@ -259,7 +263,7 @@ mod tests {
         let (cl, sys) = closed_loop();
         let m = ModalLoop::new(&cl, 0.05).unwrap();
         let h = hinf_norm(&sys, 1e-12).unwrap();
-        let (w, s) = m.peak(&[]);
+        let (w, s) = m.peak(&[], f64::INFINITY);
         assert!(s <= h.value * (1.0 + 1e-11), "{s} > {}", h.value);
         assert!(s >= h.value * (1.0 - 1e-9), "{s} vs {} at {w}", h.value);
         assert!((m.spectral_radius() - sys.stability_measure().unwrap()).abs() <= 1e-12);
