@@ -3,7 +3,7 @@
 //! plant counts of BENCHMARKS.md (the criterion bench `benches/hinfstruct.rs` measures the
 //! same problems; this runs in the release profile in seconds).
 //!
-//! `cargo run --release -p sweep-cli --example hinfstruct_timing [k,N ...] [race=M] [seed=S] [iters=N] [random=R] [no-reduced]`
+//! `cargo run --release -p sweep-cli --example hinfstruct_timing [k,N ...] [race=M] [seed=S] [iters=N] [ratio=Q] [random=R] [no-reduced]`
 //! (in sweep-cli, whose release build the CLI shares; the plants are hinf's bench data)
 
 use hinf::{hinfstruct, GeneralizedPlant, HinfstructOptions, PlantFile};
@@ -35,6 +35,9 @@ fn main() {
                 false
             } else if let Some(s) = a.strip_prefix("iters=") {
                 opts.max_iterations = s.parse().expect("iters=N");
+                false
+            } else if let Some(s) = a.strip_prefix("ratio=") {
+                opts.race_ratio = s.parse().expect("ratio=R");
                 false
             } else if let Some(s) = a.strip_prefix("random=") {
                 opts.random_starts = s.parse().expect("random=R");
