@@ -106,6 +106,8 @@ pub struct Bfgs {
     history: Vec<f64>,
     optimality: f64,
     iterations: usize,
+    /// Iterations since the last (re)start: the first one scales the inverse Hessian.
+    since_restart: usize,
     evaluations: usize,
 }
 
@@ -128,8 +130,32 @@ impl Bfgs {
             history: vec![f],
             optimality: f64::INFINITY,
             iterations: 0,
+            since_restart: 0,
             evaluations: 1,
         })
+    }
+
+    /// Start afresh from the current iterate (HANSO restarts likewise: the inverse Hessian
+    /// built near one kink can be useless near the next): the inverse Hessian back to the
+    /// identity, the gradient samples and the stall history cleared, `f` and `∇f`
+    /// re-evaluated (one evaluation: the objective may have changed). The counts go on, so
+    /// `max_iterations` of [`Bfgs::iterate`] bounds the iterations of all the restarts
+    /// together.
+    pub fn restart<E>(
+        &mut self,
+        mut eval: impl FnMut(&[f64], f64) -> Result<(f64, Vec<f64>), E>,
+    ) -> Result<(), E> {
+        let (f, g) = eval(&self.x, f64::INFINITY)?;
+        let n = self.x.len();
+        self.h.iter_mut().for_each(|v| *v = 0.0);
+        (0..n).for_each(|i| self.h[i * n + i] = 1.0);
+        self.hull = vec![(self.x.clone(), g.clone())];
+        self.history = vec![f];
+        (self.f, self.g) = (f, g);
+        self.optimality = f64::INFINITY;
+        self.since_restart = 0;
+        self.evaluations += 1;
+        Ok(())
     }
 
     /// `f` at the current iterate.
@@ -170,6 +196,7 @@ impl Bfgs {
             history,
             optimality,
             iterations,
+            since_restart,
             evaluations,
         } = self;
         let stop = loop {
@@ -249,11 +276,12 @@ impl Bfgs {
                 break Stop::LineSearch;
             };
             *iterations += 1;
+            *since_restart += 1;
             let step: Vec<f64> = d.iter().map(|v| t * v).collect();
             let y: Vec<f64> = gt.iter().zip(g.iter()).map(|(a, b)| a - b).collect();
             let sy = dot(&step, &y);
             if sy > 0.0 {
-                if *iterations == 1 {
+                if *since_restart == 1 {
                     // scale the first inverse Hessian as Nocedal–Wright (6.20)
                     identity(h, sy / dot(&y, &y));
                 }
@@ -339,10 +367,6 @@ mod tests {
         );
     }
 
-    // Reference (analytic): f(x) = max(|x₁|, 2|x₂|) + 0.1 x₁ has its minimum 0 at the kink
-    // x = 0 (the subdifferential there contains 0). The stop certifies 0 in the hull of the
-    // gradients within the sample radius δ, so f − f* ≤ L·δ (Lipschitz constant L ≤ 2.2):
-    // with δ = 1e-8 the minimum must be reached to 1e-6.
     // Reference: the same run with exact evaluations. f = max of three convex quadratics
     // (nonsmooth where two are equal); the bounded evaluator stops at the first piece at or
     // above the bound, as hinfstruct's does over the plants. Same bits, fewer pieces valued.
@@ -397,6 +421,46 @@ mod tests {
         assert!(skipped.get() > 0, "no trial point was rejected early");
     }
 
+    // Reference: the definition of a restart. It re-evaluates once, keeps the iterate, and
+    // the iteration count goes on, so `max_iterations` bounds the restarted run as a whole
+    // (hinfstruct's race compares starts after equal numbers of iterations); the restarted
+    // run still reaches Rosenbrock's minimum (1, 1).
+    #[test]
+    fn restart_keeps_the_iterate_and_the_counts() {
+        let f = |x: &[f64], _: f64| rosenbrock(x);
+        let mut run = Bfgs::new(f, vec![-1.2, 1.0]).unwrap();
+        let ten = Settings {
+            max_iterations: 10,
+            ..settings()
+        };
+        assert_eq!(run.iterate(f, &ten).unwrap(), Stop::Iterations);
+        let before = run.outcome(Stop::Iterations);
+        run.restart(f).unwrap();
+        let after = run.outcome(Stop::Iterations);
+        assert_eq!(after.x, before.x);
+        assert_eq!(after.f.to_bits(), before.f.to_bits());
+        assert_eq!(
+            (after.iterations, after.evaluations),
+            (10, before.evaluations + 1)
+        );
+        assert_eq!(
+            run.iterate(f, &ten).unwrap(),
+            Stop::Iterations,
+            "the budget is spent"
+        );
+        assert_eq!(run.outcome(Stop::Iterations).iterations, 10);
+        let stop = run.iterate(f, &settings()).unwrap();
+        let o = run.outcome(stop);
+        assert!(
+            o.iterations > 10 && (o.x[0] - 1.0).abs() <= 1e-6 && (o.x[1] - 1.0).abs() <= 1e-6,
+            "{o:?}"
+        );
+    }
+
+    // Reference (analytic): f(x) = max(|x₁|, 2|x₂|) + 0.1 x₁ has its minimum 0 at the kink
+    // x = 0 (the subdifferential there contains 0). The stop certifies 0 in the hull of the
+    // gradients within the sample radius δ, so f − f* ≤ L·δ (Lipschitz constant L ≤ 2.2):
+    // with δ = 1e-8 the minimum must be reached to 1e-6.
     #[test]
     fn nonsmooth_max_of_linear_functions() {
         let f = |x: &[f64], _: f64| {

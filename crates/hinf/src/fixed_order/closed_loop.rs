@@ -33,9 +33,9 @@ use lti::{hinf_norm, LtiError, SampleTime, StateSpace};
 use std::cell::RefCell;
 
 thread_local! {
-    /// The right and left eigen workspaces of [`AffineLoop::spectral_radius`] (one pair per
-    /// thread; results do not depend on their previous contents).
-    static EIGEN_PAIR: RefCell<(SmallEigen, SmallEigen)> = RefCell::new(Default::default());
+    /// The eigen workspace of [`AffineLoop::spectral_radius`] (one per thread; results do
+    /// not depend on its previous contents).
+    static EIGEN: RefCell<SmallEigen> = RefCell::new(SmallEigen::new());
 }
 
 /// One plant's loop, ready to be closed by any `K̂` of `shape`.
@@ -49,6 +49,10 @@ pub struct AffineLoop {
     d11: Mat<f64>,
     d12: Mat<f64>,
     d21: Mat<f64>,
+    /// `B̂₂ = [B₂ 0; 0 I]` and `Ĉ₂ = [C₂ 0; 0 I]` (module docs), for the spectral radius's
+    /// gradient.
+    b2hat: Mat<f64>,
+    c2hat: Mat<f64>,
     shape: Shape,
     sample_time: SampleTime,
 }
@@ -72,6 +76,18 @@ impl AffineLoop {
     /// The loop of `plant` without its `D₂₂` (see the module docs).
     pub fn new(plant: &GeneralizedPlant, shape: Shape) -> Self {
         let b = plant.blocks();
+        let (n, k) = (b.a.nrows(), shape.order);
+        let (nu, ny) = (shape.ncon, shape.nmeas);
+        let b2hat = Mat::<f64>::from_fn(n + k, nu + k, |i, j| match (i < n, j < nu) {
+            (true, true) => b.b2[(i, j)],
+            (false, false) if i - n == j - nu => 1.0,
+            _ => 0.0,
+        });
+        let c2hat = Mat::<f64>::from_fn(ny + k, n + k, |i, j| match (i < ny, j < n) {
+            (true, true) => b.c2[(i, j)],
+            (false, false) if i - ny == j - n => 1.0,
+            _ => 0.0,
+        });
         Self {
             a: b.a,
             b1: b.b1,
@@ -81,6 +97,8 @@ impl AffineLoop {
             d11: b.d11,
             d12: b.d12,
             d21: b.d21,
+            b2hat,
+            c2hat,
             shape,
             sample_time: plant.sys.sample_time,
         }
@@ -259,8 +277,6 @@ impl AffineLoop {
 
     /// Spectral radius of `A_cl` and its gradient (module docs).
     pub fn spectral_radius(&self, cl: &ClosedLoop) -> Result<(f64, Vec<f64>), HinfError> {
-        let (n, k) = (self.a.nrows(), self.shape.order);
-        let (nu, ny) = (self.shape.ncon, self.shape.nmeas);
         let nk = cl.a.nrows();
         if !cl.a.is_all_finite() {
             return Ok((f64::INFINITY, vec![0.0; self.shape.len()]));
@@ -268,62 +284,54 @@ impl AffineLoop {
         if nk == 0 {
             return Ok((0.0, vec![0.0; self.shape.len()]));
         }
-        // two decompositions (of A_cl and A_clᵀ) in reused workspaces (small_eigen)
-        let (lam, rmax, xr, wl) = EIGEN_PAIR
-            .with_borrow_mut(|(right, left)| {
-                right.compute(cl.a.as_ref())?;
+        // one modal decomposition of (A_cl, B̂₂, Ĉ₂) in the thread's reused workspace
+        // (small_eigen): a row of V⁻¹ is the left eigenvector scaled to wᵀx = 1, so
+        // (wᵀB̂₂)/(wᵀx) is a row of V⁻¹B̂₂ and Ĉ₂x a column of Ĉ₂V — no n × n eigenvector
+        // matrix and no second (left) decomposition
+        let (lam, alpha, beta) = EIGEN
+            .with_borrow_mut(|e| {
+                e.compute_modal(cl.a.as_ref(), self.b2hat.as_ref(), self.c2hat.as_ref())?;
                 let (mut imax, mut rmax) = (0, -1.0);
                 for i in 0..nk {
-                    let (re, im) = right.eigenvalue(i);
+                    let (re, im) = e.eigenvalue(i);
                     let m = re.hypot(im);
                     // ties keep the first (deterministic); a conjugate pair gives the same |λ|
+                    // and the first of a pair is the one with im > 0 (small_eigen's storage)
                     if m > rmax {
                         (imax, rmax) = (i, m);
                     }
                 }
-                let (re, im) = right.eigenvalue(imax);
-                let lam = c64::new(re, im);
-                let (mut xr, mut wl) = (Vec::new(), Vec::new());
-                if rmax > 0.0 {
-                    left.compute(cl.a.transpose())?;
-                    let jl = (0..nk)
-                        .min_by(|&i, &j| {
-                            let d = |k: usize| {
-                                let (re, im) = left.eigenvalue(k);
-                                (c64::new(re, im) - lam).norm()
-                            };
-                            d(i).total_cmp(&d(j))
-                        })
-                        .unwrap_or(0);
-                    right.eigenvector(imax, &mut xr);
-                    left.eigenvector(jl, &mut wl);
-                }
-                Ok((lam, rmax, xr, wl))
+                let (re, im) = e.eigenvalue(imax);
+                // the real basis of small_eigen: for λ = a + ib (b > 0) at k, k + 1,
+                // Ĉ₂x = (Ĉ₂V)_k + i (Ĉ₂V)_{k+1} and wᵀ = ½ (V⁻¹_k − i V⁻¹_{k+1})
+                let pair = im > 0.0 && imax + 1 < nk;
+                let alpha: Vec<c64> = (0..self.b2hat.ncols())
+                    .map(|i| {
+                        if pair {
+                            c64::new(0.5 * e.wb(imax, i), -0.5 * e.wb(imax + 1, i))
+                        } else {
+                            c64::new(e.wb(imax, i), 0.0)
+                        }
+                    })
+                    .collect();
+                let beta: Vec<c64> = (0..self.c2hat.nrows())
+                    .map(|j| {
+                        if pair {
+                            c64::new(e.cv(j, imax), e.cv(j, imax + 1))
+                        } else {
+                            c64::new(e.cv(j, imax), 0.0)
+                        }
+                    })
+                    .collect();
+                Ok((c64::new(re, im), alpha, beta))
             })
             .map_err(|_: NoConvergence| HinfError::EigenFailure)?;
+        let rmax = lam.norm();
         if rmax == 0.0 {
             return Ok((0.0, vec![0.0; self.shape.len()]));
         }
-        let wx: c64 = (0..nk).map(|i| wl[i] * xr[i]).sum();
-        let scale = lam.conj() / (rmax * wx);
-        let alpha: Vec<c64> = (0..nu + k)
-            .map(|i| {
-                if i < nu {
-                    (0..n).map(|s| wl[s] * self.b2[(s, i)]).sum::<c64>() * scale
-                } else {
-                    wl[n + i - nu] * scale
-                }
-            })
-            .collect();
-        let beta: Vec<c64> = (0..ny + k)
-            .map(|j| {
-                if j < ny {
-                    (0..n).map(|s| xr[s] * self.c2[(j, s)]).sum()
-                } else {
-                    xr[n + j - ny]
-                }
-            })
-            .collect();
+        let scale = lam.conj() / rmax;
+        let alpha: Vec<c64> = alpha.iter().map(|a| a * scale).collect();
         let g = outer_re(&alpha, &beta);
         if g.iter().all(|v| v.is_finite()) {
             Ok((rmax, g))
@@ -434,11 +442,8 @@ mod tests {
             "{s0} vs {}",
             pk.value
         );
-        let (_, gr) = lp.spectral_radius(&cl).unwrap();
-        let rho = |x: &[f64]| lp.spectral_radius(&lp.close(&s.khat(x))).unwrap().0;
         let h = 1e-6;
         let gnorm = g.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let rnorm = gr.iter().map(|v| v * v).sum::<f64>().sqrt();
         for i in 0..x.len() {
             let (mut xp, mut xm) = (x, x);
             xp[i] += h;
@@ -449,12 +454,43 @@ mod tests {
                 "H∞ {i}: {fd} vs {}",
                 g[i]
             );
-            let fd = (rho(&xp) - rho(&xm)) / (2.0 * h);
-            assert!(
-                (fd - gr[i]).abs() <= 1e-6 * rnorm,
-                "ρ {i}: {fd} vs {}",
-                gr[i]
-            );
+        }
+        // the spectral radius where the largest |λ| is a complex pair (the plant's
+        // resonance, at `x`) and where it is real (a slow controller pole, weakly coupled):
+        // the two branches of the modal formula
+        let rho = |x: &[f64]| lp.spectral_radius(&lp.close(&s.khat(x))).unwrap().0;
+        for (x, complex) in [(x, true), ([-0.05, 0.05, 0.05, 0.97], false)] {
+            let cl = lp.close(&s.khat(&x));
+            let poles = StateSpace::new(
+                cl.a.clone(),
+                cl.b.clone(),
+                cl.c.clone(),
+                cl.d.clone(),
+                p.sys.sample_time,
+            )
+            .unwrap()
+            .poles()
+            .unwrap();
+            let top = poles
+                .iter()
+                .copied()
+                .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+                .unwrap();
+            assert_eq!(top.im.abs() > 1e-9, complex, "dominant pole {top}");
+            let (r0, gr) = lp.spectral_radius(&cl).unwrap();
+            assert!((r0 - top.norm()).abs() <= 1e-12, "{r0} vs {}", top.norm());
+            let rnorm = gr.iter().map(|v| v * v).sum::<f64>().sqrt();
+            for i in 0..x.len() {
+                let (mut xp, mut xm) = (x, x);
+                xp[i] += h;
+                xm[i] -= h;
+                let fd = (rho(&xp) - rho(&xm)) / (2.0 * h);
+                assert!(
+                    (fd - gr[i]).abs() <= 1e-6 * rnorm,
+                    "ρ {i} (complex: {complex}): {fd} vs {}",
+                    gr[i]
+                );
+            }
         }
     }
 }

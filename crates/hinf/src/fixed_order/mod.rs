@@ -24,14 +24,19 @@
 //! also decides stability), and *valued* with its gradient by one dense solve at the argmax —
 //! a fraction of the cost of the level-set `lti::hinf_norm` (an eigenproblem of twice the
 //! size, a pole scan and a polish). The end of every run is certified by `lti::hinf_norm`;
-//! a peak the search missed joins that start's candidate frequencies and the run restarts.
+//! a peak the search missed joins that start's candidate frequencies and the run restarts
+//! (as it does after a failed line search, with a fresh inverse Hessian; the restarts share
+//! the start's budget of [`HinfstructOptions::max_iterations`]).
 //! A trial point of the line search only has to be shown above the Armijo threshold
 //! ([`bfgs`]'s bounded evaluation): the dense `σ` of the last active plant at its last peak
 //! frequency, or the first plant found above it, rejects it without valuing the others.
 //!
 //! **Race.** The starts run in rounds of [`HinfstructOptions::race_iterations`] iterations
 //! of the H∞ phase; after each round only those within [`HinfstructOptions::race_ratio`] of
-//! the best (by certified `f`, a finished start counting with its final `f`) go on.
+//! the best (by certified `f`, a finished start counting with its final `f`) go on. Every
+//! start is judged after the same number of iterations, restarts included: when a start
+//! that restarted outside the rounds set the bar with its final `f`, it dropped starts that
+//! would have won (seed 0 of the 4-plant, order-4 harmonic design, BENCHMARKS.md session 9).
 //! BFGS is resumable ([`bfgs::Bfgs`]), so a survivor follows exactly the iterates it would
 //! follow without the race, and the race only changes the result when it drops the start
 //! that would have won.
@@ -98,8 +103,8 @@ pub struct HinfstructOptions {
     pub seed: u64,
     /// Start from each plant's full-order H∞ controller reduced to the order (default on).
     pub reduced_starts: bool,
-    /// BFGS iterations per phase and start (default 500: HIFOO's default is 1000 for both
-    /// phases together; the harmonic design converges in fewer than 200).
+    /// BFGS iterations per phase and start, restarts included (default 500: HIFOO's default
+    /// is 1000 for both phases together).
     pub max_iterations: usize,
     /// Stop when the optimality measure is below `opt_tol · max(1, f)` (default 1e-6,
     /// HANSO's `normtol`).
@@ -482,7 +487,7 @@ impl Objective<'_> {
     }
 }
 
-/// Restarts of the H∞ phase after a failed line search.
+/// Restarts of a start's H∞ phase ([`advance`]) at most.
 const RESTARTS: usize = 5;
 
 /// A start between two checkpoints of the race.
@@ -498,6 +503,7 @@ enum Run {
         at: f64,
         rho: f64,
         iters: usize,
+        restarts: Restarts,
     },
 }
 
@@ -562,13 +568,18 @@ fn begin_start(
         extra,
         rho,
         iters,
+        restarts: Restarts::NONE,
     })
 }
 
-/// Run a paused start on to `limit` iterations of its H∞ phase. Paused again (its `f`
-/// certified; a missed peak joins the candidates and the run goes on with the corrected
-/// objective) if it is still iterating at `limit < max_iterations`, otherwise finished
-/// ([`finish`]).
+/// Run a paused start on to `limit` iterations of its H∞ phase (all its BFGS runs together).
+/// Paused again (its `f` certified; a missed peak joins the candidates and the run goes on
+/// with the corrected objective) if it is still iterating at `limit < max_iterations`.
+/// Where a BFGS run ends, its end is certified and the run restarted from there
+/// ([`bfgs::Bfgs::restart`]) after a failed line search, while a restart still gains, and
+/// after a missed peak (the objective changed), at most [`RESTARTS`] times; otherwise the
+/// start is finished. The restarts count against `limit` like any iteration, so at a
+/// checkpoint of the race every start has had the same number of iterations.
 fn advance(
     obj: &Objective<'_>,
     state: Run,
@@ -580,6 +591,7 @@ fn advance(
         mut extra,
         rho,
         iters,
+        mut restarts,
         ..
     } = state
     else {
@@ -589,54 +601,57 @@ fn advance(
         max_iterations: limit.min(opts.max_iterations),
         ..hinf_settings(opts)
     };
-    let mut hint = Hint::new(obj.loops.len());
-    let stop = run.iterate(|x, b| obj.hinf(x, &extra, b, &mut hint), &s)?;
-    if stop == Stop::Iterations && limit < opts.max_iterations {
-        let at = obj.certify(&run.outcome(stop).x, &mut extra)?.0;
-        return Ok(Run::Paused {
-            run,
-            extra,
-            at,
-            rho,
-            iters,
-        });
+    loop {
+        let mut hint = Hint::new(obj.loops.len());
+        let stop = run.iterate(|x, b| obj.hinf(x, &extra, b, &mut hint), &s)?;
+        let x = run.outcome(stop).x;
+        if stop == Stop::Iterations && limit < opts.max_iterations {
+            let at = obj.certify(&x, &mut extra)?.0;
+            return Ok(Run::Paused {
+                run,
+                extra,
+                at,
+                rho,
+                iters,
+                restarts,
+            });
+        }
+        let (certified, missed) = obj.certify(&x, &mut extra)?;
+        let gained = restarts.gained(run.f(), opts.f_tol);
+        let again = restarts.count < RESTARTS
+            && stop != Stop::Iterations
+            && (missed || (stop == Stop::LineSearch && gained));
+        if !again {
+            let mut o = run.outcome(stop);
+            o.f = certified;
+            return Ok(Run::Done(o, rho, iters));
+        }
+        restarts = Restarts {
+            count: restarts.count + 1,
+            f: run.f(),
+        };
+        run.restart(|x, b| obj.hinf(x, &extra, b, &mut hint))?;
     }
-    let o = finish(obj, run.outcome(stop), &mut extra, opts)?;
-    Ok(Run::Done(o, rho, iters))
 }
 
-/// The end of a start's H∞ phase: BFGS restarted from its last point with a fresh inverse
-/// Hessian while a run ends in a failed line search and the restart still gains (the inverse
-/// Hessian built near one kink can be useless near the next; HANSO restarts likewise), at
-/// most [`RESTARTS`] times; and whenever the certificate of the run's end finds a peak the
-/// modal search missed (the objective then changes: the new peak joins the candidates).
-fn finish(
-    obj: &Objective<'_>,
-    mut o: bfgs::Outcome,
-    extra: &mut [Vec<f64>],
-    opts: &HinfstructOptions,
-) -> Result<bfgs::Outcome, HinfError> {
-    let base = hinf_settings(opts);
-    for _ in 0..RESTARTS {
-        let (certified, missed) = obj.certify(&o.x, extra)?;
-        o.f = certified;
-        if !missed && o.stop != Stop::LineSearch {
-            break;
-        }
-        let mut hint = Hint::new(obj.loops.len());
-        let r = minimize(|x, b| obj.hinf(x, extra, b, &mut hint), o.x.clone(), &base)?;
-        let gained = o.f - r.f > opts.f_tol * o.f;
-        let (iterations, evaluations) =
-            (o.iterations + r.iterations, o.evaluations + r.evaluations);
-        o = if r.f <= o.f { r } else { o };
-        o.iterations = iterations;
-        o.evaluations = evaluations;
-        if !gained && !missed {
-            break;
-        }
+/// The restarts of a start's H∞ phase so far, and `f` where the last one began.
+#[derive(Debug, Clone, Copy)]
+struct Restarts {
+    count: usize,
+    f: f64,
+}
+
+impl Restarts {
+    const NONE: Restarts = Restarts {
+        count: 0,
+        f: f64::INFINITY,
+    };
+
+    /// Whether the BFGS run since the last restart decreased `f` (relatively, by more than
+    /// `f_tol`) to `f_now`: a restart that gains nothing is not repeated.
+    fn gained(&self, f_now: f64, f_tol: f64) -> bool {
+        !self.f.is_finite() || self.f - f_now > f_tol * self.f
     }
-    o.f = obj.certify(&o.x, extra)?.0;
-    Ok(o)
 }
 
 /// A start's result: a paused one is raced out at its checkpoint (its state there, with the
