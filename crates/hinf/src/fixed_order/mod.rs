@@ -309,6 +309,33 @@ impl Objective<'_> {
         std::iter::once(first).chain((0..self.loops.len()).filter(move |&i| i != first))
     }
 
+    /// `max_i value(i)` over the plants from `first` on, ties to the lowest index (the same
+    /// as visiting them in order), with [`bfgs`]'s bounded evaluation: the first value at or
+    /// above `bound`, or NaN, ends it and is returned without its gradient. Also the plant
+    /// that decided it (the next evaluation's `first`).
+    fn max_over_plants(
+        &self,
+        first: usize,
+        bound: f64,
+        mut value: impl FnMut(usize) -> Result<(f64, Vec<f64>), HinfError>,
+    ) -> Result<(f64, Vec<f64>, usize), HinfError> {
+        let mut best: Option<(usize, f64, Vec<f64>)> = None;
+        for i in self.order(first) {
+            let (v, g) = value(i)?;
+            if v.is_nan() || v >= bound {
+                return Ok((v, Vec::new(), i));
+            }
+            if best
+                .as_ref()
+                .is_none_or(|b| v > b.1 || (v == b.1 && i < b.0))
+            {
+                best = Some((i, v, g));
+            }
+        }
+        let (i, v, g) = best.expect("at least one plant");
+        Ok((v, g, i))
+    }
+
     /// `(max_i ρ(A_cl,i), gradient)` with [`bfgs`]'s bounded evaluation: the first plant
     /// with `ρ_i ≥ bound` ends it (the hint's `first` is updated to the active plant).
     fn spectral_radius(
@@ -318,22 +345,9 @@ impl Objective<'_> {
         hint: &mut Hint,
     ) -> Result<(f64, Vec<f64>), HinfError> {
         let kh = self.shape.khat(x);
-        let mut best: Option<(usize, f64, Vec<f64>)> = None;
-        for i in self.order(hint.first) {
-            let (r, g) = self.loops[i].spectral_radius(&self.loops[i].close(&kh))?;
-            if r.is_nan() || r >= bound {
-                hint.first = i;
-                return Ok((r, Vec::new()));
-            }
-            // the maximum, ties to the lowest index (the same as evaluating in order)
-            if best
-                .as_ref()
-                .is_none_or(|b| r > b.1 || (r == b.1 && i < b.0))
-            {
-                best = Some((i, r, g));
-            }
-        }
-        let (i, r, g) = best.expect("at least one plant");
+        let (r, g, i) = self.max_over_plants(hint.first, bound, |i| {
+            self.loops[i].spectral_radius(&self.loops[i].close(&kh))
+        })?;
         hint.first = i;
         Ok((r, g))
     }
@@ -370,26 +384,23 @@ impl Objective<'_> {
                 }
             }
         }
-        let mut best: Option<(usize, f64, Vec<f64>)> = None;
-        for i in self.order(first) {
+        let mut unstable = false;
+        let (v, g, i) = self.max_over_plants(first, bound, |i| {
             let (v, w, g) = self.located(i, &kh, &extra[i], bound)?;
             let Some(g) = g else {
+                unstable = true;
                 return Ok((f64::INFINITY, Vec::new()));
             };
-            if v.is_nan() || v >= bound {
-                hint.first = i;
-                return Ok((v, Vec::new()));
+            if v < bound {
+                hint.omega[i] = w;
             }
-            hint.omega[i] = w;
-            if best
-                .as_ref()
-                .is_none_or(|b| v > b.1 || (v == b.1 && i < b.0))
-            {
-                best = Some((i, v, g));
-            }
+            Ok((v, g))
+        })?;
+        // an unstable loop has no peak frequency to pre-check at: the hint stays with the
+        // last plant that had one
+        if !unstable {
+            hint.first = i;
         }
-        let (i, v, g) = best.expect("at least one plant");
-        hint.first = i;
         Ok((v, g))
     }
 
