@@ -24,6 +24,7 @@
 #![allow(non_snake_case)]
 
 use super::controller::Shape;
+use super::modal::Partition;
 use super::small_eigen::{NoConvergence, SmallEigen};
 use crate::plant::GeneralizedPlant;
 use crate::HinfError;
@@ -53,6 +54,8 @@ pub struct AffineLoop {
     /// gradient.
     b2hat: Mat<f64>,
     c2hat: Mat<f64>,
+    /// The closed loop's fixed states, when there are any ([`fixed_states`]).
+    partition: Option<Partition>,
     shape: Shape,
     sample_time: SampleTime,
 }
@@ -88,7 +91,13 @@ impl AffineLoop {
             (false, false) if i - ny == j - n => 1.0,
             _ => 0.0,
         });
+        let fixed = fixed_states(&b.a, &b.c2);
+        let partition = (!fixed.is_empty()).then(|| Partition {
+            moving: (0..n + k).filter(|i| !fixed.contains(i)).collect(),
+            fixed,
+        });
         Self {
+            partition,
             a: b.a,
             b1: b.b1,
             b2: b.b2,
@@ -102,6 +111,11 @@ impl AffineLoop {
             shape,
             sample_time: plant.sys.sample_time,
         }
+    }
+
+    /// The closed loop's fixed states, if any: [`super::modal`] deflates them.
+    pub fn partition(&self) -> Option<&Partition> {
+        self.partition.as_ref()
     }
 
     /// The sample time in seconds (the loops inside the optimizer are discrete; 1 for a
@@ -301,29 +315,9 @@ impl AffineLoop {
                         (imax, rmax) = (i, m);
                     }
                 }
-                let (re, im) = e.eigenvalue(imax);
-                // the real basis of small_eigen: for λ = a + ib (b > 0) at k, k + 1,
-                // Ĉ₂x = (Ĉ₂V)_k + i (Ĉ₂V)_{k+1} and wᵀ = ½ (V⁻¹_k − i V⁻¹_{k+1})
-                let pair = im > 0.0 && imax + 1 < nk;
-                let alpha: Vec<c64> = (0..self.b2hat.ncols())
-                    .map(|i| {
-                        if pair {
-                            c64::new(0.5 * e.wb(imax, i), -0.5 * e.wb(imax + 1, i))
-                        } else {
-                            c64::new(e.wb(imax, i), 0.0)
-                        }
-                    })
-                    .collect();
-                let beta: Vec<c64> = (0..self.c2hat.nrows())
-                    .map(|j| {
-                        if pair {
-                            c64::new(e.cv(j, imax), e.cv(j, imax + 1))
-                        } else {
-                            c64::new(e.cv(j, imax), 0.0)
-                        }
-                    })
-                    .collect();
-                Ok((c64::new(re, im), alpha, beta))
+                let alpha: Vec<c64> = (0..self.b2hat.ncols()).map(|i| e.wb_c(imax, i)).collect();
+                let beta: Vec<c64> = (0..self.c2hat.nrows()).map(|j| e.cv_c(j, imax)).collect();
+                Ok((e.eigenvalue_c(imax), alpha, beta))
             })
             .map_err(|_: NoConvergence| HinfError::EigenFailure)?;
         let rmax = lam.norm();
@@ -340,6 +334,31 @@ impl AffineLoop {
             Ok((rmax, vec![0.0; self.shape.len()]))
         }
     }
+}
+
+/// The largest set `F` of plant states that neither the measurement nor a state outside `F`
+/// sees (`C₂[:, F] = 0`, `A[i, F] = 0` for `i ∉ F`; exact zeros, as an interconnection
+/// builds them — a weight on the performance output is the usual case). No controller moves
+/// their modes: the closed loop's columns `F` are `[0; A_FF]` for every `K̂`, since `Ĉ₂` is
+/// zero there. Found by removing, until none is left, every candidate seen by a non-member.
+fn fixed_states(a: &Mat<f64>, c2: &Mat<f64>) -> Vec<usize> {
+    let n = a.nrows();
+    let mut member: Vec<bool> = (0..n)
+        .map(|j| (0..c2.nrows()).all(|l| c2[(l, j)] == 0.0))
+        .collect();
+    loop {
+        let mut changed = false;
+        for j in 0..n {
+            if member[j] && (0..n).any(|i| !member[i] && a[(i, j)] != 0.0) {
+                member[j] = false;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    (0..n).filter(|&j| member[j]).collect()
 }
 
 /// `σ_max` of a small complex matrix (the Euclidean norm when it is a row or a column).

@@ -420,7 +420,7 @@ impl Objective<'_> {
         if !cl.a.is_all_finite() {
             return Ok(unstable);
         }
-        let modal = ModalLoop::new(&cl, lp.dt());
+        let modal = ModalLoop::new(&cl, lp.dt(), lp.partition());
         let rho = match &modal {
             Some(m) => m.spectral_radius(),
             None => crate::linalg::spectral_radius(&cl.a).ok_or(HinfError::EigenFailure)?,

@@ -13,6 +13,15 @@
 //! Bruinsma–Steinbuch's level-set method (Bruinsma & Steinbuch 1990), without its
 //! eigenvalue-problem certificate.
 //!
+//! **Fixed modes.** States that neither the measurement nor the rest of the loop sees — the
+//! states of a weight on the performance output, which every weighted design has — keep
+//! their eigenvalues whatever the controller: `A_cl = [A_MM 0; A_FM A_FF]` with `A_FF`
+//! constant ([`super::closed_loop`] finds them from the plant's zero pattern). The modal
+//! form then needs the decomposition of `A_MM` only, plus the small `A_FF`; the residues of
+//! the whole loop follow from the block-triangular structure ([`ModalLoop::new`]). On the
+//! harmonic design (2 weight states of 21) this cut the time of an evaluation by about a
+//! tenth (BENCHMARKS.md, session 9).
+//!
 //! The result is only used to *locate* the peak: its value is recomputed by a dense solve
 //! at the argmax (in [`super::closed_loop::AffineLoop::peak_gradient`]), which also exposes
 //! an ill-conditioned eigenbasis (the two values disagree). A peak that no candidate leads
@@ -28,10 +37,10 @@ use lti::local_peak;
 use std::cell::RefCell;
 
 thread_local! {
-    /// One eigen workspace per thread: evaluations on a thread are sequential, and the
-    /// result does not depend on what the workspace held before (test
-    /// `reused_workspace_gives_the_same_bits` in small_eigen).
-    static EIGEN: RefCell<SmallEigen> = RefCell::new(SmallEigen::new());
+    /// Two eigen workspaces per thread (the moving and the fixed block): evaluations on a
+    /// thread are sequential, and the result does not depend on what a workspace held
+    /// before (test `reused_workspace_gives_the_same_bits` in small_eigen).
+    static EIGEN: RefCell<(SmallEigen, SmallEigen)> = RefCell::new(Default::default());
 }
 
 /// Largest `n_z · n_w` whose transfer matrix is accumulated on the stack.
@@ -53,8 +62,10 @@ pub struct ModalLoop {
 
 impl ModalLoop {
     /// The modal form of `cl` (sample time `dt`), `None` when the eigendecomposition fails
-    /// or its eigenbasis is numerically singular.
-    pub fn new(cl: &ClosedLoop, dt: f64) -> Option<Self> {
+    /// or its eigenbasis is numerically singular. With a [`Partition`] the fixed states are
+    /// deflated (module docs); where a moving pole comes too close to a fixed one for the
+    /// block formulas, the whole loop is decomposed instead.
+    pub fn new(cl: &ClosedLoop, dt: f64, partition: Option<&Partition>) -> Option<Self> {
         let n = cl.a.nrows();
         let (nz, nw) = (cl.c.nrows(), cl.b.ncols());
         let d: Vec<f64> = (0..nz * nw).map(|k| cl.d[(k / nw, k % nw)]).collect();
@@ -68,64 +79,21 @@ impl ModalLoop {
                 dt,
             });
         }
-        // eigenvalues, C V and V⁻¹ B in the real basis (a pair's columns are the real and
-        // imaginary parts of its first vector) from the thread's reused workspace
-        // (small_eigen: no allocation, no n × n eigenvector matrix formed). With V = V_r M,
-        // M = [1 1; i −i] on each pair, the rows of V⁻¹B are ½(Y_k ∓ i Y_{k+1}) for
-        // Y = V_r⁻¹ B, and C v_k = (C V_r)_k ± i (C V_r)_{k+1}
-        EIGEN
-            .with_borrow_mut(|e| {
-                e.compute_modal(cl.a.as_ref(), cl.b.as_ref(), cl.c.as_ref())
-                    .ok()?;
-                let poles: Vec<c64> = (0..n)
-                    .map(|k| {
-                        let (re, im) = e.eigenvalue(k);
-                        c64::new(re, im)
-                    })
-                    .collect();
-                let mut residues = Vec::with_capacity(n * nz * nw);
-                let mut k = 0;
-                while k < n {
-                    if poles[k].im > 0.0 && k + 1 < n {
-                        let start = residues.len();
-                        for i in 0..nz {
-                            let cvk = c64::new(e.cv(i, k), e.cv(i, k + 1));
-                            for j in 0..nw {
-                                residues
-                                    .push(cvk * c64::new(0.5 * e.wb(k, j), -0.5 * e.wb(k + 1, j)));
-                            }
-                        }
-                        // the conjugate pole's residue is the conjugate
-                        for idx in start..start + nz * nw {
-                            let r = residues[idx].conj();
-                            residues.push(r);
-                        }
-                        k += 2;
-                    } else {
-                        for i in 0..nz {
-                            for j in 0..nw {
-                                residues.push(c64::new(e.cv(i, k) * e.wb(k, j), 0.0));
-                            }
-                        }
-                        k += 1;
-                    }
-                }
-                Some((poles, residues))
-            })
-            .and_then(|(poles, residues)| {
-                if !(residues.iter().all(|r| r.is_finite()) && poles.iter().all(|p| p.is_finite()))
-                {
-                    return None;
-                }
-                Some(Self {
-                    poles,
-                    residues,
-                    d,
-                    nz,
-                    nw,
-                    dt,
-                })
-            })
+        let modal = partition
+            .and_then(|p| deflated(cl, p))
+            .or_else(|| whole(cl))?;
+        let (poles, residues) = modal;
+        if !(residues.iter().all(|r| r.is_finite()) && poles.iter().all(|p| p.is_finite())) {
+            return None;
+        }
+        Some(Self {
+            poles,
+            residues,
+            d,
+            nz,
+            nw,
+            dt,
+        })
     }
 
     /// `max_k |λ_k|` (0 without states).
@@ -210,6 +178,139 @@ impl ModalLoop {
     }
 }
 
+/// The states of a closed loop split into those the controller moves and the fixed ones
+/// (module docs, "Fixed modes"), in the loop's numbering.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Partition {
+    pub moving: Vec<usize>,
+    pub fixed: Vec<usize>,
+}
+
+/// Poles and residues (`n_z × n_w` each, row-major, pole after pole) of the modal form.
+type Modal = (Vec<c64>, Vec<c64>);
+
+/// The modal form from one decomposition of the whole `A_cl` (the thread's reused workspace:
+/// small_eigen allocates nothing and forms no `n × n` eigenvector matrix).
+fn whole(cl: &ClosedLoop) -> Option<Modal> {
+    let n = cl.a.nrows();
+    let (nz, nw) = (cl.c.nrows(), cl.b.ncols());
+    EIGEN.with_borrow_mut(|(e, _)| {
+        e.compute_modal(cl.a.as_ref(), cl.b.as_ref(), cl.c.as_ref())
+            .ok()?;
+        let poles: Vec<c64> = (0..n).map(|k| e.eigenvalue_c(k)).collect();
+        let mut residues = Vec::with_capacity(n * nz * nw);
+        for (k, pole) in poles.iter().enumerate() {
+            for i in 0..nz {
+                for j in 0..nw {
+                    residues.push(if pole.im == 0.0 {
+                        c64::new(e.cv(i, k) * e.wb(k, j), 0.0)
+                    } else {
+                        e.cv_c(i, k) * e.wb_c(k, j)
+                    });
+                }
+            }
+        }
+        Some((poles, residues))
+    })
+}
+
+/// The modal form with the fixed states `F` deflated: `A_cl = [A_MM 0; A_FM A_FF]` (moving
+/// states `M` first). One decomposition of `(A_MM, B_M, [C_M; A_FM])` and one of the small
+/// `A_FF = V_F diag(μ) V_F⁻¹`; with `q_k = V_F⁻¹ A_FM v_k`, a moving pole `λ_k` has
+/// `C v_k = C_M v_k + Σ_j (C_F V_F)_j q_{kj} / (λ_k − μ_j)` and `wᵀB = w_kᵀ B_M`, and a fixed
+/// pole `μ_j` has `C v = (C_F V_F)_j` and
+/// `wᵀB = (V_F⁻¹ B_F)_j + Σ_k q_{kj} w_kᵀ B_M / (μ_j − λ_k)` (the eigenvectors of the
+/// block-triangular matrix, scaled to `wᵀv = 1`). `None` when a moving pole is within
+/// `1e-6 · max(1, |λ|)` of a fixed one (the formulas divide by the gap).
+fn deflated(cl: &ClosedLoop, p: &Partition) -> Option<Modal> {
+    let (mv, fx) = (&p.moving, &p.fixed);
+    let (nm, nf) = (mv.len(), fx.len());
+    let (nz, nw) = (cl.c.nrows(), cl.b.ncols());
+    let a_mm = Mat::<f64>::from_fn(nm, nm, |i, j| cl.a[(mv[i], mv[j])]);
+    let b_m = Mat::<f64>::from_fn(nm, nw, |i, j| cl.b[(mv[i], j)]);
+    let rows_m = Mat::<f64>::from_fn(nz + nf, nm, |i, j| {
+        if i < nz {
+            cl.c[(i, mv[j])]
+        } else {
+            cl.a[(fx[i - nz], mv[j])]
+        }
+    });
+    let a_ff = Mat::<f64>::from_fn(nf, nf, |i, j| cl.a[(fx[i], fx[j])]);
+    let unit = |i: usize, j: usize| if i == j { 1.0 } else { 0.0 };
+    // [B_F I] and [C_F; I]: V_F⁻¹ B_F, V_F⁻¹, C_F V_F (and V_F) from one small decomposition
+    let cols_f = Mat::<f64>::from_fn(nf, nw + nf, |i, j| {
+        if j < nw {
+            cl.b[(fx[i], j)]
+        } else {
+            unit(i, j - nw)
+        }
+    });
+    let rows_f = Mat::<f64>::from_fn(nz + nf, nf, |i, j| {
+        if i < nz {
+            cl.c[(i, fx[j])]
+        } else {
+            unit(i - nz, j)
+        }
+    });
+    EIGEN.with_borrow_mut(|(em, ef)| {
+        em.compute_modal(a_mm.as_ref(), b_m.as_ref(), rows_m.as_ref())
+            .ok()?;
+        ef.compute_modal(a_ff.as_ref(), cols_f.as_ref(), rows_f.as_ref())
+            .ok()?;
+        let lam: Vec<c64> = (0..nm).map(|k| em.eigenvalue_c(k)).collect();
+        let mu: Vec<c64> = (0..nf).map(|j| ef.eigenvalue_c(j)).collect();
+        for l in &lam {
+            for m in &mu {
+                if (l - m).norm() <= 1e-6 * l.norm().max(1.0) {
+                    return None;
+                }
+            }
+        }
+        // q[k][j] = (V_F⁻¹ A_FM v_k)_j
+        let q: Vec<Vec<c64>> = (0..nm)
+            .map(|k| {
+                (0..nf)
+                    .map(|j| {
+                        (0..nf)
+                            .map(|l| ef.wb_c(j, nw + l) * em.cv_c(nz + l, k))
+                            .sum()
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut residues = Vec::with_capacity((nm + nf) * nz * nw);
+        for k in 0..nm {
+            for i in 0..nz {
+                let cv = em.cv_c(i, k)
+                    + (0..nf)
+                        .map(|j| ef.cv_c(i, j) * q[k][j] / (lam[k] - mu[j]))
+                        .sum::<c64>();
+                for j in 0..nw {
+                    residues.push(cv * em.wb_c(k, j));
+                }
+            }
+        }
+        for j in 0..nf {
+            let wb: Vec<c64> = (0..nw)
+                .map(|l| {
+                    ef.wb_c(j, l)
+                        + (0..nm)
+                            .map(|k| q[k][j] * em.wb_c(k, l) / (mu[j] - lam[k]))
+                            .sum::<c64>()
+                })
+                .collect();
+            for i in 0..nz {
+                let cv = ef.cv_c(i, j);
+                for w in &wb {
+                    residues.push(cv * w);
+                }
+            }
+        }
+        let poles = lam.into_iter().chain(mu).collect();
+        Some((poles, residues))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -244,7 +345,7 @@ mod tests {
     #[test]
     fn modal_response_matches_the_dense_solve() {
         let (cl, sys) = closed_loop();
-        let m = ModalLoop::new(&cl, 0.05).unwrap();
+        let m = ModalLoop::new(&cl, 0.05, None).unwrap();
         assert!(sys.is_stable().unwrap());
         for k in 0..=100 {
             let w = std::f64::consts::PI / 0.05 * k as f64 / 100.0;
@@ -255,13 +356,75 @@ mod tests {
         }
     }
 
+    // Reference: the dense evaluation of the whole loop (lti) and the undeflated modal form.
+    // A resonant output weight (poles at radius 0.98, the plant's own radius) gives two
+    // fixed states that lie next to the moving poles in angle; the deflated form must give
+    // the same poles and, for a well-conditioned eigenbasis like this one, the same σ to
+    // 1e-11 relative (a few hundred ε, as the undeflated test above).
+    #[test]
+    fn deflated_fixed_states_match_the_whole_loop() {
+        let t = SampleTime::Discrete(0.05);
+        let g = TransferFunction::siso(vec![0.3, 0.1], vec![1.0, -1.8, 0.9604], t)
+            .unwrap()
+            .to_ss()
+            .unwrap();
+        let wy = TransferFunction::siso(vec![1.0, -1.2, 0.5], vec![1.0, -1.7, 0.9604], t)
+            .unwrap()
+            .to_ss()
+            .unwrap();
+        let wu = StateSpace::static_gain(Mat::from_fn(1, 1, |_, _| 0.5), t).unwrap();
+        let p = crate::weighted(&g, &wy, &wu).unwrap();
+        let s = Shape {
+            order: 1,
+            nmeas: 1,
+            ncon: 1,
+        };
+        let lp = AffineLoop::new(&p, s);
+        let part = lp
+            .partition()
+            .expect("the weight's states are fixed")
+            .clone();
+        assert_eq!(part.fixed.len(), 2, "{part:?}");
+        assert_eq!(part.moving.len() + part.fixed.len(), p.sys.nstates() + 1);
+        let cl = lp.close(&s.khat(&[-0.1, 0.2, 0.3, 0.4]));
+        let sys =
+            StateSpace::new(cl.a.clone(), cl.b.clone(), cl.c.clone(), cl.d.clone(), t).unwrap();
+        let whole = ModalLoop::new(&cl, 0.05, None).unwrap();
+        let defl = ModalLoop::new(&cl, 0.05, Some(&part)).unwrap();
+        let mut a: Vec<c64> = whole.poles.clone();
+        let mut b: Vec<c64> = defl.poles.clone();
+        for v in [&mut a, &mut b] {
+            v.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
+        }
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).norm() <= 1e-12, "{x} vs {y}");
+        }
+        for k in 0..=200 {
+            let w = std::f64::consts::PI / 0.05 * k as f64 / 200.0;
+            let r = sys
+                .eval(sys.frequency_point(w))
+                .unwrap()
+                .singular_values()
+                .unwrap()[0];
+            let (s1, s2) = (whole.sigma(w), defl.sigma(w));
+            assert!(
+                (s2 - r).abs() <= 1e-11 * r,
+                "ω = {w}: deflated {s2} vs dense {r}"
+            );
+            assert!(
+                (s2 - s1).abs() <= 1e-11 * r,
+                "ω = {w}: deflated {s2} vs whole {s1}"
+            );
+        }
+    }
+
     // Reference: lti::hinf_norm (level-set method, certified to 1e-12). The peak found from
     // the pole angles is an attained value: within 1e-9 of the norm below it (the parabolic
     // refinement's accuracy), and never above its certified bound.
     #[test]
     fn peak_from_the_pole_angles_is_the_norm() {
         let (cl, sys) = closed_loop();
-        let m = ModalLoop::new(&cl, 0.05).unwrap();
+        let m = ModalLoop::new(&cl, 0.05, None).unwrap();
         let h = hinf_norm(&sys, 1e-12).unwrap();
         let (w, s) = m.peak(&[], f64::INFINITY);
         assert!(s <= h.value * (1.0 + 1e-11), "{s} > {}", h.value);

@@ -168,6 +168,39 @@ impl SmallEigen {
         self.u[k * self.m + j]
     }
 
+    /// Eigenvalue `k` as a complex number.
+    pub fn eigenvalue_c(&self, k: usize) -> c64 {
+        c64::new(self.re[k], self.im[k])
+    }
+
+    /// Entry `(i, k)` of `C V` in the complex eigenbasis after
+    /// [`SmallEigen::compute_modal`]: `(C V_r)_k ± i (C V_r)_{k+1}` on a pair (module docs).
+    pub fn cv_c(&self, i: usize, k: usize) -> c64 {
+        let im = self.im[k];
+        if im > 0.0 {
+            c64::new(self.cv(i, k), self.cv(i, k + 1))
+        } else if im < 0.0 {
+            c64::new(self.cv(i, k - 1), -self.cv(i, k))
+        } else {
+            c64::new(self.cv(i, k), 0.0)
+        }
+    }
+
+    /// Entry `(k, j)` of `V⁻¹ B` in the complex eigenbasis after
+    /// [`SmallEigen::compute_modal`]: with `V = V_r M`, `M = [1 1; i −i]` on a pair, the rows
+    /// of `V⁻¹B` are `½ (Y_k ∓ i Y_{k+1})` for `Y = V_r⁻¹ B` (row `k` of `V⁻¹` is the left
+    /// eigenvector scaled to `wᵀv = 1`).
+    pub fn wb_c(&self, k: usize, j: usize) -> c64 {
+        let im = self.im[k];
+        if im > 0.0 {
+            c64::new(0.5 * self.wb(k, j), -0.5 * self.wb(k + 1, j))
+        } else if im < 0.0 {
+            c64::new(0.5 * self.wb(k - 1, j), 0.5 * self.wb(k, j))
+        } else {
+            c64::new(self.wb(k, j), 0.0)
+        }
+    }
+
     /// Copy `a` into the workspace and size the blocks (`r` rows of `R`, `m` columns of `L`).
     fn load(&mut self, a: MatRef<'_, f64>, r: usize, m: usize) -> Result<(), NoConvergence> {
         let n = a.nrows();

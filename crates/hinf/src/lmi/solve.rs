@@ -100,6 +100,13 @@ fn svec_index(r: usize, c: usize) -> usize {
     c * (c + 1) / 2 + r
 }
 
+/// Clarabel's default static regularization of the KKT system.
+const STATIC_REGULARIZATION: f64 = 1e-8;
+/// The retry's, after a failure within [`EARLY_FAILURE`] iterations.
+const RETRY_STATIC_REGULARIZATION: f64 = 1e-7;
+/// Iterations within which a numerical failure is a failure of the start, not of the solve.
+const EARLY_FAILURE: u32 = 3;
+
 /// Minimize `cᵀx` subject to `F_i(x) ⪰ margin·I` for each (symmetric) `F_i`.
 pub fn solve_lmis(
     nvars: usize,
@@ -150,23 +157,39 @@ pub fn solve_lmis(
     let A = CscMatrix::new(m, nvars, colptr, rowval, nzval);
     single_threaded_blas();
     let P = CscMatrix::zeros((nvars, nvars));
-    let settings = DefaultSettingsBuilder::default()
-        .max_iter(opts.max_iter)
-        .time_limit(opts.time_limit_s)
-        .verbose(opts.verbose)
-        // chordal decomposition off: DESIGN.md's lesson on these dense synthesis LMIs
-        .chordal_decomposition_enable(false)
-        .build()
-        .map_err(|e| HinfError::Lmi {
-            status: "settings".into(),
-            detail: format!("{e:?}"),
+    // a solve that fails in its first iterations (the KKT system of the starting point is
+    // too ill-conditioned to factor) is retried once with more static regularization of
+    // that system: deterministic, and it does not change a solve that succeeds
+    let solve = |static_regularization: f64| -> Result<DefaultSolver<f64>, HinfError> {
+        let settings = DefaultSettingsBuilder::default()
+            .max_iter(opts.max_iter)
+            .time_limit(opts.time_limit_s)
+            .verbose(opts.verbose)
+            // chordal decomposition off: DESIGN.md's lesson on these dense synthesis LMIs
+            .chordal_decomposition_enable(false)
+            .static_regularization_constant(static_regularization)
+            .build()
+            .map_err(|e| HinfError::Lmi {
+                status: "settings".into(),
+                detail: format!("{e:?}"),
+            })?;
+        let mut solver = DefaultSolver::new(&P, c, &A, &rows_b, &cones, settings).map_err(|e| {
+            HinfError::Lmi {
+                status: "setup".into(),
+                detail: format!("{e:?}"),
+            }
         })?;
-    let mut solver =
-        DefaultSolver::new(&P, c, &A, &rows_b, &cones, settings).map_err(|e| HinfError::Lmi {
-            status: "setup".into(),
-            detail: format!("{e:?}"),
-        })?;
-    solver.solve();
+        solver.solve();
+        Ok(solver)
+    };
+    let mut solver = solve(STATIC_REGULARIZATION)?;
+    if matches!(
+        solver.solution.status,
+        SolverStatus::NumericalError | SolverStatus::InsufficientProgress
+    ) && solver.solution.iterations <= EARLY_FAILURE
+    {
+        solver = solve(RETRY_STATIC_REGULARIZATION)?;
+    }
     let sol = &solver.solution;
     let detail = format!(
         "{} iterations, primal residual {:.2e}, dual residual {:.2e}",
