@@ -321,23 +321,32 @@ mod tests {
     /// A lightly damped resonance (poles at radius 0.98) with weights, closed by an order-1
     /// controller: a 4-state loop whose peak is narrow (half-width ≈ 0.4 rad/s).
     fn closed_loop() -> (ClosedLoop, StateSpace) {
-        let t = SampleTime::Discrete(0.05);
-        let g = TransferFunction::siso(vec![0.3, 0.1], vec![1.0, -1.8, 0.9604], t)
+        let wy = StateSpace::static_gain(Mat::from_fn(1, 1, |_, _| 2.0), T).unwrap();
+        let (_, cl, sys) = weighted_loop(&wy);
+        (cl, sys)
+    }
+
+    const T: SampleTime = SampleTime::Discrete(0.05);
+
+    /// The resonance with the output weight `wy` (and `W_u = 0.5`) closed by a fixed order-1
+    /// controller: the affine loop, the closed loop and the latter as a state space.
+    fn weighted_loop(wy: &StateSpace) -> (AffineLoop, ClosedLoop, StateSpace) {
+        let g = TransferFunction::siso(vec![0.3, 0.1], vec![1.0, -1.8, 0.9604], T)
             .unwrap()
             .to_ss()
             .unwrap();
-        let wy = StateSpace::static_gain(Mat::from_fn(1, 1, |_, _| 2.0), t).unwrap();
-        let wu = StateSpace::static_gain(Mat::from_fn(1, 1, |_, _| 0.5), t).unwrap();
-        let p = crate::weighted(&g, &wy, &wu).unwrap();
+        let wu = StateSpace::static_gain(Mat::from_fn(1, 1, |_, _| 0.5), T).unwrap();
+        let p = crate::weighted(&g, wy, &wu).unwrap();
         let s = Shape {
             order: 1,
             nmeas: 1,
             ncon: 1,
         };
-        let cl = AffineLoop::new(&p, s).close(&s.khat(&[-0.1, 0.2, 0.3, 0.4]));
+        let lp = AffineLoop::new(&p, s);
+        let cl = lp.close(&s.khat(&[-0.1, 0.2, 0.3, 0.4]));
         let sys =
-            StateSpace::new(cl.a.clone(), cl.b.clone(), cl.c.clone(), cl.d.clone(), t).unwrap();
-        (cl, sys)
+            StateSpace::new(cl.a.clone(), cl.b.clone(), cl.c.clone(), cl.d.clone(), T).unwrap();
+        (lp, cl, sys)
     }
 
     // Reference: lti's dense evaluation of the same loop. The eigenbasis of this loop is well
@@ -363,32 +372,17 @@ mod tests {
     // 1e-11 relative (a few hundred ε, as the undeflated test above).
     #[test]
     fn deflated_fixed_states_match_the_whole_loop() {
-        let t = SampleTime::Discrete(0.05);
-        let g = TransferFunction::siso(vec![0.3, 0.1], vec![1.0, -1.8, 0.9604], t)
+        let wy = TransferFunction::siso(vec![1.0, -1.2, 0.5], vec![1.0, -1.7, 0.9604], T)
             .unwrap()
             .to_ss()
             .unwrap();
-        let wy = TransferFunction::siso(vec![1.0, -1.2, 0.5], vec![1.0, -1.7, 0.9604], t)
-            .unwrap()
-            .to_ss()
-            .unwrap();
-        let wu = StateSpace::static_gain(Mat::from_fn(1, 1, |_, _| 0.5), t).unwrap();
-        let p = crate::weighted(&g, &wy, &wu).unwrap();
-        let s = Shape {
-            order: 1,
-            nmeas: 1,
-            ncon: 1,
-        };
-        let lp = AffineLoop::new(&p, s);
+        let (lp, cl, sys) = weighted_loop(&wy);
         let part = lp
             .partition()
             .expect("the weight's states are fixed")
             .clone();
         assert_eq!(part.fixed.len(), 2, "{part:?}");
-        assert_eq!(part.moving.len() + part.fixed.len(), p.sys.nstates() + 1);
-        let cl = lp.close(&s.khat(&[-0.1, 0.2, 0.3, 0.4]));
-        let sys =
-            StateSpace::new(cl.a.clone(), cl.b.clone(), cl.c.clone(), cl.d.clone(), t).unwrap();
+        assert_eq!(part.moving.len() + part.fixed.len(), cl.a.nrows());
         let whole = ModalLoop::new(&cl, 0.05, None).unwrap();
         let defl = ModalLoop::new(&cl, 0.05, Some(&part)).unwrap();
         let mut a: Vec<c64> = whole.poles.clone();
