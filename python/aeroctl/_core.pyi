@@ -67,7 +67,7 @@ def hinfstruct(
     nmeas: int,
     ncon: int,
     order: int,
-    random_starts: int = 3,
+    random_starts: int = 5,
     seed: int = 0,
     reduced_starts: bool = True,
     max_iterations: int = 500,

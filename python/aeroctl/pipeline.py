@@ -513,7 +513,7 @@ def hinfstruct(
     nmeas: int = 1,
     ncon: int = 1,
     dt: Optional[float] = None,
-    random_starts: int = 3,
+    random_starts: int = 5,
     seed: int = 0,
     reduced_starts: bool = True,
     max_iterations: int = 500,

@@ -97,7 +97,10 @@ pub use starts::StartKind;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct HinfstructOptions {
-    /// Seeded random starts (default 3, HIFOO's default number of random starts).
+    /// Seeded random starts (default 5; HIFOO's default is 3). On the harmonic design's five
+    /// cases over seeds 0–7, 3 random starts left the worst γ up to 24× the median (a seed
+    /// was a lottery); 5 bring every case within 1.33× for about 20 % more time, since the
+    /// race drops most extra starts early (crates/hinf/BENCHMARKS.md, session 9).
     pub random_starts: usize,
     /// Seed of the random starts (default 0).
     pub seed: u64,
@@ -136,7 +139,7 @@ pub struct HinfstructOptions {
 impl Default for HinfstructOptions {
     fn default() -> Self {
         Self {
-            random_starts: 3,
+            random_starts: 5,
             seed: 0,
             reduced_starts: true,
             max_iterations: 500,
