@@ -92,18 +92,9 @@ impl SmallEigen {
     /// Eigenvector `k` as complex numbers into `out` (length `n`): `V_k + i V_{k+1}` for the
     /// first of a pair, `V_{k−1} − i V_k` for the second, `V_k` for a real eigenvalue.
     pub fn eigenvector(&self, k: usize, out: &mut Vec<c64>) {
-        let n = self.n;
+        // after `compute` the right block is `R V` with `R = I`: column k of `C V` for C = I
         out.clear();
-        let im = self.im[k];
-        out.extend((0..n).map(|i| {
-            if im > 0.0 {
-                c64::new(self.vector(i, k), self.vector(i, k + 1))
-            } else if im < 0.0 {
-                c64::new(self.vector(i, k - 1), -self.vector(i, k))
-            } else {
-                c64::new(self.vector(i, k), 0.0)
-            }
-        }));
+        out.extend((0..self.n).map(|i| self.cv_c(i, k)));
     }
 
     /// Decompose `a` (square): eigenvalues and eigenvectors. Errors: [`NoConvergence`];
