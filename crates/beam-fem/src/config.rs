@@ -125,6 +125,12 @@ pub struct AeroConfig {
     /// The linear model of the flutter analysis (`aeroctl flutter`): `"linearized"` (default)
     /// or `"dowell"` (see [`FlutterModel`]).
     pub flutter_model: FlutterModel,
+    /// A time-varying flow for the time simulations: points `[t in s, λ]`, times strictly
+    /// increasing, λ(t) linear between them and held outside ([`crate::schedule`]); `None`
+    /// (default): λ = `aero.lambda` throughout. Needs the nondimensional reading (λ, μ); the
+    /// linear analyses (flutter, linearization, design) stay at `aero.lambda`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lambda_schedule: Option<Vec<[f64; 2]>>,
 }
 
 /// Which linear aeroelastic model the flutter analysis sweeps over λ.
@@ -163,6 +169,7 @@ impl Default for AeroConfig {
             a_inf: None,
             theory: PistonTheory::Full,
             flutter_model: FlutterModel::Linearized,
+            lambda_schedule: None,
         }
     }
 }
@@ -500,6 +507,18 @@ impl AeroConfig {
                         show(self.a_inf)
                     ),
                     allowed: "either (lambda, mu) or (p_inf, a_inf), not both and not neither"
+                        .into(),
+                });
+            }
+        }
+        if let Some(points) = &self.lambda_schedule {
+            crate::schedule::LambdaSchedule::new(points)?;
+            if self.lambda.is_none() {
+                return Err(FemError::InvalidParameter {
+                    name: crate::schedule::KEY.into(),
+                    value: format!("{points:?} with aero.p_inf, aero.a_inf"),
+                    allowed: "the nondimensional reading (aero.lambda, aero.mu): the schedule \
+                              varies lambda at fixed mu and mach"
                         .into(),
                 });
             }

@@ -133,6 +133,13 @@ impl Workspace {
     pub(crate) fn solve_mass(&self, rhs: &mut [f64]) {
         self.mass_lu.solve_in_place(rhs);
     }
+
+    /// The flow changed (`aero.lambda_schedule`): the cached tangents may hold the old
+    /// piston-theory coefficients (the linear theory's are in `base`).
+    pub(crate) fn flow_changed(&mut self) {
+        self.base_for = None;
+        self.factored_for = None;
+    }
 }
 
 /// A model borrowed together with its work space.

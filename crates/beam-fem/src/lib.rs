@@ -53,6 +53,7 @@ pub mod linearize;
 pub mod modal;
 pub mod piston;
 pub mod quadrature;
+pub mod schedule;
 pub mod simulator;
 
 pub use assembly::Model;
@@ -68,4 +69,5 @@ pub use modal::{
     CANTILEVER_ROOTS,
 };
 pub use piston::{flow_parameters, FlowParameters};
+pub use schedule::LambdaSchedule;
 pub use simulator::Simulator;

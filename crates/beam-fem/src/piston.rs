@@ -59,26 +59,49 @@ pub fn flow_parameters(aero: &AeroConfig, beam: &BeamConfig) -> Result<FlowParam
     let mut check = aero.clone();
     check.enabled = true;
     check.validate()?;
-    let d = beam.bending_stiffness();
-    let l3 = beam.length.powi(3);
-    let mach = aero.mach;
-    let gamma = aero.gamma;
-    let beta = (mach * mach - 1.0).sqrt();
-    let mass_per_length = beam.mass_per_length();
     let (p_inf, a_inf, rho_inf) = match (aero.lambda, aero.mu, aero.p_inf, aero.a_inf) {
-        (Some(lambda), Some(mu), _, _) => {
-            let q = lambda * beta * d / (2.0 * l3);
-            let rho = mu * mass_per_length / beam.length;
-            let u = (2.0 * q / rho).sqrt();
-            let a = u / mach;
-            (rho * a * a / gamma, a, rho)
-        }
-        (_, _, Some(p), Some(a)) => (p, a, gamma * p / (a * a)),
+        (Some(lambda), Some(mu), _, _) => return Ok(dowell_flow(aero, beam, lambda, mu)),
+        (_, _, Some(p), Some(a)) => (p, a, aero.gamma * p / (a * a)),
         _ => unreachable!("validate() accepts only the two complete readings"),
     };
+    Ok(complete_flow(aero, beam, p_inf, a_inf, rho_inf))
+}
+
+/// The flow of the nondimensional reading at Dowell's `lambda` and mass ratio `mu` (M∞, γ of
+/// `aero`), unchecked: the caller has validated `aero` and `lambda ≥ 0` (the simulator calls
+/// it at every substep of an `aero.lambda_schedule`, so it allocates nothing).
+pub(crate) fn dowell_flow(
+    aero: &AeroConfig,
+    beam: &BeamConfig,
+    lambda: f64,
+    mu: f64,
+) -> FlowParameters {
+    let d = beam.bending_stiffness();
+    let l3 = beam.length.powi(3);
+    let (mach, gamma) = (aero.mach, aero.gamma);
+    let beta = (mach * mach - 1.0).sqrt();
+    let q = lambda * beta * d / (2.0 * l3);
+    let rho = mu * beam.mass_per_length() / beam.length;
+    let u = (2.0 * q / rho).sqrt();
+    let a = u / mach;
+    complete_flow(aero, beam, rho * a * a / gamma, a, rho)
+}
+
+/// Every derived quantity from `(p∞, a∞, ρ∞)`.
+fn complete_flow(
+    aero: &AeroConfig,
+    beam: &BeamConfig,
+    p_inf: f64,
+    a_inf: f64,
+    rho_inf: f64,
+) -> FlowParameters {
+    let d = beam.bending_stiffness();
+    let l3 = beam.length.powi(3);
+    let (mach, gamma) = (aero.mach, aero.gamma);
+    let beta = (mach * mach - 1.0).sqrt();
     let velocity = mach * a_inf;
     let q = 0.5 * rho_inf * velocity * velocity;
-    Ok(FlowParameters {
+    FlowParameters {
         mach,
         gamma,
         beta,
@@ -88,9 +111,9 @@ pub fn flow_parameters(aero: &AeroConfig, beam: &BeamConfig) -> Result<FlowParam
         dynamic_pressure: q,
         velocity,
         lambda: 2.0 * q * l3 / (beta * d),
-        mu: rho_inf * beam.length / mass_per_length,
+        mu: rho_inf * beam.length / beam.mass_per_length(),
         lambda_piston: 2.0 * q * l3 / (mach * d),
-    })
+    }
 }
 
 /// The local pressure law $p_a(M_n)$ and its derivative.

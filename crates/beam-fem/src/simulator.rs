@@ -3,11 +3,17 @@
 //! At sample $k$ the caller reads $y_k = \phi(x^*)^\top u(kT_s)$, computes $u_k$, and the
 //! simulator holds the point force $u_k$ at $x_c$ and the pressure $w_k$ on $(\ell_1,\ell_2)$
 //! constant over $[kT_s, (k+1)T_s)$ while it takes `sampling.substeps` generalized-α steps.
+//!
+//! With `aero.lambda_schedule` the flow varies in time ([`crate::schedule`]): each substep
+//! $[t_n, t_n + \Delta t]$ uses the piston law at $\lambda(t_n + (1-\alpha_f)\Delta t)$, the
+//! time of generalized-α's force balance, so a schedule is followed to the integrator's order.
 
 use crate::assembly::Model;
 use crate::config::ModelConfig;
 use crate::dynamics::{FemDynamics, Workspace};
 use crate::integrator::{AlphaIntegrator, GeneralizedAlpha};
+use crate::piston::{dowell_flow, PistonLaw};
+use crate::schedule::LambdaSchedule;
 use crate::FemError;
 
 /// The nonlinear FE model advanced one sample at a time.
@@ -18,6 +24,10 @@ pub struct Simulator {
     integrator: AlphaIntegrator,
     samples: usize,
     substep_dt: f64,
+    /// λ(t) of `aero.lambda_schedule`, with μ; `None` for a constant flow.
+    schedule: Option<(LambdaSchedule, f64)>,
+    /// 1 − α_f: where in a substep generalized-α balances the forces.
+    force_point: f64,
 }
 
 impl Simulator {
@@ -27,7 +37,13 @@ impl Simulator {
     }
 
     /// Start at rest on an already assembled model.
-    pub fn from_model(model: Model) -> Result<Self, FemError> {
+    pub fn from_model(mut model: Model) -> Result<Self, FemError> {
+        let schedule = flow_schedule(&model)?;
+        if let Some((s, mu)) = &schedule {
+            // The piston law at λ(0), present even where λ(0) = 0 (where the model has none),
+            // so that the work space is laid out for the aerodynamic load the schedule brings.
+            set_flow(&mut model, s.at(0.0), *mu);
+        }
         let cfg = &model.config;
         let params = GeneralizedAlpha::new(cfg.integrator.rho_inf)?;
         let integrator = AlphaIntegrator::new(
@@ -44,6 +60,8 @@ impl Simulator {
             integrator,
             samples: 0,
             substep_dt,
+            schedule,
+            force_point: 1.0 - params.alpha_f,
         })
     }
 
@@ -105,15 +123,16 @@ impl Simulator {
         let substeps = self.model.config.sampling.substeps;
         let t0 = self.time();
         for s in 0..substeps {
+            let t = t0 + s as f64 * self.substep_dt;
+            if let Some((schedule, mu)) = &self.schedule {
+                let lambda = schedule.at(t + self.force_point * self.substep_dt);
+                self.set_lambda(lambda, *mu);
+            }
             let mut system = FemDynamics {
                 model: &self.model,
                 work: &mut self.work,
             };
-            self.integrator.step(
-                &mut system,
-                self.substep_dt,
-                t0 + s as f64 * self.substep_dt,
-            )?;
+            self.integrator.step(&mut system, self.substep_dt, t)?;
         }
         self.samples += 1;
         let y = self.measure();
@@ -207,6 +226,9 @@ impl Simulator {
             });
         }
         self.work.f_ext.iter_mut().for_each(|x| *x = 0.0);
+        if let Some((schedule, mu)) = &self.schedule {
+            self.set_lambda(schedule.at(0.0), *mu);
+        }
         let mut system = FemDynamics {
             model: &self.model,
             work: &mut self.work,
@@ -214,6 +236,19 @@ impl Simulator {
         self.integrator.set_state(&mut system, u, v)?;
         self.samples = 0;
         Ok(())
+    }
+
+    /// Dowell's λ of the flow the last substep ran at (`aero.lambda` without a schedule; `None`
+    /// without aerodynamic load).
+    pub fn lambda(&self) -> Option<f64> {
+        self.model.flow.map(|f| f.lambda)
+    }
+
+    /// Put the flow at `lambda` (mass ratio `mu`): two scalars of the piston law change, and
+    /// the work space forgets the tangents that held the old ones.
+    fn set_lambda(&mut self, lambda: f64, mu: f64) {
+        set_flow(&mut self.model, lambda, mu);
+        self.work.flow_changed();
     }
 
     /// Scaled Newton residuals of the last generalized-α step (predictor first).
@@ -225,6 +260,25 @@ impl Simulator {
     pub fn newton_statistics(&self) -> (usize, usize) {
         (self.integrator.steps(), self.integrator.newton_iterations())
     }
+}
+
+/// The validated `aero.lambda_schedule` of `model` with its μ (`None` without one, or with the
+/// aerodynamic load off).
+fn flow_schedule(model: &Model) -> Result<Option<(LambdaSchedule, f64)>, FemError> {
+    let aero = &model.config.aero;
+    match (&aero.lambda_schedule, aero.enabled, aero.mu) {
+        (Some(points), true, Some(mu)) => Ok(Some((LambdaSchedule::new(points)?, mu))),
+        _ => Ok(None),
+    }
+}
+
+/// The model's flow and piston law at `lambda`: [`dowell_flow`] is the arithmetic of
+/// [`crate::flow_parameters`], so a schedule that holds `aero.lambda` reproduces the constant
+/// flow bit for bit.
+fn set_flow(model: &mut Model, lambda: f64, mu: f64) {
+    let flow = dowell_flow(&model.config.aero, &model.config.beam, lambda, mu);
+    model.piston = Some(PistonLaw::new(&flow, model.config.aero.theory));
+    model.flow = Some(flow);
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
