@@ -59,7 +59,11 @@ impl LambdaSchedule {
             }
             if i > 0 && t <= points[i - 1][0] {
                 return Err(bad(
-                    format!("point {i} [{t}, {l}] after [{}, {}]", points[i - 1][0], points[i - 1][1]),
+                    format!(
+                        "point {i} [{t}, {l}] after [{}, {}]",
+                        points[i - 1][0],
+                        points[i - 1][1]
+                    ),
                     "times in strictly increasing order",
                 ));
             }
@@ -135,6 +139,9 @@ mod tests {
         let e = LambdaSchedule::new(&[[1.0, 1.0], [0.5, 2.0]])
             .unwrap_err()
             .to_string();
-        assert!(e.contains("strictly increasing") && e.contains("point 1"), "{e}");
+        assert!(
+            e.contains("strictly increasing") && e.contains("point 1"),
+            "{e}"
+        );
     }
 }

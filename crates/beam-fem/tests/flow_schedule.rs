@@ -44,7 +44,11 @@ fn a_flat_schedule_is_the_constant_flow_bit_for_bit() {
         other.aero.lambda_schedule = Some(vec![[0.0, 300.0]]);
         let held = record(&other, 300);
         assert_eq!(bits(&held.0), bits(&constant_300.0), "{theory:?}: y at 300");
-        assert_ne!(bits(&held.0), bits(&constant.0), "{theory:?}: the schedule acts");
+        assert_ne!(
+            bits(&held.0),
+            bits(&constant.0),
+            "{theory:?}: the schedule acts"
+        );
     }
 }
 
@@ -54,7 +58,11 @@ fn frozen_growth_rate(cfg: &ModelConfig, lambdas: &[f64]) -> Vec<f64> {
         .unwrap()
         .trace
         .iter()
-        .map(|p| p.eigenvalues.iter().fold(f64::NEG_INFINITY, |m, e| m.max(e.0)))
+        .map(|p| {
+            p.eigenvalues
+                .iter()
+                .fold(f64::NEG_INFINITY, |m, e| m.max(e.0))
+        })
         .collect()
 }
 

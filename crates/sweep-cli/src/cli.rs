@@ -47,7 +47,7 @@ pub enum Command {
     /// Linear flutter boundary: critical λ, flutter frequency, eigenvalue trace vs λ.
     Flutter(FlutterArgs),
     /// Sampled-data simulation of the nonlinear FEM, open loop or closed with --controller;
-    /// writes simulate.csv (t,y,u,w) to --out.
+    /// writes simulate.csv (t,y,u,w, and lambda with aero.lambda_schedule) to --out.
     Simulate(SimulateArgs),
     /// Random-input experiment on the FEM + ARX order sweep; writes identification.csv (k,u,y) to --out.
     Identify(IdentifyArgs),

@@ -115,6 +115,14 @@ impl Scenario {
     pub fn validate(&self) -> Result<(), ScenarioError> {
         self.model().validate()?;
         self.simulation.validate()?;
+        if self.aero.lambda_schedule.is_some() && !self.aero.enabled {
+            return Err(ScenarioError::Key {
+                path: beam_fem::schedule::KEY.into(),
+                message: "is set with aero.enabled = false: a flow schedule needs the \
+                          aerodynamic load (set aero.enabled = true, or remove the schedule)"
+                    .into(),
+            });
+        }
         self.identification.validate()?;
         self.synthesis.validate(self.sampling.dt)?;
         let id = &self.identification;

@@ -129,18 +129,29 @@ impl fmt::Display for FlutterBoundary<'_> {
     }
 }
 
-/// A sampled-data time series: `y_k = w(x*, k T_s)`, the held control `u_k` and disturbance `w_k`.
+/// A sampled-data time series: `y_k = w(x*, k T_s)`, the held control `u_k` and disturbance `w_k`,
+/// and with `aero.lambda_schedule` the flow `λ(k T_s)` (empty otherwise).
 #[derive(Debug, Clone, Serialize)]
 pub struct TimeSeries {
     pub t: Vec<f64>,
     pub y: Vec<f64>,
     pub u: Vec<f64>,
     pub w: Vec<f64>,
+    pub lambda: Vec<f64>,
 }
 
 impl TimeSeries {
+    /// Columns `t, y, u, w`, and `lambda` when the flow is scheduled.
     pub fn to_csv(&self) -> String {
-        crate::output::csv_columns(&["t", "y", "u", "w"], &[&self.t, &self.y, &self.u, &self.w])
+        let (mut names, mut columns) = (
+            vec!["t", "y", "u", "w"],
+            vec![&self.t[..], &self.y, &self.u, &self.w],
+        );
+        if !self.lambda.is_empty() {
+            names.push("lambda");
+            columns.push(&self.lambda);
+        }
+        crate::output::csv_columns(&names, &columns)
     }
 }
 
@@ -151,6 +162,9 @@ pub struct SimulationReport {
     pub dt: f64,
     /// Whether a controller closed the loop.
     pub closed_loop: bool,
+    /// `aero.lambda_schedule` when the flow varied over the record.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lambda_schedule: Option<Vec<[f64; 2]>>,
     /// Statistics of y over the last quarter of the record (steady state).
     pub steady_state: AmplitudeStats,
     #[serde(skip)]
@@ -173,6 +187,16 @@ impl fmt::Display for SimulationReport {
             self.dt,
             s.window
         )?;
+        if let Some(points) = &self.lambda_schedule {
+            let t_end = self.samples as f64 * self.dt;
+            let schedule = beam_fem::LambdaSchedule::new(points).map_err(|_| fmt::Error)?;
+            writeln!(
+                f,
+                "  flow: aero.lambda_schedule, lambda = {} at t = 0 to {} at t = {t_end} s",
+                schedule.at(0.0),
+                schedule.at(t_end)
+            )?;
+        }
         if let Some(a) = s.sine_fit_amplitude {
             writeln!(
                 f,
@@ -227,20 +251,26 @@ fn simulate_steps(
         sim.set_initial_velocity_impulse(scenario.simulation.initial_impulse)?;
     }
     let n = scenario.simulation.samples;
+    let schedule = flow_schedule(scenario)?;
     let mut series = TimeSeries {
         t: Vec::with_capacity(n),
         y: Vec::with_capacity(n),
         u: Vec::with_capacity(n),
         w: Vec::with_capacity(n),
+        lambda: Vec::with_capacity(if schedule.is_some() { n } else { 0 }),
     };
     let mut y = sim.measure();
     for k in 0..n {
         let w = disturbance_sample(scenario, k);
         let u = running.as_mut().map_or(0.0, |c| c.step(y));
-        series.t.push(k as f64 * dt);
+        let t = k as f64 * dt;
+        series.t.push(t);
         series.y.push(y);
         series.u.push(u);
         series.w.push(w);
+        if let Some(s) = &schedule {
+            series.lambda.push(s.at(t));
+        }
         y = sim.step(u, w)?;
     }
     let steady_state = amplitude_stats(
@@ -252,9 +282,20 @@ fn simulate_steps(
         samples: n,
         dt,
         closed_loop: controller.is_some(),
+        lambda_schedule: scenario.aero.lambda_schedule.clone(),
         steady_state,
         series,
     })
+}
+
+/// The scenario's `aero.lambda_schedule`, validated (`None` without one).
+pub fn flow_schedule(scenario: &Scenario) -> Result<Option<beam_fem::LambdaSchedule>, FemError> {
+    scenario
+        .aero
+        .lambda_schedule
+        .as_deref()
+        .map(beam_fem::LambdaSchedule::new)
+        .transpose()
 }
 
 /// Errors of a (closed-loop) simulation.

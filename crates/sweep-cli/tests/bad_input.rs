@@ -465,3 +465,56 @@ fn newton_failures_name_the_step_keys() {
         );
     }
 }
+
+/// Issue 26: a flow schedule out of range or unsorted, or where no flow is, is refused before
+/// the simulation, naming `aero.lambda_schedule`, the offending point and what is allowed.
+#[test]
+fn bad_flow_schedules_name_the_key() {
+    let simulate = |value: &str, extra: &[&str], needles: &[&str]| {
+        let set = format!("aero.lambda_schedule={value}");
+        let mut args = vec!["simulate", "--case", "flutter", "--set", &set];
+        args.extend(extra);
+        refused(&args, needles);
+    };
+    simulate(
+        "[[0, 100], [2, 300], [1, 400]]",
+        &[],
+        &[
+            "aero.lambda_schedule",
+            "point 2 [1, 400]",
+            "strictly increasing",
+        ],
+    );
+    simulate(
+        "[[0, 0], [2, -50]]",
+        &[],
+        &["aero.lambda_schedule", "point 1 [2, -50]", ">= 0"],
+    );
+    simulate(
+        "[[-1, 100]]",
+        &[],
+        &["aero.lambda_schedule", "point 0", ">= 0 s"],
+    );
+    simulate("[]", &[], &["aero.lambda_schedule", "at least one point"]);
+    simulate(
+        "[[0, 100]]",
+        &["--set", "aero.enabled=false"],
+        &["aero.lambda_schedule", "aero.enabled = false"],
+    );
+    simulate(
+        "[[0, 100]]",
+        &[
+            "--set",
+            "aero.lambda=none",
+            "--set",
+            "aero.mu=none",
+            "--set",
+            "aero.p_inf=2",
+            "--set",
+            "aero.a_inf=100",
+        ],
+        &["aero.lambda_schedule", "nondimensional reading"],
+    );
+    // Not a list of [t, lambda] pairs: the deserializer names the key.
+    simulate("[[0, 100, 5]]", &[], &["aero.lambda_schedule"]);
+}
