@@ -69,7 +69,19 @@ impl Model {
         let b = Mat::from_fn(ns, sys.ninputs(), |i, j| t[i] * sys.b[(i, j)]);
         let c = Mat::from_fn(sys.noutputs(), ns, |i, j| sys.c[(i, j)] / t[j]);
         let balanced = StateSpace::new(a, b, c, sys.d.clone(), SampleTime::Continuous)?;
-        let d = lti::c2d(&balanced, self.config.sampling.dt, lti::Discretization::Zoh)?;
+        let dt = self.config.sampling.dt;
+        // The model is valid (checked at construction), so a failing exponential can only
+        // come from the step: ‖A‖·dt overflowing the scaling and squaring (e.g. dt = 1e308).
+        let d = lti::c2d(&balanced, dt, lti::Discretization::Zoh).map_err(|e| {
+            FemError::InvalidParameter {
+                name: "sampling.dt".into(),
+                value: format!("{dt:e} s"),
+                allowed: format!(
+                    "a step whose zero-order hold exp(A·dt) of the linearized model is finite \
+                     (the paper's 1e-3 s): {e}"
+                ),
+            }
+        })?;
         let ad = Mat::from_fn(ns, ns, |i, j| d.a[(i, j)] * t[j] / t[i]);
         let bd = Mat::from_fn(ns, sys.ninputs(), |i, j| d.b[(i, j)] / t[i]);
         Ok(StateSpace::new(

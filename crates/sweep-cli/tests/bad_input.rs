@@ -465,3 +465,28 @@ fn newton_failures_name_the_step_keys() {
         );
     }
 }
+
+/// Issue 29 (fuzzing, seed 20268187): a step so large that the zero-order hold of the
+/// linearized model overflows names `sampling.dt` in one line, wherever the ZOH model is built
+/// (`limits`, and the linearized design model of `design`).
+#[test]
+fn zoh_overflow_names_the_step() {
+    for args in [
+        &["limits", "--case", "flutter", "--set", "sampling.dt=1e308"][..],
+        &[
+            "design",
+            "--case",
+            "flutter",
+            "--set",
+            "identification.method=linearized",
+            "--set",
+            "sampling.dt=1e308",
+        ][..],
+    ] {
+        let (o, _) = aeroctl(args);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {e}");
+        assert_eq!(e.lines().count(), 1, "{e}");
+        assert!(e.contains("sampling.dt = 1e308 s"), "{args:?}: {e}");
+    }
+}
