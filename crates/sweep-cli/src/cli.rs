@@ -68,6 +68,11 @@ pub enum Command {
     /// unstable poles, non-minimum-phase zeros, lower bounds on ‖S‖∞ and ‖T‖∞, the best
     /// placements; writes limits.csv, limits.svg and limits.json to --out.
     Limits(LimitsArgs),
+    /// Gain schedule over aero.lambda: controllers designed on the reduced linearized FEM where
+    /// the running one fails, switched piecewise constant in lambda, each grid point checked on
+    /// the full linearized FEM (stable, ||S||inf <= 2 max(1, bound)); writes schedule.json and
+    /// schedule_check.csv to --out (`simulate` and `flutter --controller` accept schedule.json).
+    Schedule(ScheduleArgs),
     /// Sweep any scenario keys over a grid, in parallel and resumable; one JSON line per case
     /// appended to --out (default results/sweep.jsonl) in case order.
     Sweep(SweepArgs),
@@ -76,6 +81,19 @@ pub enum Command {
     Reproduce(ReproduceArgs),
     /// Print the fully resolved scenario (every key) as TOML.
     ShowScenario(ShowScenarioArgs),
+}
+
+// `aeroctl schedule`
+#[derive(Args)]
+pub struct ScheduleArgs {
+    #[command(flatten)]
+    pub common: Common,
+    /// Largest λ the schedule covers (the check grid is 0, step, …, lambda-max).
+    #[arg(long, default_value_t = 750.0, allow_negative_numbers = true)]
+    pub lambda_max: f64,
+    /// Step of the frozen-λ check grid, in (0, 5].
+    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
+    pub step: f64,
 }
 
 // `aeroctl limits`
@@ -118,7 +136,9 @@ pub struct FlutterArgs {
     pub points: usize,
     /// Closed-loop flutter analysis with this controller (JSON of `aeroctl design`): the
     /// sampled-data loop over λ (the grid then reaches at least twice the scenario's λ),
-    /// closed-loop critical λ and robust flutter speed (disk margins 6 dB / 45°).
+    /// closed-loop critical λ and robust flutter speed (disk margins 6 dB / 45°). With a
+    /// schedule (`aeroctl schedule`): its frozen-λ check on the grid of --lambda-max and
+    /// --points (step at most 5).
     #[arg(long, value_name = "FILE")]
     pub controller: Option<PathBuf>,
 }
@@ -128,7 +148,8 @@ pub struct FlutterArgs {
 pub struct SimulateArgs {
     #[command(flatten)]
     pub common: Common,
-    /// Controller JSON (A, B, C, D, dt) as written by `aeroctl design`.
+    /// Controller JSON (A, B, C, D, dt) as written by `aeroctl design`, or a gain schedule
+    /// of `aeroctl schedule` (the controller of λ(t) runs).
     #[arg(long)]
     pub controller: Option<PathBuf>,
 }

@@ -12,6 +12,7 @@ pub mod design;
 pub mod error;
 pub mod experiment;
 pub mod full_model;
+pub mod gain_schedule;
 pub mod identification;
 pub mod linearized;
 pub mod objective;

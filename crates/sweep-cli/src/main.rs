@@ -20,6 +20,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::H2syn(args) => commands::h2syn::run(args),
         Command::Hinfstruct(args) => commands::hinfstruct::run(args),
         Command::Limits(args) => commands::limits::run(args),
+        Command::Schedule(args) => commands::schedule::run(args),
         Command::Sweep(args) => commands::sweep::run(args),
         Command::Reproduce(args) => commands::reproduce::run(args),
         Command::ShowScenario(args) => commands::show_scenario::run(args),

@@ -3,6 +3,7 @@
 
 use crate::amplitude::{amplitude_stats, AmplitudeStats};
 use crate::controller::RunningController;
+use crate::gain_schedule::{Schedule, ScheduledController};
 use crate::resources::{self, Limits};
 use crate::Scenario;
 use beam_fem::{FemError, Model, Simulator};
@@ -225,7 +226,47 @@ pub fn simulate(
     scenario: &Scenario,
     controller: Option<&lti::StateSpace>,
 ) -> Result<SimulationReport, SimulationError> {
-    simulate_steps(scenario, controller).map_err(|e| match e {
+    simulate_with(
+        scenario,
+        controller.map_or(Feedback::Open, Feedback::Controller),
+    )
+}
+
+/// What closes the loop of a simulation.
+#[derive(Clone, Copy)]
+pub enum Feedback<'a> {
+    /// `u_k = 0`.
+    Open,
+    /// One controller.
+    Controller(&'a lti::StateSpace),
+    /// A gain schedule: the controller of the flow's λ at each sample (`λ(k T_s)` of
+    /// `aero.lambda_schedule`, else `aero.lambda`).
+    Schedule(&'a Schedule),
+}
+
+/// [`Feedback`] running in the loop.
+enum Running<'a> {
+    Open,
+    Controller(RunningController),
+    Schedule(ScheduledController<'a>),
+}
+
+impl Running<'_> {
+    fn step(&mut self, y: f64, lambda: f64) -> f64 {
+        match self {
+            Running::Open => 0.0,
+            Running::Controller(c) => c.step(y),
+            Running::Schedule(s) => s.step(y, lambda),
+        }
+    }
+}
+
+/// [`simulate`] with any [`Feedback`].
+pub fn simulate_with(
+    scenario: &Scenario,
+    feedback: Feedback<'_>,
+) -> Result<SimulationReport, SimulationError> {
+    simulate_steps(scenario, feedback).map_err(|e| match e {
         SimulationError::Fem(f @ FemError::NewtonDiverged { .. }) => SimulationError::Diverged {
             message: f.to_string(),
             dt: scenario.sampling.dt,
@@ -237,21 +278,33 @@ pub fn simulate(
 
 fn simulate_steps(
     scenario: &Scenario,
-    controller: Option<&lti::StateSpace>,
+    feedback: Feedback<'_>,
 ) -> Result<SimulationReport, SimulationError> {
-    resources::simulate(scenario, controller.map_or(0, |k| k.nstates()))
-        .check(&Limits::machine())?;
+    let states = match feedback {
+        Feedback::Open => 0,
+        Feedback::Controller(k) => k.nstates(),
+        Feedback::Schedule(s) => s.max_states(),
+    };
+    resources::simulate(scenario, states).check(&Limits::machine())?;
     let cfg = scenario.model();
     let dt = cfg.sampling.dt;
-    let mut running = controller
-        .map(|k| RunningController::new(k.clone(), dt))
-        .transpose()?;
+    let schedule = flow_schedule(scenario)?;
+    let lambda_at = |t: f64| match &schedule {
+        Some(s) => s.at(t),
+        None => scenario.aero.lambda.unwrap_or(0.0),
+    };
+    let mut running = match feedback {
+        Feedback::Open => Running::Open,
+        Feedback::Controller(k) => Running::Controller(RunningController::new(k.clone(), dt)?),
+        Feedback::Schedule(s) => {
+            Running::Schedule(ScheduledController::new(s, lambda_at(0.0), dt)?)
+        }
+    };
     let mut sim = Simulator::new(&cfg)?;
     if scenario.simulation.initial_impulse != 0.0 {
         sim.set_initial_velocity_impulse(scenario.simulation.initial_impulse)?;
     }
     let n = scenario.simulation.samples;
-    let schedule = flow_schedule(scenario)?;
     let mut series = TimeSeries {
         t: Vec::with_capacity(n),
         y: Vec::with_capacity(n),
@@ -262,8 +315,8 @@ fn simulate_steps(
     let mut y = sim.measure();
     for k in 0..n {
         let w = disturbance_sample(scenario, k);
-        let u = running.as_mut().map_or(0.0, |c| c.step(y));
         let t = k as f64 * dt;
+        let u = running.step(y, lambda_at(t));
         series.t.push(t);
         series.y.push(y);
         series.u.push(u);
@@ -281,7 +334,7 @@ fn simulate_steps(
     Ok(SimulationReport {
         samples: n,
         dt,
-        closed_loop: controller.is_some(),
+        closed_loop: !matches!(feedback, Feedback::Open),
         lambda_schedule: scenario.aero.lambda_schedule.clone(),
         steady_state,
         series,

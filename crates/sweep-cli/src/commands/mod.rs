@@ -12,6 +12,7 @@ pub mod identify;
 pub mod limits;
 pub mod modes;
 pub mod reproduce;
+pub mod schedule;
 pub mod show_scenario;
 pub mod simulate;
 pub mod sweep;
