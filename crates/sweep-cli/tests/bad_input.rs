@@ -543,3 +543,51 @@ fn zoh_overflow_names_the_step() {
         assert!(e.contains("sampling.dt = 1e308 s"), "{args:?}: {e}");
     }
 }
+
+/// Issue 26: a schedule file that is not one (unsorted, not from 0) and a closed-loop check
+/// grid too coarse for a schedule are refused naming what is wrong.
+#[test]
+fn bad_gain_schedules_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let k = r#"{"A": [[0.5]], "B": [[1.0]], "C": [[0.1]], "D": [[0.0]], "dt": 0.001}"#;
+    let file = |entries: &str| {
+        format!(
+            r#"{{"kind": "lambda-schedule", "variable": "aero.lambda", "rule": "piecewise-constant", "dt": 0.001, "entries": [{entries}]}}"#
+        )
+    };
+    let write = |name: &str, text: String| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let unsorted = write(
+        "unsorted.json",
+        file(&format!(
+            r#"{{"from": 0, "designed_at": 0, "controller": {k}}}, {{"from": 300, "designed_at": 300, "controller": {k}}}, {{"from": 200, "designed_at": 200, "controller": {k}}}"#
+        )),
+    );
+    refused(
+        &["simulate", "--case", "flutter", "--controller", &unsorted],
+        &["entries[2].from = 200", "greater than the previous"],
+    );
+    let late = write(
+        "late.json",
+        file(&format!(r#"{{"from": 100, "designed_at": 100, "controller": {k}}}"#)),
+    );
+    refused(
+        &["simulate", "--case", "flutter", "--controller", &late],
+        &["entries[0].from", "0 (the schedule covers"],
+    );
+    let ok = write(
+        "one.json",
+        file(&format!(r#"{{"from": 0, "designed_at": 0, "controller": {k}}}"#)),
+    );
+    refused(
+        &["flutter", "--case", "flutter", "--controller", &ok, "--lambda-max", "750"],
+        &["--points = 81", "<= 5", "--points >= 151"],
+    );
+    refused(
+        &["schedule", "--case", "flutter", "--step", "10"],
+        &["--step = 10", "step <= 5"],
+    );
+}
