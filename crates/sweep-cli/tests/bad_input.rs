@@ -572,7 +572,9 @@ fn bad_gain_schedules_are_refused() {
     );
     let late = write(
         "late.json",
-        file(&format!(r#"{{"from": 100, "designed_at": 100, "controller": {k}}}"#)),
+        file(&format!(
+            r#"{{"from": 100, "designed_at": 100, "controller": {k}}}"#
+        )),
     );
     refused(
         &["simulate", "--case", "flutter", "--controller", &late],
@@ -580,10 +582,20 @@ fn bad_gain_schedules_are_refused() {
     );
     let ok = write(
         "one.json",
-        file(&format!(r#"{{"from": 0, "designed_at": 0, "controller": {k}}}"#)),
+        file(&format!(
+            r#"{{"from": 0, "designed_at": 0, "controller": {k}}}"#
+        )),
     );
     refused(
-        &["flutter", "--case", "flutter", "--controller", &ok, "--lambda-max", "750"],
+        &[
+            "flutter",
+            "--case",
+            "flutter",
+            "--controller",
+            &ok,
+            "--lambda-max",
+            "750",
+        ],
         &["--points = 81", "<= 5", "--points >= 151"],
     );
     refused(

@@ -25,8 +25,11 @@ fn scenario(extra: &[&str]) -> Scenario {
 
 /// Spectral radius of the loop `u = K y` on the ZOH plant `g` (D = 0: a displacement under a
 /// held force has relative degree one), assembled by hand,
-/// `[[A + B D_k C, B C_k], [B_k C, A_k]]`, and its eigenvalues by faer: independent of
-/// hinf's LFT (`GeneralizedPlant::close_loop`) that the schedule's check uses.
+/// `[[A + B D_k C, B C_k], [B_k C, A_k]]`, balanced (`lti::balance_matrix`), and its
+/// eigenvalues by faer: independent of hinf's LFT (`GeneralizedPlant::close_loop`) that the
+/// schedule's check uses. (Unbalanced, faer's QR gives a spectral radius of 18.25 for the
+/// λ = 0 loop, whose poles all lie inside the unit circle: the penalty clamp's rows are
+/// decades off the beam's.)
 fn closed_loop_radius(g: &StateSpace, k: &StateSpace) -> f64 {
     assert_eq!(g.d[(0, 0)], 0.0);
     let (n, m) = (g.nstates(), k.nstates());
@@ -36,7 +39,8 @@ fn closed_loop_radius(g: &StateSpace, k: &StateSpace) -> f64 {
         (false, true) => k.b[(i - n, 0)] * g.c[(0, j)],
         (false, false) => k.a[(i - n, j - n)],
     });
-    lti::decompositions::eigenvalues(a.as_ref())
+    let (balanced, _) = lti::balance_matrix(a.as_ref());
+    lti::decompositions::eigenvalues(balanced.as_ref())
         .unwrap()
         .iter()
         .map(|z| z.norm())
@@ -52,7 +56,11 @@ fn sampled_sensitivity_peak(g: &StateSpace, k: &StateSpace) -> f64 {
     let kr = lti::freqresp(k, &omegas).unwrap();
     gr.iter()
         .zip(&kr)
-        .map(|(gg, kk)| (lti::Complex64::new(1.0, 0.0) - gg[(0, 0)] * kk[(0, 0)]).inv().norm())
+        .map(|(gg, kk)| {
+            (lti::Complex64::new(1.0, 0.0) - gg[(0, 0)] * kk[(0, 0)])
+                .inv()
+                .norm()
+        })
         .fold(0.0, f64::max)
 }
 
@@ -71,7 +79,10 @@ fn judge(s: &Scenario) -> Schedule {
         let r = closed_loop_radius(&g, k);
         // The same eigenvalues by two assemblies of the loop: round-off of an 84 + 26 state
         // eigenproblem, 1e-9.
-        assert!((r - p.closed_loop_radius).abs() < 1e-9, "λ = {lambda}: {r} vs {p:?}");
+        assert!(
+            (r - p.closed_loop_radius).abs() < 1e-9,
+            "λ = {lambda}: {r} vs {p:?}"
+        );
         assert!(r < 1.0, "λ = {lambda}: unstable, radius {r}");
         assert!(p.sensitivity_bound >= 1.0);
         assert!(
@@ -86,7 +97,10 @@ fn judge(s: &Scenario) -> Schedule {
                 "λ = {lambda}: sampled {sampled} above ‖S‖∞ {}",
                 p.sensitivity_peak
             );
-            assert!(sampled >= 0.9 * p.sensitivity_peak, "λ = {lambda}: {sampled} {p:?}");
+            assert!(
+                sampled >= 0.9 * p.sensitivity_peak,
+                "λ = {lambda}: {sampled} {p:?}"
+            );
         }
         worst_radius = worst_radius.max(r);
         worst_ratio = worst_ratio.max(p.ratio);
@@ -137,7 +151,10 @@ fn tip_tip_schedule_holds_over_the_envelope_and_the_ramp() {
          impulse response of the stable beam), {after:.2e} after; open loop {open_end:.3}"
     );
     assert!(after < 0.01, "{after}");
-    assert!(open_end > 0.5, "the open-loop ramp must flutter: {open_end}");
+    assert!(
+        open_end > 0.5,
+        "the open-loop ramp must flutter: {open_end}"
+    );
     // A start 100 times smaller (1e-7 N·s): the whole record below 1 % of the limit cycle.
     let small = ramp
         .edited(|x| x.simulation.initial_impulse = 1e-7)
