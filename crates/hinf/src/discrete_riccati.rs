@@ -64,162 +64,9 @@ fn not_admissible(gamma: f64, reason: impl Into<String>) -> HinfError {
     }
 }
 
-/// The stabilizing DARE solution through `lti::dare_with` (structure-preserving doubling or
-/// ordered QZ of the extended pencil, then Newton refinement), with its failure named for
+/// The stabilizing DARE solution by `lti::dare_continued` (the γ iteration's policy:
+/// warm-started Newton, unrefined doubling, shifted doubling, QZ), its failure named for
 /// the diagnostics.
-struct Riccati {
-    x: Mat<f64>,
-    spectral_radius: f64,
-    residual: f64,
-}
-
-impl From<lti::RiccatiSolution> for Riccati {
-    fn from(s: lti::RiccatiSolution) -> Self {
-        Self {
-            spectral_radius: s
-                .closed_loop_poles
-                .iter()
-                .map(|l| l.norm())
-                .fold(0.0, f64::max),
-            x: s.x,
-            residual: s.residual,
-        }
-    }
-}
-
-/// Residual up to which the doubling solution is taken without trying QZ: well inside
-/// `lti`'s default acceptance √ε, so that QZ gets the chance to do better on the
-/// ill-conditioned equations near γ_opt.
-const DOUBLING_ACCEPT: f64 = 1e-10;
-
-/// Newton (Hewer) iteration for the DARE from a nearby stabilizing solution `X₀` (the same
-/// equation at a neighbouring γ of the search): with `K = (R + BᵀXB)⁻¹(BᵀXA + Lᵀ)`,
-/// `A_K = A − BK`, solve the Stein equation `A_Kᵀ E A_K − E + Res(X) = 0` and set
-/// `X ← X + E`. The Stein equation is solved by Smith's squared series
-/// `E = Σ_j (A_Kᵀ)^{2^j…}` (`E ← E + MᵀEM`, `M ← M²`), which converges exactly when
-/// `ρ(A_K) < 1`, so a converged result is the (unique) stabilizing solution once its
-/// residual is at `DOUBLING_ACCEPT` and its closed loop is checked Schur stable.
-/// `None` when any of this fails; the caller then solves from scratch.
-fn newton_from(
-    A: &Mat<f64>,
-    B: &Mat<f64>,
-    Q: &Mat<f64>,
-    R: &Mat<f64>,
-    L: &Mat<f64>,
-    X0: &Mat<f64>,
-) -> Option<Riccati> {
-    let mut X = X0.clone();
-    for _ in 0..8 {
-        let XB = &X * B;
-        let Rx = sym(&(R + tr(B.as_ref()) * &XB));
-        let H = tr(XB.as_ref()) * A + tr(L.as_ref()); // BᵀXA + Lᵀ
-        let K = solve(&Rx, &H)?;
-        let AtXA = tr(A.as_ref()) * &X * A;
-        let cross = tr(H.as_ref()) * &K;
-        let res = sym(&(&AtXA - &X - &cross + Q));
-        // plain sums of squares: faer's overflow-safe `norm_l2` (scaled sums) cost 18 % of
-        // this function; entries beyond 1e154 only make `rel` non-finite, i.e. no acceptance
-        let scale = frobenius(&AtXA) + frobenius(&X) + frobenius(&cross) + frobenius(Q);
-        let rel = frobenius(&res) / scale.max(f64::MIN_POSITIVE);
-        let AK = A - B * &K;
-        if rel <= 1e-13 {
-            let rho = crate::linalg::spectral_radius(&AK)?;
-            return (rho < 1.0 && rel <= DOUBLING_ACCEPT).then_some(Riccati {
-                x: X,
-                spectral_radius: rho,
-                residual: rel,
-            });
-        }
-        X = sym(&(&X + &stein(AK, res)?));
-    }
-    None
-}
-
-/// `Σ m_ij²`, without overflow protection: entries beyond 1e154 give ∞, which every
-/// caller treats as a failure.
-fn squared_frobenius(m: &Mat<f64>) -> f64 {
-    (0..m.ncols())
-        .map(|j| m.col_as_slice(j).iter().map(|x| x * x).sum::<f64>())
-        .sum()
-}
-
-/// Frobenius norm from [`squared_frobenius`].
-fn frobenius(m: &Mat<f64>) -> f64 {
-    squared_frobenius(m).sqrt()
-}
-
-/// Solution `E = Σ_j (Mᵀ)^j F M^j` of the Stein equation `MᵀEM − E + F = 0` by Smith's
-/// squared series (`E ← E + M_kᵀ E M_k`, `M_{k+1} = M_k²`, so step `k` adds the terms
-/// `2^k … 2^{k+1} − 1`): converges exactly when `ρ(M) < 1`, to a relative change of 1e-16.
-/// `None` when it does not within 60 squarings or overflows.
-fn stein(mut M: Mat<f64>, F: Mat<f64>) -> Option<Mat<f64>> {
-    let mut E = F;
-    for _ in 0..60 {
-        let dE = tr(M.as_ref()) * &E * &M;
-        let (d, e) = (squared_frobenius(&dE), squared_frobenius(&E));
-        E += &dE;
-        if !(d.is_finite() && e.is_finite()) {
-            return None;
-        }
-        if d <= 1e-32 * e {
-            return Some(E);
-        }
-        M = &M * &M;
-    }
-    None
-}
-
-/// Doubling on the equation for `Δ = X − Z`, `Z = cI`, then Newton on the original one.
-///
-/// Doubling breaks down (`I + G_k H_k` singular) when the anti-stable deflating subspace
-/// `[U; V]` of the symplectic pencil has a singular `V`: e.g. the filtering equation of a
-/// plant whose disturbance enters through the one-sample shift, where `Q − S R⁻¹ Sᵀ = 0` and
-/// `A − B R⁻¹ Sᵀ` is unstable (the 17-state benchmark). The shift `X = Z + Δ` maps that
-/// subspace to `[U; V − ZU]`, invertible for a generic `Z`, and leaves the closed loop
-/// `(I + G X)⁻¹Â` unchanged. `Δ` solves the DARE with (the Riccati operator's expansion at
-/// `Z`, as in Newton's method)
-/// $$ R_Z = R + B^\top Z B,\quad A_Z = A - B R_Z^{-1}(B^\top Z A + L^\top),\quad
-///    Q_Z = \mathcal R(Z) = A^\top Z A - Z - (A^\top Z B + L) R_Z^{-1} (\cdot)^\top + Q,\quad S_Z = 0. $$
-/// `c = 10⁻²‖Q‖_max`: at the scale of the solution (which is at least `Q` where `Q ⪰ 0`)
-/// but small, as `X = Z + Δ` cancels digits in proportion to `c/‖X‖`; the Newton steps
-/// ([`newton_from`]) restore them and check that the result is the stabilizing solution.
-/// `None` when any step fails (the caller then tries QZ).
-fn shifted_doubling(
-    A: &Mat<f64>,
-    B: &Mat<f64>,
-    Q: &Mat<f64>,
-    R: &Mat<f64>,
-    L: &Mat<f64>,
-) -> Option<Riccati> {
-    let c = 1e-2 * Q.norm_max();
-    if !(c.is_finite() && c > 0.0) {
-        return None;
-    }
-    let n = A.nrows();
-    let Bt = tr(B.as_ref());
-    let RZ = sym(&(R + scale(&(&Bt * B), c)));
-    let H = scale(&(&Bt * A), c) + tr(L.as_ref()); // BᵀZA + Lᵀ
-    let K = solve(&RZ, &H)?;
-    let AZ = A - B * &K;
-    let QZ = sym(&(scale(&(tr(A.as_ref()) * A), c) - scale(&eye(n), c) - tr(H.as_ref()) * &K + Q));
-    let d = lti::dare_with(
-        AZ.as_ref(),
-        B.as_ref(),
-        QZ.as_ref(),
-        RZ.as_ref(),
-        None,
-        &lti::RiccatiOptions {
-            method: lti::RiccatiMethod::Doubling,
-            accept_residual: f64::INFINITY,
-            newton_steps: 0,
-            ..lti::RiccatiOptions::default()
-        },
-    )
-    .ok()?;
-    let X = sym(&(&d.x + scale(&eye(n), c)));
-    newton_from(A, B, Q, R, L, &X)
-}
-
 #[allow(clippy::too_many_arguments)]
 fn solve_dare(
     which: &str,
@@ -230,84 +77,18 @@ fn solve_dare(
     R: &Mat<f64>,
     L: &Mat<f64>,
     warm: Option<&Mat<f64>>,
-) -> Result<Riccati, HinfError> {
-    // Structure-preserving doubling first: unrefined, on these small dense problems it is
-    // ~3× faster than the QZ route (0.53 vs 1.8 ms at 17 states, lti's BENCHMARKS.md) and
-    // every result is checked
-    // (stabilizing, backward error, and the closed loop is verified by the caller). Its
-    // residual is only reported here (accept_residual = ∞): near γ_opt the Z-equation has
-    // ‖Z‖ ~ 1/(γ − γ_opt) and its residual cannot be evaluated to √ε although the
-    // controller still verifies. QZ with lti's default acceptance is the fallback when
-    // doubling breaks down or its residual exceeds DOUBLING_ACCEPT; if QZ refuses too, a
-    // stabilizing doubling solution is used whatever its residual.
-    let (Q, R) = (sym(Q), sym(R));
-    if let Some(s) = warm.and_then(|X0| newton_from(A, B, &Q, &R, L, X0)) {
-        return Ok(s);
-    }
-    let dare = |options: &lti::RiccatiOptions| {
-        lti::dare_with(
-            A.as_ref(),
-            B.as_ref(),
-            Q.as_ref(),
-            R.as_ref(),
-            Some(L.as_ref()),
-            options,
-        )
-    };
-    // No Newton refinement of the doubling result: each step is a Bartels–Stewart Stein
-    // equation (complex Schur by QZ in lti), which made the γ search 1.7× slower
-    // (249 ms vs 143 ms, BENCHMARKS.md); the doubling limit is accepted only when its own
-    // residual is ≤ DOUBLING_ACCEPT, otherwise QZ (fully refined) is tried first.
-    let doubling = dare(&lti::RiccatiOptions {
-        method: lti::RiccatiMethod::Doubling,
-        accept_residual: f64::INFINITY,
-        newton_steps: 0,
-        ..lti::RiccatiOptions::default()
-    });
-    match doubling {
-        Ok(s) if s.residual <= DOUBLING_ACCEPT => Ok(s.into()),
-        // Doubling converges quadratically, like ρ^(2^k) with ρ the closed-loop spectral
-        // radius, whenever the symplectic pencil has no eigenvalue on the unit circle; not
-        // converging within lti's step limit means an eigenvalue within ~1e-14 of the circle
-        // (γ below the level where this equation has a stabilizing solution, or at it to
-        // working precision). QZ would only confirm this (it did on every rejected γ of the
-        // 17-state benchmark, at 2 ms each), so the γ is rejected at once. Breakdowns
-        // (`I + G_k H_k` singular) say nothing about the solution and go to QZ.
-        Err(lti::LtiError::NoConvergence { detail, .. }) => Err(not_admissible(
-            gamma,
-            format!("{which}-Riccati equation: no stabilizing solution (doubling: {detail})"),
-        )),
-        doubling => {
-            // A stabilizing doubling limit whose residual is above DOUBLING_ACCEPT: Newton
-            // from it (Smith-solved Stein equations, no Schur form) before QZ. Newton
-            // converges quadratically from there and checks that the refined solution is
-            // the stabilizing one; QZ of the (2n + m) pencil is ~3× a doubling solve and was
-            // the largest single cost of the Riccati steps on the random suite (session 7).
-            if let Ok(s) = &doubling {
-                if s.closed_loop_poles.iter().all(|l| l.norm() < 1.0) {
-                    if let Some(r) = newton_from(A, B, &Q, &R, L, &s.x) {
-                        return Ok(r);
-                    }
-                }
+) -> Result<lti::DareStep, HinfError> {
+    let (a, b, q, r, l) = (A.as_ref(), B.as_ref(), Q.as_ref(), R.as_ref(), L.as_ref());
+    lti::dare_continued(a, b, q, r, l, warm.map(|w| w.as_ref())).map_err(|e| {
+        let reason = match e {
+            lti::LtiError::NoConvergence { detail, .. } => {
+                format!("no stabilizing solution (doubling: {detail})")
             }
-            // a breakdown: the shifted equation first (see `shifted_doubling`), then QZ
-            if doubling.is_err() {
-                if let Some(s) = shifted_doubling(A, B, &Q, &R, L) {
-                    return Ok(s);
-                }
-            }
-            match dare(&lti::RiccatiOptions::default()) {
-                Ok(s) => Ok(s.into()),
-                Err(qz) => match doubling {
-                    Ok(s) => Ok(s.into()),
-                    Err(d) => Err(not_admissible(
-                        gamma,
-                        format!("{which}-Riccati equation: {qz}; doubling solver: {d}"),
-                    )),
-                },
-            }
-        }
-    }
+            lti::LtiError::NoStabilizingSolution { reason, .. } => reason,
+            e => e.to_string(),
+        };
+        not_admissible(gamma, format!("{which}-Riccati equation: {reason}"))
+    })
 }
 
 /// Bounded-real certificate: for a Schur-stable `(A, B, C, D)`, `‖G‖∞ < γ` iff the DARE
@@ -384,7 +165,7 @@ fn psd_ok(which: &str, M: &Mat<f64>, gamma: f64) -> Result<(), HinfError> {
 
 /// The X-equation and its full-information conditions.
 pub(crate) struct XEquation {
-    x: Riccati,
+    x: lti::DareStep,
     r3: Mat<f64>,
     neg_nabla: Mat<f64>,
 }
@@ -568,7 +349,7 @@ fn gamma_derivative(p: &GeneralizedPlant, gamma: f64, X: &Mat<f64>) -> Option<Ma
     let AK = &b.a - &B * &K;
     let K1 = K.as_ref().submatrix(0, 0, m1, K.ncols());
     let F = scale(&(K1.transpose() * K1), -2.0 * gamma);
-    stein(AK, F).map(|e| sym(&e))
+    lti::stein_smith(AK.as_ref(), F.as_ref()).map(|e| sym(&e))
 }
 
 /// `dρ(XY)/dγ` at the pair's γ. With `X = RᵀR` (`R = diag(√s)Vᵀ` from `X = V diag(s) Vᵀ`),
@@ -757,30 +538,6 @@ fn controller_from(
 mod tests {
     use super::*;
 
-    // Reference (analytic, as lti's `indefinite_r_scalar_case`): A = 1, B = [1 1], Q = 1,
-    // R = diag(1, −4), L = 0 has the DARE roots P = 1/2 ± √(19/12); the + root is the
-    // stabilizing one with A − BK = 4/(3P + 4). Newton from 10% off must land on it.
-    // Tolerance from the stop rule: relative residual ≤ 1e-13 of a scale ≈ 4P ≈ 7, over
-    // |∂Res/∂P| = 1 − (A − BK)² ≈ 0.81, bounds |X − P| by ≈ 9e-13 < 1e-12 P.
-    #[test]
-    fn newton_from_a_nearby_start_finds_the_stabilizing_root() {
-        let (a, b, q, r, l) = (
-            faer::mat![[1.0]],
-            faer::mat![[1.0, 1.0]],
-            faer::mat![[1.0]],
-            faer::mat![[1.0, 0.0], [0.0, -4.0]],
-            faer::mat![[0.0, 0.0]],
-        );
-        let p = 0.5 + (19.0f64 / 12.0).sqrt();
-        let s = newton_from(&a, &b, &q, &r, &l, &faer::mat![[1.1 * p]]).unwrap();
-        assert!((s.x[(0, 0)] - p).abs() < 1e-12 * p, "{:?}", s.x);
-        assert!((s.spectral_radius - 4.0 / (3.0 * p + 4.0)).abs() < 1e-12);
-        // the anti-stabilizing root P₋ = 1/2 − √(19/12) solves the equation exactly but
-        // gives A − BK = 4/(3P₋ + 4) ≈ 2.3: refused
-        let pm = 0.5 - (19.0f64 / 12.0).sqrt();
-        assert!(newton_from(&a, &b, &q, &r, &l, &faer::mat![[pm]]).is_none());
-    }
-
     // Reference (independent method: lti's QZ route, refined by Newton to 4ε): the
     // filtering equation of the γ-search benchmark (the X-equation of the dual of its
     // shifted plant) at γ = 1 has `Q − S R⁻¹ Sᵀ = 0` to rounding and an unstable
@@ -817,7 +574,8 @@ mod tests {
         };
         assert!(with(lti::RiccatiMethod::Doubling).is_err());
         let qz = with(lti::RiccatiMethod::Qz).unwrap().x;
-        let s = shifted_doubling(&b.a, &B, &Q, &R, &L).unwrap();
+        let s = solve_dare("Y", 1.0, &b.a, &B, &Q, &R, &L, None).unwrap();
+        assert_eq!(s.route, lti::DareRoute::ShiftedDoubling);
         let rel = (&s.x - &qz).norm_l2() / qz.norm_l2();
         assert!(rel <= 1e-11, "relative difference {rel:e}");
         assert!(s.spectral_radius < 1.0);

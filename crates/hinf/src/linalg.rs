@@ -63,22 +63,7 @@ pub fn sym(a: &Mat<f64>) -> Mat<f64> {
 /// Solve `a x = b` by LU with partial pivoting; `None` when `a` is numerically singular
 /// (a pivot below `1e-14 ×` the largest) or the result is not finite.
 pub fn solve(a: &Mat<f64>, b: &Mat<f64>) -> Option<Mat<f64>> {
-    if a.nrows() == 0 {
-        return Some(zeros(0, b.ncols()));
-    }
-    let lu = dec::lu(a.as_ref());
-    let u = lu.U();
-    let (mut umax, mut umin) = (0.0f64, f64::INFINITY);
-    for i in 0..u.nrows() {
-        let v = u[(i, i)].abs();
-        umax = umax.max(v);
-        umin = umin.min(v);
-    }
-    if umin.is_nan() || umin <= 1e-14 * umax {
-        return None;
-    }
-    let x = dec::lu_solve(&lu, b.as_ref());
-    all_finite(&x).then_some(x)
+    dec::lu_solve_checked(a.as_ref(), b.as_ref())
 }
 
 /// Solve `x a = b` (right division `b a⁻¹`).
@@ -106,11 +91,6 @@ pub fn norm1(a: &Mat<f64>) -> f64 {
     (0..a.ncols())
         .map(|j| (0..a.nrows()).map(|i| a[(i, j)].abs()).sum::<f64>())
         .fold(0.0, f64::max)
-}
-
-/// True when every entry is finite.
-pub fn all_finite(a: &Mat<f64>) -> bool {
-    (0..a.ncols()).all(|j| (0..a.nrows()).all(|i| a[(i, j)].is_finite()))
 }
 
 /// Eigenvalues of a general real matrix.

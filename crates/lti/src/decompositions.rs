@@ -9,12 +9,12 @@
 //!
 //! Each function is exactly the faer call of the same name with the same arguments (faer's
 //! global parallelism, default parameters), so results are bit-identical to calling faer
-//! directly. `#[inline(never)]` keeps them from being inlined into a caller, which would bring
+//! directly ([`lu_solve_checked`] is [`lu`] then [`lu_solve`] with a pivot test between). `#[inline(never)]` keeps them from being inlined into a caller, which would bring
 //! the instantiation back into the calling crate.
 //!
 //! | decomposition | real `f64` | complex [`c64`] |
 //! |---|---|---|
-//! | $PA = LU$ (partial pivoting) and its solves $A^{-1}B$, $A^{-H}B$ | [`lu`], [`lu_solve`] | [`lu_c64`], [`lu_solve_c64`], [`lu_solve_adjoint_c64`] |
+//! | $PA = LU$ (partial pivoting) and its solves $A^{-1}B$, $A^{-H}B$ | [`lu`], [`lu_solve`], [`lu_solve_checked`] (with a pivot test) | [`lu_c64`], [`lu_solve_c64`], [`lu_solve_adjoint_c64`] |
 //! | Cholesky $A = LL^\top$ | [`llt`] | |
 //! | QR $A = QR$ and the thin $Q$ | | [`qr_c64`], [`thin_q_c64`] |
 //! | eigen $AU = U\Lambda$, eigenvalues | [`eigen`], [`eigenvalues`] | |
@@ -38,6 +38,28 @@ pub fn lu(a: MatRef<'_, f64>) -> PartialPivLu<f64> {
 #[inline(never)]
 pub fn lu_solve(lu: &PartialPivLu<f64>, b: MatRef<'_, f64>) -> Mat<f64> {
     lu.solve(b)
+}
+
+/// $A^{-1}B$ by [`lu`] and [`lu_solve`], or `None` when `A` is numerically singular (a pivot
+/// $|u_{ii}| \le 10^{-14} \max_j |u_{jj}|$, or a NaN pivot) or the result is not finite.
+/// An empty `A` gives the empty `0 × k` solution.
+pub fn lu_solve_checked(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Option<Mat<f64>> {
+    if a.nrows() == 0 {
+        return Some(Mat::zeros(0, b.ncols()));
+    }
+    let lu = lu(a);
+    let u = lu.U();
+    let (mut umax, mut umin) = (0.0f64, f64::INFINITY);
+    for i in 0..u.nrows() {
+        let v = u[(i, i)].abs();
+        umax = umax.max(v);
+        umin = umin.min(v);
+    }
+    if umin.is_nan() || umin <= 1e-14 * umax {
+        return None;
+    }
+    let x = lu_solve(&lu, b);
+    x.is_all_finite().then_some(x)
 }
 
 /// Complex LU factorization with partial (row) pivoting, $PA = LU$.

@@ -17,8 +17,9 @@
 //! | interconnection, LFTs $\mathcal F_l(P,K) = P_{11} + P_{12}K(I-P_{22}K)^{-1}P_{21}$ | [`series`], [`parallel`], [`feedback`], [`append`], [`lft_lower`], [`lft_upper`], [`StateSpace::select`] |
 //! | frequency response $G(j\omega)$ or $G(e^{j\omega dt})$ | [`freqresp`], [`bode`], [`StateSpace::eval`] |
 //! | poles and transmission zeros | [`StateSpace::poles`], [`StateSpace::zeros`] |
-//! | Lyapunov $AX + XA^\top + Q = 0$, $AXA^\top - X + Q = 0$ | [`lyap`], [`dlyap`] |
+//! | Lyapunov $AX + XA^\top + Q = 0$, $AXA^\top - X + Q = 0$ | [`lyap`], [`dlyap`]; [`stein_smith`] (Smith's squared series, $\rho < 1$) |
 //! | Riccati (stabilizing solution, indefinite $R$ allowed) | [`dare`], [`care`], [`dare_with`], [`care_with`], [`RiccatiOptions`], [`RiccatiMethod`] (QZ or doubling) |
+//! | the DARE along a parameter sequence (warm-started Newton, doubling, QZ fallback: the H∞ γ iteration's policy) | [`dare_continued`], [`DareStep`], [`DareRoute`] |
 //! | norms $\|G\|_2$, $\|G\|_\infty$ (level-set / Hamiltonian) | [`h2_norm`], [`hinf_norm`] |
 //! | balanced truncation, Gramians, Hankel singular values | [`balanced_truncation`], [`gramians`], [`hankel_singular_values`] |
 //! | additive stable/unstable split $G = G_s + G_u$, truncation of unstable systems | [`stable_unstable`], [`balanced_truncation_unstable`] |
@@ -69,6 +70,7 @@ mod balred;
 mod c2d;
 mod care;
 mod dare;
+mod dare_continuation;
 pub mod decompositions;
 mod dense;
 mod doubling;
@@ -86,6 +88,7 @@ mod riccati;
 mod schur;
 mod simulate;
 pub mod small_eigen;
+mod smith;
 mod stable_unstable;
 mod state_space;
 mod state_space_file;
@@ -97,6 +100,7 @@ pub use balred::{balanced_truncation, gramians, hankel_singular_values, Balanced
 pub use c2d::{c2d, d2c, Discretization};
 pub use care::{care, care_with};
 pub use dare::{dare, dare_with};
+pub use dare_continuation::{dare_continued, DareRoute, DareStep, DOUBLING_ACCEPT};
 pub use error::LtiError;
 pub use expm::expm;
 pub use faer::Mat;
@@ -108,6 +112,7 @@ pub use num_complex::Complex64;
 pub use peak::local_peak;
 pub use riccati::{RiccatiMethod, RiccatiOptions, RiccatiSolution};
 pub use simulate::{impulse, lsim, lsim_zoh, step, Simulation};
+pub use smith::stein_smith;
 pub use stable_unstable::{
     balanced_truncation_unstable, stable_unstable, StableUnstable, TruncationOrder,
     UnstableTruncation,

@@ -93,7 +93,7 @@ pub(super) fn balancing(X: &Mat<f64>, Y: &Mat<f64>) -> Option<(Mat<f64>, Mat<f64
     let Tinv = Mat::from_fn(n, n, |i, j| {
         (0..n).map(|k| U[(k, i)] * R[(k, j)]).sum::<f64>() / q[i]
     });
-    (crate::linalg::all_finite(&T) && crate::linalg::all_finite(&Tinv)).then_some((T, Tinv))
+    (T.is_all_finite() && Tinv.is_all_finite()).then_some((T, Tinv))
 }
 
 /// The coordinates a solution suggests for the next solve: performance outputs scaled by
