@@ -46,6 +46,14 @@
 //! every kept frequency-response value comes from an equilibrated solve (the searches'
 //! Hessenberg solves run on the balanced `A`): without that, a badly scaled model (a
 //! companion form of a lightly damped mode) gave a norm wrong in the fifth digit.
+//!
+//! **Accuracy.** The bracket is that of the computed values, i.e. of a realization within
+//! rounding of the given one. Where the loop cancels huge entries (a controller with gains of
+//! 10¹² on COMPleib NN17) that moves the norm far beyond `rel_tol`: there every double
+//! evaluator scatters (level set 2.635721, dense grids 2.639–2.648, SLICOT AB13DD 2.745,
+//! exact 2.640858). [`HinfNorm::rounding`] estimates that error by the componentwise
+//! condition of `σ_max` at the peak ([`sigma_rounding`]: one more dense solve), so a caller
+//! can tell a certified value from one that double precision cannot certify.
 
 use crate::dense::{check_finite, eigenvalues, sigma_max_c, singular_values, solve};
 use crate::lyapunov::{dlyap, lyap};
@@ -88,6 +96,14 @@ pub struct HinfNorm {
     /// Frequency of the peak in rad/s (`∞` for a continuous system whose peak is at ω = ∞;
     /// in `[0, π/dt]` for a discrete one).
     pub peak_frequency: f64,
+    /// First-order estimate of the relative error rounding puts on `value` (see
+    /// [`sigma_rounding`]): the bracket above holds for the computed values, which are
+    /// those of a realization within rounding of the given one, so for the given system it
+    /// holds only up to this relative error. About `1e-14` on well-conditioned
+    /// realizations; a value above the accuracy a caller needs means the norm cannot be
+    /// certified to it in double precision (a controller with gains of 10¹² whose loop
+    /// cancels them: the norm read 2e-3 low, COMPleib NN17, `tests/data/hinf_norm_golden.json`).
+    pub rounding: f64,
 }
 
 const MAX_ITER: usize = 60;
@@ -725,6 +741,7 @@ pub fn hinf_norm(sys: &StateSpace, rel_tol: f64) -> Result<HinfNorm, LtiError> {
             } else {
                 f64::INFINITY
             },
+            rounding: f64::EPSILON,
         });
     }
     let rsp = Response {
@@ -751,7 +768,78 @@ pub fn hinf_norm(sys: &StateSpace, rel_tol: f64) -> Result<HinfNorm, LtiError> {
     Ok(HinfNorm {
         value,
         peak_frequency: peak,
+        rounding: sigma_rounding(sys, peak)?,
     })
+}
+
+/// First-order estimate of the relative error of `σ = σ_max G` at `ω` caused by rounding:
+/// with `G = C̃ R B̃ + D`, `R = (zI − Ã)⁻¹`, on the power-of-two balanced realization
+/// `(Ã, B̃, C̃) = (T⁻¹AT, T⁻¹B, CT)` (exact, and the coordinates the computations work in),
+/// and `u`, `v` the singular vectors of `σ`, a perturbation `(δA, δB, δC, δD)` moves `σ` by
+/// `Re uᴴ(C̃R δA RB̃ + δC RB̃ + C̃R δB + δD)v` to first order. A backward error bounded
+/// componentwise, `|δX| ≤ n ε |X|` (the LU of `zI − Ã` with modest growth; the level-set
+/// eigenvalue problems are backward stable in norm but see the same data), then gives
+/// (Skeel's componentwise condition)
+/// $$\frac{|\delta\sigma|}{\sigma} \lesssim \frac{n\varepsilon}{\sigma}\, \bigl(|r|^\top
+///   |\tilde A|\, |q| + |r|^\top |\tilde B|\, |v| + |u|^\top |\tilde C|\, |q| + |u|^\top |D|\,
+///   |v|\bigr),\qquad q = R\tilde B v,\quad r = R^{H} \tilde C^\top u.$$
+/// An estimate (first order, at the peak only), not a rigorous bound: on the seven COMPleib
+/// loops checked against 50-digit evaluations (`tests/data/gen_hinf_norm_golden.py`) it
+/// exceeded the level-set value's actual error by 5 to 300 times (the normwise version
+/// `‖Ã‖‖q‖‖r‖` by up to 10⁴ more). At `ω = ∞` (`σ = σ_max D`) it is `ε`; for `σ = 0`, 0.
+pub fn sigma_rounding(sys: &StateSpace, omega: f64) -> Result<f64, LtiError> {
+    let n = sys.nstates();
+    if n == 0 || omega.is_infinite() || sys.ninputs() == 0 || sys.noutputs() == 0 {
+        return Ok(f64::EPSILON);
+    }
+    let (bal, _) = crate::balance::balance_states(sys);
+    let z = sys.frequency_point(omega);
+    let m = Mat::<C64>::from_fn(n, n, |i, j| {
+        let a = C64::new(-bal.a[(i, j)], 0.0);
+        if i == j {
+            a + z
+        } else {
+            a
+        }
+    });
+    let lu = m.partial_piv_lu();
+    let bc = crate::dense::to_complex(bal.b.as_ref());
+    let x = faer::linalg::solvers::Solve::solve(&lu, bc.as_ref());
+    let g =
+        crate::dense::to_complex(bal.c.as_ref()) * &x + crate::dense::to_complex(bal.d.as_ref());
+    if !g.is_all_finite() {
+        return Ok(f64::INFINITY);
+    }
+    let svd = g.svd().map_err(|e| LtiError::Decomposition {
+        what: "singular vectors of a frequency response",
+        detail: format!("SVD: {e:?}"),
+    })?;
+    let sigma = svd.S().column_vector()[0].re;
+    if sigma == 0.0 {
+        return Ok(0.0);
+    }
+    let (u, v) = (svd.U().col(0), svd.V().col(0));
+    let q = &x * v;
+    let ctu = crate::dense::to_complex(bal.c.transpose()) * u;
+    let r = faer::linalg::solvers::Solve::solve_adjoint(&lu, ctu.as_mat());
+    let abs = |c: C64| c.norm();
+    // |x|ᵀ |M| |y| for a real matrix M and complex vectors given by index
+    let bilinear = |mat: &Mat<f64>, x: &dyn Fn(usize) -> f64, y: &dyn Fn(usize) -> f64| {
+        (0..mat.nrows())
+            .map(|i| {
+                x(i) * (0..mat.ncols())
+                    .map(|j| mat[(i, j)].abs() * y(j))
+                    .sum::<f64>()
+            })
+            .sum::<f64>()
+    };
+    let (qa, ra) = (|j: usize| abs(q[j]), |i: usize| abs(r[(i, 0)]));
+    let (ua, va) = (|i: usize| abs(u[i]), |j: usize| abs(v[j]));
+    let sum = bilinear(&bal.a, &ra, &qa)
+        + bilinear(&bal.b, &ra, &va)
+        + bilinear(&bal.c, &ua, &qa)
+        + bilinear(&bal.d, &ua, &va);
+    Ok(n as f64 * f64::EPSILON * sum / sigma)
 }
 
 /// [`StateSpace::require_stable`] from already computed poles (same error).
