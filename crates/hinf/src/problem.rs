@@ -469,7 +469,8 @@ pub(crate) struct Verified {
 /// loop `F_l(P, K)` must be stable (continuous plants: with the relative margin
 /// [`STABILITY_MARGIN`], unless the plant forces a pole nearer the axis,
 /// [`crate::assumptions::fixed_modes_near_axis`]) and its H∞ norm by lti's level-set
-/// algorithm (`lti::hinf_norm`, relative accuracy 1e-9) at most `γ (1 + rel_tol)`. Returns
+/// algorithm (`lti::hinf_norm`, relative accuracy 1e-9), raised by its rounding estimate
+/// (`value · (1 + rounding)`), at most `γ (1 + rel_tol)`. Returns
 /// the controller in the plant's time domain, the closed loop and its norm, or the reason.
 pub(crate) fn verify(
     plant: &GeneralizedPlant,
@@ -485,8 +486,8 @@ pub(crate) fn verify(
         Err(reason) => return Ok(Err(reason)),
     };
     // hinf_norm checks stability itself (one eigenvalue computation for both)
-    let norm = match hinf_norm(&closed_loop, 1e-9) {
-        Ok(n) => n.value,
+    let h = match hinf_norm(&closed_loop, 1e-9) {
+        Ok(h) => h,
         Err(lti::LtiError::Unstable { .. }) => {
             return Ok(Err(
                 "the closed loop on the original plant is unstable".into()
@@ -494,10 +495,20 @@ pub(crate) fn verify(
         }
         Err(e) => return Err(e.into()),
     };
+    let norm = h.value;
     if norm > gamma * (1.0 + rel_tol) {
         return Ok(Err(format!(
             "closed-loop norm {norm} exceeds gamma (1 + {rel_tol:e}) = {}",
             gamma * (1.0 + rel_tol)
+        )));
+    }
+    // The level-set value is that of a loop within rounding of this one: the claim needs it
+    // to hold up to lti's rounding estimate too (COMPleib NN17's ε-series loop: 6e-4).
+    if norm * (1.0 + h.rounding) > gamma * (1.0 + rel_tol) {
+        return Ok(Err(format!(
+            "closed-loop norm {norm} not certified below gamma (1 + {rel_tol:e}) = {}: rounding may move it by a relative {:.1e} in double precision (ill-conditioned loop)",
+            gamma * (1.0 + rel_tol),
+            h.rounding
         )));
     }
     Ok(Ok(Verified {

@@ -195,15 +195,20 @@ impl HinfstructOptions {
 /// The verified closed loop of one plant.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PlantResult {
-    /// `‖F_l(P_i, K)‖∞` (lti's level-set algorithm, relative accuracy 1e-10).
+    /// An upper estimate of `‖F_l(P_i, K)‖∞`: lti's level-set value (relative accuracy
+    /// 1e-10) times `1 + rounding`.
     pub closed_loop_norm: f64,
     /// Where it peaks (rad/s).
     pub peak_frequency: f64,
     /// Largest closed-loop pole modulus (continuous plants: `exp` of the spectral abscissa,
     /// so that `< 1` means stable in both cases).
     pub spectral_radius: f64,
-    /// `1 − spectral_radius`.
+    /// Discrete: `1 − spectral_radius`. Continuous: the relative margin
+    /// `−max Re λ / max |λ|` (at least 1e-8 on a verified loop unless the plant forces less).
     pub stability_margin: f64,
+    /// lti's estimate of the relative error rounding puts on the level-set value
+    /// (`lti::HinfNorm::rounding`; NaN for an unstable loop).
+    pub rounding: f64,
 }
 
 /// What one start gave.
@@ -709,38 +714,61 @@ fn controller_of(
     shift_feedthrough(&kt, &plants[0].blocks().d22, 1.0)
 }
 
-/// Close `k` on every plant by lti's LFT and verify stability and the norm.
+/// Close `k` on every plant by lti's LFT and verify stability and the norm ([`verify_plant`]).
 pub fn verify(plants: &[GeneralizedPlant], k: &StateSpace) -> Result<Vec<PlantResult>, HinfError> {
-    plants
-        .iter()
-        .map(|p| {
-            let cl = p.close_loop(k)?;
-            // discrete: spectral radius; continuous: spectral abscissa, reported as e^{α}
-            // (the radius of the Cayley image is not needed to judge stability)
-            let rho = if cl.nstates() == 0 {
-                0.0
-            } else if cl.is_discrete() {
-                cl.stability_measure()?
-            } else {
-                cl.stability_measure()?.exp()
-            };
-            if rho.is_nan() || rho >= 1.0 {
-                return Ok(PlantResult {
-                    closed_loop_norm: f64::INFINITY,
-                    peak_frequency: f64::NAN,
-                    spectral_radius: rho,
-                    stability_margin: 1.0 - rho,
-                });
-            }
-            let h = hinf_norm(&cl, 1e-10)?;
-            Ok(PlantResult {
-                closed_loop_norm: h.value,
-                peak_frequency: h.peak_frequency,
-                spectral_radius: rho,
-                stability_margin: 1.0 - rho,
-            })
-        })
-        .collect()
+    plants.iter().map(|p| verify_plant(p, k)).collect()
+}
+
+/// The independent check of one closed loop `F_l(P, K)`: stable (continuous plants: with
+/// hinfsyn's relative margin `−max Re λ ≥ 1e-8 · max |λ|`, [`crate::problem::STABILITY_MARGIN`],
+/// unless the plant forces a mode nearer the axis), else `closed_loop_norm = ∞`; the norm is
+/// lti's level-set value raised by its rounding estimate, `value · (1 + rounding)`, so that
+/// the γ reported is an upper bound of the norm of the loop as given, not only of one within
+/// rounding of it (COMPleib NN17 at order 3: 2.635721 reported, 2.640858 exact).
+fn verify_plant(p: &GeneralizedPlant, k: &StateSpace) -> Result<PlantResult, HinfError> {
+    let cl = p.close_loop(k)?;
+    // discrete: spectral radius; continuous: spectral abscissa, reported as e^{α}
+    // (the radius of the Cayley image is not needed to judge stability)
+    let rho = if cl.nstates() == 0 {
+        0.0
+    } else if cl.is_discrete() {
+        cl.stability_measure()?
+    } else {
+        cl.stability_measure()?.exp()
+    };
+    let mut margin = 1.0 - rho;
+    let unstable = |margin: f64| PlantResult {
+        closed_loop_norm: f64::INFINITY,
+        peak_frequency: f64::NAN,
+        spectral_radius: rho,
+        stability_margin: margin,
+        rounding: f64::NAN,
+    };
+    if rho.is_nan() || rho >= 1.0 {
+        return Ok(unstable(margin));
+    }
+    if !cl.is_discrete() && cl.nstates() > 0 {
+        match crate::problem::relative_margin(p, &cl)? {
+            Ok((m, _)) => margin = m,
+            Err(_) => return Ok(unstable(relative_margin_of(&cl)?)),
+        }
+    }
+    let h = hinf_norm(&cl, 1e-10)?;
+    Ok(PlantResult {
+        closed_loop_norm: h.value * (1.0 + h.rounding),
+        peak_frequency: h.peak_frequency,
+        spectral_radius: rho,
+        stability_margin: margin,
+        rounding: h.rounding,
+    })
+}
+
+/// `−max Re λ / max |λ|` of a continuous loop (for the report of a loop that fails it).
+fn relative_margin_of(cl: &StateSpace) -> Result<f64, HinfError> {
+    let ev = crate::linalg::eigenvalues(&cl.a).ok_or(HinfError::EigenFailure)?;
+    let abscissa = ev.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
+    let rho = ev.iter().map(|l| l.norm()).fold(0.0, f64::max);
+    Ok(-abscissa / rho.max(f64::MIN_POSITIVE))
 }
 
 /// Fixed-order multi-model H∞ synthesis from the built-in starts (module docs).
@@ -897,8 +925,10 @@ fn start_reports(starts: &[starts::Start], runs: &[Ended]) -> (Vec<StartReport>,
     (reports, best_rho)
 }
 
-/// The best candidate that passes the independent check ([`verify`]), best first, ties to
-/// the earlier start (deterministic); `None` when none does.
+/// The best candidate by the independent check ([`verify`]): every run that ended finite is
+/// verified and the smallest verified γ wins, ties to the earlier start (deterministic), since
+/// the verified value (raised by its rounding estimate) can reorder the runs' own values;
+/// `None` when none passes.
 fn best_verified(
     plants: &[GeneralizedPlant],
     shape: Shape,
@@ -907,42 +937,42 @@ fn best_verified(
     reports: Vec<StartReport>,
     mut notes: Vec<String>,
 ) -> Result<Option<HinfstructResult>, HinfError> {
-    let mut order_idx: Vec<usize> = (0..runs.len())
-        .filter(|&i| reports[i].gamma.is_finite())
-        .collect();
-    order_idx.sort_by(|&i, &j| {
-        reports[i]
-            .gamma
-            .total_cmp(&reports[j].gamma)
-            .then(i.cmp(&j))
-    });
-    for i in order_idx {
+    // (start, controller, per-plant check, γ, optimality measure)
+    type Best = (usize, StateSpace, Vec<PlantResult>, f64, f64);
+    let mut best: Option<Best> = None;
+    for i in (0..runs.len()).filter(|&i| reports[i].gamma.is_finite()) {
         let Ok((o, _, _)) = &runs[i] else { continue };
         let k = controller_of(shape, &o.x, plants)?;
         let checked = verify(plants, &k)?;
-        if checked.iter().all(|p| p.closed_loop_norm.is_finite()) {
-            let gamma = checked
-                .iter()
-                .map(|p| p.closed_loop_norm)
-                .fold(0.0, f64::max);
-            return Ok(Some(HinfstructResult {
-                controller: k,
-                gamma,
-                plants: checked,
-                winning_start: i,
-                iterations: reports[i].iterations,
-                optimality: o.optimality,
-                status: reports[i].stop.clone(),
-                starts: reports,
-                notes,
-            }));
+        if !checked.iter().all(|p| p.closed_loop_norm.is_finite()) {
+            notes.push(format!(
+                "start {i} ({}) failed the independent stability check",
+                starts[i].kind
+            ));
+            continue;
         }
-        notes.push(format!(
-            "start {i} ({}) failed the independent stability check",
-            starts[i].kind
-        ));
+        let gamma = checked
+            .iter()
+            .map(|p| p.closed_loop_norm)
+            .fold(0.0, f64::max);
+        if best.as_ref().is_none_or(|b| gamma < b.3) {
+            best = Some((i, k, checked, gamma, o.optimality));
+        }
     }
-    Ok(None)
+    let Some((i, controller, plants, gamma, optimality)) = best else {
+        return Ok(None);
+    };
+    Ok(Some(HinfstructResult {
+        controller,
+        gamma,
+        plants,
+        winning_start: i,
+        iterations: reports[i].iterations,
+        optimality,
+        status: reports[i].stop.clone(),
+        starts: reports,
+        notes,
+    }))
 }
 
 #[cfg(test)]

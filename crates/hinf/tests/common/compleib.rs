@@ -201,7 +201,8 @@ pub struct Verdict {
     /// cannot see (PBH), so no controller can give the margin.
     pub forced: bool,
     pub norm_grid: f64,
-    /// lti's level-set norm (`NaN` if it reported the loop unstable).
+    /// lti's level-set norm times `1 +` its rounding estimate (`NaN` if it reported the loop
+    /// unstable).
     pub norm_levelset: f64,
     /// `max(norm_grid, norm_levelset)`.
     pub norm: f64,
@@ -282,8 +283,12 @@ pub fn verdict(p: &StateSpace, nmeas: usize, ncon: usize, k: &StateSpace) -> Ver
     } else {
         f64::INFINITY
     };
+    // lti's level-set value raised by its rounding estimate: the grid and the level set both
+    // evaluate a loop within rounding of the one given, and on an ill-conditioned loop that
+    // moves either far beyond their tolerances (NN17 at order 3: 2.6357 and 2.6392 against
+    // the exact 2.6409, lti/tests/data/hinf_norm_golden.json)
     let norm_levelset = if stable {
-        lti::hinf_norm(&cl, 1e-10).map_or(f64::NAN, |n| n.value)
+        lti::hinf_norm(&cl, 1e-10).map_or(f64::NAN, |n| n.value * (1.0 + n.rounding))
     } else {
         f64::NAN
     };
