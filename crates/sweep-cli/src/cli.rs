@@ -176,7 +176,9 @@ pub struct DesignArgs {
     #[arg(long, value_name = "FILE")]
     pub identification: Option<PathBuf>,
     /// Keep a controller designed on the reduced linearized FEM although it destabilizes the
-    /// full linearized FEM at the scenario's condition (refused by default).
+    /// full linearized FEM at the scenario's condition, or one designed over
+    /// `synthesis.robust_over` although it destabilizes the full linearized FEM at a point of
+    /// that envelope's check grid (both refused by default).
     #[arg(long)]
     pub allow_unstable_full_model: bool,
 }

@@ -194,6 +194,10 @@ pub struct SynthesisConfig {
     /// `{ "actuator.location" = [0.5, 0.7, 0.9, 1.0] }` (fixed-order only; empty: the
     /// scenario's own model).
     pub robust_over: BTreeMap<String, Vec<toml::Value>>,
+    /// Largest step of the grid on which a controller designed over `robust_over` is checked
+    /// on the full linearized FEM between its design values (numeric keys; default 1/100 of
+    /// their span, at least one point in each gap: `crate::envelope_grid`).
+    pub envelope_step: Option<f64>,
     /// Options of the fixed-order search (`hinf::HinfstructOptions`).
     pub fixed_order: HinfstructOptions,
     /// Design at `(1 + δ) γ_opt`: 1 % keeps the controller well conditioned and is the
@@ -220,6 +224,7 @@ impl Default for SynthesisConfig {
             regularization: Regularization::Auto,
             controller_order: 4,
             robust_over: BTreeMap::new(),
+            envelope_step: None,
             fixed_order: HinfstructOptions::default(),
             design_margin: 0.01,
             rel_tol: 1e-6,

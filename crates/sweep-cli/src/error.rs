@@ -9,7 +9,7 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum ScenarioError {
     #[error(
-        "unknown case '{0}': expected one of harmonic, flutter, panel, or a path to a .toml file"
+        "unknown case '{0}': expected one of harmonic, flutter, panel, flutter-near-limit, or a path to a .toml file"
     )]
     UnknownCase(String),
     #[error("cannot read scenario file {path}: {message}")]

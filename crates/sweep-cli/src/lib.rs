@@ -9,6 +9,8 @@ pub mod closed_loop_flutter;
 pub mod config;
 pub mod controller;
 pub mod design;
+pub mod envelope;
+pub mod envelope_grid;
 pub mod error;
 pub mod experiment;
 pub mod full_model;

@@ -21,6 +21,28 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ("panel", include_str!("../scenarios/panel.toml")),
 ];
 
+/// Named designs on a built-in case: the name, the case, and the overrides applied to it
+/// before the user's own (so `--set` can change any of them).
+///
+/// `flutter-near-limit` (issue 26, item 2): the flutter case designed for the smallest peak
+/// sensitivity on the reduced linearized FEM — the `sensitivity` interconnection
+/// (`T_zw = [W_y S; W_u K S]`) with `W_y = 1`, so γ bounds ‖S‖∞ itself, and a small constant
+/// `W_u = 3·10⁻⁴` m/N on the control. Smaller `W_u` gets closer to the Blaschke bound on the
+/// design model but leaves the loop too little margin against the simulator's own discretization:
+/// at tip/tip, `W_u = 10⁻⁴` and `2·10⁻⁴` give ‖S‖∞ = 1.46 × the bound on the full FEM and a
+/// 318 Hz limit cycle of 2 % of the open-loop one on the nonlinear FEM at 100 substeps (none at
+/// 400 substeps), `3·10⁻⁴` gives 1.47 × the bound and the limit cycle decays (DESIGN.md).
+pub const PRESETS: &[(&str, &str, &[&str])] = &[(
+    "flutter-near-limit",
+    "flutter",
+    &[
+        "identification.method=linearized",
+        "synthesis.interconnection=sensitivity",
+        "synthesis.w_y={kind=\"gain\",value=1.0}",
+        "synthesis.w_u={kind=\"gain\",value=3e-4}",
+    ],
+)];
+
 /// A complete, resolved scenario (see the README for every key).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
@@ -40,6 +62,14 @@ pub struct Scenario {
 impl Scenario {
     /// Resolve `case` (a built-in name or a TOML path) and apply `overrides` (`section.key=value`).
     pub fn load(case: &str, overrides: &[String]) -> Result<Self, ScenarioError> {
+        if let Some((_, base, preset)) = PRESETS.iter().find(|(name, ..)| *name == case) {
+            let all: Vec<String> = preset
+                .iter()
+                .map(|o| o.to_string())
+                .chain(overrides.iter().cloned())
+                .collect();
+            return Self::load(base, &all);
+        }
         let (source_name, text) = match BUILTIN.iter().find(|(name, _)| *name == case) {
             Some((name, text)) => (format!("'{name}' (built-in)"), text.to_string()),
             None => {
@@ -145,7 +175,29 @@ impl Scenario {
             })?;
         // `synthesis.robust_over`: one key, at least two values, each giving a valid scenario
         self.robust_scenarios()?;
+        self.envelope_grid()?;
         Ok(())
+    }
+
+    /// The check grid of `synthesis.robust_over` (its key, and every point with whether it is a
+    /// design value: [`crate::envelope_grid`]); `None` without `robust_over`.
+    pub fn envelope_grid(
+        &self,
+    ) -> Result<Option<(String, Vec<crate::envelope_grid::GridPoint>)>, ScenarioError> {
+        let syn = &self.synthesis;
+        let Some((key, values)) = syn.robust_over.iter().next() else {
+            if let Some(h) = syn.envelope_step {
+                return Err(ScenarioError::Key {
+                    path: "synthesis.envelope_step".into(),
+                    message: format!(
+                        "{h} is only used with synthesis.robust_over (the envelope it checks)"
+                    ),
+                });
+            }
+            return Ok(None);
+        };
+        let grid = crate::envelope_grid::envelope_grid(key, values, syn.envelope_step)?;
+        Ok(Some((key.clone(), grid)))
     }
 
     /// A copy of this scenario changed by `edit` (typed fields, no TOML round trip), validated
@@ -202,8 +254,9 @@ impl Scenario {
                 path: e.path().to_string(),
                 message: e.inner().message().to_string(),
             })?;
-        // a design model is one model
+        // a design model is one model (and has no envelope to check)
         scenario.synthesis.robust_over.clear();
+        scenario.synthesis.envelope_step = None;
         scenario.validate()?;
         Ok(scenario)
     }
@@ -318,6 +371,29 @@ mod tests {
         for (name, _) in BUILTIN {
             Scenario::load(name, &[]).unwrap();
         }
+    }
+
+    // The preset is its case with its overrides, and the user's overrides come after them.
+    #[test]
+    fn preset_is_its_case_with_its_overrides() {
+        let p = Scenario::load("flutter-near-limit", &[]).unwrap();
+        let (_, base, sets) = PRESETS[0];
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        assert_eq!(p, Scenario::load(base, &sets).unwrap());
+        assert_eq!(
+            p.synthesis.interconnection,
+            hinf::interconnect::Interconnection::Sensitivity
+        );
+        let q = Scenario::load(
+            "flutter-near-limit",
+            &["synthesis.w_u={kind=\"gain\",value=1e-3}".into()],
+        )
+        .unwrap();
+        assert_eq!(q.synthesis.w_u, hinf::weights::Weight::Gain { value: 1e-3 });
+        let e = Scenario::load("flutter-near-limt", &[])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("flutter-near-limit"), "{e}");
     }
 
     #[test]

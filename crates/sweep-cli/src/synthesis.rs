@@ -442,24 +442,52 @@ fn stack_h2_channel(
 }
 
 /// The generalized plants of the design models `settings` ([`Scenario::robust_scenarios`]), each
-/// from `models` (identified as its scenario configures) at model order `order`, in parallel.
+/// built as its scenario's `identification.method` says, in parallel: `arx`, from `models`
+/// (identified as its scenario configures) at model order `order`; `linearized`, the reduced
+/// exact-ZOH linearized FEM at that setting's condition ([`crate::linearized::linearized_model`],
+/// at `synthesis.order` or the Hankel tolerance, so the orders may differ between settings).
 pub fn design_models(
     settings: &[(String, Scenario)],
     order: usize,
     build: &(dyn Fn(&StateSpace) -> Result<hinf::GeneralizedPlant, hinf::HinfError> + Sync),
     models: ModelSource<'_>,
 ) -> Result<Vec<hinf::GeneralizedPlant>, DesignError> {
+    Ok(design_models_with_orders(settings, order, build, models)?
+        .into_iter()
+        .map(|(p, _)| p)
+        .collect())
+}
+
+/// [`design_models`] with each design model's order beside its generalized plant.
+fn design_models_with_orders(
+    settings: &[(String, Scenario)],
+    order: usize,
+    build: &(dyn Fn(&StateSpace) -> Result<hinf::GeneralizedPlant, hinf::HinfError> + Sync),
+    models: ModelSource<'_>,
+) -> Result<Vec<(hinf::GeneralizedPlant, usize)>, DesignError> {
     use rayon::prelude::*;
     settings
         .par_iter()
         .map(|(setting, s)| {
+            // `setting` is "key = value" (Scenario::robust_scenarios)
+            let (key, value) = setting.split_once(" = ").unwrap_or((setting, ""));
             let fail = |message: String| DesignError::RobustModel {
-                key: setting.clone(),
-                value: String::new(),
+                key: key.to_string(),
+                value: value.to_string(),
                 message,
             };
-            let model = models(s, order).map_err(fail)?;
-            Ok(build(&model.to_state_space()?)?)
+            let g = match s.identification.method {
+                crate::config::DesignModelMethod::Linearized => {
+                    crate::linearized::linearized_model(s)
+                        .map_err(|e| fail(e.to_string()))?
+                        .model
+                }
+                crate::config::DesignModelMethod::Arx => {
+                    models(s, order).map_err(fail)?.to_state_space()?
+                }
+            };
+            let n = g.nstates();
+            Ok((build(&g)?, n))
         })
         .collect()
 }
@@ -501,12 +529,13 @@ fn design_fixed_order(
             message: e.to_string(),
         })?;
     let own_plant = plant.clone();
-    let plants = if settings.len() == 1 {
-        vec![plant]
+    let (plants, orders): (Vec<_>, Vec<_>) = if settings.len() == 1 {
+        (vec![plant], vec![order])
     } else {
-        design_models(&settings, order, build, models)?
+        design_models_with_orders(&settings, order, build, models)?
+            .into_iter()
+            .unzip()
     };
-    let orders = vec![order; plants.len()];
     let (bound, bound_name) = syn.hinf_bound_spec();
     let goal = crate::objective::DesignGoal {
         objective: syn.objective,

@@ -238,6 +238,55 @@ fn whole_scenario_is_validated_at_load() {
     );
 }
 
+// Issue 26, item 3: an envelope grid too coarse to check between the design values, a step
+// without an envelope, and a step on values that are not numbers name synthesis.envelope_step.
+#[test]
+fn envelope_grids_that_cannot_be_checked_are_refused() {
+    let over = "synthesis.robust_over={\"aero.lambda\"=[0.0, 100.0, 400.0]}";
+    let fixed = "synthesis.method=fixed-order";
+    for (step, needle) in [("100", "too coarse"), ("0", "> 0"), ("1e-9", "more than")] {
+        let set = format!("synthesis.envelope_step={step}");
+        refused(
+            &[
+                "design",
+                "--case",
+                "flutter-near-limit",
+                "--set",
+                fixed,
+                "--set",
+                over,
+                "--set",
+                &set,
+            ],
+            &["synthesis.envelope_step", needle],
+        );
+    }
+    refused(
+        &[
+            "design",
+            "--case",
+            "flutter",
+            "--set",
+            "synthesis.envelope_step=5",
+        ],
+        &["synthesis.envelope_step", "robust_over"],
+    );
+    refused(
+        &[
+            "design",
+            "--case",
+            "flutter",
+            "--set",
+            fixed,
+            "--set",
+            "synthesis.robust_over={\"beam.stiffness\"=[\"plate\", \"beam\"]}",
+            "--set",
+            "synthesis.envelope_step=1",
+        ],
+        &["synthesis.envelope_step", "not numbers"],
+    );
+}
+
 /// Ranges print as intervals, not as f64::MAX's 309 digits.
 #[test]
 fn unbounded_ranges_print_as_inequalities() {

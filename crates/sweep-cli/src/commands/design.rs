@@ -6,6 +6,7 @@ use crate::cli::DesignArgs;
 use anyhow::{Context, Result};
 use std::fmt;
 use sweep_cli::controller::ControllerFile;
+use sweep_cli::envelope::check_envelope;
 use sweep_cli::full_model::check_on_full_model;
 use sweep_cli::linearized::LinearizedModel;
 use sweep_cli::synthesis::DesignReport;
@@ -54,7 +55,10 @@ pub fn run(args: DesignArgs) -> Result<()> {
     // there is not a success (an ARX design is reported, its model is not the FEM's)
     let full_model = check_on_full_model(&scenario, &report.controller)
         .context("checking the controller on the full linearized FEM")?;
-    if linearized && !full_model.stable && !allow_unstable_full_model {
+    // over an envelope the scenario's own condition need not be a design point: the envelope's
+    // check below decides there
+    let envelope_design = !syn.robust_over.is_empty();
+    if linearized && !envelope_design && !full_model.stable && !allow_unstable_full_model {
         anyhow::bail!(
             "the controller designed on the {}-state reduced model destabilizes the full \
              linearized FEM ({} states){}: closed-loop spectral radius {:.6} > 1; raise \
@@ -68,17 +72,30 @@ pub fn run(args: DesignArgs) -> Result<()> {
             full_model.closed_loop_radius
         );
     }
+    // a controller designed over an envelope: checked on the full model at every point of it
+    let envelope = check_envelope(&scenario, &report.controller)
+        .context("checking the controller over synthesis.robust_over on the full linearized FEM")?;
+    if let Some(e) = envelope.as_ref().filter(|_| !allow_unstable_full_model) {
+        e.require_stable()
+            .map_err(|e| anyhow::anyhow!("{e}; pass --allow-unstable-full-model to keep it"))?;
+    }
     let info = report.controller_info();
     let file = ControllerFile::new(&report.controller, info);
-    if common.emit(
-        &[("controller.json", &file.to_json_pretty()?)],
-        &serde_json::json!({
-            "design": report,
-            "reduction": reduction,
-            "full_model": full_model,
-            "controller": file,
-        }),
-    )? {
+    let record = serde_json::json!({
+        "design": report,
+        "reduction": reduction,
+        "full_model": full_model,
+        "envelope": envelope,
+        "controller": file,
+    });
+    // design.json records what the terminal prints: the full model's ‖S‖∞, ‖T‖∞, disk margin
+    // and their ratios to the bounds, and the envelope's check
+    let files = [
+        ("controller.json", file.to_json_pretty()?),
+        ("design.json", serde_json::to_string_pretty(&record)?),
+    ];
+    let files: Vec<(&str, &str)> = files.iter().map(|(n, t)| (*n, t.as_str())).collect();
+    if common.emit(&files, &record)? {
         return Ok(());
     }
     let summary = DesignSummary {
@@ -88,6 +105,9 @@ pub fn run(args: DesignArgs) -> Result<()> {
     };
     print!("{summary}");
     print!("{full_model}");
+    if let Some(e) = &envelope {
+        print!("{e}");
+    }
     Ok(())
 }
 

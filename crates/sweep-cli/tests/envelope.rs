@@ -1,0 +1,167 @@
+//! Issue 26, item 3: a controller designed over `synthesis.robust_over` is checked on the full
+//! linearized FEM over the envelope's grid, and the design models of `identification.method =
+//! "linearized"` are the reduced exact-ZOH models at each condition (not ARX identifications).
+
+use lti::{Mat, StateSpace};
+use sweep_cli::envelope::check_envelope;
+use sweep_cli::linearized::{linearized_model, zoh_plant};
+use sweep_cli::Scenario;
+
+fn load(case: &str, overrides: &[&str]) -> Scenario {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    Scenario::load(case, &o).unwrap()
+}
+
+/// The closed loop `u = K y` on `g` assembled by hand (closed_loop_flutter.rs's formula,
+/// `A_cl = [A + B D_K C, B C_K; B_K C, A_K]`), independent of the LFT the check uses; its
+/// spectral radius from lti's eigenvalues.
+fn closed_loop_radius(g: &StateSpace, k: &StateSpace) -> f64 {
+    let (n, nk) = (g.nstates(), k.nstates());
+    let dk = k.d[(0, 0)];
+    let a = Mat::<f64>::from_fn(n + nk, n + nk, |i, j| match (i < n, j < n) {
+        (true, true) => g.a[(i, j)] + g.b[(i, 0)] * dk * g.c[(0, j)],
+        (true, false) => g.b[(i, 0)] * k.c[(0, j - n)],
+        (false, true) => k.b[(i - n, 0)] * g.c[(0, j)],
+        (false, false) => k.a[(i - n, j - n)],
+    });
+    // balanced first (exact powers of two): faer's Schur iteration does not balance
+    let (a, _) = lti::balance_matrix(a.as_ref());
+    lti::decompositions::eigenvalues(a.as_ref())
+        .unwrap()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max)
+}
+
+fn static_gain(value: f64, dt: f64) -> StateSpace {
+    StateSpace::static_gain(
+        Mat::from_fn(1, 1, |_, _| value),
+        lti::SampleTime::Discrete(dt),
+    )
+    .unwrap()
+}
+
+// Reference (independent method): with K = 0 the loop is the open-loop beam, whose flutter
+// boundary `beam_fem::flutter_analysis` finds from the continuous eigenvalues of the
+// linearized FEM (λ_cr = 140.74 for the flutter case); the exact ZOH maps Re s > 0 to |z| > 1,
+// so the check must call exactly the grid points above λ_cr unstable. And at every point its
+// spectral radius equals that of the closed loop assembled by hand, to 1e-9 (two eigenvalue
+// computations of one 84-state matrix, reached through different constructions).
+#[test]
+fn open_loop_envelope_is_unstable_exactly_above_the_flutter_boundary() {
+    let s = load(
+        "flutter",
+        &[
+            "synthesis.method=fixed-order",
+            "synthesis.robust_over={\"aero.lambda\"=[100.0, 180.0]}",
+            "synthesis.envelope_step=10",
+        ],
+    );
+    let zero = static_gain(0.0, s.sampling.dt);
+    let check = check_envelope(&s, &zero).unwrap().unwrap();
+    let lambdas: Vec<f64> = (0..=150).map(|i| i as f64 * 2.0).collect();
+    let cr = beam_fem::flutter_analysis(&s.model(), &lambdas)
+        .unwrap()
+        .critical_lambda
+        .unwrap();
+    assert!((cr - 140.74).abs() < 0.05, "λ_cr = {cr}");
+    assert_eq!(check.points.len(), 9, "100, 110, ..., 180");
+    for p in &check.points {
+        let l: f64 = p.value.parse().unwrap();
+        assert_eq!(
+            p.check.stable,
+            l < cr,
+            "λ = {l}: {:?}",
+            p.check.closed_loop_radius
+        );
+        let g = zoh_plant(&s.with_value("aero.lambda", toml::Value::Float(l)).unwrap()).unwrap();
+        let by_hand = closed_loop_radius(&g, &zero);
+        assert!(
+            (by_hand - p.check.closed_loop_radius).abs() < 1e-9,
+            "λ = {l}: {by_hand} by hand, {} checked",
+            p.check.closed_loop_radius
+        );
+    }
+    assert_eq!(check.unstable_points, 4, "150, 160, 170, 180");
+    let e = check.require_stable().unwrap_err().to_string();
+    assert!(
+        e.contains("aero.lambda = 150.0, 160.0, 170.0, 180.0") && e.contains("4 of the 9"),
+        "{e}"
+    );
+}
+
+// Reference (independent method): the stable λ-interval of a designed controller from the
+// closed-loop flutter analysis (`closed_loop_flutter`, bisection of the closed-loop spectral
+// radius to 1e-9 of the bracket) and the envelope check's pointwise verdicts agree: a grid
+// point is stable iff it lies inside that interval; its radius equals the hand-assembled loop's.
+#[test]
+fn envelope_verdicts_match_the_stable_interval_of_the_near_limit_design() {
+    let s = load("flutter-near-limit", &[]);
+    let (_, d) = sweep_cli::design::design_linearized(&s).unwrap();
+    let k = &d.controller;
+    let grid: Vec<f64> = (0..=30).map(|i| 450.0 + 10.0 * i as f64).collect();
+    let cl = sweep_cli::closed_loop_flutter::closed_loop_flutter(&s, k, &grid).unwrap();
+    let (lo, hi) = (
+        cl.critical_lambda_below.unwrap(),
+        cl.critical_lambda_above.unwrap(),
+    );
+    assert!(lo < 600.0 && 600.0 < hi, "({lo}, {hi})");
+    let env = s
+        .edited(|e| {
+            e.synthesis.method = sweep_cli::config::SynthesisMethod::FixedOrder;
+            e.synthesis.robust_over =
+                [("aero.lambda".to_string(), vec![450.0.into(), 750.0.into()])].into();
+            e.synthesis.envelope_step = Some(10.0);
+        })
+        .unwrap();
+    let check = check_envelope(&env, k).unwrap().unwrap();
+    let mut inside = 0;
+    for p in &check.points {
+        let l: f64 = p.value.parse().unwrap();
+        assert_eq!(p.check.stable, lo < l && l < hi, "λ = {l} vs ({lo}, {hi})");
+        inside += usize::from(p.check.stable);
+        let g = zoh_plant(
+            &env.with_value("aero.lambda", toml::Value::Float(l))
+                .unwrap(),
+        )
+        .unwrap();
+        let by_hand = closed_loop_radius(&g, k);
+        assert!(
+            (by_hand - p.check.closed_loop_radius).abs() < 1e-9,
+            "λ = {l}: {by_hand} vs {}",
+            p.check.closed_loop_radius
+        );
+    }
+    assert!(inside >= 2 && !check.stable, "{inside} stable points");
+}
+
+// Issue 26, item 3: with `identification.method = "linearized"` each design model of
+// `synthesis.robust_over` is the reduced ZOH model at its own condition (before session 12
+// it was an ARX model identified from a record on the limit cycle, and order 22 "was not
+// identified"). Reference: `linearized_model` at each λ gives the model's state count (the
+// generalized plant adds the weights' states, none for the preset's static weights).
+#[test]
+fn linearized_design_models_are_the_reduced_zoh_models_at_each_condition() {
+    let s = load(
+        "flutter-near-limit",
+        &[
+            "synthesis.method=fixed-order",
+            "synthesis.robust_over={\"aero.lambda\"=[100.0, 450.0, 600.0]}",
+        ],
+    );
+    let settings = s.robust_scenarios().unwrap();
+    let plants = sweep_cli::design::design_models(&settings, 0, &|g| {
+        sweep_cli::design::generalized_plant(&s, g)
+    })
+    .unwrap();
+    for ((setting, sc), p) in settings.iter().zip(&plants) {
+        let m = linearized_model(sc).unwrap();
+        assert_eq!(p.nstates(), m.order, "{setting}");
+        let unstable = if sc.aero.lambda.unwrap() > 140.74 {
+            2
+        } else {
+            0
+        };
+        assert_eq!(m.unstable_order, unstable, "{setting}");
+    }
+}
