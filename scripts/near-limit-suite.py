@@ -1,0 +1,133 @@
+#!/usr/bin/env python3
+"""Issue 26, item 2: the `flutter-near-limit` preset on a seeded suite of flow conditions and
+placements that no test uses.
+
+For each case (μ, M∞, x_c, x*) drawn with a fixed seed, at λ = 600: `aeroctl design --case
+flutter-near-limit` (its ‖S‖∞, ‖T‖∞, disk margin on the full linearized FEM and the ratios to the
+full model's Blaschke bounds, from design.json), then `aeroctl simulate` of that controller and of
+the open loop on the nonlinear FEM: suppressed when max |y| over the last half of the record is
+below 1 % of the open-loop limit-cycle amplitude and below 10 % at any time (issue 15's measure,
+`structural::suppression`). Prints one row per case and the median and worst of each measure.
+
+    python3 scripts/near-limit-suite.py [--aeroctl target/debug/aeroctl] [--cases 10] [--seed 26]
+"""
+
+import argparse
+import csv
+import json
+import random
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+
+def run(cmd):
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        return None, p.stderr.strip().splitlines()[-1] if p.stderr.strip() else "failed"
+    return p.stdout, None
+
+
+def cases(n, seed):
+    rng = random.Random(seed)
+    out = [(0.1, 8.0, 1.0, 1.0), (0.1, 8.0, 0.5, 0.5), (0.1, 8.0, 1.0, 0.9)]
+    while len(out) < n:
+        out.append(
+            (
+                round(rng.uniform(0.02, 0.3), 3),
+                round(rng.uniform(3.0, 12.0), 2),
+                rng.choice([0.6, 0.7, 0.8, 0.9, 1.0]),
+                rng.choice([0.5, 0.6, 0.7, 0.8, 0.9, 1.0]),
+            )
+        )
+    return out
+
+
+def num(x, spec):
+    return "   n/a" if x is None else format(x, spec)
+
+
+def peak(path, first):
+    y = [abs(float(r["y"])) for r in csv.DictReader(open(path))]
+    return max(y[first:]) if y else float("nan"), len(y)
+
+
+def one(aeroctl, mu, mach, xc, xs, work):
+    sets = [
+        f"aero.mu={mu}",
+        f"aero.mach={mach}",
+        f"actuator.location={xc}",
+        f"sensor.location={xs}",
+    ]
+    args = [a for s in sets for a in ("--set", s)]
+    d = work / "design"
+    _, err = run([aeroctl, "design", "--case", "flutter-near-limit", *args, "--out", str(d)])
+    if err:
+        return {"error": err}
+    f = json.load(open(d / "design.json"))["full_model"]
+    row = {
+        "S": f["sensitivity_peak"],
+        "S_ratio": f["sensitivity_ratio"],
+        "T_ratio": f["complementary_ratio"],
+        "disk_margin": f["disk_margin"],
+        "stable": f["stable"],
+    }
+    sim = ["simulate", "--case", "flutter", *args, "--set", "simulation.samples=4000"]
+    _, err = run([aeroctl, *sim, "--out", str(work / "ol")])
+    if err:
+        return {**row, "error": err}
+    ol, n = peak(work / "ol" / "simulate.csv", 3000)
+    _, err = run([aeroctl, *sim, "--controller", str(d / "controller.json"), "--out", str(work / "cl")])
+    if err:
+        return {**row, "error": err}
+    last, _ = peak(work / "cl" / "simulate.csv", n // 2)
+    every, _ = peak(work / "cl" / "simulate.csv", 0)
+    row.update(lco=ol, last_half=last / ol, any_time=every / ol)
+    row["suppressed"] = row["last_half"] < 0.01 and row["any_time"] < 0.10
+    return row
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--aeroctl", default="target/debug/aeroctl")
+    ap.add_argument("--cases", type=int, default=10)
+    ap.add_argument("--seed", type=int, default=26)
+    a = ap.parse_args()
+    rows = []
+    print("mu     M     x_c  x*   | ||S||   S/bound T/bound disk  | LCO (m)   last half  any time  suppressed")
+    for mu, mach, xc, xs in cases(a.cases, a.seed):
+        with tempfile.TemporaryDirectory() as t:
+            r = one(a.aeroctl, mu, mach, xc, xs, Path(t))
+        rows.append(r)
+        head = f"{mu:<6} {mach:<5} {xc:<4} {xs:<4} |"
+        if "error" in r and "S" not in r:
+            print(head, "design refused:", r["error"])
+            continue
+        tail = (
+            f" {r['lco']:.2e}  {r['last_half']:.2e}   {r['any_time']:.2e}  {r['suppressed']}"
+            if "lco" in r
+            else f" simulation failed: {r.get('error')}"
+        )
+        print(
+            head,
+            f"{num(r['S'], '7.3f')} {num(r['S_ratio'], '7.3f')} {num(r['T_ratio'], '7.3f')} "
+            f"{num(r['disk_margin'], '.3f')} |" + tail,
+        )
+    done = [r for r in rows if r.get("S_ratio") is not None]
+    if done:
+        ratios = [r["S_ratio"] for r in done]
+        print(f"S/bound: median {statistics.median(ratios):.3f}, worst {max(ratios):.3f} over {len(done)} designs")
+        sim = [r for r in done if "last_half" in r]
+        if sim:
+            lh = [r["last_half"] for r in sim]
+            print(
+                f"last half / LCO: median {statistics.median(lh):.2e}, worst {max(lh):.2e}; "
+                f"suppressed {sum(r['suppressed'] for r in sim)} of {len(sim)}"
+            )
+    print(f"refused or failed: {len(rows) - len(done)} of {len(rows)}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
