@@ -14,6 +14,7 @@ pub mod envelope_grid;
 pub mod error;
 pub mod experiment;
 pub mod full_model;
+pub mod gain_schedule;
 pub mod identification;
 pub mod linearized;
 pub mod objective;

@@ -3,6 +3,7 @@
 
 use crate::amplitude::{amplitude_stats, AmplitudeStats};
 use crate::controller::RunningController;
+use crate::gain_schedule::{Schedule, ScheduledController};
 use crate::resources::{self, Limits};
 use crate::Scenario;
 use beam_fem::{FemError, Model, Simulator};
@@ -129,18 +130,29 @@ impl fmt::Display for FlutterBoundary<'_> {
     }
 }
 
-/// A sampled-data time series: `y_k = w(x*, k T_s)`, the held control `u_k` and disturbance `w_k`.
+/// A sampled-data time series: `y_k = w(x*, k T_s)`, the held control `u_k` and disturbance `w_k`,
+/// and with `aero.lambda_schedule` the flow `λ(k T_s)` (empty otherwise).
 #[derive(Debug, Clone, Serialize)]
 pub struct TimeSeries {
     pub t: Vec<f64>,
     pub y: Vec<f64>,
     pub u: Vec<f64>,
     pub w: Vec<f64>,
+    pub lambda: Vec<f64>,
 }
 
 impl TimeSeries {
+    /// Columns `t, y, u, w`, and `lambda` when the flow is scheduled.
     pub fn to_csv(&self) -> String {
-        crate::output::csv_columns(&["t", "y", "u", "w"], &[&self.t, &self.y, &self.u, &self.w])
+        let (mut names, mut columns) = (
+            vec!["t", "y", "u", "w"],
+            vec![&self.t[..], &self.y, &self.u, &self.w],
+        );
+        if !self.lambda.is_empty() {
+            names.push("lambda");
+            columns.push(&self.lambda);
+        }
+        crate::output::csv_columns(&names, &columns)
     }
 }
 
@@ -151,6 +163,9 @@ pub struct SimulationReport {
     pub dt: f64,
     /// Whether a controller closed the loop.
     pub closed_loop: bool,
+    /// `aero.lambda_schedule` when the flow varied over the record.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lambda_schedule: Option<Vec<[f64; 2]>>,
     /// Statistics of y over the last quarter of the record (steady state).
     pub steady_state: AmplitudeStats,
     #[serde(skip)]
@@ -173,6 +188,16 @@ impl fmt::Display for SimulationReport {
             self.dt,
             s.window
         )?;
+        if let Some(points) = &self.lambda_schedule {
+            let t_end = self.samples as f64 * self.dt;
+            let schedule = beam_fem::LambdaSchedule::new(points).map_err(|_| fmt::Error)?;
+            writeln!(
+                f,
+                "  flow: aero.lambda_schedule, lambda = {} at t = 0 to {} at t = {t_end} s",
+                schedule.at(0.0),
+                schedule.at(t_end)
+            )?;
+        }
         if let Some(a) = s.sine_fit_amplitude {
             writeln!(
                 f,
@@ -201,7 +226,47 @@ pub fn simulate(
     scenario: &Scenario,
     controller: Option<&lti::StateSpace>,
 ) -> Result<SimulationReport, SimulationError> {
-    simulate_steps(scenario, controller).map_err(|e| match e {
+    simulate_with(
+        scenario,
+        controller.map_or(Feedback::Open, Feedback::Controller),
+    )
+}
+
+/// What closes the loop of a simulation.
+#[derive(Clone, Copy)]
+pub enum Feedback<'a> {
+    /// `u_k = 0`.
+    Open,
+    /// One controller.
+    Controller(&'a lti::StateSpace),
+    /// A gain schedule: the controller of the flow's λ at each sample (`λ(k T_s)` of
+    /// `aero.lambda_schedule`, else `aero.lambda`).
+    Schedule(&'a Schedule),
+}
+
+/// [`Feedback`] running in the loop.
+enum Running<'a> {
+    Open,
+    Controller(RunningController),
+    Schedule(ScheduledController<'a>),
+}
+
+impl Running<'_> {
+    fn step(&mut self, y: f64, lambda: f64) -> f64 {
+        match self {
+            Running::Open => 0.0,
+            Running::Controller(c) => c.step(y),
+            Running::Schedule(s) => s.step(y, lambda),
+        }
+    }
+}
+
+/// [`simulate`] with any [`Feedback`].
+pub fn simulate_with(
+    scenario: &Scenario,
+    feedback: Feedback<'_>,
+) -> Result<SimulationReport, SimulationError> {
+    simulate_steps(scenario, feedback).map_err(|e| match e {
         SimulationError::Fem(f @ FemError::NewtonDiverged { .. }) => SimulationError::Diverged {
             message: f.to_string(),
             dt: scenario.sampling.dt,
@@ -213,15 +278,28 @@ pub fn simulate(
 
 fn simulate_steps(
     scenario: &Scenario,
-    controller: Option<&lti::StateSpace>,
+    feedback: Feedback<'_>,
 ) -> Result<SimulationReport, SimulationError> {
-    resources::simulate(scenario, controller.map_or(0, |k| k.nstates()))
-        .check(&Limits::machine())?;
+    let states = match feedback {
+        Feedback::Open => 0,
+        Feedback::Controller(k) => k.nstates(),
+        Feedback::Schedule(s) => s.max_states(),
+    };
+    resources::simulate(scenario, states).check(&Limits::machine())?;
     let cfg = scenario.model();
     let dt = cfg.sampling.dt;
-    let mut running = controller
-        .map(|k| RunningController::new(k.clone(), dt))
-        .transpose()?;
+    let schedule = flow_schedule(scenario)?;
+    let lambda_at = |t: f64| match &schedule {
+        Some(s) => s.at(t),
+        None => scenario.aero.lambda.unwrap_or(0.0),
+    };
+    let mut running = match feedback {
+        Feedback::Open => Running::Open,
+        Feedback::Controller(k) => Running::Controller(RunningController::new(k.clone(), dt)?),
+        Feedback::Schedule(s) => {
+            Running::Schedule(ScheduledController::new(s, lambda_at(0.0), dt)?)
+        }
+    };
     let mut sim = Simulator::new(&cfg)?;
     if scenario.simulation.initial_impulse != 0.0 {
         sim.set_initial_velocity_impulse(scenario.simulation.initial_impulse)?;
@@ -232,15 +310,20 @@ fn simulate_steps(
         y: Vec::with_capacity(n),
         u: Vec::with_capacity(n),
         w: Vec::with_capacity(n),
+        lambda: Vec::with_capacity(if schedule.is_some() { n } else { 0 }),
     };
     let mut y = sim.measure();
     for k in 0..n {
         let w = disturbance_sample(scenario, k);
-        let u = running.as_mut().map_or(0.0, |c| c.step(y));
-        series.t.push(k as f64 * dt);
+        let t = k as f64 * dt;
+        let u = running.step(y, lambda_at(t));
+        series.t.push(t);
         series.y.push(y);
         series.u.push(u);
         series.w.push(w);
+        if let Some(s) = &schedule {
+            series.lambda.push(s.at(t));
+        }
         y = sim.step(u, w)?;
     }
     let steady_state = amplitude_stats(
@@ -251,10 +334,21 @@ fn simulate_steps(
     Ok(SimulationReport {
         samples: n,
         dt,
-        closed_loop: controller.is_some(),
+        closed_loop: !matches!(feedback, Feedback::Open),
+        lambda_schedule: scenario.aero.lambda_schedule.clone(),
         steady_state,
         series,
     })
+}
+
+/// The scenario's `aero.lambda_schedule`, validated (`None` without one).
+pub fn flow_schedule(scenario: &Scenario) -> Result<Option<beam_fem::LambdaSchedule>, FemError> {
+    scenario
+        .aero
+        .lambda_schedule
+        .as_deref()
+        .map(beam_fem::LambdaSchedule::new)
+        .transpose()
 }
 
 /// Errors of a (closed-loop) simulation.
