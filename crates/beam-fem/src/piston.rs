@@ -76,15 +76,23 @@ pub(crate) fn dowell_flow(
     lambda: f64,
     mu: f64,
 ) -> FlowParameters {
-    let d = beam.bending_stiffness();
-    let l3 = beam.length.powi(3);
+    let (d, l3, beta) = scales(aero, beam);
     let (mach, gamma) = (aero.mach, aero.gamma);
-    let beta = (mach * mach - 1.0).sqrt();
     let q = lambda * beta * d / (2.0 * l3);
     let rho = mu * beam.mass_per_length() / beam.length;
     let u = (2.0 * q / rho).sqrt();
     let a = u / mach;
     complete_flow(aero, beam, rho * a * a / gamma, a, rho)
+}
+
+/// `(D, L³, β)`: the scales of Dowell's λ = 2qL³/(βD).
+fn scales(aero: &AeroConfig, beam: &BeamConfig) -> (f64, f64, f64) {
+    let mach = aero.mach;
+    (
+        beam.bending_stiffness(),
+        beam.length.powi(3),
+        (mach * mach - 1.0).sqrt(),
+    )
 }
 
 /// Every derived quantity from `(p∞, a∞, ρ∞)`.
@@ -95,10 +103,8 @@ fn complete_flow(
     a_inf: f64,
     rho_inf: f64,
 ) -> FlowParameters {
-    let d = beam.bending_stiffness();
-    let l3 = beam.length.powi(3);
+    let (d, l3, beta) = scales(aero, beam);
     let (mach, gamma) = (aero.mach, aero.gamma);
-    let beta = (mach * mach - 1.0).sqrt();
     let velocity = mach * a_inf;
     let q = 0.5 * rho_inf * velocity * velocity;
     FlowParameters {

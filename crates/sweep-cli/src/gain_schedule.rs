@@ -136,7 +136,7 @@ impl Schedule {
         }
         let mut controllers = Vec::with_capacity(file.entries.len());
         for (i, e) in file.entries.iter().enumerate() {
-            if (i > 0 && !(e.from > file.entries[i - 1].from)) || !e.from.is_finite() {
+            if !e.from.is_finite() || (i > 0 && e.from <= file.entries[i - 1].from) {
                 return Err(bad(
                     &format!("schedule entries[{i}].from"),
                     e.from.to_string(),

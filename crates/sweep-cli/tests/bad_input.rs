@@ -609,32 +609,28 @@ fn bad_gain_schedules_are_refused() {
         std::fs::write(&p, text).unwrap();
         p.to_str().unwrap().to_string()
     };
-    let unsorted = write(
-        "unsorted.json",
-        file(&format!(
-            r#"{{"from": 0, "designed_at": 0, "controller": {k}}}, {{"from": 300, "designed_at": 300, "controller": {k}}}, {{"from": 200, "designed_at": 200, "controller": {k}}}"#
-        )),
-    );
-    refused(
-        &["simulate", "--case", "flutter", "--controller", &unsorted],
-        &["entries[2].from = 200", "greater than the previous"],
-    );
-    let late = write(
-        "late.json",
-        file(&format!(
-            r#"{{"from": 100, "designed_at": 100, "controller": {k}}}"#
-        )),
-    );
-    refused(
-        &["simulate", "--case", "flutter", "--controller", &late],
-        &["entries[0].from", "0 (the schedule covers"],
-    );
-    let ok = write(
-        "one.json",
-        file(&format!(
-            r#"{{"from": 0, "designed_at": 0, "controller": {k}}}"#
-        )),
-    );
+    let entry =
+        |from: u32| format!(r#"{{"from": {from}, "designed_at": {from}, "controller": {k}}}"#);
+    for (name, froms, needles) in [
+        (
+            "unsorted.json",
+            &[0, 300, 200][..],
+            &["entries[2].from = 200", "greater than the previous"][..],
+        ),
+        (
+            "late.json",
+            &[100],
+            &["entries[0].from", "0 (the schedule covers"],
+        ),
+    ] {
+        let entries: Vec<String> = froms.iter().map(|&f| entry(f)).collect();
+        let path = write(name, file(&entries.join(", ")));
+        refused(
+            &["simulate", "--case", "flutter", "--controller", &path],
+            needles,
+        );
+    }
+    let ok = write("one.json", file(&entry(0)));
     refused(
         &[
             "flutter",
