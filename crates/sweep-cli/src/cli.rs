@@ -346,7 +346,8 @@ pub struct SweepArgs {
 // `aeroctl reproduce`
 #[derive(Args)]
 pub struct ReproduceArgs {
-    /// harmonic, flutter or all.
+    /// harmonic, flutter, all (the paper's two cases) or envelope (flutter control over λ ∈ [0, 750]:
+    /// placement limits, the near-limit design, the gain schedule and the λ ramp; issue 26).
     #[arg(long, default_value = "all")]
     pub case: String,
     /// Override any scenario key in both cases (repeatable).

@@ -261,7 +261,7 @@ pub struct SchedulePoint {
 }
 
 /// The full ZOH linearized FEM of `scenario` at `lambda`, and its ‖S‖∞ bound (≥ 1).
-fn full_model_at(scenario: &Scenario, lambda: f64) -> Result<(StateSpace, f64), ScheduleError> {
+pub fn full_model_at(scenario: &Scenario, lambda: f64) -> Result<(StateSpace, f64), ScheduleError> {
     let at = scenario.edited(|s| s.aero.lambda = Some(lambda))?;
     let g = zoh_plant(&at).map_err(DesignError::from)?;
     let bound = performance_limits(&g)

@@ -24,9 +24,14 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
             None
         })
     };
-    let harmonic = load("harmonic", case != reproduce::Case::Flutter)?;
-    let flutter = load("flutter", case != reproduce::Case::Harmonic)?;
-    reproduce::estimate(harmonic.as_ref(), flutter.as_ref())?.check(&Limits::command_line(yes))?;
+    use reproduce::Case;
+    let harmonic = load("harmonic", matches!(case, Case::Harmonic | Case::All))?;
+    let flutter = load("flutter", matches!(case, Case::Flutter | Case::All))?;
+    let mut estimate = reproduce::estimate(harmonic.as_ref(), flutter.as_ref())?;
+    if case == Case::Envelope {
+        estimate.add(&reproduce::envelope::work(&overrides)?, 1.0);
+    }
+    estimate.check(&Limits::command_line(yes))?;
     let r = reproduce::reproduce(case, &overrides)?;
     reproduce::write(&r, &out)?;
     if json {

@@ -103,6 +103,17 @@ pub enum FigureData {
     RobustLocations {
         rows: Vec<LocationResult>,
     },
+    /// The Blaschke bounds over actuator × sensor locations (`aeroctl limits`).
+    Placement(Box<crate::placement::PlacementMap>),
+    /// Each controller's frozen-λ loops on the full linearized FEM over the envelope.
+    Envelopes(Vec<super::envelope::DesignEnvelope>),
+    /// λ(t) ramped on the nonlinear FEM: open loop and the scheduled loop.
+    Ramp {
+        t: Vec<f64>,
+        lambda: Vec<f64>,
+        open_loop: Vec<f64>,
+        closed_loop: Vec<f64>,
+    },
 }
 
 /// The time axis of the first run with a series, and every run's `y` aligned to it.
@@ -348,6 +359,21 @@ impl FigureData {
                 ],
             ),
             FigureData::RobustLocations { rows } => robust_csv(rows),
+            FigureData::Placement(map) => map.to_csv(),
+            FigureData::Envelopes(designs) => envelopes_csv(designs),
+            FigureData::Ramp {
+                t,
+                lambda,
+                open_loop,
+                closed_loop,
+            } => series_csv(
+                t,
+                &[
+                    ("lambda".into(), lambda),
+                    ("y_open_loop_m".into(), open_loop),
+                    ("y_scheduled_m".into(), closed_loop),
+                ],
+            ),
         }
     }
 }
@@ -377,6 +403,28 @@ fn robust_csv(rows: &[LocationResult]) -> String {
             num(r.disk_margin()),
             num(r.tip_peak_sensitivity)
         ));
+    }
+    csv
+}
+
+/// One row per (design, λ): `design,lambda,designed_at,radius,sensitivity_peak,bound,ratio,passes`.
+fn envelopes_csv(designs: &[super::envelope::DesignEnvelope]) -> String {
+    let mut csv =
+        String::from("design,lambda,designed_at,radius,sensitivity_peak,bound,ratio,passes\n");
+    for d in designs {
+        for p in &d.points {
+            csv.push_str(&format!(
+                "{},{},{},{:e},{:e},{:e},{:e},{}\n",
+                d.design,
+                p.lambda,
+                p.designed_at,
+                p.closed_loop_radius,
+                p.sensitivity_peak,
+                p.sensitivity_bound,
+                p.ratio,
+                p.passes
+            ));
+        }
     }
     csv
 }

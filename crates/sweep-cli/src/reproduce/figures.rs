@@ -47,6 +47,7 @@ impl<'a> Context<'a> {
         match self.case.case.as_str() {
             "harmonic" => "harmonic disturbance (§IV.A)",
             "flutter" => "flutter (§IV.B)",
+            "envelope" => "flutter across the envelope",
             _ => "",
         }
     }
@@ -139,6 +140,21 @@ fn recipe(cx: &Context, data: &FigureData) -> Option<Recipe> {
             closed_loop_identification,
         } => suppression(cx, t, open_loop, model_based, closed_loop_identification),
         FigureData::RobustLocations { rows } => robust_locations(cx, rows),
+        FigureData::Placement(map) => Some((
+            map.chart(),
+            "lower bounds on ‖S‖∞ and ‖T‖∞ that every stabilizing controller obeys, from the \
+             unstable poles and non-minimum-phase zeros of the exact ZOH linearized FEM at \
+             λ = 600, against the sensor location, one line per actuator location"
+                .into(),
+            vec!["envelope.near_limit_best".into()],
+        )),
+        FigureData::Envelopes(designs) => envelopes(designs),
+        FigureData::Ramp {
+            t,
+            lambda,
+            open_loop,
+            closed_loop,
+        } => ramp(t, lambda, open_loop, closed_loop),
     }
 }
 
@@ -647,5 +663,94 @@ fn robust_locations(cx: &Context, rows: &[super::robust::LocationResult]) -> Opt
             "robust.attenuation".into(),
             "robust.peak_sensitivity".into(),
         ],
+    ))
+}
+
+/// Spectral radius and ‖S‖∞ over its bound against λ, one line per controller.
+fn envelopes(designs: &[super::envelope::DesignEnvelope]) -> Option<Recipe> {
+    if designs.is_empty() {
+        return None;
+    }
+    let mut radius = Panel::new(
+        "closed-loop spectral radius on the full linearized FEM (stable below 1)",
+        Axis::linear("λ (-)"),
+        Axis::linear("spectral radius (-)"),
+    )
+    .horizontal(Reference::new(1.0, "stability limit"));
+    let mut ratio = Panel::new(
+        "‖S‖∞ over max(1, its Blaschke bound), where stable",
+        Axis::linear("λ (-)"),
+        Axis::log("‖S‖∞ / bound (-)"),
+    )
+    .horizontal(Reference::new(
+        crate::gain_schedule::SENSITIVITY_FACTOR,
+        "schedule target",
+    ));
+    for (i, d) in designs.iter().enumerate() {
+        let colour = PALETTE[i % PALETTE.len()];
+        let x: Vec<f64> = d.points.iter().map(|p| p.lambda).collect();
+        let r: Vec<f64> = d.points.iter().map(|p| p.closed_loop_radius).collect();
+        let q: Vec<f64> = d
+            .points
+            .iter()
+            .map(|p| {
+                if p.ratio.is_finite() {
+                    p.ratio
+                } else {
+                    f64::NAN
+                }
+            })
+            .collect();
+        radius = radius.series(Series::line(d.design.clone(), &x, &r, colour));
+        ratio = ratio.series(Series::line(d.design.clone(), &x, &q, colour));
+    }
+    Some((
+        Chart::new("Frozen-λ loops over λ ∈ [0, 750]", vec![radius, ratio]),
+        "each controller closed on the full (unreduced) ZOH linearized FEM at every λ of the \
+         step-5 grid: the paper-weights and near-limit designs made at λ = 600, and the gain \
+         schedule (the controller of each λ's range)"
+            .into(),
+        vec![
+            "envelope.schedule".into(),
+            "envelope.single_controller".into(),
+        ],
+    ))
+}
+
+/// The ramp: λ(t), and the tip of the open and the scheduled loop.
+fn ramp(t: &[f64], lambda: &[f64], open_loop: &[f64], closed_loop: &[f64]) -> Option<Recipe> {
+    if t.is_empty() {
+        return None;
+    }
+    let flow = Panel::new(
+        "the flow",
+        Axis::linear("time t (s)"),
+        Axis::linear("λ (-)"),
+    )
+    .series(Series::line("λ(t)", t, lambda, PALETTE[0]));
+    let tip = Panel::new(
+        "tip deflection on the nonlinear FEM",
+        Axis::linear("time t (s)"),
+        tip_axis(),
+    )
+    .series(Series::line(
+        "open loop",
+        t,
+        &scaled(open_loop, MM),
+        OPEN_LOOP,
+    ))
+    .series(Series::line(
+        "gain schedule",
+        t,
+        &scaled(closed_loop, MM),
+        CLOSED_LOOP,
+    ));
+    Some((
+        Chart::new("λ ramped 0 → 750 over the record", vec![flow, tip]),
+        "the flow ramped linearly through λ_cr = 140.7 to 750 on the nonlinear FEM: the open \
+         loop grows into the limit cycle, the gain schedule (switching by λ) keeps the tip near \
+         zero"
+            .into(),
+        vec!["envelope.ramp".into()],
     ))
 }

@@ -7,6 +7,7 @@
 //! stage's full result) and one CSV per figure of the paper.
 
 pub mod claims;
+pub mod envelope;
 mod figure_data;
 mod figures;
 mod flutter;
@@ -34,6 +35,9 @@ pub const ACTUATOR_LOCATIONS: [f64; 3] = [0.9, 0.7, 0.5];
 pub enum Case {
     Harmonic,
     Flutter,
+    /// Beyond the paper: flutter control over λ ∈ [0, 750] ([`envelope`], issue 26).
+    Envelope,
+    /// The paper's two cases.
     All,
 }
 
@@ -43,9 +47,10 @@ impl std::str::FromStr for Case {
         match s {
             "harmonic" => Ok(Case::Harmonic),
             "flutter" => Ok(Case::Flutter),
+            "envelope" => Ok(Case::Envelope),
             "all" => Ok(Case::All),
             _ => Err(format!(
-                "--case = {s} is not allowed: expected harmonic, flutter or all"
+                "--case = {s} is not allowed: expected harmonic, flutter, envelope or all"
             )),
         }
     }
@@ -117,6 +122,7 @@ impl Figure {
 pub enum Stages {
     Harmonic(Box<harmonic::HarmonicStages>),
     Flutter(Box<flutter::FlutterStages>),
+    Envelope(Box<envelope::EnvelopeStages>),
 }
 
 /// A stage's result in `results.json`: the value, or `{"error": …}` when it failed.
@@ -271,6 +277,7 @@ pub fn reproduce(case: Case, overrides: &[String]) -> Result<Reproduction, crate
     let cases = match case {
         Case::Harmonic => vec![timed_case(harmonic::run)?],
         Case::Flutter => vec![timed_case(flutter::run)?],
+        Case::Envelope => vec![timed_case(|o, _| envelope::run(o))?],
         Case::All => {
             let (h, f) = rayon::join(|| timed_case(harmonic::run), || timed_case(flutter::run));
             vec![h?, f?]
@@ -460,19 +467,8 @@ fn report_with_figures(r: &Reproduction, rendered: &[Vec<figures::Rendered>]) ->
             s.push_str(MOVED_VERSUS_REDESIGNED);
         }
     }
-    s.push_str("## Readings of the paper's ambiguities\n\n| case | reading | open-loop amplitude (m) | closed-loop amplitude (m) | OL/CL | note |\n|---|---|---|---|---|---|\n");
-    for c in &r.cases {
-        for rd in &c.readings {
-            s.push_str(&format!(
-                "| {} | {} | {} | {} | {} | {} |\n",
-                rd.case,
-                rd.reading,
-                fmt_amplitude(rd.open_loop_amplitude),
-                fmt_amplitude(rd.closed_loop_amplitude),
-                fmt_ratio(rd.ratio, 2),
-                rd.note
-            ));
-        }
+    if r.cases.iter().any(|c| !c.readings.is_empty()) {
+        readings_markdown(r, &mut s);
     }
     s.push_str("\n## Figure data (CSV)\n\n");
     for c in &r.cases {
@@ -504,6 +500,24 @@ fn report_with_figures(r: &Reproduction, rendered: &[Vec<figures::Rendered>]) ->
         }
     ));
     s
+}
+
+/// The table of the readings of the paper's ambiguities.
+fn readings_markdown(r: &Reproduction, s: &mut String) {
+    s.push_str("## Readings of the paper's ambiguities\n\n| case | reading | open-loop amplitude (m) | closed-loop amplitude (m) | OL/CL | note |\n|---|---|---|---|---|---|\n");
+    for c in &r.cases {
+        for rd in &c.readings {
+            s.push_str(&format!(
+                "| {} | {} | {} | {} | {} | {} |\n",
+                rd.case,
+                rd.reading,
+                fmt_amplitude(rd.open_loop_amplitude),
+                fmt_amplitude(rd.closed_loop_amplitude),
+                fmt_ratio(rd.ratio, 2),
+                rd.note
+            ));
+        }
+    }
 }
 
 /// Write `report.md`, `results.json`, the figure CSVs and their SVGs into `dir` as one set: all

@@ -1,0 +1,573 @@
+//! Flutter across the envelope (issue 26, item 6; `aeroctl reproduce --case envelope`): beyond
+//! the paper's single condition λ = 600, what an engineer flying the controller needs.
+//!
+//! Compute → judge → render, as [`super::robust`]:
+//! 1. the placement map at λ = 600 ([`crate::placement`]: Blaschke lower bounds on ‖S‖∞ and
+//!    ‖T‖∞ of the exact ZOH model over 6 actuator × 9 sensor locations);
+//! 2. the near-limit design (`--case flutter-near-limit`) at tip/tip and at the map's best
+//!    placement, judged on the full linearized FEM (‖S‖∞ over the bound) and on the nonlinear
+//!    FEM (the λ = 600 limit cycle suppressed);
+//! 3. the frozen-λ loops over λ ∈ [0, 750] (step 5) on the full linearized FEM of three
+//!    controllers: the paper-weights design (the flutter case's linearized design at λ = 600),
+//!    the near-limit design, and the gain schedule ([`crate::gain_schedule`]) built on the
+//!    same grid;
+//! 4. λ ramped 0 → 750 over the record on the nonlinear FEM with the schedule in the loop,
+//!    against the open-loop limit cycle at λ = 750.
+//!
+//! The stable intervals are sampled on the grid (stable at every grid λ, not proven between).
+
+use super::claims::{Claim, Verdict};
+use super::{timed, CaseResults, Fallible, Figure, FigureData, Stages};
+use crate::full_model::{check_on_full_model, FullModelCheck};
+use crate::gain_schedule::{
+    build_schedule, check_grid, check_point, full_model_at, Schedule, SchedulePoint,
+    SENSITIVITY_FACTOR,
+};
+use crate::placement::{placement_map, PlacementMap};
+use crate::resources::{self, Estimate};
+use crate::structural::{simulate, simulate_with, Feedback};
+use crate::{Scenario, ScenarioError};
+use serde::Serialize;
+
+/// The placement grid of item 1 (m): `aeroctl limits`' default 6 × 9.
+pub const ACTUATORS: [f64; 6] = [0.5, 0.6, 0.7, 0.8, 0.9, 1.0];
+pub const SENSORS: [f64; 9] = [0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0];
+/// The envelope and its check step (issue 26, items 4–5).
+pub const LAMBDA_MAX: f64 = 750.0;
+pub const STEP: f64 = 5.0;
+/// The paper's condition, where the single-point designs are made.
+pub const DESIGN_LAMBDA: f64 = 600.0;
+/// Targets of item 2: ‖S‖∞ on the full model over the Blaschke bound.
+pub const NEAR_LIMIT_TIP_RATIO: f64 = 1.5;
+pub const NEAR_LIMIT_BEST_RATIO: f64 = 1.25;
+/// Item 3's target for one controller: stable at every grid λ up to [`SINGLE_LAMBDA_MAX`]
+/// with ‖S‖∞ ≤ [`SINGLE_PEAK`] (≤ [`SINGLE_PEAK_LOW`] up to [`SINGLE_LAMBDA_LOW`]).
+pub const SINGLE_LAMBDA_MAX: f64 = 400.0;
+pub const SINGLE_PEAK: f64 = 10.0;
+pub const SINGLE_LAMBDA_LOW: f64 = 300.0;
+pub const SINGLE_PEAK_LOW: f64 = 6.0;
+/// "Suppressed": the closed loop's steady amplitude below this fraction of the limit cycle.
+pub const SUPPRESSED_FRACTION: f64 = 0.01;
+/// Item 5: the ramp's tip below this fraction of the limit cycle at its end value, after the
+/// impulse response of the stable beam (λ < λ_cr).
+pub const RAMP_FRACTION: f64 = 0.01;
+/// The ramp's record: 0 → 750 over [0, 2] s.
+pub const RAMP: [[f64; 2]; 2] = [[0.0, 0.0], [2.0, LAMBDA_MAX]];
+
+/// The schedule's designs: the mixed-sensitivity weights of `tests/gain_schedule.rs`
+/// (`W_y` = 1 on S, `W_u` = 1e-4 on KS) on the reduced linearized model at each λ.
+pub const SCHEDULE_OVERRIDES: [&str; 4] = [
+    "identification.method=linearized",
+    "synthesis.interconnection=sensitivity",
+    "synthesis.w_y={kind=\"gain\",value=1.0}",
+    "synthesis.w_u={kind=\"gain\",value=1e-4}",
+];
+
+/// The near-limit design at one placement, on the full and on the nonlinear FEM.
+#[derive(Debug, Clone, Serialize)]
+pub struct NearLimitDesign {
+    pub actuator: f64,
+    pub sensor: f64,
+    pub full_model: FullModelCheck,
+    /// Closed-loop steady amplitude over the open-loop limit cycle at λ = 600.
+    pub fraction: Option<f64>,
+}
+
+/// One controller's frozen-λ loops over the grid.
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignEnvelope {
+    pub design: String,
+    pub points: Vec<SchedulePoint>,
+    /// The grid interval around the design λ on which every loop is stable (sampled).
+    pub stable_interval: Option<(f64, f64)>,
+    /// Stable with ‖S‖∞ ≤ [`SENSITIVITY_FACTOR`] max(1, bound) at every grid λ.
+    pub passes_everywhere: bool,
+}
+
+/// The ramp on the nonlinear FEM.
+#[derive(Debug, Clone, Serialize)]
+pub struct RampRun {
+    /// Open-loop limit-cycle amplitude at λ = 750 (m).
+    pub limit_cycle: f64,
+    /// Largest |tip| of the scheduled loop over the limit cycle, before and after λ_cr.
+    pub before_critical: f64,
+    pub after_critical: f64,
+    /// Largest |tip| of the open loop over the second half of the ramp, over the limit cycle.
+    pub open_loop_end: f64,
+    pub switches: usize,
+    #[serde(skip)]
+    pub t: Vec<f64>,
+    #[serde(skip)]
+    pub lambda: Vec<f64>,
+    #[serde(skip)]
+    pub open_loop: Vec<f64>,
+    #[serde(skip)]
+    pub closed_loop: Vec<f64>,
+}
+
+/// Everything the section computed (`stages` of `results.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct EnvelopeStages {
+    pub placement: Fallible<PlacementMap>,
+    pub near_limit: Vec<Fallible<NearLimitDesign>>,
+    pub envelopes: Fallible<Vec<DesignEnvelope>>,
+    pub schedule_controllers: Option<usize>,
+    pub ramp: Fallible<RampRun>,
+}
+
+/// λ_cr of the open loop is below this: the ramp's "after" window starts here.
+const PAST_CRITICAL: f64 = 140.0;
+
+fn err<E: std::fmt::Display>(e: E) -> String {
+    e.to_string()
+}
+
+/// The near-limit preset at `(actuator, sensor)`: design, full-model check, nonlinear run.
+fn near_limit_at(
+    base: &Scenario,
+    actuator: f64,
+    sensor: f64,
+) -> Result<(NearLimitDesign, lti::StateSpace), String> {
+    let s = base
+        .edited(|x| {
+            x.actuator.location = actuator;
+            x.sensor.location = sensor;
+        })
+        .map_err(err)?;
+    let (_, report) = crate::design::design_linearized(&s).map_err(err)?;
+    let full_model = check_on_full_model(&s, &report.controller).map_err(err)?;
+    let open = simulate(&s, None)
+        .map_err(err)?
+        .steady_state
+        .half_peak_to_peak;
+    let closed = simulate(&s, Some(&report.controller))
+        .map_err(err)?
+        .steady_state
+        .half_peak_to_peak;
+    let fraction = (open > 0.0 && closed.is_finite()).then(|| closed / open);
+    Ok((
+        NearLimitDesign {
+            actuator,
+            sensor,
+            full_model,
+            fraction,
+        },
+        report.controller,
+    ))
+}
+
+/// The grid interval containing `at` on which every point is stable.
+fn stable_interval(points: &[SchedulePoint], at: f64) -> Option<(f64, f64)> {
+    let i = points.iter().position(|p| p.lambda >= at)?;
+    let stable = |p: &SchedulePoint| p.closed_loop_radius < 1.0;
+    if !stable(&points[i]) {
+        return None;
+    }
+    let lo = points[..=i]
+        .iter()
+        .rposition(|p| !stable(p))
+        .map_or(0, |j| j + 1);
+    let hi = points[i..]
+        .iter()
+        .position(|p| !stable(p))
+        .map_or(points.len(), |j| i + j);
+    Some((points[lo].lambda, points[hi - 1].lambda))
+}
+
+/// The frozen-λ loops of each single controller and of the schedule on the full model of
+/// `s` (its placement) at every grid λ; each λ's model is built once for all of them.
+fn envelopes(
+    s: &Scenario,
+    singles: &[(String, lti::StateSpace)],
+    schedule: &Schedule,
+) -> Result<Vec<DesignEnvelope>, String> {
+    use rayon::prelude::*;
+    let grid = check_grid(LAMBDA_MAX, STEP).map_err(err)?;
+    let rows: Vec<Vec<SchedulePoint>> = grid
+        .par_iter()
+        .map(|&lambda| {
+            let (g, bound) = full_model_at(s, lambda).map_err(err)?;
+            let mut row = singles
+                .iter()
+                .map(|(_, k)| check_point(&g, bound, lambda, k, DESIGN_LAMBDA).map_err(err))
+                .collect::<Result<Vec<_>, String>>()?;
+            let i = schedule.active(lambda);
+            let at = schedule.file.entries[i].designed_at;
+            row.push(
+                check_point(&g, bound, lambda, schedule.controller_at(lambda), at).map_err(err)?,
+            );
+            Ok(row)
+        })
+        .collect::<Result<_, String>>()?;
+    let names = singles
+        .iter()
+        .map(|(n, _)| n.clone())
+        .chain(std::iter::once("gain schedule".to_string()));
+    Ok(names
+        .enumerate()
+        .map(|(j, design)| {
+            let points: Vec<SchedulePoint> = rows.iter().map(|r| r[j]).collect();
+            DesignEnvelope {
+                design,
+                stable_interval: stable_interval(&points, DESIGN_LAMBDA),
+                passes_everywhere: points.iter().all(|p| p.passes),
+                points,
+            }
+        })
+        .collect())
+}
+
+/// λ ramped 0 → 750 with the schedule in the loop, and open loop, on the nonlinear FEM.
+fn ramp(s: &Scenario, schedule: &Schedule) -> Result<RampRun, String> {
+    let at_end = s
+        .edited(|x| {
+            x.aero.lambda = Some(LAMBDA_MAX);
+            x.simulation.samples = 4000;
+        })
+        .map_err(err)?;
+    let limit_cycle = simulate(&at_end, None)
+        .map_err(err)?
+        .steady_state
+        .half_peak_to_peak;
+    let ramped = s
+        .edited(|x| x.aero.lambda_schedule = Some(RAMP.to_vec()))
+        .map_err(err)?;
+    let closed = simulate_with(&ramped, Feedback::Schedule(schedule)).map_err(err)?;
+    let open = simulate(&ramped, None).map_err(err)?;
+    let peak = |y: &[f64]| y.iter().fold(0.0_f64, |m, v| m.max(v.abs())) / limit_cycle;
+    let lambda = closed.series.lambda.clone();
+    let cut = lambda
+        .iter()
+        .position(|&l| l >= PAST_CRITICAL)
+        .unwrap_or(lambda.len());
+    let switches = lambda
+        .windows(2)
+        .filter(|w| schedule.active(w[0]) != schedule.active(w[1]))
+        .count();
+    Ok(RampRun {
+        limit_cycle,
+        before_critical: peak(&closed.series.y[..cut]),
+        after_critical: peak(&closed.series.y[cut..]),
+        open_loop_end: peak(&open.series.y[open.series.y.len() / 2..]),
+        switches,
+        t: closed.series.t.clone(),
+        lambda,
+        open_loop: open.series.y,
+        closed_loop: closed.series.y,
+    })
+}
+
+/// Everything computed, and the stage times.
+struct EnvelopeStudy {
+    scenario: Scenario,
+    stages: EnvelopeStages,
+    times: Vec<super::StageTime>,
+}
+
+fn study(overrides: &[String]) -> Result<EnvelopeStudy, ScenarioError> {
+    let mut times = Vec::new();
+    let near = Scenario::load("flutter-near-limit", overrides)?;
+    let mut sched_overrides: Vec<String> =
+        SCHEDULE_OVERRIDES.iter().map(|s| s.to_string()).collect();
+    sched_overrides.extend(overrides.iter().cloned());
+    let sched_scenario = Scenario::load("flutter", &sched_overrides)?;
+    let mut paper_overrides = vec!["identification.method=linearized".to_string()];
+    paper_overrides.extend(overrides.iter().cloned());
+    let paper = Scenario::load("flutter", &paper_overrides)?;
+    let placement = timed(&mut times, "placement map (6 × 9, λ = 600)", || {
+        placement_map(&near, &ACTUATORS, &SENSORS).map_err(err)
+    });
+    let best = placement
+        .as_ref()
+        .ok()
+        .and_then(|m| m.best(1).first().map(|p| (p.actuator, p.sensor)));
+    let tip = (near.actuator.location, near.sensor.location);
+    let (near_tip, near_best) = timed(&mut times, "near-limit designs", || {
+        rayon::join(
+            || near_limit_at(&near, tip.0, tip.1),
+            || best.map(|(a, s)| near_limit_at(&near, a, s)),
+        )
+    });
+    let schedule = timed(&mut times, "gain schedule over [0, 750]", || {
+        build_schedule(&sched_scenario, LAMBDA_MAX, STEP).map_err(err)
+    });
+    let paper_k = crate::design::design_linearized(&paper)
+        .map(|(_, r)| r.controller)
+        .map_err(err);
+    let (envelopes_r, ramp_r) = match &schedule {
+        Ok((sch, _)) => {
+            let mut singles = Vec::new();
+            if let Ok(k) = &paper_k {
+                singles.push(("paper weights (λ = 600)".to_string(), k.clone()));
+            }
+            if let Ok((_, k)) = &near_tip {
+                singles.push(("near-limit preset (λ = 600)".to_string(), k.clone()));
+            }
+            timed(&mut times, "envelopes and ramp", || {
+                rayon::join(
+                    || envelopes(&sched_scenario, &singles, sch),
+                    || ramp(&sched_scenario, sch),
+                )
+            })
+        }
+        Err(e) => (Err(e.clone()), Err(e.clone())),
+    };
+    let mut near_limit = vec![near_tip.map(|(d, _)| d).into()];
+    if let Some(b) = near_best {
+        near_limit.push(b.map(|(d, _)| d).into());
+    }
+    Ok(EnvelopeStudy {
+        scenario: sched_scenario,
+        stages: EnvelopeStages {
+            placement: placement.into(),
+            near_limit,
+            envelopes: envelopes_r.into(),
+            schedule_controllers: schedule.as_ref().ok().map(|(s, _)| s.len()),
+            ramp: ramp_r.into(),
+        },
+        times,
+    })
+}
+
+fn fmt3(x: f64) -> String {
+    format!("{x:.3}")
+}
+
+/// Item 2's claim at one placement: stable on the full model, ‖S‖∞ within `target` × the
+/// bound, the limit cycle suppressed on the nonlinear FEM.
+fn near_limit_claim(id: &str, what: &str, d: &Fallible<NearLimitDesign>, target: f64) -> Claim {
+    let description = format!(
+        "near-limit design ({what}) at λ = 600: full-model ‖S‖∞ ≤ {target} × bound, LCO suppressed"
+    );
+    match d {
+        Fallible::Failed { error } => Claim::failed(id, &description, "", "", error),
+        Fallible::Done(d) => {
+            let f = &d.full_model;
+            let ok = f.stable
+                && f.sensitivity_ratio <= target
+                && d.fraction.is_some_and(|x| x < SUPPRESSED_FRACTION);
+            Claim::new(
+                id,
+                &description,
+                format!("≤ {target}"),
+                format!(
+                    "{} (‖S‖∞ {}, bound {}, x_c = {}, x* = {} m)",
+                    fmt3(f.sensitivity_ratio),
+                    fmt3(f.sensitivity_peak),
+                    fmt3(f.limits.sensitivity_bound),
+                    d.actuator,
+                    d.sensor
+                ),
+                "-",
+                Verdict::from_bool(ok),
+                format!(
+                    "disk margin {:.3} ({:.2} dB, {:.1}°); closed/open amplitude {}",
+                    f.disk_margin,
+                    f.gain_margin_db,
+                    f.phase_margin_deg,
+                    d.fraction.map_or("—".into(), super::fmt_fraction)
+                ),
+            )
+        }
+    }
+}
+
+/// Whether one controller's grid points meet item 3's target over [0, 400].
+fn meets_single_target(e: &DesignEnvelope) -> bool {
+    e.points
+        .iter()
+        .filter(|p| p.lambda <= SINGLE_LAMBDA_MAX)
+        .all(|p| {
+            let cap = if p.lambda <= SINGLE_LAMBDA_LOW {
+                SINGLE_PEAK_LOW
+            } else {
+                SINGLE_PEAK
+            };
+            p.closed_loop_radius < 1.0 && p.sensitivity_peak <= cap
+        })
+}
+
+/// Item 3's target judged on each single controller designed at λ = 600.
+fn single_controller_claim(envelopes: &Fallible<Vec<DesignEnvelope>>) -> Claim {
+    let id = "envelope.single_controller";
+    let description = "one controller stable at every λ = 0, 5, …, 400 with ‖S‖∞ ≤ 10 (≤ 6 up to 300) on the full linearized FEM";
+    let Fallible::Done(es) = envelopes else {
+        return Claim::failed(id, description, "", "", "the envelope check failed");
+    };
+    let singles = &es[..es.len().saturating_sub(1)];
+    let interval = |e: &DesignEnvelope| match e.stable_interval {
+        Some((a, b)) => format!("{}: stable on λ ∈ [{a}, {b}]", e.design),
+        None => format!("{}: unstable at λ = 600", e.design),
+    };
+    Claim::new(
+        id,
+        description,
+        "stable on [0, 400]",
+        singles.iter().map(interval).collect::<Vec<_>>().join("; "),
+        "-",
+        Verdict::from_bool(singles.iter().any(meets_single_target)),
+        "the designs made at λ = 600 alone (sampled on the step-5 grid); the gain schedule \
+         covers the envelope instead (envelope.schedule)",
+    )
+}
+
+fn study_claims(st: &EnvelopeStudy) -> Vec<Claim> {
+    let s = &st.stages;
+    let mut claims = vec![near_limit_claim(
+        "envelope.near_limit_tip",
+        "tip/tip",
+        &s.near_limit[0],
+        NEAR_LIMIT_TIP_RATIO,
+    )];
+    if let Some(b) = s.near_limit.get(1) {
+        claims.push(near_limit_claim(
+            "envelope.near_limit_best",
+            "best placement",
+            b,
+            NEAR_LIMIT_BEST_RATIO,
+        ));
+    }
+    let sched_desc = "gain schedule: frozen-λ loop stable with ‖S‖∞ ≤ 2 × max(1, bound) at every λ = 0, 5, …, 750 (full linearized FEM)";
+    claims.push(match &s.envelopes {
+        Fallible::Failed { error } => Claim::failed("envelope.schedule", sched_desc, "", "", error),
+        Fallible::Done(es) => {
+            let e = es.last().expect("the schedule's envelope");
+            let worst = e.points.iter().map(|p| p.ratio).fold(0.0, f64::max);
+            let radius = e
+                .points
+                .iter()
+                .map(|p| p.closed_loop_radius)
+                .fold(0.0, f64::max);
+            Claim::new(
+                "envelope.schedule",
+                sched_desc,
+                format!("≤ {SENSITIVITY_FACTOR}"),
+                format!(
+                    "worst ratio {} (largest radius {radius:.6}, {} controllers)",
+                    fmt3(worst),
+                    s.schedule_controllers.unwrap_or(0)
+                ),
+                "-",
+                Verdict::from_bool(e.passes_everywhere),
+                "",
+            )
+        }
+    });
+    claims.push(single_controller_claim(&s.envelopes));
+    let ramp_desc =
+        "λ ramped 0 → 750 with the schedule: tip < 1 % of the λ = 750 limit cycle past λ_cr";
+    claims.push(match &s.ramp {
+        Fallible::Failed { error } => Claim::failed("envelope.ramp", ramp_desc, "", "", error),
+        Fallible::Done(r) => Claim::new(
+            "envelope.ramp",
+            ramp_desc,
+            format!("< {RAMP_FRACTION}"),
+            super::fmt_fraction(r.after_critical),
+            "-",
+            Verdict::from_bool(r.after_critical < RAMP_FRACTION && r.open_loop_end > 0.5),
+            format!(
+                "open loop reaches {} of it; before λ_cr (the impulse response) {}; {} switches",
+                fmt3(r.open_loop_end),
+                super::fmt_fraction(r.before_critical),
+                r.switches
+            ),
+        ),
+    });
+    claims
+}
+
+fn figures(st: &EnvelopeStudy) -> Vec<Figure> {
+    let s = &st.stages;
+    let mut f = Vec::new();
+    if let Fallible::Done(m) = &s.placement {
+        f.push(Figure::new(
+            "envelope_placement.csv",
+            FigureData::Placement(Box::new(m.clone())),
+        ));
+    }
+    if let Fallible::Done(es) = &s.envelopes {
+        f.push(Figure::new(
+            "envelope_stability.csv",
+            FigureData::Envelopes(es.clone()),
+        ));
+    }
+    if let Fallible::Done(r) = &s.ramp {
+        f.push(Figure::new(
+            "envelope_ramp.csv",
+            FigureData::Ramp {
+                t: r.t.clone(),
+                lambda: r.lambda.clone(),
+                open_loop: r.open_loop.clone(),
+                closed_loop: r.closed_loop.clone(),
+            },
+        ));
+    }
+    f
+}
+
+/// The work: the map, three designs and their nonlinear runs, the schedule's designs (at
+/// most one per grid λ; a handful in practice) and the four ramp and limit-cycle runs.
+pub fn work(overrides: &[String]) -> Result<Estimate, ScenarioError> {
+    let near = Scenario::load("flutter-near-limit", overrides)?;
+    let mut e = Estimate::default();
+    e.add(&resources::design(&near), 4.0);
+    e.add(&resources::simulate(&near, 0), 6.0);
+    let end = near.edited(|x| x.simulation.samples = 4000)?;
+    e.add(&resources::simulate(&end, 0), 1.0);
+    Ok(e)
+}
+
+/// The envelope section: compute, judge, render.
+pub fn run(overrides: &[String]) -> Result<CaseResults, ScenarioError> {
+    let st = study(overrides)?;
+    let claims = study_claims(&st);
+    let figures = figures(&st);
+    let EnvelopeStudy {
+        scenario,
+        stages,
+        times,
+    } = st;
+    Ok(CaseResults::new(
+        "envelope",
+        scenario,
+        claims,
+        Vec::new(),
+        figures,
+        Stages::Envelope(Box::new(stages)),
+    )
+    .with_times(times))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(lambda: f64, radius: f64) -> SchedulePoint {
+        SchedulePoint {
+            lambda,
+            designed_at: DESIGN_LAMBDA,
+            closed_loop_radius: radius,
+            sensitivity_peak: 1.0,
+            sensitivity_bound: 1.0,
+            ratio: 1.0,
+            passes: radius < 1.0,
+        }
+    }
+
+    /// The interval is the stable run of grid points that contains the design λ.
+    #[test]
+    fn stable_interval_is_the_run_around_the_design() {
+        let radii = [1.2, 0.9, 0.95, 1.01, 0.8, 0.7, 0.99, 1.5];
+        let lambdas = [0.0, 100.0, 200.0, 300.0, 500.0, 600.0, 700.0, 750.0];
+        let p: Vec<SchedulePoint> = lambdas
+            .iter()
+            .zip(radii)
+            .map(|(&l, r)| point(l, r))
+            .collect();
+        assert_eq!(stable_interval(&p, 600.0), Some((500.0, 700.0)));
+        assert_eq!(stable_interval(&p, 100.0), Some((100.0, 200.0)));
+        assert_eq!(stable_interval(&p, 300.0), None);
+        let all: Vec<SchedulePoint> = lambdas.iter().map(|&l| point(l, 0.5)).collect();
+        assert_eq!(stable_interval(&all, 600.0), Some((0.0, 750.0)));
+    }
+}
