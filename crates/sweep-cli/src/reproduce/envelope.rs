@@ -554,6 +554,61 @@ mod tests {
         }
     }
 
+    fn envelope(points: Vec<SchedulePoint>) -> DesignEnvelope {
+        DesignEnvelope {
+            design: "k".into(),
+            stable_interval: stable_interval(&points, DESIGN_LAMBDA),
+            passes_everywhere: points.iter().all(|p| p.passes),
+            points,
+        }
+    }
+
+    /// Item 3's target: stable up to λ = 400 with ‖S‖∞ ≤ 6 up to 300 and ≤ 10 above; what
+    /// happens past 400 does not count. Each broken condition alone fails it.
+    #[test]
+    fn single_target_is_item_3() {
+        let grid: Vec<f64> = (0..=150).map(|i| 5.0 * i as f64).collect();
+        let with = |f: &dyn Fn(f64, &mut SchedulePoint)| {
+            let pts = grid
+                .iter()
+                .map(|&l| {
+                    let mut p = point(l, 0.5);
+                    p.sensitivity_peak = 5.0;
+                    f(l, &mut p);
+                    p
+                })
+                .collect();
+            envelope(pts)
+        };
+        assert!(meets_single_target(&with(&|_, _| {})));
+        assert!(!meets_single_target(&with(&|l, p| if l == 250.0 {
+            p.sensitivity_peak = 6.5
+        })));
+        assert!(meets_single_target(&with(&|l, p| if l == 350.0 {
+            p.sensitivity_peak = 9.5
+        })));
+        assert!(!meets_single_target(&with(&|l, p| if l == 400.0 {
+            p.closed_loop_radius = 1.0
+        })));
+        assert!(meets_single_target(&with(&|l, p| if l > 400.0 {
+            p.closed_loop_radius = 2.0
+        })));
+        // the claim: the last envelope is the schedule's and is not judged as a single one
+        let good = with(&|_, _| {});
+        let bad = with(&|l, p| {
+            if l < 500.0 {
+                p.closed_loop_radius = 1.1
+            }
+        });
+        let verdict =
+            |es: Vec<DesignEnvelope>| single_controller_claim(&Fallible::Done(es)).verdict;
+        assert_eq!(
+            verdict(vec![bad.clone(), good.clone()]),
+            Verdict::NotReproduced
+        );
+        assert_eq!(verdict(vec![good, bad]), Verdict::Reproduced);
+    }
+
     /// The interval is the stable run of grid points that contains the design λ.
     #[test]
     fn stable_interval_is_the_run_around_the_design() {
