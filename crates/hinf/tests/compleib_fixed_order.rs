@@ -129,3 +129,25 @@ fn the_judge_catches_unstable_loops_and_growth_with_the_order() {
         .iter()
         .any(|b| b.contains("not stable")));
 }
+
+// The four guarantees session 11 found broken (crates/hinf/BENCHMARKS.md): NN17 at order 3
+// reported γ = 2.635721 for a loop of exact norm 2.640858 (50 digits,
+// lti/tests/data/hinf_norm_golden.json; controller gains of 1e12 that the loop cancels put
+// every double-precision evaluator off by 1e-3), NN3 at order 4 likewise, TF1 at order 2
+// returned a loop of relative margin 9.4e-10 < 1e-8. The judge raises lti's level-set value
+// by its rounding estimate, so an uncertifiable γ fails here; so does a margin below 1e-8.
+#[test]
+fn ill_conditioned_and_near_axis_loops_are_not_reported_as_verified() {
+    lti::sequential_dense_kernels();
+    let opts = HinfstructOptions::default();
+    let mut bad = Vec::new();
+    for p in plants()
+        .into_iter()
+        .filter(|p| ["NN17", "NN3", "TF1"].contains(&p.name.as_str()))
+    {
+        let rungs = ladder(&p, &orders(&p), &opts);
+        print(&p, &rungs);
+        bad.extend(broken_guarantees(&p, &rungs));
+    }
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
+}
