@@ -714,17 +714,18 @@ fn controller_of(
     shift_feedthrough(&kt, &plants[0].blocks().d22, 1.0)
 }
 
-/// Close `k` on every plant by lti's LFT and verify stability and the norm ([`verify_plant`]).
+/// Close `k` on every plant by lti's LFT and check each loop `F_l(P, K)`: stable
+/// (continuous plants: with hinfsyn's relative margin `−max Re λ ≥ 1e-8 · max |λ|`,
+/// [`crate::problem::STABILITY_MARGIN`], unless the plant forces a mode nearer the axis),
+/// else `closed_loop_norm = ∞`; the norm is
+/// lti's level-set value raised by its rounding estimate, `value · (1 + rounding)`, so that
+/// the γ reported is an upper bound of the norm of the loop as given, not only of one within
+/// rounding of it (COMPleib NN17 at order 3: 2.635721 reported, 2.640858 exact).
 pub fn verify(plants: &[GeneralizedPlant], k: &StateSpace) -> Result<Vec<PlantResult>, HinfError> {
     plants.iter().map(|p| verify_plant(p, k)).collect()
 }
 
-/// The independent check of one closed loop `F_l(P, K)`: stable (continuous plants: with
-/// hinfsyn's relative margin `−max Re λ ≥ 1e-8 · max |λ|`, [`crate::problem::STABILITY_MARGIN`],
-/// unless the plant forces a mode nearer the axis), else `closed_loop_norm = ∞`; the norm is
-/// lti's level-set value raised by its rounding estimate, `value · (1 + rounding)`, so that
-/// the γ reported is an upper bound of the norm of the loop as given, not only of one within
-/// rounding of it (COMPleib NN17 at order 3: 2.635721 reported, 2.640858 exact).
+/// [`verify`] of one plant.
 fn verify_plant(p: &GeneralizedPlant, k: &StateSpace) -> Result<PlantResult, HinfError> {
     let cl = p.close_loop(k)?;
     // discrete: spectral radius; continuous: spectral abscissa, reported as e^{α}
