@@ -246,7 +246,9 @@ class HinfstructResult(_Result):
     """Fixed-order, multi-model design (``hinf::hinfstruct``, or ``hinf::h2struct`` for the
     H2 objectives): unpacks as ``K, gamma`` (MATLAB's ``[K, gamma] = hinfstruct(...)``).
     ``plants`` holds each plant's verified ``closed_loop_norm``, ``peak_frequency``,
-    ``spectral_radius`` and ``stability_margin``; ``norms`` each closed loop's verified
+    ``spectral_radius``, ``stability_margin`` (continuous: the relative margin
+    ``-max Re λ / max |λ|``) and ``rounding`` (lti's estimate of the norm's rounding error,
+    already included in ``closed_loop_norm``); ``norms`` each closed loop's verified
     ``h2_norm`` and ``hinf_norm``; ``status`` how the fixed-order H∞ search's winner stopped
     and ``converged`` whether that was a convergence test (optimality measure or relative
     decrease), not the iteration limit or a failed line search; ``h2_norm`` (``max_i``),
