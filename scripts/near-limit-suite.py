@@ -10,6 +10,11 @@ below 1 % of the open-loop limit-cycle amplitude and below 10 % at any time (iss
 `structural::suppression`). Prints one row per case and the median and worst of each measure.
 
     python3 scripts/near-limit-suite.py [--aeroctl target/debug/aeroctl] [--cases 10] [--seed 26]
+
+With --envelope, item 3 instead: per case, the order-8 fixed-order design of the preset over
+aero.lambda = 0, 100, 180, 300, 400 (3000 iterations), checked on the full linearized FEM at
+λ = 0, 5, ..., 400 (design.json's envelope): unstable points, largest spectral radius, largest
+‖S‖∞ over [0, 300] and over [0, 400].
 """
 
 import argparse
@@ -89,12 +94,65 @@ def one(aeroctl, mu, mach, xc, xs, work):
     return row
 
 
+ENVELOPE = [
+    "synthesis.method=fixed-order",
+    "synthesis.controller_order=8",
+    'synthesis.robust_over={"aero.lambda"=[0.0,100.0,180.0,300.0,400.0]}',
+    "synthesis.envelope_step=5",
+    "synthesis.fixed_order.max_iterations=3000",
+]
+
+
+def envelope(aeroctl, mu, mach, xc, xs, work):
+    sets = [f"aero.mu={mu}", f"aero.mach={mach}", f"actuator.location={xc}",
+            f"sensor.location={xs}", *ENVELOPE]
+    args = [a for s in sets for a in ("--set", s)]
+    d = work / "design"
+    _, err = run([aeroctl, "design", "--case", "flutter-near-limit", *args, "--out", str(d),
+                  "--yes", "--allow-unstable-full-model"])
+    if err:
+        return {"error": err}
+    pts = json.load(open(d / "design.json"))["envelope"]["points"]
+    inf = float("inf")
+    s = lambda p: inf if p["sensitivity_peak"] is None else p["sensitivity_peak"]
+    return {
+        "unstable": sum(not p["stable"] for p in pts),
+        "radius": max(p["closed_loop_radius"] for p in pts),
+        "S300": max(s(p) for p in pts if float(p["value"]) <= 300),
+        "S400": max(s(p) for p in pts),
+    }
+
+
+def envelope_suite(a):
+    rows = []
+    print("mu     M     x_c  x*   | unstable  max radius  max ||S|| [0,300]  [0,400]")
+    for mu, mach, xc, xs in cases(a.cases, a.seed):
+        with tempfile.TemporaryDirectory() as t:
+            r = envelope(a.aeroctl, mu, mach, xc, xs, Path(t))
+        rows.append(r)
+        head = f"{mu:<6} {mach:<5} {xc:<4} {xs:<4} |"
+        if "error" in r:
+            print(head, "design failed:", r["error"], flush=True)
+            continue
+        print(head, f"{r['unstable']:8d}  {r['radius']:.6f}  {r['S300']:17.3f}  {r['S400']:.3f}",
+              flush=True)
+    done = [r for r in rows if "error" not in r]
+    if done:
+        for k in ("S300", "S400", "radius"):
+            v = [r[k] for r in done]
+            print(f"{k}: median {statistics.median(v):.4g}, worst {max(v):.4g}")
+        print(f"stable at all 81 points: {sum(r['unstable'] == 0 for r in done)} of {len(done)}")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--aeroctl", default="target/debug/aeroctl")
     ap.add_argument("--cases", type=int, default=10)
     ap.add_argument("--seed", type=int, default=26)
+    ap.add_argument("--envelope", action="store_true")
     a = ap.parse_args()
+    if a.envelope:
+        return envelope_suite(a)
     rows = []
     print("mu     M     x_c  x*   | ||S||   S/bound T/bound disk  | LCO (m)   last half  any time  suppressed")
     for mu, mach, xc, xs in cases(a.cases, a.seed):

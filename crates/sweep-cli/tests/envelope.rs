@@ -165,3 +165,50 @@ fn linearized_design_models_are_the_reduced_zoh_models_at_each_condition() {
         assert_eq!(m.unstable_order, unstable, "{setting}");
     }
 }
+
+// Issue 26, item 3's target on golden data: `tests/data/envelope-controller-order8.json` is the
+// order-8 controller of
+//   aeroctl design --case flutter-near-limit --set synthesis.method=fixed-order
+//     --set synthesis.controller_order=8
+//     --set 'synthesis.robust_over={"aero.lambda"=[0.0,100.0,180.0,300.0,400.0]}'
+//     --set synthesis.envelope_step=5 --set synthesis.fixed_order.max_iterations=3000
+// (session 12; `controller` of its design.json). Checked on the full linearized FEM at the 81
+// points λ = 0, 5, …, 400 it must be stable at every one — each verdict confirmed by the
+// hand-assembled closed loop's spectral radius (< 1 − 1e-9, the two computations agreeing to
+// 1e-9) — with ‖S‖∞ ≤ 6 on [0, 300] and ≤ 10 on [0, 400] (the issue's targets; it has 3.64).
+#[test]
+fn golden_envelope_controller_is_stable_from_0_to_400() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/envelope-controller-order8.json"
+    );
+    let (k, _) = sweep_cli::controller::read(std::path::Path::new(path)).unwrap();
+    assert_eq!(k.nstates(), 8);
+    let s = load(
+        "flutter-near-limit",
+        &[
+            "synthesis.method=fixed-order",
+            "synthesis.robust_over={\"aero.lambda\"=[0.0, 100.0, 180.0, 300.0, 400.0]}",
+            "synthesis.envelope_step=5",
+        ],
+    );
+    let check = check_envelope(&s, &k).unwrap().unwrap();
+    assert_eq!(check.points.len(), 81);
+    assert!(check.stable, "{check}");
+    for p in &check.points {
+        let l: f64 = p.value.parse().unwrap();
+        let g = zoh_plant(&s.with_value("aero.lambda", toml::Value::Float(l)).unwrap()).unwrap();
+        let by_hand = closed_loop_radius(&g, &k);
+        assert!(by_hand < 1.0 - 1e-9, "λ = {l}: radius {by_hand}");
+        assert!(
+            (by_hand - p.check.closed_loop_radius).abs() < 1e-9,
+            "λ = {l}"
+        );
+        let target = if l <= 300.0 { 6.0 } else { 10.0 };
+        assert!(
+            p.check.sensitivity_peak <= target,
+            "λ = {l}: {}",
+            p.check.sensitivity_peak
+        );
+    }
+}
