@@ -123,25 +123,46 @@ def envelope(aeroctl, mu, mach, xc, xs, work):
     }
 
 
-def envelope_suite(a):
+def each_case(a, header, evaluate, render):
+    """Evaluate every case of the suite, print its row (`render`, or the error), return the rows."""
     rows = []
-    print("mu     M     x_c  x*   | unstable  max radius  max ||S|| [0,300]  [0,400]")
+    print(header, flush=True)
     for mu, mach, xc, xs in cases(a.cases, a.seed):
         with tempfile.TemporaryDirectory() as t:
-            r = envelope(a.aeroctl, mu, mach, xc, xs, Path(t))
+            r = evaluate(a.aeroctl, mu, mach, xc, xs, Path(t))
         rows.append(r)
-        head = f"{mu:<6} {mach:<5} {xc:<4} {xs:<4} |"
+        print(f"{mu:<6} {mach:<5} {xc:<4} {xs:<4} |", render(r), flush=True)
+    return rows
+
+
+def envelope_suite(a):
+    def render(r):
         if "error" in r:
-            print(head, "design failed:", r["error"], flush=True)
-            continue
-        print(head, f"{r['unstable']:8d}  {r['radius']:.6f}  {r['S300']:17.3f}  {r['S400']:.3f}",
-              flush=True)
+            return f"design failed: {r['error']}"
+        return f"{r['unstable']:8d}  {r['radius']:.6f}  {r['S300']:17.3f}  {r['S400']:.3f}"
+
+    header = "mu     M     x_c  x*   | unstable  max radius  max ||S|| [0,300]  [0,400]"
+    rows = each_case(a, header, envelope, render)
     done = [r for r in rows if "error" not in r]
     if done:
         for k in ("S300", "S400", "radius"):
             v = [r[k] for r in done]
             print(f"{k}: median {statistics.median(v):.4g}, worst {max(v):.4g}")
         print(f"stable at all 81 points: {sum(r['unstable'] == 0 for r in done)} of {len(done)}")
+
+
+def render_near_limit(r):
+    if "error" in r and "S" not in r:
+        return f"design refused: {r['error']}"
+    tail = (
+        f" {r['lco']:.2e}  {r['last_half']:.2e}   {r['any_time']:.2e}  {r['suppressed']}"
+        if "lco" in r
+        else f" simulation failed: {r.get('error')}"
+    )
+    return (
+        f"{num(r['S'], '7.3f')} {num(r['S_ratio'], '7.3f')} {num(r['T_ratio'], '7.3f')} "
+        f"{num(r['disk_margin'], '.3f')} |" + tail
+    )
 
 
 def main():
@@ -153,26 +174,8 @@ def main():
     a = ap.parse_args()
     if a.envelope:
         return envelope_suite(a)
-    rows = []
-    print("mu     M     x_c  x*   | ||S||   S/bound T/bound disk  | LCO (m)   last half  any time  suppressed")
-    for mu, mach, xc, xs in cases(a.cases, a.seed):
-        with tempfile.TemporaryDirectory() as t:
-            r = one(a.aeroctl, mu, mach, xc, xs, Path(t))
-        rows.append(r)
-        head = f"{mu:<6} {mach:<5} {xc:<4} {xs:<4} |"
-        if "error" in r and "S" not in r:
-            print(head, "design refused:", r["error"])
-            continue
-        tail = (
-            f" {r['lco']:.2e}  {r['last_half']:.2e}   {r['any_time']:.2e}  {r['suppressed']}"
-            if "lco" in r
-            else f" simulation failed: {r.get('error')}"
-        )
-        print(
-            head,
-            f"{num(r['S'], '7.3f')} {num(r['S_ratio'], '7.3f')} {num(r['T_ratio'], '7.3f')} "
-            f"{num(r['disk_margin'], '.3f')} |" + tail,
-        )
+    header = "mu     M     x_c  x*   | ||S||   S/bound T/bound disk  | LCO (m)   last half  any time  suppressed"
+    rows = each_case(a, header, one, render_near_limit)
     done = [r for r in rows if r.get("S_ratio") is not None]
     if done:
         ratios = [r["S_ratio"] for r in done]
