@@ -255,6 +255,11 @@ pub struct IntegratorConfig {
     pub newton_tol: f64,
     /// Newton iteration limit per step.
     pub newton_max_iter: usize,
+    /// Reuse the factorized tangent while it converges fast enough (modified Newton, see
+    /// [`crate::AlphaIntegrator`]) instead of one factorization per correction. Off by
+    /// default: it moves each step's converged state within the Newton tolerance, which
+    /// `aeroctl reproduce`'s robust study amplifies into a different design (BENCHMARKS.md).
+    pub modified_newton: bool,
 }
 
 impl Default for IntegratorConfig {
@@ -263,6 +268,7 @@ impl Default for IntegratorConfig {
             rho_inf: 0.9,
             newton_tol: 1e-10,
             newton_max_iter: 20,
+            modified_newton: false,
         }
     }
 }

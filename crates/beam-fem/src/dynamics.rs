@@ -224,6 +224,8 @@ impl FemDynamics<'_> {
         self.refresh_base(c);
         let model = self.model;
         let w = &mut *self.work;
+        // `lu` now holds an unfactored matrix: no tangent to reuse until `factor` ends
+        w.factored_for = None;
         if model.stretching != 0.0 {
             w.lu.load_raw_axpy(&w.base_raw, c.stiffness * w.normal_force, &w.geometric_raw);
         } else {
@@ -428,6 +430,10 @@ impl SecondOrderSystem for FemDynamics<'_> {
 
     fn solve_mass(&mut self, rhs: &mut [f64]) {
         self.work.solve_mass(rhs);
+    }
+
+    fn holds_tangent(&self, c: TangentCoefficients) -> bool {
+        self.work.factored_for == Some(c)
     }
 }
 

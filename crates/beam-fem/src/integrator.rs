@@ -24,6 +24,17 @@
 //! $$\frac{1-\alpha_m}{\beta\Delta t^2} M + \frac{(1-\alpha_f)\gamma}{\beta\Delta t}(C +
 //!   \partial_v F) + (1-\alpha_f)\,\partial_u F .$$
 //!
+//! **Modified Newton** (opt-in, [`AlphaIntegrator::with_modified_newton`]). The factorized
+//! tangent is reused across corrections and steps (the step size, hence the coefficients,
+//! is fixed) while it contracts the residual by at least [`MAX_CONTRACTION`] per correction;
+//! after a correction that contracts less it is refactorized at the current iterate. A step
+//! that fails with a reused tangent is retried from its predictor with full Newton, so the
+//! method fails only where full Newton does. The converged state satisfies the same residual
+//! test, so it differs from the full-Newton iterate by less than the tolerance; on a flutter
+//! transient that difference is amplified (8e-11 of the peak after 6000 steps, 2e-8 after
+//! 200 000; `examples/newton_reuse.rs`), and `aeroctl reproduce`'s robust study turns it into
+//! a different winning start, so it is not the default.
+//!
 //! Convergence is tested on the scaled residual $\|r\|_\infty / \max(\|M a + C v\|_\infty,
 //! \|F\|_\infty, \|f\|_\infty, \bar F)$, where $\bar F$ is the running average of that force
 //! scale over the last [`FORCE_AVERAGE_STEPS`] steps; a residual at its floating-point floor
@@ -55,6 +66,19 @@ pub struct ResidualScale {
 /// floating-point floor of their evaluation (measured floor ≈ 1.6 ε · roundoff on a
 /// 200-element beam).
 pub const ROUNDOFF_ALLOWANCE: f64 = 32.0;
+
+/// A reused (possibly stale) tangent is kept while each correction it makes reduces the scaled
+/// residual at least this much (`r_{k+1} ≤ MAX_CONTRACTION · r_k`); otherwise the next
+/// correction refactorizes. On the sampled-data simulations (20 elements, Δt = 50 µs, full
+/// piston theory, stretching) the predictor residual is ~1e-1 and a fresh tangent brings it
+/// to ~1e-7 in one correction; the previous step's tangent gives ~1e-5 (the stiffening and
+/// piston terms move that much per step). Two corrections reach the tolerance 1e-10 only if
+/// the first contracts by ~1e-5 or better, so a weaker tangent is refreshed at once.
+/// Measured (`examples/newton_reuse.rs`, λ = 600 flutter workload, 200 000 steps): 2.000
+/// corrections and 0.98 factorizations per step (full Newton: 2.000 and 2.000); a limit of
+/// 1e-3 kept stale tangents for many steps and needed 2.97 corrections per step, more CPU
+/// than full Newton.
+pub const MAX_CONTRACTION: f64 = 1e-5;
 
 /// A second-order system $M\ddot u + C\dot u + F(u,\dot u) = f$ that [`AlphaIntegrator`] can
 /// advance. The external load is the system's business (held constant by the sampled-data
@@ -88,6 +112,14 @@ pub trait SecondOrderSystem {
     }
     /// Overwrite `rhs` with `M⁻¹ rhs`.
     fn solve_mass(&mut self, rhs: &mut [f64]);
+    /// True when the system holds a factorized tangent for `coefficients` (from an earlier
+    /// [`Self::factor_tangent`], possibly at another state) that [`Self::solve_tangent`] can
+    /// apply: [`AlphaIntegrator`] then reuses it (modified Newton). The default, `false`,
+    /// gives full Newton (a factorization per correction).
+    fn holds_tangent(&self, coefficients: TangentCoefficients) -> bool {
+        let _ = coefficients;
+        false
+    }
 }
 
 /// The generalized-α parameters for a given spectral radius ρ∞.
@@ -148,6 +180,9 @@ pub struct AlphaIntegrator {
     force_average: f64,
     steps: usize,
     newton_iterations: usize,
+    factorizations: usize,
+    /// Modified Newton (module docs) when the system can hold a tangent.
+    modified: bool,
 }
 
 /// Window (in steps) of the running force average that floors the residual scale. The
@@ -181,7 +216,16 @@ impl AlphaIntegrator {
             force_average: 0.0,
             steps: 0,
             newton_iterations: 0,
+            factorizations: 0,
+            modified: false,
         }
+    }
+
+    /// Modified Newton (`true`: reuse the factorized tangent, module docs) or full Newton
+    /// (`false`, the default of [`Self::new`]: a factorization per correction).
+    pub fn with_modified_newton(mut self, modified: bool) -> Self {
+        self.modified = modified;
+        self
     }
 
     pub fn parameters(&self) -> &GeneralizedAlpha {
@@ -205,6 +249,7 @@ impl AlphaIntegrator {
         system.solve_mass(&mut self.a);
         self.steps = 0;
         self.newton_iterations = 0;
+        self.factorizations = 0;
         self.residuals.clear();
         self.force_average = 0.0;
         Ok(())
@@ -235,6 +280,11 @@ impl AlphaIntegrator {
     /// Newton corrections (tangent solves) since the last [`Self::set_state`].
     pub fn newton_iterations(&self) -> usize {
         self.newton_iterations
+    }
+    /// Tangent factorizations since the last [`Self::set_state`] (at most one per Newton
+    /// correction; fewer when a factorized tangent is reused).
+    pub fn tangent_factorizations(&self) -> usize {
+        self.factorizations
     }
     /// Scaled residuals of the last step: at the predictor, then after each Newton correction.
     pub fn newton_residuals(&self) -> &[f64] {
@@ -301,6 +351,35 @@ impl AlphaIntegrator {
         dt: f64,
         time: f64,
     ) -> Result<(), FemError> {
+        let scale = match self.newton(system, dt, time, self.modified) {
+            // A reused tangent may be too far from the current one (e.g. a sudden load):
+            // retry with full Newton, which fails only where the method did before.
+            Err(FemError::NewtonDiverged { .. })
+                if system.holds_tangent(self.params.tangent(dt)) =>
+            {
+                self.newton(system, dt, time, false)?
+            }
+            r => r?,
+        };
+        let window = (self.steps + 1).min(FORCE_AVERAGE_STEPS) as f64;
+        self.force_average += (scale - self.force_average) / window;
+        std::mem::swap(&mut self.u, &mut self.u1);
+        std::mem::swap(&mut self.v, &mut self.v1);
+        std::mem::swap(&mut self.a, &mut self.a1);
+        self.steps += 1;
+        Ok(())
+    }
+
+    /// The Newton iteration of one step from the constant-acceleration predictor, into
+    /// `(u₁, v₁, a₁)`; `reuse`: modified Newton (module docs), else a factorization per
+    /// correction. Returns the force scale of the converged residual.
+    fn newton<S: SecondOrderSystem>(
+        &mut self,
+        system: &mut S,
+        dt: f64,
+        time: f64,
+        reuse: bool,
+    ) -> Result<f64, FemError> {
         // Predictor: constant acceleration, a₁ = aₙ.
         self.a1.copy_from_slice(&self.a);
         self.update_from_acceleration(dt);
@@ -311,11 +390,13 @@ impl AlphaIntegrator {
         let (mut res, mut scale, mut floor) = self.scaled_residual(system)?;
         self.residuals.push(res);
         let mut iterations = 0;
+        let mut refactor = !reuse;
         loop {
             if res <= self.tol || floor {
                 break;
             }
             if iterations == self.max_iter || !res.is_finite() {
+                self.newton_iterations += iterations;
                 return Err(FemError::NewtonDiverged {
                     step: self.steps,
                     time,
@@ -323,22 +404,25 @@ impl AlphaIntegrator {
                     iterations,
                 });
             }
-            system.factor_and_solve_tangent(coefficients, &mut self.r)?;
+            if refactor || !system.holds_tangent(coefficients) {
+                system.factor_and_solve_tangent(coefficients, &mut self.r)?;
+                self.factorizations += 1;
+            } else {
+                system.solve_tangent(&mut self.r);
+            }
             for (a1, du) in self.a1.iter_mut().zip(&self.r) {
                 *a1 -= du_to_da * du;
             }
             self.update_from_acceleration(dt);
             iterations += 1;
+            let previous = res;
             (res, scale, floor) = self.scaled_residual(system)?;
             self.residuals.push(res);
+            // false for a NaN residual too, which then asks for a fresh tangent
+            let contracted = res <= MAX_CONTRACTION * previous;
+            refactor = !reuse || !contracted;
         }
-        let window = (self.steps + 1).min(FORCE_AVERAGE_STEPS) as f64;
-        self.force_average += (scale - self.force_average) / window;
         self.newton_iterations += iterations;
-        std::mem::swap(&mut self.u, &mut self.u1);
-        std::mem::swap(&mut self.v, &mut self.v1);
-        std::mem::swap(&mut self.a, &mut self.a1);
-        self.steps += 1;
-        Ok(())
+        Ok(scale)
     }
 }

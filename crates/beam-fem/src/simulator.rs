@@ -35,7 +35,8 @@ impl Simulator {
             cfg.integrator.newton_tol,
             cfg.integrator.newton_max_iter,
             model.ndof,
-        );
+        )
+        .with_modified_newton(cfg.integrator.modified_newton);
         let work = Workspace::new(&model)?;
         let substep_dt = cfg.sampling.dt / cfg.sampling.substeps as f64;
         Ok(Self {
@@ -224,6 +225,12 @@ impl Simulator {
     /// Total generalized-α steps and Newton corrections since the last restart.
     pub fn newton_statistics(&self) -> (usize, usize) {
         (self.integrator.steps(), self.integrator.newton_iterations())
+    }
+
+    /// Tangent factorizations since the last restart (fewer than the Newton corrections:
+    /// the integrator reuses a factorized tangent while it converges fast enough).
+    pub fn tangent_factorizations(&self) -> usize {
+        self.integrator.tangent_factorizations()
     }
 }
 

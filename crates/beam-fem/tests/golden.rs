@@ -11,7 +11,8 @@
 //! converges to a scaled residual of ~1e-13, so 1e-12 relative to the peak allows accumulated
 //! round-off and flags any change of the discrete solution or of the Newton path. (The
 //! optimizations made so far keep every operation and its order, and reproduce the file bit
-//! for bit.)
+//! for bit.) The golden trajectory is checked with full Newton (the default); the opt-in
+//! modified Newton (`integrator.modified_newton`) is checked against it with its own bound.
 
 use beam_fem::Simulator;
 
@@ -30,9 +31,13 @@ struct Golden {
     v: Vec<f64>,
 }
 
-/// The benchmark's flutter workload (`common/flutter_workload.rs`).
-fn flutter_simulator(elements: usize) -> Simulator {
-    started(&flutter_config(elements)).unwrap()
+/// The benchmark's flutter workload (`common/flutter_workload.rs`) with full Newton (a
+/// factorization per correction, the default and the iteration the golden data was written
+/// with) or modified Newton.
+fn flutter_simulator(elements: usize, modified_newton: bool) -> Simulator {
+    let mut cfg = flutter_config(elements);
+    cfg.integrator.modified_newton = modified_newton;
+    started(&cfg).unwrap()
 }
 
 /// Largest absolute deviation over the largest magnitude of the reference.
@@ -49,7 +54,7 @@ fn relative_error(a: &[f64], b: &[f64]) -> f64 {
 #[test]
 fn flutter_trajectory_matches_golden_data() {
     let golden: Golden = serde_json::from_str(include_str!("data/flutter_golden_20.json")).unwrap();
-    let mut sim = flutter_simulator(golden.elements);
+    let mut sim = flutter_simulator(golden.elements, false);
     let y: Vec<f64> = (0..golden.samples)
         .map(|_| sim.step(0.0, 0.0).unwrap())
         .collect();
@@ -66,4 +71,33 @@ fn flutter_trajectory_matches_golden_data() {
         let e = relative_error(a, b);
         assert!(e <= tol, "{name}: relative deviation {e:e} > {tol:e}");
     }
+}
+
+// Reference: the golden trajectory (full Newton). Modified Newton converges
+// each step to the same residual test, so the two discrete solutions differ per step by at
+// most the accepted residual (scaled 1e-10, typically 1e-13), which the flutter transient
+// then amplifies (the growth from the 0.1 m/s start to the 5.6 mm cycle). Measured: 8.3e-11
+// relative to the peak. The bound 1e-9 allows a factor 12 over that and still catches steps
+// accepted too early: the same run with the Newton tolerance 1e-8 deviates by 1.3e-9 (and
+// 2.1e-8 at 1e-7), which fails it.
+// The work: full Newton takes 2.0 corrections and 2.0 factorizations per step here
+// (beam-fem BENCHMARKS.md); reusing the tangent may add a few corrections (measured 2.11 per
+// step, 0.99 factorizations), bounded at 2.2 so that a reuse that stalls is noticed.
+#[test]
+fn modified_newton_stays_on_the_golden_trajectory() {
+    let golden: Golden = serde_json::from_str(include_str!("data/flutter_golden_20.json")).unwrap();
+    let mut sim = flutter_simulator(golden.elements, true);
+    let y: Vec<f64> = (0..golden.samples)
+        .map(|_| sim.step(0.0, 0.0).unwrap())
+        .collect();
+    let e = relative_error(&y, &golden.y);
+    let (steps, corrections) = sim.newton_statistics();
+    let factorizations = sim.tangent_factorizations();
+    assert!(e <= 1e-9, "relative deviation {e:e} > 1e-9");
+    assert!(
+        factorizations < corrections,
+        "{factorizations} of {corrections}"
+    );
+    let per_step = corrections as f64 / steps as f64;
+    assert!(per_step <= 2.2, "{per_step} corrections per step");
 }

@@ -180,3 +180,92 @@ fn divergence_is_an_error() {
     }
     assert_eq!(int.displacement(), &[0.0]);
 }
+
+/// ü + u + u³ = 0 (Duffing), which keeps its factorized tangent between steps.
+struct Duffing {
+    u: f64,
+    tangent: Option<(TangentCoefficients, f64)>,
+}
+
+impl SecondOrderSystem for Duffing {
+    fn ndof(&self) -> usize {
+        1
+    }
+    fn residual(
+        &mut self,
+        u: &[f64],
+        _v: &[f64],
+        a: &[f64],
+        r: &mut [f64],
+    ) -> Result<ResidualScale, FemError> {
+        self.u = u[0];
+        let (ma, ku) = (a[0], u[0] + u[0].powi(3));
+        r[0] = ma + ku;
+        let force = ma.abs().max(ku.abs());
+        Ok(ResidualScale {
+            force,
+            roundoff: force,
+        })
+    }
+    fn factor_tangent(&mut self, c: TangentCoefficients) -> Result<(), FemError> {
+        let t = c.mass + c.stiffness * (1.0 + 3.0 * self.u * self.u);
+        self.tangent = Some((c, t));
+        Ok(())
+    }
+    fn solve_tangent(&mut self, rhs: &mut [f64]) {
+        rhs[0] /= self.tangent.expect("factorized").1;
+    }
+    fn solve_mass(&mut self, rhs: &mut [f64]) {
+        let _ = rhs;
+    }
+    fn holds_tangent(&self, c: TangentCoefficients) -> bool {
+        self.tangent.is_some_and(|(t, _)| t == c)
+    }
+}
+
+/// The Duffing trajectory from u = 1 (100 steps of 0.05) with full or modified Newton, the
+/// held tangent multiplied by `spoil` after every step: final (u, v), corrections,
+/// factorizations.
+fn duffing(modified: bool, spoil: f64) -> ([f64; 2], usize, usize) {
+    let mut sys = Duffing {
+        u: 0.0,
+        tangent: None,
+    };
+    let mut int = AlphaIntegrator::new(GeneralizedAlpha::new(0.9).unwrap(), 1e-12, 20, 1)
+        .with_modified_newton(modified);
+    int.set_state(&mut sys, &[1.0], &[0.0]).unwrap();
+    for k in 0..100 {
+        int.step(&mut sys, 0.05, k as f64 * 0.05).unwrap();
+        if let Some((c, t)) = sys.tangent {
+            sys.tangent = Some((c, spoil * t));
+        }
+    }
+    let state = [int.displacement()[0], int.velocity()[0]];
+    (state, int.newton_iterations(), int.tangent_factorizations())
+}
+
+// Reference: full Newton on the same problem (independent of the reuse logic). Modified
+// Newton must reach the same converged steps (tolerance 1e-12 on a force scale ~1, so the
+// states agree to ~1e-11 after 100 steps of this regular oscillation) with fewer
+// factorizations. With the held tangent made 10× too stiff after every step (corrections
+// 10× too short, contraction 0.9), the first correction of each step must trigger a fresh
+// factorization and the run land on the same trajectory.
+#[test]
+fn modified_newton_reuses_the_tangent_and_refreshes_a_bad_one() {
+    let (full, full_corrections, full_factorizations) = duffing(false, 1.0);
+    assert_eq!(full_corrections, full_factorizations);
+    let (modified, corrections, factorizations) = duffing(true, 1.0);
+    assert!(
+        factorizations < corrections,
+        "{factorizations} of {corrections}"
+    );
+    let d = (modified[0] - full[0]).hypot(modified[1] - full[1]);
+    assert!(d < 1e-10, "modified {modified:?} full {full:?}");
+    let (spoiled, corrections, factorizations) = duffing(true, 10.0);
+    let d = (spoiled[0] - full[0]).hypot(spoiled[1] - full[1]);
+    assert!(d < 1e-10, "spoiled modified {spoiled:?} full {full:?}");
+    assert!(
+        factorizations >= 100,
+        "{factorizations} factorizations, {corrections} corrections"
+    );
+}
