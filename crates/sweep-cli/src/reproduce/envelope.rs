@@ -63,6 +63,20 @@ pub const SCHEDULE_OVERRIDES: [&str; 4] = [
     "synthesis.w_u={kind=\"gain\",value=1e-4}",
 ];
 
+/// Item 3's envelope controller (README, "One controller over an envelope"): one order-8
+/// controller by hinfstruct over the reduced ZOH models at five λ, on the near-limit preset.
+pub const ENVELOPE_OVERRIDES: [&str; 4] = [
+    "synthesis.method=fixed-order",
+    "synthesis.controller_order=8",
+    "synthesis.robust_over={\"aero.lambda\"=[0,100,180,300,400]}",
+    "synthesis.fixed_order.max_iterations=3000",
+];
+/// Where item 3 asks the envelope controller to hold on the nonlinear FEM.
+pub const NONLINEAR_LAMBDAS: [f64; 3] = [100.0, 250.0, 400.0];
+/// "Decays": the largest |tip| over the last tenth of the record below this fraction of the
+/// largest over the whole record (the impulse response of a stable loop).
+pub const DECAY_FRACTION: f64 = 0.01;
+
 /// The near-limit design at one placement, on the full and on the nonlinear FEM.
 #[derive(Debug, Clone, Serialize)]
 pub struct NearLimitDesign {
@@ -77,6 +91,9 @@ pub struct NearLimitDesign {
 #[derive(Debug, Clone, Serialize)]
 pub struct DesignEnvelope {
     pub design: String,
+    /// The λ around which [`Self::stable_interval`] is taken (its design λ, or the middle
+    /// of its design range).
+    pub anchor: f64,
     pub points: Vec<SchedulePoint>,
     /// The grid interval around the design λ on which every loop is stable (sampled).
     pub stable_interval: Option<(f64, f64)>,
@@ -112,6 +129,9 @@ pub struct EnvelopeStages {
     pub near_limit: Vec<Fallible<NearLimitDesign>>,
     pub envelopes: Fallible<Vec<DesignEnvelope>>,
     pub schedule_controllers: Option<usize>,
+    /// The envelope controller on the nonlinear FEM at [`NONLINEAR_LAMBDAS`]: λ, and whether
+    /// the impulse response decays.
+    pub envelope_nonlinear: Fallible<Vec<(f64, bool)>>,
     pub ramp: Fallible<RampRun>,
 }
 
@@ -178,7 +198,7 @@ fn stable_interval(points: &[SchedulePoint], at: f64) -> Option<(f64, f64)> {
 /// `s` (its placement) at every grid λ; each λ's model is built once for all of them.
 fn envelopes(
     s: &Scenario,
-    singles: &[(String, lti::StateSpace)],
+    singles: &[(String, lti::StateSpace, f64)],
     schedule: &Schedule,
 ) -> Result<Vec<DesignEnvelope>, String> {
     use rayon::prelude::*;
@@ -189,7 +209,7 @@ fn envelopes(
             let (g, bound) = full_model_at(s, lambda).map_err(err)?;
             let mut row = singles
                 .iter()
-                .map(|(_, k)| check_point(&g, bound, lambda, k, DESIGN_LAMBDA).map_err(err))
+                .map(|(_, k, at)| check_point(&g, bound, lambda, k, *at).map_err(err))
                 .collect::<Result<Vec<_>, String>>()?;
             let i = schedule.active(lambda);
             let at = schedule.file.entries[i].designed_at;
@@ -201,20 +221,39 @@ fn envelopes(
         .collect::<Result<_, String>>()?;
     let names = singles
         .iter()
-        .map(|(n, _)| n.clone())
-        .chain(std::iter::once("gain schedule".to_string()));
+        .map(|(n, _, at)| (n.clone(), *at))
+        .chain(std::iter::once((
+            "gain schedule".to_string(),
+            DESIGN_LAMBDA,
+        )));
     Ok(names
         .enumerate()
-        .map(|(j, design)| {
+        .map(|(j, (design, anchor))| {
             let points: Vec<SchedulePoint> = rows.iter().map(|r| r[j]).collect();
             DesignEnvelope {
                 design,
-                stable_interval: stable_interval(&points, DESIGN_LAMBDA),
+                anchor,
+                stable_interval: stable_interval(&points, anchor),
                 passes_everywhere: points.iter().all(|p| p.passes),
                 points,
             }
         })
         .collect())
+}
+
+/// The envelope controller at each of [`NONLINEAR_LAMBDAS`] on the nonlinear FEM.
+fn nonlinear_decay(s: &Scenario, k: &lti::StateSpace) -> Result<Vec<(f64, bool)>, String> {
+    use rayon::prelude::*;
+    NONLINEAR_LAMBDAS
+        .par_iter()
+        .map(|&lambda| {
+            let at = s.edited(|x| x.aero.lambda = Some(lambda)).map_err(err)?;
+            let y = simulate(&at, Some(k)).map_err(err)?.series.y;
+            let peak = |y: &[f64]| y.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let tail = peak(&y[y.len() - y.len() / 10..]);
+            Ok((lambda, tail.is_finite() && tail < DECAY_FRACTION * peak(&y)))
+        })
+        .collect()
 }
 
 /// λ ramped 0 → 750 with the schedule in the loop, and open loop, on the nonlinear FEM.
@@ -288,29 +327,65 @@ fn study(overrides: &[String]) -> Result<EnvelopeStudy, ScenarioError> {
             || best.map(|(a, s)| near_limit_at(&near, a, s)),
         )
     });
-    let schedule = timed(&mut times, "gain schedule over [0, 750]", || {
-        build_schedule(&sched_scenario, LAMBDA_MAX, STEP).map_err(err)
-    });
+    let mut env_overrides: Vec<String> = ENVELOPE_OVERRIDES.iter().map(|s| s.to_string()).collect();
+    env_overrides.extend(overrides.iter().cloned());
+    let env_scenario = Scenario::load("flutter-near-limit", &env_overrides)?;
+    let (schedule, envelope_k) = timed(
+        &mut times,
+        "gain schedule over [0, 750] and the envelope controller",
+        || {
+            rayon::join(
+                || build_schedule(&sched_scenario, LAMBDA_MAX, STEP).map_err(err),
+                || {
+                    crate::design::design_linearized(&env_scenario)
+                        .map(|(_, r)| r.controller)
+                        .map_err(err)
+                },
+            )
+        },
+    );
     let paper_k = crate::design::design_linearized(&paper)
         .map(|(_, r)| r.controller)
         .map_err(err);
-    let (envelopes_r, ramp_r) = match &schedule {
-        Ok((sch, _)) => {
-            let mut singles = Vec::new();
-            if let Ok(k) = &paper_k {
-                singles.push(("paper weights (λ = 600)".to_string(), k.clone()));
-            }
-            if let Ok((_, k)) = &near_tip {
-                singles.push(("near-limit preset (λ = 600)".to_string(), k.clone()));
-            }
-            timed(&mut times, "envelopes and ramp", || {
-                rayon::join(
-                    || envelopes(&sched_scenario, &singles, sch),
-                    || ramp(&sched_scenario, sch),
-                )
-            })
-        }
-        Err(e) => (Err(e.clone()), Err(e.clone())),
+    let mut singles = Vec::new();
+    if let Ok(k) = &paper_k {
+        singles.push((
+            "paper weights (λ = 600)".to_string(),
+            k.clone(),
+            DESIGN_LAMBDA,
+        ));
+    }
+    if let Ok((_, k)) = &near_tip {
+        singles.push((
+            "near-limit preset (λ = 600)".to_string(),
+            k.clone(),
+            DESIGN_LAMBDA,
+        ));
+    }
+    if let Ok(k) = &envelope_k {
+        singles.push((
+            "envelope controller (order 8, λ = 0…400)".to_string(),
+            k.clone(),
+            200.0,
+        ));
+    }
+    let (envelopes_r, ramp_r, envelope_nonlinear) = match &schedule {
+        Ok((sch, _)) => timed(&mut times, "envelopes, ramp, nonlinear checks", || {
+            let ((e, r), n) = rayon::join(
+                || {
+                    rayon::join(
+                        || envelopes(&sched_scenario, &singles, sch),
+                        || ramp(&sched_scenario, sch),
+                    )
+                },
+                || match &envelope_k {
+                    Ok(k) => nonlinear_decay(&env_scenario, k),
+                    Err(e) => Err(e.clone()),
+                },
+            );
+            (e, r, n)
+        }),
+        Err(e) => (Err(e.clone()), Err(e.clone()), Err(e.clone())),
     };
     let mut near_limit = vec![near_tip.map(|(d, _)| d).into()];
     if let Some(b) = near_best {
@@ -323,6 +398,7 @@ fn study(overrides: &[String]) -> Result<EnvelopeStudy, ScenarioError> {
             near_limit,
             envelopes: envelopes_r.into(),
             schedule_controllers: schedule.as_ref().ok().map(|(s, _)| s.len()),
+            envelope_nonlinear: envelope_nonlinear.into(),
             ramp: ramp_r.into(),
         },
         times,
@@ -388,7 +464,10 @@ fn meets_single_target(e: &DesignEnvelope) -> bool {
 }
 
 /// Item 3's target judged on each single controller designed at λ = 600.
-fn single_controller_claim(envelopes: &Fallible<Vec<DesignEnvelope>>) -> Claim {
+fn single_controller_claim(
+    envelopes: &Fallible<Vec<DesignEnvelope>>,
+    nonlinear: &Fallible<Vec<(f64, bool)>>,
+) -> Claim {
     let id = "envelope.single_controller";
     let description = "one controller stable at every λ = 0, 5, …, 400 with ‖S‖∞ ≤ 10 (≤ 6 up to 300) on the full linearized FEM";
     let Fallible::Done(es) = envelopes else {
@@ -397,7 +476,26 @@ fn single_controller_claim(envelopes: &Fallible<Vec<DesignEnvelope>>) -> Claim {
     let singles = &es[..es.len().saturating_sub(1)];
     let interval = |e: &DesignEnvelope| match e.stable_interval {
         Some((a, b)) => format!("{}: stable on λ ∈ [{a}, {b}]", e.design),
-        None => format!("{}: unstable at λ = 600", e.design),
+        None => format!("{}: unstable at λ = {}", e.design, e.anchor),
+    };
+    let decays = match nonlinear {
+        Fallible::Done(runs) => runs.iter().all(|r| r.1),
+        Fallible::Failed { .. } => false,
+    };
+    let runs = match nonlinear {
+        Fallible::Done(runs) => runs
+            .iter()
+            .map(|(l, d)| format!("λ = {l} {}", if *d { "decays" } else { "does not decay" }))
+            .collect::<Vec<_>>()
+            .join(", "),
+        Fallible::Failed { error } => error.clone(),
+    };
+    // the envelope controller, when designed, is the one item 3 names; it must also hold on
+    // the nonlinear FEM
+    let envelope = singles.iter().find(|e| e.design.starts_with("envelope"));
+    let ok = match envelope {
+        Some(e) => meets_single_target(e) && decays,
+        None => singles.iter().any(meets_single_target),
     };
     Claim::new(
         id,
@@ -405,9 +503,11 @@ fn single_controller_claim(envelopes: &Fallible<Vec<DesignEnvelope>>) -> Claim {
         "stable on [0, 400]",
         singles.iter().map(interval).collect::<Vec<_>>().join("; "),
         "-",
-        Verdict::from_bool(singles.iter().any(meets_single_target)),
-        "the designs made at λ = 600 alone (sampled on the step-5 grid); the gain schedule \
-         covers the envelope instead (envelope.schedule)",
+        Verdict::from_bool(ok),
+        format!(
+            "sampled on the step-5 grid; the envelope controller on the nonlinear FEM: {runs}; \
+             over [0, 750] the gain schedule instead (envelope.schedule)"
+        ),
     )
 }
 
@@ -453,7 +553,7 @@ fn study_claims(st: &EnvelopeStudy) -> Vec<Claim> {
             )
         }
     });
-    claims.push(single_controller_claim(&s.envelopes));
+    claims.push(single_controller_claim(&s.envelopes, &s.envelope_nonlinear));
     let ramp_desc =
         "λ ramped 0 → 750 with the schedule: tip < 1 % of the λ = 750 limit cycle past λ_cr";
     claims.push(match &s.ramp {
@@ -557,6 +657,7 @@ mod tests {
     fn envelope(points: Vec<SchedulePoint>) -> DesignEnvelope {
         DesignEnvelope {
             design: "k".into(),
+            anchor: DESIGN_LAMBDA,
             stable_interval: stable_interval(&points, DESIGN_LAMBDA),
             passes_everywhere: points.iter().all(|p| p.passes),
             points,
@@ -600,8 +701,9 @@ mod tests {
                 p.closed_loop_radius = 1.1
             }
         });
+        let decays = Fallible::Done(vec![(100.0, true)]);
         let verdict =
-            |es: Vec<DesignEnvelope>| single_controller_claim(&Fallible::Done(es)).verdict;
+            |es: Vec<DesignEnvelope>| single_controller_claim(&Fallible::Done(es), &decays).verdict;
         assert_eq!(
             verdict(vec![bad.clone(), good.clone()]),
             Verdict::NotReproduced
