@@ -31,6 +31,7 @@ from .pipeline import (
     arx,
     design,
     flutter,
+    limits,
     grid_cases,
     identify,
     modes,

@@ -97,6 +97,7 @@ def linearize(
     order: Optional[int] = None,
     disturbance: bool = False,
 ) -> Tuple[str, _Matrices, float]: ...
+def limits(case: str, overrides: List[str], actuators: List[float], sensors: List[float]) -> str: ...
 def arx(
     u: _F64,
     y: _F64,

@@ -29,6 +29,7 @@ __all__ = [
     "IdentificationResult",
     "modes",
     "flutter",
+    "limits",
     "simulate",
     "identify",
     "design",
@@ -141,6 +142,26 @@ def flutter(sc: ScenarioLike = "flutter", lambda_max: float = 400.0, points: int
     r["eigenvalues"] = np.array(
         [[complex(re, im) for re, im in p["eigenvalues"]] for p in r["trace"]], dtype=np.complex128
     )
+    return r
+
+
+def limits(
+    sc: ScenarioLike = "flutter",
+    actuators: Sequence[float] = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0),
+    sensors: Sequence[float] = (0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0),
+) -> Dict[str, Any]:
+    """Performance limits of the exact ZOH linearized FEM over ``actuators`` × ``sensors``
+    (m, each in (0, L]): the keys of ``aeroctl limits --json`` (``placements``: actuator, sensor
+    and ``limits`` with the unstable poles, non-minimum-phase zeros and the lower bounds on
+    ‖S‖∞ and ‖T‖∞ every stabilizing controller obeys), ``best`` (every placement, lowest ‖S‖∞
+    bound first, ties by the ‖T‖∞ bound), and ``sensitivity_bound``, ``complementary_bound``
+    as (len(actuators), len(sensors)) float64 arrays."""
+    a = _vector("actuators", actuators)
+    s = _vector("sensors", sensors)
+    r = json.loads(_core.limits(*_args(sc), a.tolist(), s.tolist()))
+    shape = (len(r["actuators"]), len(r["sensors"]))
+    for key in ("sensitivity_bound", "complementary_bound"):
+        r[key] = np.array([p["limits"][key] for p in r["placements"]], dtype=np.float64).reshape(shape)
     return r
 
 

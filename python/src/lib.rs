@@ -466,6 +466,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(synthesis::h2syn, m)?)?;
     m.add_function(wrap_pyfunction!(synthesis::h2hinfsyn, m)?)?;
     m.add_function(wrap_pyfunction!(synthesis::linearize, m)?)?;
+    m.add_function(wrap_pyfunction!(synthesis::limits, m)?)?;
     m.add_function(wrap_pyfunction!(arx, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_rayon, m)?)?;

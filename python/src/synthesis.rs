@@ -109,6 +109,34 @@ pub fn linearize<'py>(
     Ok((json(&p)?, matrices(py, &p.sys), p.sys.sample_time.dt()))
 }
 
+/// `aeroctl limits --json`: the performance limits of the exact ZOH linearized FEM over
+/// `actuators` × `sensors` (m), `sweep_cli::placement::placement_map`.
+#[pyfunction]
+#[pyo3(signature = (case, overrides, actuators, sensors))]
+pub fn limits(
+    py: Python<'_>,
+    case: &str,
+    overrides: Vec<String>,
+    actuators: Vec<f64>,
+    sensors: Vec<f64>,
+) -> PyResult<String> {
+    let sc = sweep_cli::Scenario::load(case, &overrides).map_err(errors::scenario)?;
+    let map = detached(py, || {
+        sweep_cli::placement::placement_map(&sc, &actuators, &sensors).map_err(errors::linearized)
+    })?;
+    /// The map and every placement ranked as `aeroctl limits` ranks them (`best`).
+    #[derive(serde::Serialize)]
+    struct Ranked<'a> {
+        #[serde(flatten)]
+        map: &'a sweep_cli::placement::PlacementMap,
+        best: Vec<&'a sweep_cli::placement::Placement>,
+    }
+    json(&Ranked {
+        map: &map,
+        best: map.best(map.placements.len()),
+    })
+}
+
 /// The verified `(h2_norm, hinf_norm)` of a closed loop `(A, B, C, D, dt)` (whole `w → z`).
 pub fn norms_of(cl: &lti::StateSpace) -> PyResult<objective::ClosedLoopNorms> {
     objective::closed_loop_norms(cl, &Channels::full(cl.noutputs(), cl.ninputs()))

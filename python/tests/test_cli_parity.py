@@ -141,3 +141,30 @@ def test_sweep_matches_cli(cli, tmp_path):
     for a, b in zip(rows, ref):
         assert a["overrides"] == b["overrides"]
         assert a["open_loop_amplitude"] == b["open_loop_amplitude"]
+
+
+def test_limits_match_cli(cli):
+    """``aeroctl.limits`` is ``aeroctl limits --json`` (issue 26, item 1), with the bounds as
+    (actuators, sensors) arrays and every placement ranked as the CLI ranks its best ones."""
+    acts, sens = [0.7, 1.0], [0.5, 0.9, 1.0]
+    py = aeroctl.limits("flutter", actuators=acts, sensors=sens)
+    ref = cli(["limits", "--case", "flutter", "--actuators", "0.7,1.0", "--sensors", "0.5,0.9,1.0"],
+              json_out=True)
+    assert py["placements"] == ref["placements"]
+    assert (py["actuators"], py["sensors"]) == (acts, sens)
+    bounds = [[p["limits"]["sensitivity_bound"] for p in ref["placements"][i * 3:(i + 1) * 3]]
+              for i in range(2)]
+    assert py["sensitivity_bound"].tolist() == bounds
+    # every placement once, by the ‖S‖∞ bound and then the ‖T‖∞ bound (the bound ties between
+    # placements that share the unstable poles and zeros)
+    assert len(py["best"]) == 6
+    key = [(p["limits"]["sensitivity_bound"], p["limits"]["complementary_bound"]) for p in py["best"]]
+    assert key == sorted(key)
+    assert key[0][0] == py["sensitivity_bound"].min()
+    assert sorted((p["actuator"], p["sensor"]) for p in py["best"]) == sorted(
+        (a, s) for a in acts for s in sens)
+
+
+def test_limits_bad_location_names_it():
+    with pytest.raises(aeroctl.InputError, match="--sensors"):
+        aeroctl.limits("flutter", sensors=[0.0])

@@ -51,8 +51,10 @@ pub const SUPPRESSED_FRACTION: f64 = 0.01;
 /// Item 5: the ramp's tip below this fraction of the limit cycle at its end value, after the
 /// impulse response of the stable beam (λ < λ_cr).
 pub const RAMP_FRACTION: f64 = 0.01;
-/// The ramp's record: 0 → 750 over [0, 2] s.
-pub const RAMP: [[f64; 2]; 2] = [[0.0, 0.0], [2.0, LAMBDA_MAX]];
+/// The ramps' record: 0 → 750 over [0, 2] s for the schedule, 0 → 400 for item 3's envelope
+/// controller.
+pub const RAMP_SECONDS: f64 = 2.0;
+pub const SINGLE_RAMP_END: f64 = 400.0;
 
 /// The schedule's designs: the mixed-sensitivity weights of `tests/gain_schedule.rs`
 /// (`W_y` = 1 on S, `W_u` = 1e-4 on KS) on the reduced linearized model at each λ.
@@ -111,7 +113,10 @@ pub struct RampRun {
     pub after_critical: f64,
     /// Largest |tip| of the open loop over the second half of the ramp, over the limit cycle.
     pub open_loop_end: f64,
-    pub switches: usize,
+    /// λ at the end of the ramp.
+    pub lambda_end: f64,
+    /// Controller switches along the ramp (a schedule).
+    pub switches: Option<usize>,
     #[serde(skip)]
     pub t: Vec<f64>,
     #[serde(skip)]
@@ -133,6 +138,8 @@ pub struct EnvelopeStages {
     /// the impulse response decays.
     pub envelope_nonlinear: Fallible<Vec<(f64, bool)>>,
     pub ramp: Fallible<RampRun>,
+    /// λ ramped 0 → 400 with the envelope controller.
+    pub single_ramp: Fallible<RampRun>,
 }
 
 /// λ_cr of the open loop is below this: the ramp's "after" window starts here.
@@ -257,10 +264,10 @@ fn nonlinear_decay(s: &Scenario, k: &lti::StateSpace) -> Result<Vec<(f64, bool)>
 }
 
 /// λ ramped 0 → 750 with the schedule in the loop, and open loop, on the nonlinear FEM.
-fn ramp(s: &Scenario, schedule: &Schedule) -> Result<RampRun, String> {
+fn ramp(s: &Scenario, feedback: Feedback<'_>, lambda_end: f64) -> Result<RampRun, String> {
     let at_end = s
         .edited(|x| {
-            x.aero.lambda = Some(LAMBDA_MAX);
+            x.aero.lambda = Some(lambda_end);
             x.simulation.samples = 4000;
         })
         .map_err(err)?;
@@ -269,9 +276,13 @@ fn ramp(s: &Scenario, schedule: &Schedule) -> Result<RampRun, String> {
         .steady_state
         .half_peak_to_peak;
     let ramped = s
-        .edited(|x| x.aero.lambda_schedule = Some(RAMP.to_vec()))
+        .edited(|x| x.aero.lambda_schedule = Some(vec![[0.0, 0.0], [RAMP_SECONDS, lambda_end]]))
         .map_err(err)?;
-    let closed = simulate_with(&ramped, Feedback::Schedule(schedule)).map_err(err)?;
+    let schedule = match feedback {
+        Feedback::Schedule(schedule) => Some(schedule),
+        _ => None,
+    };
+    let closed = simulate_with(&ramped, feedback).map_err(err)?;
     let open = simulate(&ramped, None).map_err(err)?;
     let peak = |y: &[f64]| y.iter().fold(0.0_f64, |m, v| m.max(v.abs())) / limit_cycle;
     let lambda = closed.series.lambda.clone();
@@ -279,15 +290,19 @@ fn ramp(s: &Scenario, schedule: &Schedule) -> Result<RampRun, String> {
         .iter()
         .position(|&l| l >= PAST_CRITICAL)
         .unwrap_or(lambda.len());
-    let switches = lambda
-        .windows(2)
-        .filter(|w| schedule.active(w[0]) != schedule.active(w[1]))
-        .count();
+    // the λ(k T_s) the schedule read at each sample
+    let switches = schedule.map(|sch| {
+        lambda
+            .windows(2)
+            .filter(|w| sch.active(w[0]) != sch.active(w[1]))
+            .count()
+    });
     Ok(RampRun {
         limit_cycle,
         before_critical: peak(&closed.series.y[..cut]),
         after_critical: peak(&closed.series.y[cut..]),
         open_loop_end: peak(&open.series.y[open.series.y.len() / 2..]),
+        lambda_end,
         switches,
         t: closed.series.t.clone(),
         lambda,
@@ -369,23 +384,31 @@ fn study(overrides: &[String]) -> Result<EnvelopeStudy, ScenarioError> {
             200.0,
         ));
     }
-    let (envelopes_r, ramp_r, envelope_nonlinear) = match &schedule {
-        Ok((sch, _)) => timed(&mut times, "envelopes, ramp, nonlinear checks", || {
-            let ((e, r), n) = rayon::join(
+    let (envelopes_r, ramp_r, envelope_nonlinear, single_ramp) = match &schedule {
+        Ok((sch, _)) => timed(&mut times, "envelopes, ramps, nonlinear checks", || {
+            let ((e, r), (n, sr)) = rayon::join(
                 || {
                     rayon::join(
                         || envelopes(&sched_scenario, &singles, sch),
-                        || ramp(&sched_scenario, sch),
+                        || ramp(&sched_scenario, Feedback::Schedule(sch), LAMBDA_MAX),
                     )
                 },
                 || match &envelope_k {
-                    Ok(k) => nonlinear_decay(&env_scenario, k),
-                    Err(e) => Err(e.clone()),
+                    Ok(k) => rayon::join(
+                        || nonlinear_decay(&env_scenario, k),
+                        || ramp(&env_scenario, Feedback::Controller(k), SINGLE_RAMP_END),
+                    ),
+                    Err(e) => (Err(e.clone()), Err(e.clone())),
                 },
             );
-            (e, r, n)
+            (e, r, n, sr)
         }),
-        Err(e) => (Err(e.clone()), Err(e.clone()), Err(e.clone())),
+        Err(e) => (
+            Err(e.clone()),
+            Err(e.clone()),
+            Err(e.clone()),
+            Err(e.clone()),
+        ),
     };
     let mut near_limit = vec![near_tip.map(|(d, _)| d).into()];
     if let Some(b) = near_best {
@@ -400,6 +423,7 @@ fn study(overrides: &[String]) -> Result<EnvelopeStudy, ScenarioError> {
             schedule_controllers: schedule.as_ref().ok().map(|(s, _)| s.len()),
             envelope_nonlinear: envelope_nonlinear.into(),
             ramp: ramp_r.into(),
+            single_ramp: single_ramp.into(),
         },
         times,
     })
@@ -554,26 +578,42 @@ fn study_claims(st: &EnvelopeStudy) -> Vec<Claim> {
         }
     });
     claims.push(single_controller_claim(&s.envelopes, &s.envelope_nonlinear));
-    let ramp_desc =
-        "λ ramped 0 → 750 with the schedule: tip < 1 % of the λ = 750 limit cycle past λ_cr";
-    claims.push(match &s.ramp {
-        Fallible::Failed { error } => Claim::failed("envelope.ramp", ramp_desc, "", "", error),
+    claims.push(ramp_claim(
+        "envelope.ramp",
+        "λ ramped 0 → 750 with the schedule: tip < 1 % of the λ = 750 limit cycle past λ_cr",
+        &s.ramp,
+    ));
+    claims.push(ramp_claim(
+        "envelope.ramp_single",
+        "λ ramped 0 → 400 with the envelope controller: tip < 1 % of the λ = 400 limit cycle past λ_cr",
+        &s.single_ramp,
+    ));
+    claims
+}
+
+/// Item 5's claim on one ramp: past λ_cr the tip stays below [`RAMP_FRACTION`] of the
+/// limit cycle at the ramp's end value, and the same ramp open loop reaches it (so the check
+/// can fail).
+fn ramp_claim(id: &str, description: &str, r: &Fallible<RampRun>) -> Claim {
+    match r {
+        Fallible::Failed { error } => Claim::failed(id, description, "", "", error),
         Fallible::Done(r) => Claim::new(
-            "envelope.ramp",
-            ramp_desc,
+            id,
+            description,
             format!("< {RAMP_FRACTION}"),
             super::fmt_fraction(r.after_critical),
             "-",
             Verdict::from_bool(r.after_critical < RAMP_FRACTION && r.open_loop_end > 0.5),
             format!(
-                "open loop reaches {} of it; before λ_cr (the impulse response) {}; {} switches",
+                "open loop reaches {} of it; before λ_cr (the impulse response of the stable \
+                 beam) {}{}",
                 fmt3(r.open_loop_end),
                 super::fmt_fraction(r.before_critical),
                 r.switches
+                    .map_or(String::new(), |n| format!("; {n} switches"))
             ),
         ),
-    });
-    claims
+    }
 }
 
 fn figures(st: &EnvelopeStudy) -> Vec<Figure> {
