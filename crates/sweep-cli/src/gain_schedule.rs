@@ -412,20 +412,31 @@ pub fn check_schedule(
         .collect()
 }
 
-/// CSV of a check: `lambda,designed_at,radius,sensitivity_peak,bound,ratio,passes`.
+/// The columns of [`SchedulePoint::csv_row`].
+pub const CHECK_COLUMNS: &str = "lambda,designed_at,radius,sensitivity_peak,bound,ratio,passes";
+
+impl SchedulePoint {
+    /// The point as a CSV row of [`CHECK_COLUMNS`] (`passes` as 0/1), no newline.
+    pub fn csv_row(&self) -> String {
+        format!(
+            "{},{},{},{},{},{},{}",
+            self.lambda,
+            self.designed_at,
+            self.closed_loop_radius,
+            self.sensitivity_peak,
+            self.sensitivity_bound,
+            self.ratio,
+            self.passes as u8
+        )
+    }
+}
+
+/// CSV of a check: [`CHECK_COLUMNS`], one row per point.
 pub fn checks_csv(points: &[SchedulePoint]) -> String {
-    let mut s = String::from("lambda,designed_at,radius,sensitivity_peak,bound,ratio,passes\n");
+    let mut s = format!("{CHECK_COLUMNS}\n");
     for p in points {
-        s.push_str(&format!(
-            "{},{},{},{},{},{},{}\n",
-            p.lambda,
-            p.designed_at,
-            p.closed_loop_radius,
-            p.sensitivity_peak,
-            p.sensitivity_bound,
-            p.ratio,
-            p.passes as u8
-        ));
+        s.push_str(&p.csv_row());
+        s.push('\n');
     }
     s
 }

@@ -407,23 +407,13 @@ fn robust_csv(rows: &[LocationResult]) -> String {
     csv
 }
 
-/// One row per (design, λ): `design,lambda,designed_at,radius,sensitivity_peak,bound,ratio,passes`.
+/// One row per (design, λ): `design` and the schedule check's columns.
 fn envelopes_csv(designs: &[super::envelope::DesignEnvelope]) -> String {
-    let mut csv =
-        String::from("design,lambda,designed_at,radius,sensitivity_peak,bound,ratio,passes\n");
+    use crate::gain_schedule::CHECK_COLUMNS;
+    let mut csv = format!("design,{CHECK_COLUMNS}\n");
     for d in designs {
         for p in &d.points {
-            csv.push_str(&format!(
-                "{},{},{},{:e},{:e},{:e},{:e},{}\n",
-                d.design,
-                p.lambda,
-                p.designed_at,
-                p.closed_loop_radius,
-                p.sensitivity_peak,
-                p.sensitivity_bound,
-                p.ratio,
-                p.passes
-            ));
+            csv.push_str(&format!("{},{}\n", d.design, p.csv_row()));
         }
     }
     csv
