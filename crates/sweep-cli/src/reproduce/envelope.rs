@@ -645,15 +645,20 @@ fn figures(st: &EnvelopeStudy) -> Vec<Figure> {
     f
 }
 
-/// The work: the map, three designs and their nonlinear runs, the schedule's designs (at
-/// most one per grid λ; a handful in practice) and the four ramp and limit-cycle runs.
+/// Designs a schedule over [`LAMBDA_MAX`] needs, with margin: 48 at tip/tip and 52 at the best
+/// placement were measured (one per switch; at most one per grid λ).
+const SCHEDULE_DESIGNS: f64 = 60.0;
+
+/// The work: the near-limit, paper-weights and envelope designs, the schedule's designs, and
+/// the nonlinear runs (near-limit open and closed at two placements, three envelope checks,
+/// two ramps open and closed, two limit cycles of 4000 samples).
 pub fn work(overrides: &[String]) -> Result<Estimate, ScenarioError> {
     let near = Scenario::load("flutter-near-limit", overrides)?;
     let mut e = Estimate::default();
-    e.add(&resources::design(&near), 4.0);
-    e.add(&resources::simulate(&near, 0), 6.0);
+    e.add(&resources::design(&near), 4.0 + SCHEDULE_DESIGNS);
+    e.add(&resources::simulate(&near, 0), 11.0);
     let end = near.edited(|x| x.simulation.samples = 4000)?;
-    e.add(&resources::simulate(&end, 0), 1.0);
+    e.add(&resources::simulate(&end, 0), 2.0);
     Ok(e)
 }
 
