@@ -359,9 +359,11 @@ fn study(overrides: &[String]) -> Result<EnvelopeStudy, ScenarioError> {
             )
         },
     );
-    let paper_k = crate::design::design_linearized(&paper)
-        .map(|(_, r)| r.controller)
-        .map_err(err);
+    let paper_k = timed(&mut times, "paper-weights design", || {
+        crate::design::design_linearized(&paper)
+            .map(|(_, r)| r.controller)
+            .map_err(err)
+    });
     let mut singles = Vec::new();
     if let Ok(k) = &paper_k {
         singles.push((
