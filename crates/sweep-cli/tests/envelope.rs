@@ -2,6 +2,9 @@
 //! linearized FEM over the envelope's grid, and the design models of `identification.method =
 //! "linearized"` are the reduced exact-ZOH models at each condition (not ARX identifications).
 
+mod common;
+
+use common::closed_loop_radius;
 use lti::{Mat, StateSpace};
 use sweep_cli::envelope::check_envelope;
 use sweep_cli::linearized::{linearized_model, zoh_plant};
@@ -10,27 +13,6 @@ use sweep_cli::Scenario;
 fn load(case: &str, overrides: &[&str]) -> Scenario {
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     Scenario::load(case, &o).unwrap()
-}
-
-/// The closed loop `u = K y` on `g` assembled by hand (closed_loop_flutter.rs's formula,
-/// `A_cl = [A + B D_K C, B C_K; B_K C, A_K]`), independent of the LFT the check uses; its
-/// spectral radius from lti's eigenvalues.
-fn closed_loop_radius(g: &StateSpace, k: &StateSpace) -> f64 {
-    let (n, nk) = (g.nstates(), k.nstates());
-    let dk = k.d[(0, 0)];
-    let a = Mat::<f64>::from_fn(n + nk, n + nk, |i, j| match (i < n, j < n) {
-        (true, true) => g.a[(i, j)] + g.b[(i, 0)] * dk * g.c[(0, j)],
-        (true, false) => g.b[(i, 0)] * k.c[(0, j - n)],
-        (false, true) => k.b[(i - n, 0)] * g.c[(0, j)],
-        (false, false) => k.a[(i - n, j - n)],
-    });
-    // balanced first (exact powers of two): faer's Schur iteration does not balance
-    let (a, _) = lti::balance_matrix(a.as_ref());
-    lti::decompositions::eigenvalues(a.as_ref())
-        .unwrap()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max)
 }
 
 fn static_gain(value: f64, dt: f64) -> StateSpace {

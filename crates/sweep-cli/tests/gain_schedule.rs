@@ -2,7 +2,10 @@
 //! reduced linearized FEM, judged at frozen λ on the full linearized FEM by methods
 //! independent of the ones that built it, and run on the nonlinear FEM while λ ramps 0 → 750.
 
-use lti::{Mat, StateSpace};
+mod common;
+
+use common::closed_loop_radius;
+use lti::StateSpace;
 use sweep_cli::gain_schedule::{build_schedule, check_grid, Schedule, SENSITIVITY_FACTOR};
 use sweep_cli::structural::{simulate, simulate_with, Feedback};
 use sweep_cli::Scenario;
@@ -21,30 +24,6 @@ fn scenario(extra: &[&str]) -> Scenario {
     .collect();
     o.extend(extra.iter().map(|s| s.to_string()));
     Scenario::load("flutter", &o).unwrap()
-}
-
-/// Spectral radius of the loop `u = K y` on the ZOH plant `g` (D = 0: a displacement under a
-/// held force has relative degree one), assembled by hand,
-/// `[[A + B D_k C, B C_k], [B_k C, A_k]]`, balanced (`lti::balance_matrix`), and its
-/// eigenvalues by faer: independent of hinf's LFT (`GeneralizedPlant::close_loop`) that the
-/// schedule's check uses. (Unbalanced, faer's QR gives a spectral radius of 18.25 for the
-/// λ = 0 loop, whose poles all lie inside the unit circle: the penalty clamp's rows are
-/// decades off the beam's.)
-fn closed_loop_radius(g: &StateSpace, k: &StateSpace) -> f64 {
-    assert_eq!(g.d[(0, 0)], 0.0);
-    let (n, m) = (g.nstates(), k.nstates());
-    let a = Mat::from_fn(n + m, n + m, |i, j| match (i < n, j < n) {
-        (true, true) => g.a[(i, j)] + g.b[(i, 0)] * k.d[(0, 0)] * g.c[(0, j)],
-        (true, false) => g.b[(i, 0)] * k.c[(0, j - n)],
-        (false, true) => k.b[(i - n, 0)] * g.c[(0, j)],
-        (false, false) => k.a[(i - n, j - n)],
-    });
-    let (balanced, _) = lti::balance_matrix(a.as_ref());
-    lti::decompositions::eigenvalues(balanced.as_ref())
-        .unwrap()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max)
 }
 
 /// max |S(e^{jωT})| = max |1/(1 − G K)| on 4000 frequencies over (0, π/T], by lti's frequency
