@@ -272,8 +272,27 @@ pub fn simulate_with(
             dt: scenario.sampling.dt,
             impulse: scenario.simulation.initial_impulse,
         },
+        SimulationError::Fem(f @ FemError::PistonTheoryUndefined { .. }) => {
+            SimulationError::OutsidePistonTheory {
+                message: f.to_string(),
+                flow: flow_keys(scenario),
+                impulse: scenario.simulation.initial_impulse,
+            }
+        }
         other => other,
     })
+}
+
+/// The keys that set the flow of `scenario`, with their values, for errors.
+fn flow_keys(scenario: &Scenario) -> String {
+    let lambda = match &scenario.aero.lambda_schedule {
+        Some(points) => {
+            let top = points.iter().map(|p| p[1]).fold(0.0_f64, f64::max);
+            format!("aero.lambda_schedule reaches {top}")
+        }
+        None => format!("aero.lambda = {}", scenario.aero.lambda.unwrap_or(0.0)),
+    };
+    format!("{lambda}, aero.mach = {}", scenario.aero.mach)
 }
 
 fn simulate_steps(
@@ -370,6 +389,16 @@ pub enum SimulationError {
     Diverged {
         message: String,
         dt: f64,
+        impulse: f64,
+    },
+    /// The motion left piston theory's range: the keys that drive it are named.
+    #[error(
+        "{message} ({flow}, simulation.initial_impulse = {impulse}): the flow or the start is \
+         outside the model's validity; lower the flow's lambda or simulation.initial_impulse"
+    )]
+    OutsidePistonTheory {
+        message: String,
+        flow: String,
         impulse: f64,
     },
 }

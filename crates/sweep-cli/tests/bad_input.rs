@@ -593,6 +593,26 @@ fn zoh_overflow_names_the_step() {
     }
 }
 
+/// Issue 26: a ramp outside the model's validity (λ ramped to 1e9: the loads drive the local
+/// normal Mach number of piston theory out of range) names the flow's key, its largest value,
+/// and the start, in one line.
+#[test]
+fn ramp_outside_piston_theory_names_the_flow() {
+    let (o, _) = aeroctl(&[
+        "simulate",
+        "--case",
+        "flutter",
+        "--set",
+        "aero.lambda_schedule=[[0, 0], [2, 1e9]]",
+    ]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(e.contains("piston theory is undefined"), "{e}");
+    assert!(e.contains("aero.lambda_schedule reaches 1000000000"), "{e}");
+    assert!(e.contains("simulation.initial_impulse = 0.00001"), "{e}");
+}
+
 /// Issue 26: a schedule file that is not one (unsorted, not from 0) and a closed-loop check
 /// grid too coarse for a schedule are refused naming what is wrong.
 #[test]

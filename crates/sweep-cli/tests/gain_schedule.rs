@@ -134,15 +134,22 @@ fn tip_tip_schedule_holds_over_the_envelope_and_the_ramp() {
         open_end > 0.5,
         "the open-loop ramp must flutter: {open_end}"
     );
-    // A start 100 times smaller (1e-7 N·s): the whole record below 1 % of the limit cycle.
-    let small = ramp
-        .edited(|x| x.simulation.initial_impulse = 1e-7)
+    // From the report's seed (`RAMP_IMPULSE`, 1e-6 N·s, why in its doc): the whole record
+    // below 1 % of the limit cycle, and no growth past the seed's free response in the first
+    // 50 ms (a loop that let the flutter mode grow would exceed it long before the 1 %).
+    let seeded = ramp
+        .edited(|x| x.simulation.initial_impulse = sweep_cli::reproduce::envelope::RAMP_IMPULSE)
         .unwrap();
-    let y = simulate_with(&small, Feedback::Schedule(&schedule))
-        .unwrap()
-        .series
-        .y;
-    assert!(peak(&y) / lco < 0.01, "{}", peak(&y) / lco);
+    let run = simulate_with(&seeded, Feedback::Schedule(&schedule)).unwrap();
+    let seed_end = run.series.t.iter().position(|&t| t >= 0.05).unwrap();
+    let (whole, seed) = (peak(&run.series.y), peak(&run.series.y[..seed_end]));
+    println!(
+        "seeded ramp: peak / LCO {:.3e}, growth {:.4}",
+        whole / lco,
+        whole / seed
+    );
+    assert!(whole / lco < 0.01, "{}", whole / lco);
+    assert!(whole / seed < 1.5, "growth {}", whole / seed);
 }
 
 // The same judgement at the best placement of item 1 (`aeroctl limits`' 6 × 9 grid at the

@@ -48,9 +48,21 @@ pub const SINGLE_LAMBDA_LOW: f64 = 300.0;
 pub const SINGLE_PEAK_LOW: f64 = 6.0;
 /// "Suppressed": the closed loop's steady amplitude below this fraction of the limit cycle.
 pub const SUPPRESSED_FRACTION: f64 = 0.01;
-/// Item 5: the ramp's tip below this fraction of the limit cycle at its end value, after the
-/// impulse response of the stable beam (λ < λ_cr).
+/// Item 5: the ramp's tip below this fraction of the limit cycle at its end value, at every
+/// time of the record.
 pub const RAMP_FRACTION: f64 = 0.01;
+/// The ramps' seed (N·s at the actuator at t = 0). A beam at rest in a steady flow stays at
+/// rest, so a ramp needs a perturbation to show growth; the question is whether the loop lets
+/// it grow. The flutter case's 1e-5 (the paper gives no size) moves the tip by 4.5 % of the
+/// λ = 750 limit cycle within 17 ms — the free response of the stable beam at λ ≈ 0, which
+/// no controller can undo — so "below 1 % at every time" would judge the seed, not the loop.
+/// A tenth of it (free response ≈ 0.45 % of the limit cycle) still grows to the limit cycle
+/// open loop within the 2 s ramp, so the check can fail; the claim also reports the growth
+/// factor (largest |tip| over the seed's free response), which does not depend on the seed
+/// while the loop is linear.
+pub const RAMP_IMPULSE: f64 = 1e-6;
+/// The seed's free response: the largest |tip| over the record's first this many seconds.
+const SEED_WINDOW: f64 = 0.05;
 /// The ramps' record: 0 → 750 over [0, 2] s for the schedule, 0 → 400 for item 3's envelope
 /// controller.
 pub const RAMP_SECONDS: f64 = 2.0;
@@ -108,9 +120,14 @@ pub struct DesignEnvelope {
 pub struct RampRun {
     /// Open-loop limit-cycle amplitude at λ = 750 (m).
     pub limit_cycle: f64,
-    /// Largest |tip| of the scheduled loop over the limit cycle, before and after λ_cr.
+    /// Largest |tip| of the closed loop over the limit cycle, before and after λ_cr, and over
+    /// the whole record.
     pub before_critical: f64,
     pub after_critical: f64,
+    pub whole_record: f64,
+    /// Largest |tip| of the closed loop over its largest in the first [`SEED_WINDOW`] s (the
+    /// seed's free response): how much the loop lets the perturbation grow along the ramp.
+    pub growth: f64,
     /// Largest |tip| of the open loop over the second half of the ramp, over the limit cycle.
     pub open_loop_end: f64,
     /// λ at the end of the ramp.
@@ -276,7 +293,10 @@ fn ramp(s: &Scenario, feedback: Feedback<'_>, lambda_end: f64) -> Result<RampRun
         .steady_state
         .half_peak_to_peak;
     let ramped = s
-        .edited(|x| x.aero.lambda_schedule = Some(vec![[0.0, 0.0], [RAMP_SECONDS, lambda_end]]))
+        .edited(|x| {
+            x.aero.lambda_schedule = Some(vec![[0.0, 0.0], [RAMP_SECONDS, lambda_end]]);
+            x.simulation.initial_impulse = RAMP_IMPULSE;
+        })
         .map_err(err)?;
     let schedule = match feedback {
         Feedback::Schedule(schedule) => Some(schedule),
@@ -297,10 +317,19 @@ fn ramp(s: &Scenario, feedback: Feedback<'_>, lambda_end: f64) -> Result<RampRun
             .filter(|w| sch.active(w[0]) != sch.active(w[1]))
             .count()
     });
+    let seed = closed
+        .series
+        .t
+        .iter()
+        .position(|&t| t >= SEED_WINDOW)
+        .unwrap_or(closed.series.t.len());
+    let whole_record = peak(&closed.series.y);
     Ok(RampRun {
         limit_cycle,
         before_critical: peak(&closed.series.y[..cut]),
         after_critical: peak(&closed.series.y[cut..]),
+        whole_record,
+        growth: whole_record / peak(&closed.series.y[..seed]),
         open_loop_end: peak(&open.series.y[open.series.y.len() / 2..]),
         lambda_end,
         switches,
@@ -582,18 +611,18 @@ fn study_claims(st: &EnvelopeStudy) -> Vec<Claim> {
     claims.push(single_controller_claim(&s.envelopes, &s.envelope_nonlinear));
     claims.push(ramp_claim(
         "envelope.ramp",
-        "λ ramped 0 → 750 with the schedule: tip < 1 % of the λ = 750 limit cycle past λ_cr",
+        "λ ramped 0 → 750 with the schedule: tip < 1 % of the λ = 750 limit cycle at every time",
         &s.ramp,
     ));
     claims.push(ramp_claim(
         "envelope.ramp_single",
-        "λ ramped 0 → 400 with the envelope controller: tip < 1 % of the λ = 400 limit cycle past λ_cr",
+        "λ ramped 0 → 400 with the envelope controller: tip < 1 % of the λ = 400 limit cycle at every time",
         &s.single_ramp,
     ));
     claims
 }
 
-/// Item 5's claim on one ramp: past λ_cr the tip stays below [`RAMP_FRACTION`] of the
+/// Item 5's claim on one ramp: at every time the tip stays below [`RAMP_FRACTION`] of the
 /// limit cycle at the ramp's end value, and the same ramp open loop reaches it (so the check
 /// can fail).
 fn ramp_claim(id: &str, description: &str, r: &Fallible<RampRun>) -> Claim {
@@ -603,14 +632,15 @@ fn ramp_claim(id: &str, description: &str, r: &Fallible<RampRun>) -> Claim {
             id,
             description,
             format!("< {RAMP_FRACTION}"),
-            super::fmt_fraction(r.after_critical),
+            super::fmt_fraction(r.whole_record),
             "-",
-            Verdict::from_bool(r.after_critical < RAMP_FRACTION && r.open_loop_end > 0.5),
+            Verdict::from_bool(r.whole_record < RAMP_FRACTION && r.open_loop_end > 0.5),
             format!(
-                "open loop reaches {} of it; before λ_cr (the impulse response of the stable \
-                 beam) {}{}",
+                "seed {RAMP_IMPULSE:e} N s at t = 0; open loop reaches {} of it; closed loop: \
+                 growth ×{} over the seed's free response, past λ_cr {}{}",
                 fmt3(r.open_loop_end),
-                super::fmt_fraction(r.before_critical),
+                fmt3(r.growth),
+                super::fmt_fraction(r.after_critical),
                 r.switches
                     .map_or(String::new(), |n| format!("; {n} switches"))
             ),
