@@ -32,6 +32,7 @@ def simulate(
     case: str,
     overrides: List[str],
     controller: Optional[Tuple[_F64, _F64, _F64, _F64, float]] = None,
+    schedule: Optional[str] = None,
 ) -> Tuple[str, _F64, _F64, _F64, _F64]: ...
 def identify(case: str, overrides: List[str]) -> Tuple[str, _F64, _F64, _F64, _F64, float]: ...
 def design(

@@ -183,8 +183,15 @@ class SimulationResult:
         return iter((self.t, self.y, self.u))
 
 
-def simulate(sc: ScenarioLike = "harmonic", controller: Optional[StateSpace] = None) -> SimulationResult:
-    """Simulate the nonlinear FEM (paper §III.D), open loop or closed with ``controller``.
+def simulate(
+    sc: ScenarioLike = "harmonic",
+    controller: Optional[StateSpace] = None,
+    schedule: Union[str, os.PathLike, None] = None,
+) -> SimulationResult:
+    """Simulate the nonlinear FEM (paper §III.D), open loop, closed with ``controller``, or
+    closed with the gain schedule of the file ``schedule`` (``aeroctl schedule --out``: at each
+    sample the controller of the flow's λ, ``aero.lambda_schedule`` for a ramp, as
+    ``aeroctl simulate --controller schedule.json``). Giving both is an ``InputError``.
 
     The GIL is released while the FEM runs, so threads can simulate in parallel.
     """
@@ -193,7 +200,8 @@ def simulate(sc: ScenarioLike = "harmonic", controller: Optional[StateSpace] = N
         k = tuple(_matrix(n, getattr(controller, n)) for n in ("A", "B", "C", "D")) + (
             float(controller.dt),
         )
-    text, t, y, u, w = _core.simulate(*_args(sc), k)
+    path = None if schedule is None else os.fspath(schedule)
+    text, t, y, u, w = _core.simulate(*_args(sc), k, path)
     r = json.loads(text)
     return SimulationResult(
         t=t, y=y, u=u, w=w, dt=r["dt"], samples=r["samples"], closed_loop=r["closed_loop"],

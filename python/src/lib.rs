@@ -18,7 +18,8 @@ use errors::detached;
 use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use sweep_cli::{
-    controller, design as design_stage, identification, reproduce as repro, structural,
+    controller, design as design_stage, gain_schedule, identification, reproduce as repro,
+    structural,
 };
 use sweep_cli::{sweep as sweep_stage, Scenario};
 
@@ -74,10 +75,11 @@ type Series<'py> = (
 );
 
 /// `aeroctl simulate --json` plus the series `(t, y, u, w)`; closed loop when a controller
-/// `(A, B, C, D, dt)` is given.
+/// `(A, B, C, D, dt)` is given, or the gain schedule of a schedule file (`aeroctl schedule
+/// --out`, read by the same reader as `aeroctl simulate --controller`).
 #[pyfunction]
 #[allow(clippy::type_complexity)]
-#[pyo3(signature = (case, overrides, controller=None))]
+#[pyo3(signature = (case, overrides, controller=None, schedule=None))]
 fn simulate<'py>(
     py: Python<'py>,
     case: &str,
@@ -89,13 +91,27 @@ fn simulate<'py>(
         PyReadonlyArray2<'py, f64>,
         f64,
     )>,
+    schedule: Option<std::path::PathBuf>,
 ) -> PyResult<Series<'py>> {
+    if controller.is_some() && schedule.is_some() {
+        return Err(errors::input(
+            "simulate: give controller or schedule, not both",
+        ));
+    }
     let sc = load(case, &overrides)?;
     let k = controller
         .map(|(a, b, c, d, dt)| state_space(&a, &b, &c, &d, dt))
         .transpose()?;
+    let schedule = schedule
+        .map(|path| gain_schedule::Schedule::read(&path).map_err(errors::input))
+        .transpose()?;
     let (report, text) = detached(py, || {
-        let r = structural::simulate(&sc, k.as_ref()).map_err(errors::simulation)?;
+        let feedback = match (&k, &schedule) {
+            (Some(k), _) => structural::Feedback::Controller(k),
+            (None, Some(s)) => structural::Feedback::Schedule(s),
+            (None, None) => structural::Feedback::Open,
+        };
+        let r = structural::simulate_with(&sc, feedback).map_err(errors::simulation)?;
         let text = json(&r)?;
         Ok((r, text))
     })?;

@@ -168,3 +168,44 @@ def test_limits_match_cli(cli):
 def test_limits_bad_location_names_it():
     with pytest.raises(aeroctl.InputError, match="--sensors"):
         aeroctl.limits("flutter", sensors=[0.0])
+
+
+def test_simulate_with_a_schedule_matches_cli(cli, tmp_path):
+    """A gain schedule (`aeroctl schedule --out`) in the loop of a λ ramp: the same series
+    through both fronts, and the loop is the schedule's (not open): the control force is
+    nonzero."""
+    weights = [
+        "identification.method=linearized",
+        "synthesis.interconnection=sensitivity",
+        'synthesis.w_y={kind="gain",value=1.0}',
+        'synthesis.w_u={kind="gain",value=1e-4}',
+    ]
+    sets = [a for w in weights for a in ("--set", w)]
+    cli(["schedule", "--case", "flutter", *sets, "--lambda-max", 200, "--out", tmp_path])
+    path = tmp_path / "schedule.json"
+    sc = aeroctl.Scenario.builtin("flutter").with_(
+        identification__method="linearized",
+        simulation__samples=200,
+        aero__lambda_schedule=[[0.0, 0.0], [0.02, 200.0]],
+    )
+    r = aeroctl.simulate(sc, schedule=path)
+    ref = cli(["simulate", *sc.cli_args(), "--controller", path, "--out", tmp_path / "sim"],
+              json_out=True)
+    assert r.closed_loop and ref["closed_loop"]
+    assert r.steady_state == ref["steady_state"]
+    csv = read_csv(tmp_path / "sim" / "simulate.csv")
+    for k in "tyuw":
+        np.testing.assert_array_equal(getattr(r, k), csv[k])
+    assert np.max(np.abs(r.u)) > 0.0
+    with pytest.raises(aeroctl.InputError, match="not both"):
+        aeroctl.simulate(sc, controller=_Gain(), schedule=path)
+
+
+class _Gain:
+    """A static gain in python-control's attribute names (the check comes before its use)."""
+
+    A = np.array([[0.5]])
+    B = np.array([[1.0]])
+    C = np.array([[1.0]])
+    D = np.array([[0.0]])
+    dt = 1e-4
