@@ -4,11 +4,12 @@
 
 use crate::errors;
 use pyo3::prelude::*;
-use pyo3::types::{PyFloat, PyString};
+use pyo3::types::{PyDict, PyFloat, PyString};
 
 /// The override text of one value: `none` for None (back to the default), `true`/`false`,
 /// integers in decimal, floats in Rust's shortest round-trip form with a decimal point or an
-/// exponent (`0.7`, `1.0`, `1e-7`: a float stays a TOML float), strings unchanged.
+/// exponent (`0.7`, `1.0`, `1e-7`: a float stays a TOML float), strings unchanged, sequences
+/// as TOML arrays.
 fn literal(key: &str, value: &Bound<'_, PyAny>) -> PyResult<String> {
     if value.is_none() {
         return Ok("none".into());
@@ -19,6 +20,25 @@ fn literal(key: &str, value: &Bound<'_, PyAny>) -> PyResult<String> {
     }
     if let Ok(s) = value.cast::<PyString>() {
         return s.extract::<String>();
+    }
+    // list, tuple, numpy array (before the integers: an array has __index__ too): a TOML
+    // array `[a, b, …]` of numbers, bools or arrays, e.g. `aero.lambda_schedule = [[0, 0],
+    // [2, 750]]` (strings and None have no place in the scenario's arrays, and quoting them
+    // here would be a second TOML writer)
+    if let (false, Ok(items)) = (value.is_instance_of::<PyDict>(), value.try_iter()) {
+        let texts = items
+            .map(|item| {
+                let item = item?;
+                if item.is_none() || item.is_instance_of::<PyString>() {
+                    return Err(errors::input(format!(
+                        "{key} = {value}: an array element {item:?} is not allowed: expected \
+                         numbers, bools or arrays of them"
+                    )));
+                }
+                literal(key, &item)
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        return Ok(format!("[{}]", texts.join(", ")));
     }
     // int, numpy integers (anything with __index__ that is not a float)
     if !value.is_instance_of::<PyFloat>() && value.hasattr("__index__")? {
@@ -39,7 +59,8 @@ fn literal(key: &str, value: &Bound<'_, PyAny>) -> PyResult<String> {
         });
     }
     Err(errors::input(format!(
-        "{key} = {value:?} of type {} is not allowed: expected a number, a bool, a string or None",
+        "{key} = {value:?} of type {} is not allowed: expected a number, a bool, a string, None \
+         or a sequence of numbers",
         value.get_type().name()?
     )))
 }

@@ -16,6 +16,21 @@ def test_scenario_overrides_and_toml():
     assert sc.with_(actuator__location=None).to_dict()["actuator"]["location"] == 1.0
 
 
+def test_sequence_overrides_are_toml_arrays():
+    """A list, tuple or numpy array is the TOML array the CLI's `--set` takes; the schedule
+    reads back as given (floats exact: shortest round-trip text)."""
+    ramp = [[0.0, 0.0], (0.5, 123.25), np.array([2.0, 750.0])]
+    sc = aeroctl.Scenario.builtin("flutter").with_(aero__lambda_schedule=ramp)
+    assert sc.to_dict()["aero"]["lambda_schedule"] == [[0.0, 0.0], [0.5, 123.25], [2.0, 750.0]]
+    assert sc == aeroctl.Scenario(
+        "flutter", ["aero.lambda_schedule=[[0.0, 0.0], [0.5, 123.25], [2.0, 750.0]]"]
+    )
+    with pytest.raises(aeroctl.InputError, match="aero.lambda_schedule"):
+        aeroctl.Scenario.builtin("flutter").with_(aero__lambda_schedule=[[0.0, "a"]])
+    with pytest.raises(aeroctl.InputError, match="aero.lambda_schedule"):
+        aeroctl.Scenario.builtin("flutter").with_(aero__lambda_schedule={"a": 1})
+
+
 def test_simulate_arrays():
     r = aeroctl.simulate(aeroctl.Scenario("harmonic").with_(simulation__samples=300))
     for a in (r.t, r.y, r.u, r.w):
