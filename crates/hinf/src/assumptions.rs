@@ -170,6 +170,41 @@ pub fn fixed_modes_near_axis(p: &GeneralizedPlant, rel: f64) -> Result<Vec<c64>,
         .collect())
 }
 
+/// Which disturbance channels miss a mode of a continuous plant on the imaginary axis:
+/// `(b1, c1)` with `b1` when `[A − jωI, B₁]` loses row rank and `c1` when `[A − jωI; C₁]`
+/// loses column rank at some `jω = j Im λ` of an eigenvalue with
+/// `|Re λ| ≤ AXIS_REL · max |λ(A)|` (PBH on the balanced plant, at the point of the axis
+/// itself so that a Jordan block's rounding-split eigenvalues are tested where they belong).
+///
+/// Such a mode (COMPleib AC1, ROC4, ROC5, TF1–TF3: integrators that `w` does not drive or
+/// `z` does not see) is an imaginary-axis eigenvalue of both Hamiltonians of every γ and
+/// every ε of the `u`/`v` regularization — (A3)/(A4) fail however `D₁₂`, `D₂₁` are
+/// completed — so the Riccati equations have no stabilizing solution. `false, false` for a
+/// discrete plant.
+pub fn disturbance_blind_axis_modes(p: &GeneralizedPlant) -> Result<(bool, bool), HinfError> {
+    if p.sys.is_discrete() {
+        return Ok((false, false));
+    }
+    let (balanced, _) = lti::balance_states(&p.sys);
+    let b = GeneralizedPlant::new(balanced, p.nmeas, p.ncon)?.blocks();
+    let ev = eigenvalues(&b.a).ok_or(HinfError::EigenFailure)?;
+    let rho = ev.iter().map(|l| l.norm()).fold(0.0, f64::max);
+    let At = b.a.transpose().to_owned();
+    let Ct = b.c1.transpose().to_owned();
+    let (mut b1, mut c1) = (false, false);
+    for l in ev.iter().filter(|l| l.re.abs() <= AXIS_REL * rho) {
+        let jw = c64::new(0.0, l.im);
+        b1 |= !pbh_ok(&b.a, &b.b1, jw);
+        c1 |= !pbh_ok(&At, &Ct, jw.conj());
+    }
+    Ok((b1, c1))
+}
+
+/// Eigenvalues this close to the axis (relative to the spectral radius) count as on it in
+/// [`disturbance_blind_axis_modes`]: a Jordan block of size k at 0 splits by rounding to
+/// `ε^{1/k}` (3-blocks: 6e-6), the PBH test at the axis point then decides.
+const AXIS_REL: f64 = 1e-5;
+
 /// Run all checks; the first failure is returned, naming the assumption.
 pub fn check_assumptions(p: &GeneralizedPlant) -> Result<(), HinfError> {
     check_stabilizable_detectable(p)?;

@@ -42,9 +42,18 @@
 //! static, and the Cayley map leaves static channels unchanged), so the series runs on the
 //! mapped plant. The discrete Riccati solver thus serves both time domains; a native
 //! continuous γ-iteration (SB10FD's CAREs) was not needed on the 70 of 78 COMPleib plants
-//! solved this way. Where the map still loses accuracy is plants with open-loop poles at
-//! `s = 0` (integrators: AC1, ROC4, ROC5, TF1–TF3, NN3, PAS), mapped onto `z = 1`: the
-//! remaining failures of tests/compleib.rs.
+//! solved this way.
+//!
+//! **Imaginary-axis modes hidden from the disturbances.** A mode on the axis that `w` does
+//! not drive (`[A − jωI, B₁]` rank deficient: COMPleib ROC4, ROC5, TF1–TF3) or `z` does not
+//! see (`[A − jωI; C₁]`: AC1, ROC4, ROC5) is an imaginary-axis eigenvalue of the
+//! Hamiltonians at every γ, whatever ε is added on `u` and `v`
+//! ([`crate::assumptions::disturbance_blind_axis_modes`]); such plants ended in "no
+//! stabilizing solution" at every ε. The series then also adds `δ_b v_x` to `ẋ` and
+//! `δ_c x` to `z` (`δ = ε ·` the gain scale of `B₁`, `C₁`,
+//! [`crate::regularize::state_regularize`]): every mode becomes visible to both, the loop's
+//! state matrix is unchanged, and the loop on the plant as given is a sub-block of the
+//! regularized one, so the same verification on the plant as given applies.
 //!
 //! **Continuous stability margin.** A continuous controller is accepted only when every
 //! closed-loop pole has `−Re λ ≥ 1e-8 · max |λ|` ([`crate::problem::STABILITY_MARGIN`],
@@ -84,7 +93,7 @@ use crate::gamma_search::{riccati_candidate, riccati_search, riccati_search_exac
 use crate::plant::GeneralizedPlant;
 use crate::problem::{prepare, prepare_with, Prepared, Preprocess};
 pub use crate::problem::{HinfsynOptions, HinfsynResult, Method, Regularization, Route};
-use crate::regularize::{epsilon_scales, is_regular};
+use crate::regularize::{epsilon_scales, is_regular, state_epsilon_scales, state_regularize};
 use crate::HinfError;
 use lti::StateSpace;
 
@@ -195,6 +204,10 @@ fn epsilon_series(
     // the deficient sides are those of the plant as given (see `auto`), their gain scales
     // those of the prepared plant the ε is added to (ε-regularization commutes with the
     // Cayley map: the channels it adds are static)
+    // modes on the axis that `w` does not drive or `z` does not see get a state channel
+    // each, scaled like the other ε (`state_regularize`: the plant's A, B₂, C₂ unchanged)
+    let (sb, sc) = state_epsilon_scales(p)?;
+    let with_states = sb.is_some() || sc.is_some();
     let (s12, s21) = epsilon_scales(&base.plant, p);
     let proven = proven_lower_bound(&base.plant)?;
     // (relative ε, γ(ε) = upper end of its bracket)
@@ -222,7 +235,12 @@ fn epsilon_series(
         // unless the previous search was closed by them (the full-information or
         // output-estimation level binds, which the coupling search cannot locate)
         let known = cap.map(|_| proven).filter(|_| !shortcut);
-        let found = prepare_with(p, &o, pre, o.check_assumptions)
+        let px = if with_states {
+            state_regularize(p, sb.map(|s| s * rel), sc.map(|s| s * rel))?
+        } else {
+            p.clone()
+        };
+        let found = prepare_with(&px, &o, pre, o.check_assumptions)
             .and_then(|prep| riccati_candidate(p, &prep, &o, known).map(|c| (prep, c)));
         let (prep, candidate) = match found {
             Ok(f) => f,
@@ -294,6 +312,14 @@ fn epsilon_series(
         .collect();
     if !failed.is_empty() {
         stopped += &format!("; did not verify: {}", failed.join("; "));
+    }
+    if with_states {
+        let show = |s: Option<f64>| s.map_or("none".to_string(), |v| format!("{:e}", v * rel));
+        r.preprocessing.push(format!(
+            "state regularization (imaginary-axis modes that w does not drive or z does not see): {} on a state noise in x', {} on x in z",
+            show(sb),
+            show(sc)
+        ));
     }
     r.preprocessing.push(format!(
         "epsilon series (relative eps: gamma) {}{stopped}; extrapolated gamma(0) = {g0:.9e}, proven lower bound {proven:.9e}",

@@ -189,6 +189,65 @@ pub fn epsilon_regularize_parts(
     GeneralizedPlant::from_blocks(&nb, p.sys.sample_time)
 }
 
+/// State ε-regularization of a continuous plant's disturbance channels:
+/// `w ← [w; v_x]` with `ẋ = … + δ_b v_x` when `db` is set, `z ← [z; δ_c x]` when `dc` is.
+/// As for [`epsilon_regularize_parts`], any controller's closed loop on the plant as given
+/// is a sub-block of its loop here (`v_x = 0`, the new rows of `z` dropped), so its norm
+/// is at most the regularized one; the loop's state matrix is the same (`A`, `B₂`, `C₂`
+/// are untouched), so is its stability. It makes every mode visible to `w` and `z`, which
+/// the `u`/`v` channels cannot ([`crate::assumptions::disturbance_blind_axis_modes`]).
+pub fn state_regularize(
+    p: &GeneralizedPlant,
+    db: Option<f64>,
+    dc: Option<f64>,
+) -> Result<GeneralizedPlant, HinfError> {
+    for e in [db, dc].into_iter().flatten() {
+        if !(e.is_finite() && e > 0.0) {
+            return Err(HinfError::InvalidOption {
+                name: "state regularization epsilon".into(),
+                value: e.to_string(),
+                allowed: "finite and > 0".into(),
+            });
+        }
+    }
+    let b = p.blocks();
+    let (n, m1, p1, p2) = (p.nstates(), p.nw(), p.nz(), p.nmeas);
+    // columns added to w (n or 0) and rows added to z (n or 0)
+    let (cw, rz) = (db.map_or(0, |_| n), dc.map_or(0, |_| n));
+    let B1 = crate::linalg::hcat(&b.b1, &db.map_or(zeros(n, 0), |e| scale(&eye(n), e)));
+    let C1 = vcat(&b.c1, &dc.map_or(zeros(0, n), |e| scale(&eye(n), e)));
+    let nb = crate::plant::PlantBlocks {
+        a: b.a,
+        b1: B1,
+        b2: b.b2,
+        c1: C1,
+        c2: b.c2,
+        d11: blocks(&[&[&b.d11, &zeros(p1, cw)], &[&zeros(rz, m1), &zeros(rz, cw)]]),
+        d12: vcat(&b.d12, &zeros(rz, p.ncon)),
+        d21: crate::linalg::hcat(&b.d21, &zeros(p2, cw)),
+        d22: b.d22,
+    };
+    GeneralizedPlant::from_blocks(&nb, p.sys.sample_time)
+}
+
+/// Gain scales of [`state_regularize`]'s channels, `(‖B₁‖_F, ‖C₁‖_F)` (`‖B₂‖_F`, `‖C₂‖_F`
+/// for an empty one, 1 if that is zero too), each only when
+/// [`crate::assumptions::disturbance_blind_axis_modes`] finds its side blind.
+pub fn state_epsilon_scales(p: &GeneralizedPlant) -> Result<(Option<f64>, Option<f64>), HinfError> {
+    let (b1, c1) = crate::assumptions::disturbance_blind_axis_modes(p)?;
+    let b = p.blocks();
+    let pick = |s: f64, t: f64| {
+        [s, t, 1.0]
+            .into_iter()
+            .find(|v| v.is_finite() && *v > 0.0)
+            .unwrap_or(1.0)
+    };
+    Ok((
+        b1.then(|| pick(b.b1.norm_l2(), b.b2.norm_l2())),
+        c1.then(|| pick(b.c1.norm_l2(), b.c2.norm_l2())),
+    ))
+}
+
 /// Gain scales of the two channels the ε-regularization adds to, `(s₁₂, s₂₁)`: `ε₁₂ u` is
 /// compared with what `u` does to `z`, `s₁₂ = max(‖D₁₂‖_F, ‖C₁‖_F‖B₂‖_F)`, and `ε₂₁ v`
 /// with what `w` does to `y`, `s₂₁ = max(‖D₂₁‖_F, ‖C₂‖_F‖B₁‖_F)`, so that a relative ε means

@@ -27,17 +27,14 @@ mod common;
 use common::compleib::{header, judge, plants, row, Outcome};
 
 /// Plants on which `hinfsyn` ends in an error (no false claim, but no controller), why:
-/// each has open-loop poles at `s = 0` that the Cayley map puts on the unit circle at
-/// `z = 1`, where the discrete Riccati equations of every ε lose their stabilizing
-/// solution or the controller's loop lands on the axis (AC1: γ_ref 6.8e-8, the infimum 0 is
-/// approached only by loops whose poles go to the axis; TF2, TF3, ROC5: the X/Y pencils are
-/// degenerate at every ε of the series).
-const UNSOLVED: &[&str] = &["AC1", "ROC4", "ROC5", "TF2", "TF3"];
+/// ROC4 (too slow for the test command, see the module docs).
+const UNSOLVED: &[&str] = &["ROC4"];
 
-/// Plants solved and verified but more than 1e-3 above `gamma_ref` (same cause: integrators
-/// at `s = 0`; the ε-series stops at ε = 1e-4 … 1e-8 when the loop of the next ε does not
-/// verify): NN3 +3.7 %, PAS 0.059 against 2.5e-4, TF1 +4.4 %.
-const SUBOPTIMAL: &[&str] = &["NN3", "PAS", "TF1"];
+/// Plants solved and verified but more than 1e-3 above `gamma_ref`, all with
+/// integrators at `s = 0` (their ε-series stops before γ(ε) has converged, when the loop
+/// of the next ε does not verify or its Riccati equations fail): NN3 +3.7 %, PAS 0.059
+/// against 2.5e-4, TF1 +4.2 %, TF3 +3.5 %, ROC5 +40 %.
+const SUBOPTIMAL: &[&str] = &["NN3", "PAS", "ROC5", "TF1", "TF3"];
 
 /// Too slow for the test command (see the module docs).
 const SLOW: &[&str] = &["ROC4"];
