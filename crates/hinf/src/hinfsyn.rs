@@ -40,9 +40,14 @@
 //! the ε-series; the ε is added on the sides deficient in the plant as given, which is the
 //! same problem whether added before or after the map (the channels `ε u` and `ε v` are
 //! static, and the Cayley map leaves static channels unchanged), so the series runs on the
-//! mapped plant. The discrete Riccati solver thus serves both time domains; a native
-//! continuous γ-iteration (SB10FD's CAREs) was not needed on the 70 of 78 COMPleib plants
-//! solved this way.
+//! mapped plant. The discrete Riccati solver thus serves both time domains: 76 of the 78
+//! COMPleib plants reach the reference within 1e-3 this way (REA4 has no stabilizing
+//! controller). The Cayley frequency is the plant's spectral radius
+//! (`problem::cayley_frequency`: the series' controllers are faster than the plant, and
+//! with the geometric mean of the poles TF1, TF3, PAS, ROC5 and ROC4 lost the digits their
+//! small-ε controllers need). NN3 and ROC4 still stop early: their small-ε central
+//! controllers do not stabilize, where SLICOT's continuous SB10FD (CAREs) goes one decade
+//! further on NN3 — the case for a native continuous γ-iteration.
 //!
 //! **Imaginary-axis modes hidden from the disturbances.** A mode on the axis that `w` does
 //! not drive (`[A − jωI, B₁]` rank deficient: COMPleib ROC4, ROC5, TF1–TF3) or `z` does not

@@ -293,8 +293,21 @@ pub(crate) struct Prepared {
     pub route: Route,
 }
 
-/// Frequency for the Cayley map of a continuous plant: the geometric mean of the pole
-/// magnitudes (clamped to [1e-3, 1e3] · 1), so the map's conditioning follows the plant.
+/// Frequency for the Cayley map of a continuous plant: the largest pole magnitude of the
+/// plant (its spectral radius; clamped to [1e-3, 1e3], 1 when every pole is at 0).
+///
+/// The map `z = (1 + s/ω₀)/(1 − s/ω₀)` loses digits on both sides of `ω₀`: a pole at
+/// `|s| ≪ ω₀` lands at `|z − 1| ≈ 2|s|/ω₀`, a pole at `|s| ≫ ω₀` at `|z + 1| ≈ 2ω₀/|s|`,
+/// and mapping it back (`s = ω₀ (z − 1)/(z + 1)`, the controller's `d2c`) has the relative
+/// error `ε_mach ω₀/|s|` resp. `ε_mach |s|/ω₀`. The geometric mean of the plant's pole
+/// magnitudes balances the two for the plant alone, but the loops a synthesis builds are
+/// faster than the plant, never slower (poles at `s = 0` map exactly to `z = 1`): the
+/// controllers of an ε-series have poles growing like `1/ε` above the plant's. With
+/// the geometric mean, plants with integrators and slow modes (COMPleib TF1, TF3, PAS,
+/// ROC5: ω₀ = 1e-3 … 9e-3 against poles up to 0.3 … 523 rad/s) had candidates at small ε
+/// that did not verify on the plant as given (unstable, or Riccati solutions not positive
+/// semidefinite), and their series stopped 2–200 % above γ_opt; with the spectral radius
+/// all four reach it.
 fn cayley_frequency(sys: &StateSpace) -> f64 {
     let ev = crate::linalg::eigenvalues(&sys.a).unwrap_or_default();
     let logs: Vec<f64> = ev
@@ -306,7 +319,7 @@ fn cayley_frequency(sys: &StateSpace) -> f64 {
     if logs.is_empty() {
         return 1.0;
     }
-    let w = (logs.iter().sum::<f64>() / logs.len() as f64).exp();
+    let w = logs.iter().copied().fold(f64::NEG_INFINITY, f64::max).exp();
     // avoid s = ω₀ being a pole (the map is singular there)
     let w = w.clamp(1e-3, 1e3);
     if ev
@@ -486,6 +499,9 @@ pub(crate) fn verify(
         Err(reason) => return Ok(Err(reason)),
     };
     // hinf_norm checks stability itself (one eigenvalue computation for both)
+    // a loop whose norm cannot be evaluated (`jωI − A_cl` singular to working precision:
+    // gains of 1e16, COMPleib NN3's ε-series at small ε) is not verified, the candidate is
+    // refused as an unstable one is, and the caller goes on (the next larger ε)
     let h = match hinf_norm(&closed_loop, 1e-9) {
         Ok(h) => h,
         Err(lti::LtiError::Unstable { .. }) => {
@@ -493,7 +509,11 @@ pub(crate) fn verify(
                 "the closed loop on the original plant is unstable".into()
             ))
         }
-        Err(e) => return Err(e.into()),
+        Err(e) => {
+            return Ok(Err(format!(
+                "the norm of the closed loop on the original plant cannot be evaluated: {e}"
+            )))
+        }
     };
     let norm = h.value;
     if norm > gamma * (1.0 + rel_tol) {

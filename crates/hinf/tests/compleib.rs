@@ -16,9 +16,9 @@
 //! * **Optimality:** the verified norm within 1e-3 of `gamma_ref` or below it, on every plant
 //!   but those of [`UNSOLVED`] and [`SUBOPTIMAL`] (with the reason found).
 //!
-//! ROC4 is left to `examples/compleib.rs` (the whole suite, BENCHMARKS.md): it ends in an
-//! error after ~3 minutes, nearly all in the LMI fallback (Clarabel's factorizations, up to
-//! its 60 s time limit per solve, perf), too slow for the test command.
+//! All 78 plants run (ROC4 was left out while it ended in an error after ~3 minutes in the
+//! LMI fallback; since the Cayley frequency is the plant's spectral radius its ε-series
+//! verifies in 0.5 s).
 
 // `!(x <= bound)` on purpose: a NaN must fail these checks, not pass them.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -27,17 +27,15 @@ mod common;
 use common::compleib::{header, judge, plants, row, Outcome};
 
 /// Plants on which `hinfsyn` ends in an error (no false claim, but no controller), why:
-/// ROC4 (too slow for the test command, see the module docs).
-const UNSOLVED: &[&str] = &["ROC4"];
+/// none.
+const UNSOLVED: &[&str] = &[];
 
-/// Plants solved and verified but more than 1e-3 above `gamma_ref`, all with
-/// integrators at `s = 0` (their ε-series stops before γ(ε) has converged, when the loop
-/// of the next ε does not verify or its Riccati equations fail): NN3 +3.7 %, PAS 0.059
-/// against 2.5e-4, TF1 +4.2 %, TF3 +3.5 %, ROC5 +40 %.
-const SUBOPTIMAL: &[&str] = &["NN3", "PAS", "ROC5", "TF1", "TF3"];
-
-/// Too slow for the test command (see the module docs).
-const SLOW: &[&str] = &["ROC4"];
+/// Plants solved and verified but more than 1e-3 above `gamma_ref`, why: NN3 +2.2 %, ROC4
+/// +47 % — their ε-series controllers below ε = 1e-4 (NN3), 1e-5 (ROC4) put a pole in the
+/// right half-plane (NN3: +1e3 at 1e-5), though γ(ε) goes below the reference (NN3 7.90
+/// against 7.97, ROC4 8.09 against 8.30): the central controllers of the mapped,
+/// ε-regularized plant are not accurate enough there.
+const SUBOPTIMAL: &[&str] = &["NN3", "ROC4"];
 
 fn outcomes() -> Vec<Outcome> {
     lti::sequential_dense_kernels();
@@ -46,7 +44,6 @@ fn outcomes() -> Vec<Outcome> {
     println!("{}", header());
     plants
         .iter()
-        .filter(|p| !SLOW.contains(&p.name.as_str()))
         .map(|p| {
             let o = judge(p);
             println!("{}", row(&o));
@@ -80,7 +77,7 @@ fn compleib_guarantees_and_optimality() {
         }
     }
     let pass = all.iter().filter(|o| o.pass()).count();
-    println!("pass {pass} of {} run (78 less {:?})", all.len(), SLOW);
+    println!("pass {pass} of {}", all.len());
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
