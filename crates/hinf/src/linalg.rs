@@ -183,62 +183,73 @@ pub fn sigma_max_columns(cols: &[Vec<c64>]) -> f64 {
     hermitian_lambda_max(&gram, k).max(0.0).sqrt()
 }
 
-/// Largest eigenvalue of the Hermitian `k × k` matrix `h` (row-major) by cyclic Jacobi on
-/// its real symmetric form `[[Re h, −Im h], [Im h, Re h]]` (same eigenvalues, each twice):
-/// rotations until the off-diagonal part is below `1e-15` of the norm (the eigenvalues then
-/// move by less than that, Weyl), quadratic convergence,
-/// a few sweeps at the sizes here (k ≤ 4). Deterministic (fixed sweep order).
+/// Largest eigenvalue of the Hermitian `k × k` matrix `h` (row-major) by cyclic complex
+/// Jacobi: for each pair `(p, q)` with `h_pq = r e^{iφ}`, the unitary
+/// `U = [c, s; −s e^{−iφ}, c e^{−iφ}]` on the coordinates `p, q` (the phase makes `h_pq`
+/// real, then the real rotation of Golub & Van Loan, Alg. 8.5.1, zeroes it), rotations until
+/// the off-diagonal part is below `1e-15` of the norm (the eigenvalues then move by less than
+/// that, Weyl); quadratic convergence, a few sweeps at the sizes here (`k` the smaller of
+/// the numbers of disturbances and performance outputs).
+/// Deterministic (fixed sweep order). On `k × k` directly: the real symmetric `2k × 2k`
+/// form used before (same eigenvalues, each twice) cost four times the rotations and was
+/// the largest single cost of a COMPleib γ search (session 14, perf).
 pub fn hermitian_lambda_max(h: &[c64], k: usize) -> f64 {
-    let n = 2 * k;
-    let mut a = vec![0.0f64; n * n];
-    for i in 0..k {
-        for j in 0..k {
-            let v = h[i * k + j];
-            // symmetrize exactly: the Gram matrices are Hermitian to rounding
-            let w = h[j * k + i].conj();
-            let (re, im) = (0.5 * (v.re + w.re), 0.5 * (v.im + w.im));
-            a[i * n + j] = re;
-            a[(i + k) * n + (j + k)] = re;
-            a[i * n + (j + k)] = -im;
-            a[(i + k) * n + j] = im;
-        }
-    }
-    let total: f64 = a.iter().map(|x| x * x).sum();
+    // symmetrize exactly: the Gram matrices are Hermitian to rounding
+    let mut a: Vec<c64> = (0..k * k)
+        .map(|ij| {
+            let (i, j) = (ij / k, ij % k);
+            if i == j {
+                c64::new(h[ij].re, 0.0)
+            } else {
+                (h[ij] + h[j * k + i].conj()) * 0.5
+            }
+        })
+        .collect();
+    let total: f64 = a.iter().map(|x| x.norm_sqr()).sum();
     for _ in 0..30 {
-        let off: f64 = (0..n)
-            .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j)))
-            .map(|(i, j)| a[i * n + j] * a[i * n + j])
+        let off: f64 = (0..k * k)
+            .filter(|ij| ij / k != ij % k)
+            .map(|ij| a[ij].norm_sqr())
             .sum();
         if off <= 1e-30 * total {
             break;
         }
-        for p in 0..n {
-            for q in p + 1..n {
-                let apq = a[p * n + q];
-                if apq == 0.0 {
+        for p in 0..k {
+            for q in p + 1..k {
+                let apq = a[p * k + q];
+                let r = apq.norm();
+                if r == 0.0 {
                     continue;
                 }
-                // the rotation that zeroes a_pq (Golub & Van Loan, Alg. 8.5.1)
-                let tau = (a[q * n + q] - a[p * n + p]) / (2.0 * apq);
+                let phase = apq / r; // e^{iφ}
+                let tau = (a[q * k + q].re - a[p * k + p].re) / (2.0 * r);
                 let t = tau.signum() / (tau.abs() + (1.0 + tau * tau).sqrt());
                 let t = if tau == 0.0 { 1.0 } else { t };
                 let c = 1.0 / (1.0 + t * t).sqrt();
                 let s = t * c;
-                for r in 0..n {
-                    let (x, y) = (a[r * n + p], a[r * n + q]);
-                    a[r * n + p] = c * x - s * y;
-                    a[r * n + q] = s * x + c * y;
+                // columns: A ← A U
+                let pc = phase.conj();
+                for row in 0..k {
+                    let (x, y) = (a[row * k + p], a[row * k + q] * pc);
+                    a[row * k + p] = x * c - y * s;
+                    a[row * k + q] = x * s + y * c;
                 }
-                for r in 0..n {
-                    let (x, y) = (a[p * n + r], a[q * n + r]);
-                    a[p * n + r] = c * x - s * y;
-                    a[q * n + r] = s * x + c * y;
+                // rows: A ← Uᴴ A
+                for col in 0..k {
+                    let (x, y) = (a[p * k + col], a[q * k + col] * phase);
+                    a[p * k + col] = x * c - y * s;
+                    a[q * k + col] = x * s + y * c;
                 }
+                // exact zero and real diagonal (rounding leaves ~ε‖A‖ there)
+                a[p * k + q] = c64::new(0.0, 0.0);
+                a[q * k + p] = c64::new(0.0, 0.0);
+                a[p * k + p].im = 0.0;
+                a[q * k + q].im = 0.0;
             }
         }
     }
-    (0..n)
-        .map(|i| a[i * n + i])
+    (0..k)
+        .map(|i| a[i * k + i].re)
         .fold(f64::NEG_INFINITY, f64::max)
 }
 

@@ -515,7 +515,23 @@ pub(crate) fn verify(
             )))
         }
     };
-    let norm = h.value;
+    // the same loop formed a second way: the spread of the two level-set values is rounding
+    // of the loop's formation that lti's estimate (componentwise in the loop as formed)
+    // does not see, and the claim must hold for both
+    let (norm, rounding) = match reassociated_loop(plant, &controller)? {
+        None => (h.value, h.rounding),
+        Some(alt) => match hinf_norm(&alt, 1e-9) {
+            Ok(h2) => {
+                let spread = (h.value - h2.value).abs() / h.value.min(h2.value);
+                (h.value.max(h2.value), h.rounding.max(h2.rounding) + spread)
+            }
+            Err(e) => {
+                return Ok(Err(format!(
+                    "the closed loop formed as (B2 DK) C2 instead of B2 (DK C2) has no certified norm: {e}"
+                )))
+            }
+        },
+    };
     if norm > gamma * (1.0 + rel_tol) {
         return Ok(Err(format!(
             "closed-loop norm {norm} exceeds gamma (1 + {rel_tol:e}) = {}",
@@ -524,11 +540,10 @@ pub(crate) fn verify(
     }
     // The level-set value is that of a loop within rounding of this one: the claim needs it
     // to hold up to lti's rounding estimate too (COMPleib NN17's ε-series loop: 6e-4).
-    if norm * (1.0 + h.rounding) > gamma * (1.0 + rel_tol) {
+    if norm * (1.0 + rounding) > gamma * (1.0 + rel_tol) {
         return Ok(Err(format!(
-            "closed-loop norm {norm} not certified below gamma (1 + {rel_tol:e}) = {}: rounding may move it by a relative {:.1e} in double precision (ill-conditioned loop)",
+            "closed-loop norm {norm} not certified below gamma (1 + {rel_tol:e}) = {}: rounding may move it by a relative {rounding:.1e} in double precision (ill-conditioned loop)",
             gamma * (1.0 + rel_tol),
-            h.rounding
         )));
     }
     Ok(Ok(Verified {
@@ -538,6 +553,33 @@ pub(crate) fn verify(
         margin,
         note,
     }))
+}
+
+/// `F_l(P, K)` for `D₂₂ = 0` with the products associated as `(B₂D_K)C₂`, `(D₁₂D_K)C₂`,
+/// `(B₂D_K)D₂₁`, `(D₁₂D_K)D₂₁` — `lti::lft_lower` forms `B₂(D_K C₂)` and so on —, the two
+/// exact in exact arithmetic. With large controller gains the sums `A + B₂D_KC₂` cancel,
+/// and the rounding of their formation (COMPleib ROC2's ε-series at ε = 1e-7: 2.4e-10 in
+/// `A_cl`) moved the level-set norm by 1.7e-6 relative, four times lti's rounding estimate
+/// of the loop as formed, past a claim `≤ γ(1 + 1e-6)` that held for one formation only.
+/// `None` when `D₂₂ ≠ 0` (the loop then has the extra factor `(I − D₂₂D_K)⁻¹`; not needed
+/// by the ε-series, whose plants keep the given `D₂₂`, zero on every plant checked).
+fn reassociated_loop(
+    plant: &GeneralizedPlant,
+    k: &StateSpace,
+) -> Result<Option<StateSpace>, HinfError> {
+    let b = plant.blocks();
+    if b.d22.norm_l2() != 0.0 {
+        return Ok(None);
+    }
+    let (b2k, d12k) = (&b.b2 * &k.d, &b.d12 * &k.d);
+    let a = crate::linalg::blocks(&[
+        &[&(&b.a + &b2k * &b.c2), &(&b.b2 * &k.c)],
+        &[&(&k.b * &b.c2), &k.a],
+    ]);
+    let bb = crate::linalg::vcat(&(&b.b1 + &b2k * &b.d21), &(&k.b * &b.d21));
+    let c = crate::linalg::hcat(&(&b.c1 + &d12k * &b.c2), &(&b.d12 * &k.c));
+    let d = &b.d11 + &d12k * &b.d21;
+    Ok(Some(StateSpace::new(a, bb, c, d, plant.sys.sample_time)?))
 }
 
 /// [`HinfsynResult::stability_margin`] of a closed loop, and the note when a continuous

@@ -31,7 +31,7 @@ use common::compleib::{header, judge, plants, row, Outcome};
 const UNSOLVED: &[&str] = &[];
 
 /// Plants solved and verified but more than 1e-3 above `gamma_ref`, why: NN3 +2.2 %, ROC4
-/// +47 % — their ε-series controllers below ε = 1e-4 (NN3), 1e-5 (ROC4) put a pole in the
+/// +68 % — their ε-series controllers below ε = 1e-4 (NN3), 1e-5 (ROC4) put a pole in the
 /// right half-plane (NN3: +1e3 at 1e-5), though γ(ε) goes below the reference (NN3 7.90
 /// against 7.97, ROC4 8.09 against 8.30): the central controllers of the mapped,
 /// ε-regularized plant are not accurate enough there.
