@@ -293,8 +293,21 @@ pub(crate) struct Prepared {
     pub route: Route,
 }
 
-/// Frequency for the Cayley map of a continuous plant: the geometric mean of the pole
-/// magnitudes (clamped to [1e-3, 1e3] · 1), so the map's conditioning follows the plant.
+/// Frequency for the Cayley map of a continuous plant: the largest pole magnitude of the
+/// plant (its spectral radius; clamped to [1e-3, 1e3], 1 when every pole is at 0).
+///
+/// The map `z = (1 + s/ω₀)/(1 − s/ω₀)` loses digits on both sides of `ω₀`: a pole at
+/// `|s| ≪ ω₀` lands at `|z − 1| ≈ 2|s|/ω₀`, a pole at `|s| ≫ ω₀` at `|z + 1| ≈ 2ω₀/|s|`,
+/// and mapping it back (`s = ω₀ (z − 1)/(z + 1)`, the controller's `d2c`) has the relative
+/// error `ε_mach ω₀/|s|` resp. `ε_mach |s|/ω₀`. The geometric mean of the plant's pole
+/// magnitudes balances the two for the plant alone, but the loops a synthesis builds are
+/// faster than the plant, never slower (poles at `s = 0` map exactly to `z = 1`): the
+/// controllers of an ε-series have poles growing like `1/ε` above the plant's. With
+/// the geometric mean, plants with integrators and slow modes (COMPleib TF1, TF3, PAS,
+/// ROC5: ω₀ = 1e-3 … 9e-3 against poles up to 0.3 … 523 rad/s) had candidates at small ε
+/// that did not verify on the plant as given (unstable, or Riccati solutions not positive
+/// semidefinite), and their series stopped 2–200 % above γ_opt; with the spectral radius
+/// all four reach it.
 fn cayley_frequency(sys: &StateSpace) -> f64 {
     let ev = crate::linalg::eigenvalues(&sys.a).unwrap_or_default();
     let logs: Vec<f64> = ev
@@ -306,7 +319,7 @@ fn cayley_frequency(sys: &StateSpace) -> f64 {
     if logs.is_empty() {
         return 1.0;
     }
-    let w = (logs.iter().sum::<f64>() / logs.len() as f64).exp();
+    let w = logs.iter().copied().fold(f64::NEG_INFINITY, f64::max).exp();
     // avoid s = ω₀ being a pole (the map is singular there)
     let w = w.clamp(1e-3, 1e3);
     if ev
@@ -486,6 +499,9 @@ pub(crate) fn verify(
         Err(reason) => return Ok(Err(reason)),
     };
     // hinf_norm checks stability itself (one eigenvalue computation for both)
+    // a loop whose norm cannot be evaluated (`jωI − A_cl` singular to working precision:
+    // gains of 1e16, COMPleib NN3's ε-series at small ε) is not verified, the candidate is
+    // refused as an unstable one is, and the caller goes on (the next larger ε)
     let h = match hinf_norm(&closed_loop, 1e-9) {
         Ok(h) => h,
         Err(lti::LtiError::Unstable { .. }) => {
@@ -493,9 +509,29 @@ pub(crate) fn verify(
                 "the closed loop on the original plant is unstable".into()
             ))
         }
-        Err(e) => return Err(e.into()),
+        Err(e) => {
+            return Ok(Err(format!(
+                "the norm of the closed loop on the original plant cannot be evaluated: {e}"
+            )))
+        }
     };
-    let norm = h.value;
+    // the same loop formed a second way: the spread of the two level-set values is rounding
+    // of the loop's formation that lti's estimate (componentwise in the loop as formed)
+    // does not see, and the claim must hold for both
+    let (norm, rounding) = match reassociated_loop(plant, &controller)? {
+        None => (h.value, h.rounding),
+        Some(alt) => match hinf_norm(&alt, 1e-9) {
+            Ok(h2) => {
+                let spread = (h.value - h2.value).abs() / h.value.min(h2.value);
+                (h.value.max(h2.value), h.rounding.max(h2.rounding) + spread)
+            }
+            Err(e) => {
+                return Ok(Err(format!(
+                    "the closed loop formed as (B2 DK) C2 instead of B2 (DK C2) has no certified norm: {e}"
+                )))
+            }
+        },
+    };
     if norm > gamma * (1.0 + rel_tol) {
         return Ok(Err(format!(
             "closed-loop norm {norm} exceeds gamma (1 + {rel_tol:e}) = {}",
@@ -504,11 +540,10 @@ pub(crate) fn verify(
     }
     // The level-set value is that of a loop within rounding of this one: the claim needs it
     // to hold up to lti's rounding estimate too (COMPleib NN17's ε-series loop: 6e-4).
-    if norm * (1.0 + h.rounding) > gamma * (1.0 + rel_tol) {
+    if norm * (1.0 + rounding) > gamma * (1.0 + rel_tol) {
         return Ok(Err(format!(
-            "closed-loop norm {norm} not certified below gamma (1 + {rel_tol:e}) = {}: rounding may move it by a relative {:.1e} in double precision (ill-conditioned loop)",
+            "closed-loop norm {norm} not certified below gamma (1 + {rel_tol:e}) = {}: rounding may move it by a relative {rounding:.1e} in double precision (ill-conditioned loop)",
             gamma * (1.0 + rel_tol),
-            h.rounding
         )));
     }
     Ok(Ok(Verified {
@@ -518,6 +553,33 @@ pub(crate) fn verify(
         margin,
         note,
     }))
+}
+
+/// `F_l(P, K)` for `D₂₂ = 0` with the products associated as `(B₂D_K)C₂`, `(D₁₂D_K)C₂`,
+/// `(B₂D_K)D₂₁`, `(D₁₂D_K)D₂₁` — `lti::lft_lower` forms `B₂(D_K C₂)` and so on —, the two
+/// exact in exact arithmetic. With large controller gains the sums `A + B₂D_KC₂` cancel,
+/// and the rounding of their formation (COMPleib ROC2's ε-series at ε = 1e-7: 2.4e-10 in
+/// `A_cl`) moved the level-set norm by 1.7e-6 relative, four times lti's rounding estimate
+/// of the loop as formed, past a claim `≤ γ(1 + 1e-6)` that held for one formation only.
+/// `None` when `D₂₂ ≠ 0` (the loop then has the extra factor `(I − D₂₂D_K)⁻¹`; not needed
+/// by the ε-series, whose plants keep the given `D₂₂`, zero on every plant checked).
+fn reassociated_loop(
+    plant: &GeneralizedPlant,
+    k: &StateSpace,
+) -> Result<Option<StateSpace>, HinfError> {
+    let b = plant.blocks();
+    if b.d22.norm_l2() != 0.0 {
+        return Ok(None);
+    }
+    let (b2k, d12k) = (&b.b2 * &k.d, &b.d12 * &k.d);
+    let a = crate::linalg::blocks(&[
+        &[&(&b.a + &b2k * &b.c2), &(&b.b2 * &k.c)],
+        &[&(&k.b * &b.c2), &k.a],
+    ]);
+    let bb = crate::linalg::vcat(&(&b.b1 + &b2k * &b.d21), &(&k.b * &b.d21));
+    let c = crate::linalg::hcat(&(&b.c1 + &d12k * &b.c2), &(&b.d12 * &k.c));
+    let d = &b.d11 + &d12k * &b.d21;
+    Ok(Some(StateSpace::new(a, bb, c, d, plant.sys.sample_time)?))
 }
 
 /// [`HinfsynResult::stability_margin`] of a closed loop, and the note when a continuous
