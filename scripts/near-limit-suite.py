@@ -14,13 +14,21 @@ below 1 % of the open-loop limit-cycle amplitude and below 10 % at any time (iss
 With --envelope, item 3 instead: per case, the order-8 fixed-order design of the preset over
 aero.lambda = 0, 100, 180, 300, 400 (3000 iterations), checked on the full linearized FEM at
 λ = 0, 5, ..., 400 (design.json's envelope): unstable points, largest spectral radius, largest
-‖S‖∞ over [0, 300] and over [0, 400].
+‖S‖∞ over [0, 300] and over [0, 400]. --values sets the design values (comma-separated);
+--refinement N adds synthesis.envelope_refinement = N (the worst check point joins the design
+models, at most N times) and reports the rounds run and whether the refinement converged.
+A case meets issue 26's target when it is stable at every check point with ‖S‖∞ ≤ 10 over
+[0, 400] and ≤ 6 over [0, 300].
+
+    python3 scripts/near-limit-suite.py --aeroctl target/release/aeroctl --cases 6 --envelope \
+        --values 0,100,200,300,400 --refinement 8
 """
 
 import argparse
 import csv
 import json
 import random
+import shutil
 import statistics
 import subprocess
 import sys
@@ -94,33 +102,45 @@ def one(aeroctl, mu, mach, xc, xs, work):
     return row
 
 
-ENVELOPE = [
-    "synthesis.method=fixed-order",
-    "synthesis.controller_order=8",
-    'synthesis.robust_over={"aero.lambda"=[0.0,100.0,180.0,300.0,400.0]}',
-    "synthesis.envelope_step=5",
-    "synthesis.fixed_order.max_iterations=3000",
-]
+def envelope_sets(values, refinement):
+    """The --set overrides of the envelope design: `values` the design λ, `refinement` rounds."""
+    over = ",".join(f"{float(v)!r}" for v in values)
+    sets = [
+        "synthesis.method=fixed-order",
+        "synthesis.controller_order=8",
+        f'synthesis.robust_over={{"aero.lambda"=[{over}]}}',
+        "synthesis.envelope_step=5",
+        "synthesis.fixed_order.max_iterations=3000",
+    ]
+    if refinement:
+        sets.append(f"synthesis.envelope_refinement={refinement}")
+    return sets
 
 
-def envelope(aeroctl, mu, mach, xc, xs, work):
+def envelope(aeroctl, mu, mach, xc, xs, work, extra):
     sets = [f"aero.mu={mu}", f"aero.mach={mach}", f"actuator.location={xc}",
-            f"sensor.location={xs}", *ENVELOPE]
+            f"sensor.location={xs}", *extra]
     args = [a for s in sets for a in ("--set", s)]
     d = work / "design"
     _, err = run([aeroctl, "design", "--case", "flutter-near-limit", *args, "--out", str(d),
                   "--yes", "--allow-unstable-full-model"])
     if err:
         return {"error": err}
-    pts = json.load(open(d / "design.json"))["envelope"]["points"]
+    design = json.load(open(d / "design.json"))
+    pts = design["envelope"]["points"]
     inf = float("inf")
     s = lambda p: inf if p["sensitivity_peak"] is None else p["sensitivity_peak"]
-    return {
+    row = {
         "unstable": sum(not p["stable"] for p in pts),
         "radius": max(p["closed_loop_radius"] for p in pts),
         "S300": max(s(p) for p in pts if float(p["value"]) <= 300),
         "S400": max(s(p) for p in pts),
     }
+    row["target"] = row["unstable"] == 0 and row["S400"] <= 10 and row["S300"] <= 6
+    r = design.get("refinement")
+    row["rounds"] = len(r["rounds"]) if r else 1
+    row["converged"] = r["converged"] if r else None
+    return row
 
 
 def each_case(a, header, evaluate, render):
@@ -130,6 +150,11 @@ def each_case(a, header, evaluate, render):
     for mu, mach, xc, xs in cases(a.cases, a.seed):
         with tempfile.TemporaryDirectory() as t:
             r = evaluate(a.aeroctl, mu, mach, xc, xs, Path(t))
+            if a.keep:
+                # keep the case's design.json and controller.json
+                dest = Path(a.keep) / f"{mu}-{mach}-{xc}-{xs}"
+                if (Path(t) / "design").exists():
+                    shutil.copytree(Path(t) / "design", dest, dirs_exist_ok=True)
         rows.append(r)
         print(f"{mu:<6} {mach:<5} {xc:<4} {xs:<4} |", render(r), flush=True)
     return rows
@@ -139,16 +164,27 @@ def envelope_suite(a):
     def render(r):
         if "error" in r:
             return f"design failed: {r['error']}"
-        return f"{r['unstable']:8d}  {r['radius']:.6f}  {r['S300']:17.3f}  {r['S400']:.3f}"
+        return (
+            f"{r['unstable']:8d}  {r['radius']:.6f}  {r['S300']:17.3f}  {r['S400']:7.3f} | "
+            f"{r['rounds']:6d}  {r['converged']!s:9}  {r['target']}"
+        )
 
-    header = "mu     M     x_c  x*   | unstable  max radius  max ||S|| [0,300]  [0,400]"
-    rows = each_case(a, header, envelope, render)
+    extra = envelope_sets([float(v) for v in a.values.split(",")], a.refinement)
+    print("design:", " ".join(extra))
+    header = (
+        "mu     M     x_c  x*   | unstable  max radius  max ||S|| [0,300]  [0,400]  "
+        "| rounds  converged  target"
+    )
+    evaluate = lambda *c: envelope(*c, extra)
+    rows = each_case(a, header, evaluate, render)
     done = [r for r in rows if "error" not in r]
     if done:
         for k in ("S300", "S400", "radius"):
             v = [r[k] for r in done]
             print(f"{k}: median {statistics.median(v):.4g}, worst {max(v):.4g}")
         print(f"stable at all 81 points: {sum(r['unstable'] == 0 for r in done)} of {len(done)}")
+        print(f"meets the target: {sum(r['target'] for r in done)} of {len(done)}")
+    print(f"failed: {len(rows) - len(done)} of {len(rows)}")
 
 
 def render_near_limit(r):
@@ -171,6 +207,9 @@ def main():
     ap.add_argument("--cases", type=int, default=10)
     ap.add_argument("--seed", type=int, default=26)
     ap.add_argument("--envelope", action="store_true")
+    ap.add_argument("--values", default="0,100,180,300,400", help="--envelope: design λ")
+    ap.add_argument("--refinement", type=int, default=0, help="--envelope: refinement rounds")
+    ap.add_argument("--keep", help="a folder to keep each case's design in")
     a = ap.parse_args()
     if a.envelope:
         return envelope_suite(a)

@@ -157,6 +157,10 @@ pub enum SynthesisMethod {
     FixedOrder,
 }
 
+/// Largest `synthesis.envelope_refinement` (each round is one fixed-order search and one
+/// check of the envelope on the full model).
+pub const MAX_REFINEMENT_ROUNDS: usize = 50;
+
 /// `[synthesis]`: weights, interconnection and γ search.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -198,6 +202,12 @@ pub struct SynthesisConfig {
     /// on the full linearized FEM between its design values (numeric keys; default 1/100 of
     /// their span, at least one point in each gap: `crate::envelope_grid`).
     pub envelope_step: Option<f64>,
+    /// Rounds of the envelope's refinement (default 0: design on the `robust_over` values
+    /// only): after each design, the check-grid point where the full linearized FEM is worst
+    /// (unstable, or ‖S‖∞ above the design values') joins the design models and the search
+    /// restarts from the last controller (`crate::envelope_design`). Linearized design models,
+    /// numeric values and objective `hinf` only.
+    pub envelope_refinement: usize,
     /// Options of the fixed-order search (`hinf::HinfstructOptions`).
     pub fixed_order: HinfstructOptions,
     /// Design at `(1 + δ) γ_opt`: 1 % keeps the controller well conditioned and is the
@@ -225,6 +235,7 @@ impl Default for SynthesisConfig {
             controller_order: 4,
             robust_over: BTreeMap::new(),
             envelope_step: None,
+            envelope_refinement: 0,
             fixed_order: HinfstructOptions::default(),
             design_margin: 0.01,
             rel_tol: 1e-6,

@@ -10,6 +10,7 @@ pub mod config;
 pub mod controller;
 pub mod design;
 pub mod envelope;
+pub mod envelope_design;
 pub mod envelope_grid;
 pub mod error;
 pub mod experiment;

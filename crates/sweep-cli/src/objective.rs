@@ -701,12 +701,15 @@ impl<'a> DesignGoal<'a> {
     }
 }
 
-/// The fixed-order design of `goal` on `plants`.
+/// The fixed-order design of `goal` on `plants`; `given` are extra starting controllers of
+/// the H∞ search (`hinf::hinfstruct_from`; the H2 objectives start `hinf::h2struct` from its
+/// own fixed-order H∞ design and do not use them).
 pub fn fixed_order(
     plants: &[hinf::GeneralizedPlant],
     order: usize,
     goal: &DesignGoal<'_>,
     opts: &hinf::HinfstructOptions,
+    given: &[StateSpace],
 ) -> Result<FixedOrderResult, HinfError> {
     let DesignGoal {
         objective,
@@ -715,8 +718,8 @@ pub fn fixed_order(
     } = *goal;
     let bound = match objective {
         Objective::Hinf => {
-            return Ok(FixedOrderResult::Hinf(Box::new(hinf::hinfstruct(
-                plants, order, opts,
+            return Ok(FixedOrderResult::Hinf(Box::new(hinf::hinfstruct_from(
+                plants, order, given, opts,
             )?)))
         }
         Objective::H2 => None,

@@ -125,7 +125,7 @@ pub fn hinfstruct_plants(
     opts: &hinf::HinfstructOptions,
 ) -> Result<PlantDesign, HinfError> {
     let objective = goal.objective;
-    let r = objective::fixed_order(plants, order, goal, opts)?;
+    let r = objective::fixed_order(plants, order, goal, opts, &[])?;
     let k = r.controller();
     let norms = plants
         .iter()

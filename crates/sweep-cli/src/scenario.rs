@@ -184,6 +184,61 @@ impl Scenario {
         // `synthesis.robust_over`: one key, at least two values, each giving a valid scenario
         self.robust_scenarios()?;
         self.envelope_grid()?;
+        self.validate_refinement()
+    }
+
+    /// `synthesis.envelope_refinement`: its rounds add check-grid points of a numeric
+    /// `robust_over` key as linearized design models of an H∞ search
+    /// (`crate::envelope_design`).
+    fn validate_refinement(&self) -> Result<(), ScenarioError> {
+        let syn = &self.synthesis;
+        let n = syn.envelope_refinement;
+        if n == 0 {
+            return Ok(());
+        }
+        let fail = |why: String| {
+            Err(ScenarioError::Key {
+                path: "synthesis.envelope_refinement".into(),
+                message: format!("{n} is not allowed: {why}"),
+            })
+        };
+        if n > crate::config::MAX_REFINEMENT_ROUNDS {
+            return fail(format!(
+                "expected 0 ..= {}",
+                crate::config::MAX_REFINEMENT_ROUNDS
+            ));
+        }
+        let numeric = syn.robust_over.values().all(|v| {
+            v.iter()
+                .all(|x| matches!(x, toml::Value::Integer(_) | toml::Value::Float(_)))
+        });
+        if syn.robust_over.is_empty() || !numeric {
+            return fail(
+                "it refines an envelope: set synthesis.robust_over to one key with numeric values"
+                    .into(),
+            );
+        }
+        if self.identification.method != crate::config::DesignModelMethod::Linearized {
+            return fail(
+                "the added design models are the reduced linearized FEM: set \
+                 identification.method = \"linearized\""
+                    .into(),
+            );
+        }
+        if syn.interconnection == hinf::interconnect::Interconnection::PaperLiteral {
+            return fail(
+                "the next search starts from the synthesized controller, which \
+                 synthesis.interconnection = \"paper-literal\" does not implement: use \
+                 \"weighted\" or \"sensitivity\""
+                    .into(),
+            );
+        }
+        if syn.objective != crate::objective::Objective::Hinf {
+            return fail(format!(
+                "the refinement warm-starts the H-infinity search: expected synthesis.objective = \"hinf\", not \"{}\"",
+                syn.objective
+            ));
+        }
         Ok(())
     }
 
@@ -265,6 +320,7 @@ impl Scenario {
         // a design model is one model (and has no envelope to check)
         scenario.synthesis.robust_over.clear();
         scenario.synthesis.envelope_step = None;
+        scenario.synthesis.envelope_refinement = 0;
         scenario.validate()?;
         Ok(scenario)
     }

@@ -148,8 +148,20 @@ pub fn design_linearized(
     scenario: &Scenario,
     models: ModelSource<'_>,
 ) -> Result<(crate::linearized::LinearizedModel, DesignReport), DesignError> {
+    design_linearized_from(scenario, models, &[])
+}
+
+/// [`design_linearized`] with extra starting controllers `given` for the fixed-order search
+/// (`hinf::hinfstruct_from`: tried before the built-in starts; objective `hinf` only, the H2
+/// searches start from their own fixed-order H∞ design). The envelope's refinement
+/// ([`crate::envelope_design`]) warm-starts each round from the previous round's controller.
+pub fn design_linearized_from(
+    scenario: &Scenario,
+    models: ModelSource<'_>,
+    given: &[StateSpace],
+) -> Result<(crate::linearized::LinearizedModel, DesignReport), DesignError> {
     let m = crate::linearized::linearized_model(scenario)?;
-    let d = design_for_model(scenario, m.model.clone(), m.order, models)?;
+    let d = design_for_model_from(scenario, m.model.clone(), m.order, models, given)?;
     Ok((m, d))
 }
 
@@ -162,13 +174,26 @@ pub fn design_for_model(
     order: usize,
     models: ModelSource<'_>,
 ) -> Result<DesignReport, DesignError> {
+    design_for_model_from(scenario, g, order, models, &[])
+}
+
+/// [`design_for_model`] with the fixed-order search's extra starts `given`
+/// ([`design_linearized_from`]).
+fn design_for_model_from(
+    scenario: &Scenario,
+    g: StateSpace,
+    order: usize,
+    models: ModelSource<'_>,
+    given: &[StateSpace],
+) -> Result<DesignReport, DesignError> {
     let syn = &scenario.synthesis;
     let wy = syn.w_y.to_ss(g.sample_time)?;
     let wu = syn.w_u.to_ss(g.sample_time)?;
     let build = |g: &StateSpace| generalized_plant(scenario, g);
     let plant = build(&g)?;
     if syn.method == SynthesisMethod::FixedOrder {
-        return design_fixed_order(scenario, order, g, plant, &build, &wy, &wu, models);
+        let weights = (&wy, &wu);
+        return design_fixed_order(scenario, order, g, plant, &build, weights, models, given);
     }
     let h2_plant = h2_generalized_plant(scenario, &g)?;
     let s = synthesize(scenario, &plant, h2_plant.as_ref(), g.nstates())?;
@@ -516,9 +541,9 @@ fn design_fixed_order(
     g: StateSpace,
     plant: hinf::GeneralizedPlant,
     build: &(dyn Fn(&StateSpace) -> Result<hinf::GeneralizedPlant, hinf::HinfError> + Sync),
-    wy: &StateSpace,
-    wu: &StateSpace,
+    (wy, wu): (&StateSpace, &StateSpace),
     models: ModelSource<'_>,
+    given: &[StateSpace],
 ) -> Result<DesignReport, DesignError> {
     let syn = &scenario.synthesis;
     let settings = scenario
@@ -542,8 +567,13 @@ fn design_fixed_order(
         bound,
         bound_name,
     };
-    let fixed =
-        crate::objective::fixed_order(&plants, syn.controller_order, &goal, &syn.fixed_order)?;
+    let fixed = crate::objective::fixed_order(
+        &plants,
+        syn.controller_order,
+        &goal,
+        &syn.fixed_order,
+        given,
+    )?;
     let synthesized = fixed.controller().clone();
     let controller = match syn.interconnection {
         Interconnection::Weighted | Interconnection::Sensitivity => synthesized.clone(),

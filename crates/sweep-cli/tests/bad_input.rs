@@ -287,6 +287,51 @@ fn envelope_grids_that_cannot_be_checked_are_refused() {
     );
 }
 
+// Issue 26, item 3: synthesis.envelope_refinement refines a numeric envelope of linearized,
+// H-infinity, warm-startable designs; anything else is refused naming the key and why.
+#[test]
+fn envelope_refinements_that_cannot_run_are_refused() {
+    let over = "synthesis.robust_over={\"aero.lambda\"=[0.0, 100.0, 400.0]}";
+    let fixed = "synthesis.method=fixed-order";
+    let refine = |n: &str| format!("synthesis.envelope_refinement={n}");
+    let with = |extra: &[&str], n: &str, needles: &[&str]| {
+        let r = refine(n);
+        let mut args = vec!["design", "--case", "flutter-near-limit", "--set", &r];
+        for e in extra {
+            args.extend(["--set", e]);
+        }
+        let mut all = vec!["synthesis.envelope_refinement"];
+        all.extend(needles);
+        refused(&args, &all);
+    };
+    with(&[], "3", &["3 is not allowed", "robust_over"]);
+    with(&[fixed, over], "51", &["51 is not allowed", "0 ..= 50"]);
+    with(
+        &[fixed, over, "identification.method=\"arx\""],
+        "2",
+        &["identification.method = \"linearized\""],
+    );
+    with(
+        &[fixed, over, "synthesis.objective=\"h2\""],
+        "2",
+        &["synthesis.objective = \"hinf\"", "not \"h2\""],
+    );
+    with(
+        &[fixed, over, "synthesis.interconnection=\"paper-literal\""],
+        "2",
+        &["paper-literal"],
+    );
+    with(
+        &[
+            fixed,
+            "synthesis.robust_over={\"beam.stiffness\"=[\"plate\", \"beam\"]}",
+        ],
+        "2",
+        &["numeric values"],
+    );
+    with(&[fixed, over], "-1", &[]);
+}
+
 /// Ranges print as intervals, not as f64::MAX's 309 digits.
 #[test]
 fn unbounded_ranges_print_as_inequalities() {

@@ -194,3 +194,122 @@ fn golden_envelope_controller_is_stable_from_0_to_400() {
         );
     }
 }
+
+// Issue 26, item 3: the envelope's refinement (`synthesis.envelope_refinement`,
+// `sweep_cli::envelope_design`) on a small case (order 4, design values λ = 0, 300, checked
+// every 25). References: its first round is the plain design over the given values (the same
+// search from the same starts, so the same γ to the bit); each later round's design set is the
+// last one's plus the point it added, a grid point not yet in it, chosen by the rule of the
+// module docs as recomputed here from an independent check of the kept controller; the kept
+// controller's re-check reproduces its round's record, and no round scores better.
+#[test]
+fn envelope_refinement_adds_the_worst_grid_point_and_keeps_the_best_round() {
+    use sweep_cli::envelope_design::{design_linearized, Violation, SENSITIVITY_SLACK};
+    let set = [
+        "synthesis.method=fixed-order",
+        "synthesis.controller_order=4",
+        "synthesis.robust_over={\"aero.lambda\"=[0.0, 300.0]}",
+        "synthesis.envelope_step=25",
+        "synthesis.fixed_order.max_iterations=300",
+        "synthesis.fixed_order.random_starts=1",
+    ];
+    let plain = load("flutter-near-limit", &set);
+    let (_, d0, none) = design_linearized(&plain).unwrap();
+    assert!(none.is_none(), "no refinement without the key");
+    let (_, reference) = sweep_cli::design::design_linearized(&plain).unwrap();
+    assert_eq!(d0.controller.a, reference.controller.a);
+
+    let s = plain
+        .edited(|e| e.synthesis.envelope_refinement = 3)
+        .unwrap();
+    let (_, d, r) = design_linearized(&s).unwrap();
+    let r = r.expect("a refinement record");
+    println!("{r}");
+    assert_eq!(r.key, "aero.lambda");
+    assert!(r.rounds.len() >= 2, "round 1 had nothing to add: {r}");
+    assert!(r.rounds.len() <= 4);
+    assert_eq!(r.rounds[0].design_values, ["0.0", "300.0"]);
+    assert_eq!(
+        r.rounds[0].gamma.to_bits(),
+        reference.closed_loop_norm.to_bits()
+    );
+    let grid: Vec<String> = (0..=12)
+        .map(|i| format!("{:.1}", 25.0 * i as f64))
+        .collect();
+    for w in r.rounds.windows(2) {
+        let added = w[0]
+            .added
+            .clone()
+            .expect("a later round follows an added point");
+        assert!(
+            grid.contains(&added) && !w[0].design_values.contains(&added),
+            "{added}"
+        );
+        let mut next = w[0].design_values.clone();
+        next.push(added);
+        assert_eq!(w[1].design_values, next);
+    }
+    assert_eq!(r.converged, r.rounds.last().unwrap().violation.is_none());
+
+    // the kept controller, checked again on the full model
+    let kept = &r.rounds[r.kept];
+    let check = check_envelope(&s, &d.controller).unwrap().unwrap();
+    assert_eq!(check.unstable_points, kept.unstable_points);
+    let s_max = check.max_sensitivity();
+    assert_eq!(
+        s_max.check.sensitivity_peak.to_bits(),
+        kept.max_sensitivity.to_bits()
+    );
+    let score = |u: usize, radius: f64, s: f64| if u > 0 { (u, radius) } else { (0, s) };
+    let best = score(
+        kept.unstable_points,
+        kept.worst_radius,
+        kept.max_sensitivity,
+    );
+    for (i, o) in r.rounds.iter().enumerate() {
+        let other = score(o.unstable_points, o.worst_radius, o.max_sensitivity);
+        // the first of the best is kept: earlier rounds are worse, later ones no better
+        let ok = if i < r.kept {
+            best < other
+        } else {
+            best <= other
+        };
+        assert!(
+            ok,
+            "round {} against the kept round {}: {r}",
+            i + 1,
+            r.kept + 1
+        );
+    }
+    // the rule, by hand: outside the design set, the largest radius ≥ 1 when unstable, else the
+    // largest ‖S‖∞ above (1 + σ) × the design points' largest
+    let outside = check
+        .points
+        .iter()
+        .filter(|p| !kept.design_values.contains(&p.value));
+    let by = |m: fn(&sweep_cli::envelope::EnvelopePoint) -> f64| {
+        outside
+            .clone()
+            .max_by(|a, b| m(a).total_cmp(&m(b)))
+            .map(|p| (p.value.clone(), m(p)))
+            .unwrap()
+    };
+    let expected = if !check.stable {
+        let (at, radius) = by(|p| p.check.closed_loop_radius);
+        (radius >= 1.0).then_some((at, Violation::Unstable { radius }))
+    } else {
+        let design_peak = check
+            .points
+            .iter()
+            .filter(|p| kept.design_values.contains(&p.value))
+            .map(|p| p.check.sensitivity_peak)
+            .fold(0.0, f64::max);
+        let (at, peak) = by(|p| p.check.sensitivity_peak);
+        (peak > (1.0 + SENSITIVITY_SLACK) * design_peak)
+            .then_some((at, Violation::Sensitivity { peak, design_peak }))
+    };
+    assert_eq!(kept.violation, expected.as_ref().map(|e| e.1));
+    if r.kept + 1 < r.rounds.len() {
+        assert_eq!(kept.added, expected.map(|e| e.0));
+    }
+}

@@ -10,7 +10,7 @@ use sweep_cli::envelope::check_envelope;
 use sweep_cli::full_model::check_on_full_model;
 use sweep_cli::linearized::LinearizedModel;
 use sweep_cli::synthesis::DesignReport;
-use sweep_cli::{design, identification, resources};
+use sweep_cli::{design, envelope_design, identification, resources};
 
 pub fn run(args: DesignArgs) -> Result<()> {
     let DesignArgs {
@@ -36,8 +36,12 @@ pub fn run(args: DesignArgs) -> Result<()> {
             name_of(&syn.interconnection)
         )
     };
+    let mut refinement = None;
     let (source, reduction, report) = if linearized {
-        let (m, d) = design::design_linearized(&scenario).with_context(context)?;
+        // with synthesis.envelope_refinement, the design set grows by the check grid's worst
+        // points (sweep_cli::envelope_design)
+        let (m, d, r) = envelope_design::design_linearized(&scenario).with_context(context)?;
+        refinement = r;
         (
             "linearized FEM, balanced truncation".to_string(),
             Some(m),
@@ -86,6 +90,7 @@ pub fn run(args: DesignArgs) -> Result<()> {
         "reduction": reduction,
         "full_model": full_model,
         "envelope": envelope,
+        "refinement": refinement,
         "controller": file,
     });
     // design.json records what the terminal prints: the full model's ‖S‖∞, ‖T‖∞, disk margin
@@ -105,6 +110,9 @@ pub fn run(args: DesignArgs) -> Result<()> {
     };
     print!("{summary}");
     print!("{full_model}");
+    if let Some(r) = &refinement {
+        print!("{r}");
+    }
     if let Some(e) = &envelope {
         print!("{e}");
     }
