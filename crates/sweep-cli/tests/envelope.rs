@@ -196,8 +196,9 @@ fn golden_envelope_controller_is_stable_from_0_to_400() {
 }
 
 // Issue 26, item 3: the envelope's refinement (`synthesis.envelope_refinement`,
-// `sweep_cli::envelope_design`) on a small case (order 4, design values λ = 0, 300, checked
-// every 25). References: its first round is the plain design over the given values (the same
+// `sweep_cli::envelope_design`) on a small case (order 4, design values λ = 100, 300, checked
+// every 25: its first controller is unstable at 7 grid points, the second stable with ‖S‖∞
+// 11.6 at λ = 175, the third stable with the largest ‖S‖∞ at a design value). References: its first round is the plain design over the given values (the same
 // search from the same starts, so the same γ to the bit); each later round's design set is the
 // last one's plus the point it added, a grid point not yet in it, chosen by the rule of the
 // module docs as recomputed here from an independent check of the kept controller; the kept
@@ -208,7 +209,7 @@ fn envelope_refinement_adds_the_worst_grid_point_and_keeps_the_best_round() {
     let set = [
         "synthesis.method=fixed-order",
         "synthesis.controller_order=4",
-        "synthesis.robust_over={\"aero.lambda\"=[0.0, 300.0]}",
+        "synthesis.robust_over={\"aero.lambda\"=[100.0, 300.0]}",
         "synthesis.envelope_step=25",
         "synthesis.fixed_order.max_iterations=300",
         "synthesis.fixed_order.random_starts=1",
@@ -228,7 +229,7 @@ fn envelope_refinement_adds_the_worst_grid_point_and_keeps_the_best_round() {
     assert_eq!(r.key, "aero.lambda");
     assert!(r.rounds.len() >= 2, "round 1 had nothing to add: {r}");
     assert!(r.rounds.len() <= 4);
-    assert_eq!(r.rounds[0].design_values, ["0.0", "300.0"]);
+    assert_eq!(r.rounds[0].design_values, ["100.0", "300.0"]);
     assert_eq!(
         r.rounds[0].gamma.to_bits(),
         reference.closed_loop_norm.to_bits()
