@@ -16,7 +16,8 @@ aero.lambda = 0, 100, 180, 300, 400 (3000 iterations), checked on the full linea
 λ = 0, 5, ..., 400 (design.json's envelope): unstable points, largest spectral radius, largest
 ‖S‖∞ over [0, 300] and over [0, 400]. --values sets the design values (comma-separated);
 --refinement N adds synthesis.envelope_refinement = N (the worst check point joins the design
-models, at most N times) and reports the rounds run and whether the refinement converged.
+models, at most N times) and reports the rounds run and whether the refinement converged;
+--set KEY=VALUE (repeatable) adds an override to every case's design.
 A case meets issue 26's target when it is stable at every check point with ‖S‖∞ ≤ 10 over
 [0, 400] and ≤ 6 over [0, 300].
 
@@ -169,7 +170,7 @@ def envelope_suite(a):
             f"{r['rounds']:6d}  {r['converged']!s:9}  {r['target']}"
         )
 
-    extra = envelope_sets([float(v) for v in a.values.split(",")], a.refinement)
+    extra = envelope_sets([float(v) for v in a.values.split(",")], a.refinement) + a.set
     print("design:", " ".join(extra))
     header = (
         "mu     M     x_c  x*   | unstable  max radius  max ||S|| [0,300]  [0,400]  "
@@ -209,6 +210,7 @@ def main():
     ap.add_argument("--envelope", action="store_true")
     ap.add_argument("--values", default="0,100,180,300,400", help="--envelope: design λ")
     ap.add_argument("--refinement", type=int, default=0, help="--envelope: refinement rounds")
+    ap.add_argument("--set", action="append", default=[], help="--envelope: one more override")
     ap.add_argument("--keep", help="a folder to keep each case's design in")
     a = ap.parse_args()
     if a.envelope:

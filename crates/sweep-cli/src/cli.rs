@@ -111,6 +111,10 @@ pub struct LimitsArgs {
         default_value = "0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9,1.0"
     )]
     pub sensors: Vec<f64>,
+    /// Dowell's lambda values, comma-separated: the bounds at each (aero.lambda set to it),
+    /// limits.csv with a lambda column, and the placements best at their worst lambda.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub lambdas: Option<Vec<f64>>,
 }
 
 // `aeroctl modes`

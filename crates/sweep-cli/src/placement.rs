@@ -145,6 +145,24 @@ fn check_locations(key: &str, xs: &[f64], length: f64) -> Result<(), LinearizedE
     Ok(())
 }
 
+/// The `k` placements of `all` with the lowest ‖S‖∞ bound (ties by the ‖T‖∞ bound, then the
+/// order of `all`: the sort is stable, so the choice is deterministic).
+fn lowest_bounds(all: &[Placement], k: usize) -> Vec<&Placement> {
+    let mut v: Vec<&Placement> = all.iter().collect();
+    v.sort_by(|a, b| {
+        a.limits
+            .sensitivity_bound
+            .total_cmp(&b.limits.sensitivity_bound)
+            .then(
+                a.limits
+                    .complementary_bound
+                    .total_cmp(&b.limits.complementary_bound),
+            )
+    });
+    v.truncate(k);
+    v
+}
+
 /// The placement map over `actuators` × `sensors` at `scenario`'s flow condition (module docs).
 pub fn placement_map(
     scenario: &Scenario,
@@ -207,19 +225,7 @@ impl PlacementMap {
     /// The `k` placements with the lowest ‖S‖∞ bound (ties by the ‖T‖∞ bound, then grid
     /// order: deterministic).
     pub fn best(&self, k: usize) -> Vec<&Placement> {
-        let mut v: Vec<&Placement> = self.placements.iter().collect();
-        v.sort_by(|a, b| {
-            a.limits
-                .sensitivity_bound
-                .total_cmp(&b.limits.sensitivity_bound)
-                .then(
-                    a.limits
-                        .complementary_bound
-                        .total_cmp(&b.limits.complementary_bound),
-                )
-        });
-        v.truncate(k);
-        v
+        lowest_bounds(&self.placements, k)
     }
 
     /// The CSV of the map: one row per placement.
@@ -310,6 +316,121 @@ impl std::fmt::Display for PlacementMap {
             writeln!(
                 f,
                 "  x_c = {} m, x* = {} m: ||S|| >= {:.4}, ||T|| >= {:.4}",
+                p.actuator, p.sensor, p.limits.sensitivity_bound, p.limits.complementary_bound
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// The placement maps of one scenario at several λ (`aeroctl limits --lambdas`: the bounds
+/// over actuator × sensor × λ). A placement for a whole envelope is judged by its worst
+/// condition: per pair, $\max_\lambda b_S(\lambda)$ and $\max_\lambda b_T(\lambda)$ (below
+/// λ_cr no pole is unstable and both bounds are trivial, so the worst is set by the largest λ
+/// with unstable poles — but not always at the grid's end, the zeros move with λ too).
+#[derive(Debug, Clone, Serialize)]
+pub struct PlacementEnvelope {
+    /// The λ of each map, in the order given.
+    pub lambdas: Vec<f64>,
+    /// `maps[k]`: [`placement_map`] of the scenario with `aero.lambda = lambdas[k]`.
+    pub maps: Vec<PlacementMap>,
+    /// Per pair (the maps' row-major order), its largest bounds over the λ grid.
+    pub worst: Vec<Placement>,
+}
+
+/// [`placement_map`] at each of `lambdas` (Dowell's λ, `aero.lambda`, each ≥ 0: a value
+/// the scenario refuses is an error naming `aero.lambda`) and the worst bounds over them.
+pub fn placement_envelope(
+    scenario: &Scenario,
+    actuators: &[f64],
+    sensors: &[f64],
+    lambdas: &[f64],
+) -> Result<PlacementEnvelope, LinearizedError> {
+    if lambdas.is_empty() {
+        return Err(LinearizedError::Grid {
+            key: "lambdas".into(),
+            reason: "the grid is empty: give at least one lambda".into(),
+        });
+    }
+    let maps = lambdas
+        .iter()
+        .map(|&l| {
+            let s = scenario.with_value("aero.lambda", toml::Value::Float(l))?;
+            placement_map(&s, actuators, sensors)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let worst = (0..maps[0].placements.len())
+        .map(|i| {
+            let at = |k: usize| &maps[k].placements[i];
+            let mut w = at(0).clone();
+            for k in 1..maps.len() {
+                let l = &at(k).limits;
+                if l.sensitivity_bound > w.limits.sensitivity_bound {
+                    w.limits.sensitivity_bound = l.sensitivity_bound;
+                }
+                if l.complementary_bound > w.limits.complementary_bound {
+                    w.limits.complementary_bound = l.complementary_bound;
+                }
+            }
+            w
+        })
+        .collect();
+    Ok(PlacementEnvelope {
+        lambdas: lambdas.to_vec(),
+        maps,
+        worst,
+    })
+}
+
+impl PlacementEnvelope {
+    /// `limits.csv` over the λ grid: a `lambda` column before [`PlacementMap::to_csv`]'s, the
+    /// rows of each λ's map in grid order (each row as the single-λ `limits.csv` has it).
+    pub fn to_csv(&self) -> String {
+        let mut out = String::new();
+        for (k, (l, map)) in self.lambdas.iter().zip(&self.maps).enumerate() {
+            let csv = map.to_csv();
+            let mut lines = csv.lines();
+            let header = lines.next().unwrap_or_default();
+            if k == 0 {
+                out += &format!("lambda,{header}\n");
+            }
+            for row in lines {
+                out += &format!("{l},{row}\n");
+            }
+        }
+        out
+    }
+
+    /// The `k` pairs with the lowest worst-case ‖S‖∞ bound over the λ grid (ties as
+    /// [`PlacementMap::best`]).
+    pub fn best(&self, k: usize) -> Vec<&Placement> {
+        lowest_bounds(&self.worst, k)
+    }
+}
+
+impl std::fmt::Display for PlacementEnvelope {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        for map in &self.maps {
+            let b = map.best(1)[0];
+            writeln!(
+                f,
+                "lambda = {}: best x_c = {} m, x* = {} m: ||S|| >= {:.4}, ||T|| >= {:.4}",
+                map.lambda.unwrap_or(f64::NAN),
+                b.actuator,
+                b.sensor,
+                b.limits.sensitivity_bound,
+                b.limits.complementary_bound
+            )?;
+        }
+        writeln!(
+            f,
+            "best placements over lambda = {:?} (lowest largest ||S|| bound):",
+            self.lambdas
+        )?;
+        for p in self.best(3) {
+            writeln!(
+                f,
+                "  x_c = {} m, x* = {} m: ||S|| >= {:.4}, ||T|| >= {:.4} at the worst lambda",
                 p.actuator, p.sensor, p.limits.sensitivity_bound, p.limits.complementary_bound
             )?;
         }

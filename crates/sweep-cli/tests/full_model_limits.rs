@@ -203,3 +203,78 @@ fn designs_on_the_reduced_model_are_judged_on_the_full_one() {
         "{err}"
     );
 }
+
+// Issue 26, item 1: `aeroctl limits --lambdas` over actuator × sensor × λ. Reference: the
+// single-λ path, `aeroctl limits --set aero.lambda=λ`, whose `limits.csv` rows must appear
+// unchanged (after the λ column) in the λ grid's; the worst bounds per pair are the maxima
+// over those single-λ files. Bad λ values name aero.lambda.
+#[test]
+fn limits_over_a_lambda_grid_match_the_single_lambda_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = ["--actuators", "0.6,1.0", "--sensors", "0.5,0.9,1.0"];
+    let run = |extra: &[&str], out: &std::path::Path| {
+        let mut args = vec!["limits", "--case", "flutter"];
+        args.extend(grid);
+        args.extend(extra);
+        args.extend(["--out", out.to_str().unwrap()]);
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_aeroctl"))
+            .args(&args)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(out.join("limits.csv")).unwrap()
+    };
+    let lambdas = ["0", "300", "600"];
+    let all = run(&["--lambdas", "0,300,600"], &dir.path().join("all"));
+    let mut lines = all.lines();
+    let header = lines.next().unwrap();
+    let mut expected = Vec::new();
+    for l in lambdas {
+        let set = format!("aero.lambda={l}");
+        let one = run(&["--set", &set], &dir.path().join(l));
+        let mut rows = one.lines();
+        assert_eq!(header, format!("lambda,{}", rows.next().unwrap()));
+        for r in rows {
+            expected.push((l.parse::<f64>().unwrap(), r.to_string()));
+        }
+    }
+    let got: Vec<&str> = lines.collect();
+    assert_eq!(got.len(), 3 * 6);
+    for (g, (l, r)) in got.iter().zip(&expected) {
+        assert_eq!(*g, format!("{l},{r}"));
+    }
+    // worst bounds over λ, per pair, from the single-λ rows (columns 5 and 6 of limits.csv)
+    let s = flutter(&[]);
+    let env = sweep_cli::placement::placement_envelope(
+        &s,
+        &[0.6, 1.0],
+        &[0.5, 0.9, 1.0],
+        &[0.0, 300.0, 600.0],
+    )
+    .unwrap();
+    for (i, w) in env.worst.iter().enumerate() {
+        let bound = |col: usize| {
+            (0..3)
+                .map(|k| {
+                    let cells: Vec<&str> = expected[6 * k + i].1.split(',').collect();
+                    cells[col].parse::<f64>().unwrap()
+                })
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        // the CSV has 9 significant digits
+        for (got, col) in [
+            (w.limits.sensitivity_bound, 5),
+            (w.limits.complementary_bound, 6),
+        ] {
+            assert!((got - bound(col)).abs() <= 1e-8 * got.max(1.0), "{w:?}");
+        }
+    }
+    let e = sweep_cli::placement::placement_envelope(&s, &[1.0], &[1.0], &[-5.0])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("aero.lambda") && e.contains("-5"), "{e}");
+    let e = sweep_cli::placement::placement_envelope(&s, &[1.0], &[1.0], &[])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("--lambdas"), "{e}");
+}
