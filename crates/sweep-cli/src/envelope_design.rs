@@ -15,7 +15,11 @@
 //!    when one is unstable; else the one with the largest ‖S‖∞, when that exceeds
 //!    $(1 + \sigma) \max_{v \in V_r} \|S_v\|_\infty$ ([`SENSITIVITY_SLACK`] $= \sigma$), the
 //!    design values' own peak on the full model. That point joins the design set,
-//!    $V_{r+1} = V_r \cup \{v^\*\}$; without one the loop ends.
+//!    $V_{r+1} = V_r \cup \{v^\*\}$; without one the loop ends — converged when the loop is
+//!    stable at every grid point, not when it is unstable at design values only: there the
+//!    reduced model itself misses the instability (measured at λ = 0, where the beam has no
+//!    aerodynamic damping: a finer `identification.hsv_tolerance` is the remedy, not one more
+//!    point).
 //!
 //! After `synthesis.envelope_refinement` rounds at most, the controller kept is the best
 //! verified one of all rounds: the fewest unstable grid points, then the smallest largest
