@@ -17,9 +17,9 @@
 //!    design values' own peak on the full model. That point joins the design set,
 //!    $V_{r+1} = V_r \cup \{v^\*\}$; without one the loop ends — converged when the loop is
 //!    stable at every grid point, not when it is unstable at design values only: there the
-//!    reduced model itself misses the instability (measured at λ = 0, where the beam has no
-//!    aerodynamic damping: a finer `identification.hsv_tolerance` is the remedy, not one more
-//!    point).
+//!    reduced model itself misses the instability (measured at λ = 0, whose model keeps 10–12
+//!    states at the default tolerance 1e-3: a finer `identification.hsv_tolerance` is the
+//!    remedy, not one more point).
 //!
 //! After `synthesis.envelope_refinement` rounds at most, the controller kept is the best
 //! verified one of all rounds: the fewest unstable grid points, then the smallest largest
