@@ -37,14 +37,33 @@ pub struct Simulations<K> {
 
 /// The simulations of one run (`aeroctl reproduce`), each run once: a study that needs the
 /// same loop again (the robust study's tip design at the actuator locations the harmonic case
-/// also visits, the default disturbance interval of the location study) gets the first
-/// outcome, relabelled. Two jobs are the same loop when their scenarios are equal and their
-/// controllers equal bit for bit; the simulation reads nothing else, so the outcome is the same
-/// bits either way. Safe to share between threads; a second caller of a loop in progress
-/// waits for it.
+/// also visits, the default disturbance interval of the location study, the flutter readings
+/// that differ only in how they identify or design: their open loops) gets the first outcome,
+/// relabelled. Two jobs are the same loop when what the simulation reads of their scenarios
+/// ([`LoopKey`]) is equal and their controllers are equal bit for bit; the simulation reads
+/// nothing else, so the outcome is the same bits either way. Safe to share between threads; a
+/// second caller of a loop in progress waits for it.
 #[derive(Debug, Default)]
 pub struct SimulationCache {
-    entries: Mutex<Vec<(Scenario, Option<StateSpace>, CachedOutcome)>>,
+    entries: Mutex<Vec<(LoopKey, Option<StateSpace>, CachedOutcome)>>,
+}
+
+/// What [`outcome::run`] reads of its scenario: the model sections (beam, flow, disturbance,
+/// actuator, sensor, sampling, integrator) and `[simulation]`; `[identification]` and
+/// `[synthesis]` reach a simulation only through its controller, which is compared on its own.
+#[derive(Debug, Clone, PartialEq)]
+struct LoopKey {
+    model: beam_fem::ModelConfig,
+    simulation: beam_fem::SimulationConfig,
+}
+
+impl LoopKey {
+    fn of(s: &Scenario) -> Self {
+        Self {
+            model: s.model(),
+            simulation: s.simulation.clone(),
+        }
+    }
 }
 
 type CachedOutcome = Arc<OnceLock<Outcome>>;
@@ -74,10 +93,11 @@ impl SimulationCache {
         scenario: &Scenario,
         controller: Option<&StateSpace>,
     ) -> Outcome {
+        let key = LoopKey::of(scenario);
         let cell = {
             let mut entries = self.entries.lock().unwrap_or_else(|e| e.into_inner());
-            let same = |(s, k, _): &&(Scenario, Option<StateSpace>, CachedOutcome)| {
-                s == scenario
+            let same = |(s, k, _): &&(LoopKey, Option<StateSpace>, CachedOutcome)| {
+                *s == key
                     && match (k, controller) {
                         (None, None) => true,
                         (Some(a), Some(b)) => same_bits(a, b),
@@ -88,7 +108,7 @@ impl SimulationCache {
                 Some((_, _, cell)) => cell.clone(),
                 None => {
                     let cell = CachedOutcome::default();
-                    entries.push((scenario.clone(), controller.cloned(), cell.clone()));
+                    entries.push((key, controller.cloned(), cell.clone()));
                     cell
                 }
             }
@@ -232,5 +252,39 @@ mod tests {
         );
         let other = outcome::run("c", &s, Some(&k2));
         assert_eq!(bits(sims.get(&Key::B(2.0)).unwrap()), bits(&other));
+    }
+
+    /// Reference: the uncached simulation. Two scenarios that differ only in
+    /// `[identification]` and `[synthesis]` (as the flutter readings' open loops do) are one
+    /// loop, returned with the uncached outcome's bits; one that differs in a model key
+    /// (`aero.lambda`) or in `[simulation]` is another loop.
+    #[test]
+    fn identification_and_synthesis_keys_do_not_make_another_loop() {
+        let mut s = Scenario::load("flutter", &[]).unwrap();
+        s.simulation.samples = 32;
+        let mut other_design = s.clone();
+        other_design.identification.samples += 1;
+        other_design.synthesis.hinf_relaxation *= 2.0;
+        let mut other_flow = s.clone();
+        other_flow.aero.lambda = Some(500.0);
+        let mut longer = s.clone();
+        longer.simulation.samples += 1;
+        let cache = SimulationCache::default();
+        let jobs = vec![
+            Job::new(Key::A, s.clone(), None),
+            Job::new(Key::B(1.0), other_design, None),
+            Job::new(Key::B(2.0), other_flow, None),
+            Job::new(Key::B(3.0), longer, None),
+        ];
+        let sims = Simulations::run(jobs, &cache);
+        assert_eq!(cache.loops(), 3);
+        let bits = |o: &Outcome| {
+            o.series
+                .as_ref()
+                .map(|x| x.y.iter().map(|v| v.to_bits()).collect::<Vec<_>>())
+        };
+        let alone = outcome::run("a", &s, None);
+        assert_eq!(bits(sims.get(&Key::B(1.0)).unwrap()), bits(&alone));
+        assert_eq!(sims.get(&Key::B(1.0)).unwrap().label, "b 1");
     }
 }
