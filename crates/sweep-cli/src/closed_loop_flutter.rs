@@ -227,15 +227,24 @@ pub fn closed_loop_flutter(
             });
         }
     }
-    let trace = lambdas
-        .iter()
-        .map(|&l| point(scenario, k, l))
-        .collect::<Result<Vec<_>, _>>()?;
-    let here = point(scenario, k, design_lambda)?;
+    // The points are independent: computed in parallel, and the first error in grid order is
+    // the one reported, as in a sequential pass.
+    use rayon::prelude::*;
+    let (trace, here) = rayon::join(
+        || {
+            lambdas
+                .par_iter()
+                .map(|&l| point(scenario, k, l))
+                .collect::<Vec<_>>()
+        },
+        || point(scenario, k, design_lambda),
+    );
+    let trace = trace.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let here = here?;
     let stable_at_design = here.closed_loop_radius < 1.0;
     let stable = |p: &ClosedLoopPoint| p.closed_loop_radius < 1.0;
     // Edge of the set `ok` on the way out from the design λ, refined by bisection.
-    let edge = |ok: &dyn Fn(&ClosedLoopPoint) -> bool,
+    let edge = |ok: &(dyn Fn(&ClosedLoopPoint) -> bool + Sync),
                 upward: bool|
      -> Result<Option<f64>, ClosedLoopFlutterError> {
         if !ok(&here) {
@@ -262,13 +271,19 @@ pub fn closed_loop_flutter(
         }
         Ok(Some(0.5 * (inside + outside)))
     };
+    // The four bisections are independent: run concurrently, their errors taken in the order
+    // of the fields.
+    let ((critical_below, critical_above), (robust_below, robust_above)) = rayon::join(
+        || rayon::join(|| edge(&stable, false), || edge(&stable, true)),
+        || rayon::join(|| edge(&robust, false), || edge(&robust, true)),
+    );
     Ok(ClosedLoopFlutter {
         design_lambda,
         stable_at_design,
-        critical_lambda_below: edge(&stable, false)?,
-        critical_lambda_above: edge(&stable, true)?,
-        robust_lambda_below: edge(&robust, false)?,
-        robust_lambda_above: edge(&robust, true)?,
+        critical_lambda_below: critical_below?,
+        critical_lambda_above: critical_above?,
+        robust_lambda_below: robust_below?,
+        robust_lambda_above: robust_above?,
         at_design: here.clone(),
         trace,
     })

@@ -307,44 +307,64 @@ fn study(scenario: Scenario, cache: &RunCache) -> Result<FlutterStudy, ScenarioE
         || design_linearized(&scenario).map_err(|e| e.to_string()),
     );
     let cl_id_scenario = closed_loop_identification(&scenario)?;
-    let cl_id = timed(
-        &mut times,
-        "closed-loop identification (controller from the linearized model) and synthesis",
+    // The closed-loop flutter analysis of the model-based design reads neither the closed-loop
+    // identification nor the simulations: it runs concurrently with them.
+    let (mut loop_times, mut flutter_times) = (Vec::new(), Vec::new());
+    let (identified_and_simulated, cl_flutter) = rayon::join(
+        || -> Result<_, ScenarioError> {
+            let cl_id = timed(
+                &mut loop_times,
+                "closed-loop identification (controller from the linearized model) and synthesis",
+                || {
+                    cache
+                        .identifications
+                        .identify(&cl_id_scenario)
+                        .and_then(|id| {
+                            design(&cl_id_scenario, &id)
+                                .map(|d| ((*id).clone(), d))
+                                .map_err(|e| e.to_string())
+                        })
+                },
+            );
+            let jobs = simulation_jobs(
+                &scenario,
+                d.as_ref(),
+                [
+                    (Run::ModelBased, model_based.as_ref().ok().map(|(_, d)| d)),
+                    (
+                        Run::ClosedLoopIdentified,
+                        cl_id.as_ref().ok().map(|(_, d)| d),
+                    ),
+                ],
+                flow.as_ref(),
+            )?;
+            let sims = timed(
+                &mut loop_times,
+                &format!("{} simulations in parallel", jobs.len()),
+                || Simulations::run(jobs, &cache.simulations),
+            );
+            Ok((cl_id, sims))
+        },
         || {
-            cache
-                .identifications
-                .identify(&cl_id_scenario)
-                .and_then(|id| {
-                    design(&cl_id_scenario, &id)
-                        .map(|d| ((*id).clone(), d))
-                        .map_err(|e| e.to_string())
-                })
+            model_based.as_ref().ok().map(|(_, d)| {
+                timed(
+                    &mut flutter_times,
+                    "closed-loop flutter analysis of the model-based design (concurrently with \
+                     the closed-loop identification and the simulations)",
+                    || {
+                        closed_loop_flutter(&scenario, &d.controller, &lambdas)
+                            .map_err(|e| e.to_string())
+                    },
+                )
+            })
         },
     );
-    let cl_flutter = model_based.as_ref().ok().map(|(_, d)| {
-        timed(
-            &mut times,
-            "closed-loop flutter analysis of the model-based design",
-            || closed_loop_flutter(&scenario, &d.controller, &lambdas).map_err(|e| e.to_string()),
-        )
-    });
-    let jobs = simulation_jobs(
-        &scenario,
-        d.as_ref(),
-        [
-            (Run::ModelBased, model_based.as_ref().ok().map(|(_, d)| d)),
-            (
-                Run::ClosedLoopIdentified,
-                cl_id.as_ref().ok().map(|(_, d)| d),
-            ),
-        ],
-        flow.as_ref(),
-    )?;
-    let sims = timed(
-        &mut times,
-        &format!("{} simulations in parallel", jobs.len()),
-        || Simulations::run(jobs, &cache.simulations),
-    );
+    let (cl_id, sims) = identified_and_simulated?;
+    // In the order the stages start: identification, flutter analysis, simulations.
+    let mut loop_times = loop_times.into_iter();
+    times.extend(loop_times.next());
+    times.extend(flutter_times);
+    times.extend(loop_times);
     Ok(FlutterStudy {
         scenario,
         open_trace,
