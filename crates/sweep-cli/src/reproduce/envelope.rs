@@ -62,7 +62,7 @@ pub const RAMP_FRACTION: f64 = 0.01;
 /// while the loop is linear.
 pub const RAMP_IMPULSE: f64 = 1e-6;
 /// The seed's free response: the largest |tip| over the record's first this many seconds.
-const SEED_WINDOW: f64 = 0.05;
+pub const SEED_WINDOW: f64 = 0.05;
 /// The ramps' record: 0 → 750 over [0, 2] s for the schedule, 0 → 400 for item 3's envelope
 /// controller.
 pub const RAMP_SECONDS: f64 = 2.0;

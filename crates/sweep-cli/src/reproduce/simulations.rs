@@ -40,7 +40,7 @@ pub struct Simulations<K> {
 /// also visits, the default disturbance interval of the location study, the flutter readings
 /// that differ only in how they identify or design: their open loops) gets the first outcome,
 /// relabelled. Two jobs are the same loop when what the simulation reads of their scenarios
-/// ([`LoopKey`]) is equal and their controllers are equal bit for bit; the simulation reads
+/// (`LoopKey`) is equal and their controllers are equal bit for bit; the simulation reads
 /// nothing else, so the outcome is the same bits either way. Safe to share between threads; a
 /// second caller of a loop in progress waits for it.
 #[derive(Debug, Default)]
