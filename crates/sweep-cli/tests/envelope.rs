@@ -10,7 +10,14 @@ use sweep_cli::envelope::check_envelope;
 use sweep_cli::linearized::{linearized_model, zoh_plant};
 use sweep_cli::Scenario;
 
+/// The scenario, with faer's dense kernels on the calling thread as `aeroctl` and the Python
+/// module run them (`lti::sequential_dense_kernels`): faer's default global parallelism
+/// (rayon over every thread) splits products differently and so changes the bits; the
+/// refinement's round-1 γ was 3.7905 here against 3.7228 from `aeroctl design` (and 3.7228
+/// here too with RAYON_NUM_THREADS=1). Every test of this file loads through here, before
+/// any numerics, so all of them see what the CLI computes.
 fn load(case: &str, overrides: &[&str]) -> Scenario {
+    lti::sequential_dense_kernels();
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     Scenario::load(case, &o).unwrap()
 }
@@ -203,18 +210,64 @@ fn golden_envelope_controller_is_stable_from_0_to_400() {
 // last one's plus the point it added, a grid point not yet in it, chosen by the rule of the
 // module docs as recomputed here from an independent check of the kept controller; the kept
 // controller's re-check reproduces its round's record, and no round scores better.
+/// The overrides of the refinement tests (the case is `flutter-near-limit`).
+const REFINEMENT_SET: [&str; 6] = [
+    "synthesis.method=fixed-order",
+    "synthesis.controller_order=4",
+    "synthesis.robust_over={\"aero.lambda\"=[100.0, 300.0]}",
+    "synthesis.envelope_step=25",
+    "synthesis.fixed_order.max_iterations=300",
+    "synthesis.fixed_order.random_starts=1",
+];
+
+// Reference: the `aeroctl design --json` binary on the same case and keys. The library in this
+// process and the CLI must give the same bits for every round's γ and check (the project's
+// determinism rule); before `load` pinned faer's kernels to the calling thread as the CLI does,
+// round 1 was 3.790488843724761 here against 3.722800233821183 from the CLI.
+#[test]
+fn envelope_refinement_gives_the_cli_bits_in_the_library() {
+    let mut set = REFINEMENT_SET.to_vec();
+    set.push("synthesis.envelope_refinement=3");
+    let s = load("flutter-near-limit", &set);
+    let (_, _, r) = sweep_cli::envelope_design::design_linearized(&s).unwrap();
+    let r = r.expect("a refinement record");
+    let mut args = vec!["design", "--case", "flutter-near-limit", "--json"];
+    for kv in &set {
+        args.extend(["--set", kv]);
+    }
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_aeroctl"))
+        .args(&args)
+        .output()
+        .expect("aeroctl runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let cli: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rounds = cli["refinement"]["rounds"].as_array().expect("CLI rounds");
+    assert_eq!(rounds.len(), r.rounds.len(), "{r}");
+    for (mine, theirs) in r.rounds.iter().zip(rounds) {
+        assert_eq!(
+            mine.gamma.to_bits(),
+            theirs["gamma"].as_f64().unwrap().to_bits(),
+            "library {r} against CLI {theirs}"
+        );
+        assert_eq!(
+            mine.worst_radius.to_bits(),
+            theirs["worst_radius"].as_f64().unwrap().to_bits()
+        );
+        assert_eq!(
+            mine.unstable_points as u64,
+            theirs["unstable_points"].as_u64().unwrap()
+        );
+    }
+}
+
 #[test]
 fn envelope_refinement_adds_the_worst_grid_point_and_keeps_the_best_round() {
     use sweep_cli::envelope_design::{design_linearized, Violation, SENSITIVITY_SLACK};
-    let set = [
-        "synthesis.method=fixed-order",
-        "synthesis.controller_order=4",
-        "synthesis.robust_over={\"aero.lambda\"=[100.0, 300.0]}",
-        "synthesis.envelope_step=25",
-        "synthesis.fixed_order.max_iterations=300",
-        "synthesis.fixed_order.random_starts=1",
-    ];
-    let plain = load("flutter-near-limit", &set);
+    let plain = load("flutter-near-limit", &REFINEMENT_SET);
     let (_, d0, none) = design_linearized(&plain).unwrap();
     assert!(none.is_none(), "no refinement without the key");
     let (_, reference) = sweep_cli::design::design_linearized(&plain).unwrap();
