@@ -14,8 +14,12 @@ use sweep_cli::Scenario;
 /// module run them (`lti::sequential_dense_kernels`): faer's default global parallelism
 /// (rayon over every thread) splits products differently and so changes the bits; the
 /// refinement's round-1 γ was 3.7905 here against 3.7228 from `aeroctl design` (and 3.7228
-/// here too with RAYON_NUM_THREADS=1). Every test of this file loads through here, before
-/// any numerics, so all of them see what the CLI computes.
+/// here too with RAYON_NUM_THREADS=1). The ZOH plant is the same bits either way; the balanced
+/// truncation's Hankel singular values differ in the last digits (0.08618383111737171 against
+/// 0.0861838311173718 at λ = 100: faer's products, SVD and LU there take the global setting),
+/// and the fixed-order search, stopped at its iteration limit, carries that to γ. Every test
+/// of this file loads through here, before any numerics, so all of them see what the CLI
+/// computes.
 fn load(case: &str, overrides: &[&str]) -> Scenario {
     lti::sequential_dense_kernels();
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
