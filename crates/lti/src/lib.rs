@@ -127,9 +127,14 @@ pub use transfer_function::TransferFunction;
 /// the small matrices of this workspace (tens of states) that costs more than the arithmetic:
 /// closing a 17-state plant with a 17-state controller took 170 µs instead of 7 µs, and the
 /// 17-state H∞ γ search 5.8 ms instead of 3.7 ms (hinf's BENCHMARKS.md); a split of the work
-/// would also let results depend on the thread count. This workspace parallelizes at the job
-/// level (sweeps, concurrent simulations) instead, so the `aeroctl` CLI and the Python module
-/// call this at start-up; library users with small problems should too.
+/// makes results depend on the thread count. This workspace parallelizes at the job level
+/// (sweeps, concurrent simulations) instead, so the `aeroctl` CLI and the Python module call
+/// this at start-up. **Library users must call it too to get the CLI's bits**: without it the
+/// products and decompositions split across rayon's threads, and the last digits move with
+/// the thread count — measured, the Hankel singular values of `balanced_truncation_unstable`
+/// (…171 against …18) and, through a fixed-order search stopped at its iteration limit, an
+/// envelope design's γ 3.7905 against the CLI's 3.7228 (`sweep-cli/tests/envelope.rs`, which
+/// now pins it and compares the library with the CLI bit for bit).
 pub fn sequential_dense_kernels() {
     faer::set_global_parallelism(faer::Par::Seq);
 }
