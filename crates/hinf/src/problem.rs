@@ -563,7 +563,7 @@ pub(crate) fn verify(
 /// of the loop as formed, past a claim `≤ γ(1 + 1e-6)` that held for one formation only.
 /// `None` when `D₂₂ ≠ 0` (the loop then has the extra factor `(I − D₂₂D_K)⁻¹`; not needed
 /// by the ε-series, whose plants keep the given `D₂₂`, zero on every plant checked).
-fn reassociated_loop(
+pub(crate) fn reassociated_loop(
     plant: &GeneralizedPlant,
     k: &StateSpace,
 ) -> Result<Option<StateSpace>, HinfError> {

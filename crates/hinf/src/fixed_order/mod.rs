@@ -83,6 +83,7 @@ pub mod h2_design;
 pub mod min_norm;
 pub mod modal;
 pub mod orders;
+mod peak_grid;
 pub mod starts;
 pub mod status;
 
@@ -720,7 +721,9 @@ fn controller_of(
 /// else `closed_loop_norm = ∞`; the norm is
 /// lti's level-set value raised by its rounding estimate, `value · (1 + rounding)`, so that
 /// the γ reported is an upper bound of the norm of the loop as given, not only of one within
-/// rounding of it (COMPleib NN17 at order 3: 2.635721 reported, 2.640858 exact).
+/// rounding of it (COMPleib NN17 at order 3: 2.635721 reported, 2.640858 exact); with
+/// `D₂₂ = 0` the larger value of the loop formed as `B₂(D_K C₂)` and as `(B₂D_K)C₂`, their
+/// spread added to the rounding.
 pub fn verify(plants: &[GeneralizedPlant], k: &StateSpace) -> Result<Vec<PlantResult>, HinfError> {
     plants.iter().map(|p| verify_plant(p, k)).collect()
 }
@@ -755,12 +758,41 @@ fn verify_plant(p: &GeneralizedPlant, k: &StateSpace) -> Result<PlantResult, Hin
         }
     }
     let h = hinf_norm(&cl, 1e-10)?;
+    // the same loop formed a second way, as hinfsyn's `problem::verify` does: the spread of
+    // the two level-set values is rounding of the loop's formation that lti's estimate does
+    // not see (COMPleib AC12 at full order, started from hinfsyn's controller: 3.6e-4), and
+    // the γ reported must bound both; a loop without a norm in either formation is not
+    // certified
+    let alt = crate::problem::reassociated_loop(p, k)?;
+    let (value, rounding) = match &alt {
+        None => (h.value, h.rounding),
+        Some(alt) => match hinf_norm(alt, 1e-10) {
+            Ok(h2) => {
+                let spread = (h.value - h2.value).abs() / h.value.min(h2.value);
+                (h.value.max(h2.value), h.rounding.max(h2.rounding) + spread)
+            }
+            Err(_) => return Ok(unstable(margin)),
+        },
+    };
+    // continuous loops: lti's level-set value checked against a refined frequency grid, the
+    // larger kept (peak_grid: AC12 at full order, 3.6e-4 above the level set). Discrete loops
+    // (every design of the aeroelastic pipeline) keep the level set alone: no case of a
+    // shortfall is known there and the grid would cost ~30 ms per loop and start.
+    let value = if cl.is_discrete() || cl.nstates() == 0 {
+        value
+    } else {
+        let poles = crate::linalg::eigenvalues(&cl.a).ok_or(HinfError::EigenFailure)?;
+        let grid = alt
+            .as_ref()
+            .map_or(0.0, |alt| peak_grid::grid_peak(alt, &poles));
+        value.max(peak_grid::grid_peak(&cl, &poles)).max(grid)
+    };
     Ok(PlantResult {
-        closed_loop_norm: h.value * (1.0 + h.rounding),
+        closed_loop_norm: value * (1.0 + rounding),
         peak_frequency: h.peak_frequency,
         spectral_radius: rho,
         stability_margin: margin,
-        rounding: h.rounding,
+        rounding,
     })
 }
 
