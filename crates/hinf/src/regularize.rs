@@ -139,6 +139,22 @@ pub fn epsilon_regularize(p: &GeneralizedPlant, eps: f64) -> Result<GeneralizedP
     epsilon_regularize_parts(p, Some(eps), Some(eps))
 }
 
+/// Each given ε finite and > 0, else the option error naming `name`.
+fn positive_epsilons(name: &str, eps: [Option<f64>; 2]) -> Result<(), HinfError> {
+    match eps
+        .into_iter()
+        .flatten()
+        .find(|e| !(e.is_finite() && *e > 0.0))
+    {
+        Some(e) => Err(HinfError::InvalidOption {
+            name: name.into(),
+            value: e.to_string(),
+            allowed: "finite and > 0".into(),
+        }),
+        None => Ok(()),
+    }
+}
+
 /// ε-regularization of either side: `z ← [z; ε₁₂ u]` when `e12` is set, `w ← [w; v]` with
 /// `y ← y + ε₂₁ v` when `e21` is set. Any controller's closed loop on the plant as given is
 /// a sub-block of its closed loop here (`v = 0`, the new rows of `z` dropped), so its norm
@@ -148,15 +164,7 @@ pub fn epsilon_regularize_parts(
     e12: Option<f64>,
     e21: Option<f64>,
 ) -> Result<GeneralizedPlant, HinfError> {
-    for e in [e12, e21].into_iter().flatten() {
-        if !(e.is_finite() && e > 0.0) {
-            return Err(HinfError::InvalidOption {
-                name: "regularization epsilon".into(),
-                value: e.to_string(),
-                allowed: "finite and > 0".into(),
-            });
-        }
-    }
+    positive_epsilons("regularization epsilon", [e12, e21])?;
     let b = p.blocks();
     let (n, m1, m2, p1, p2) = (p.nstates(), p.nw(), p.ncon, p.nz(), p.nmeas);
     // rows added to z (m2 or 0) and columns added to w (p2 or 0)
@@ -201,15 +209,7 @@ pub fn state_regularize(
     db: Option<f64>,
     dc: Option<f64>,
 ) -> Result<GeneralizedPlant, HinfError> {
-    for e in [db, dc].into_iter().flatten() {
-        if !(e.is_finite() && e > 0.0) {
-            return Err(HinfError::InvalidOption {
-                name: "state regularization epsilon".into(),
-                value: e.to_string(),
-                allowed: "finite and > 0".into(),
-            });
-        }
-    }
+    positive_epsilons("state regularization epsilon", [db, dc])?;
     let b = p.blocks();
     let (n, m1, p1, p2) = (p.nstates(), p.nw(), p.nz(), p.nmeas);
     // columns added to w (n or 0) and rows added to z (n or 0)
