@@ -144,7 +144,7 @@ fn chol(M: &Mat<f64>) -> Option<Mat<f64>> {
 /// i.e. `λ_min(M) > −τ` (the former eigenvalue test used `1e-9 · max(λ_max, 1)`; the
 /// Frobenius norm bounds `λ_max` within `√n`). One Cholesky instead of a symmetric
 /// eigendecomposition, at each γ of the search.
-fn psd_ok(which: &str, M: &Mat<f64>, gamma: f64) -> Result<(), HinfError> {
+pub(crate) fn psd_ok(which: &str, M: &Mat<f64>, gamma: f64) -> Result<(), HinfError> {
     let tau = 1e-9 * M.norm_l2().max(1.0);
     let mut shifted = sym(M);
     for i in 0..shifted.nrows() {

@@ -45,6 +45,7 @@ mod linalg;
 extern crate self as hinf;
 
 pub mod assumptions;
+pub mod continuous_riccati;
 pub mod discrete_riccati;
 pub mod fixed_order;
 pub mod full_information;

@@ -30,12 +30,14 @@ use common::compleib::{header, judge, plants, row, Outcome};
 /// none.
 const UNSOLVED: &[&str] = &[];
 
-/// Plants solved and verified but more than 1e-3 above `gamma_ref`, why: NN3 +2.2 %, ROC4
-/// +68 % — their ε-series controllers below ε = 1e-4 (NN3), 1e-5 (ROC4) put a pole in the
-/// right half-plane (NN3: +1e3 at 1e-5), though γ(ε) goes below the reference (NN3 7.90
-/// against 7.97, ROC4 8.09 against 8.30): the central controllers of the mapped,
-/// ε-regularized plant are not accurate enough there.
-const SUBOPTIMAL: &[&str] = &["NN3", "ROC4"];
+/// Plants solved and verified but more than 1e-3 above `gamma_ref`, why: ROC4 +14 % —
+/// its ε-series reaches γ(ε) below the reference (the Cayley route 8.09, the native
+/// continuous continuation 7.95 at relative ε = 1e-8), but those controllers' loops keep a
+/// pole at −0.0118 while their fastest poles grow like 1/ε (7.9e6 at 1e-7), so the relative
+/// margin `−max Re λ / max |λ|` is 1.5e-9 < 1e-8; the last ε with the margin (1e-6) gives
+/// 9.464. (NN3, +2.2 % with the Cayley route alone, is within 1e-3 since the native
+/// continuation: 7.97106 against 7.97464.)
+const SUBOPTIMAL: &[&str] = &["ROC4"];
 
 fn outcomes() -> Vec<Outcome> {
     lti::sequential_dense_kernels();
