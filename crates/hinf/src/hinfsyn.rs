@@ -53,12 +53,14 @@
 //! reached, the series goes on in continuous time ([`crate::continuous_riccati`]: two
 //! CAREs, the central controller built without a map), on the same ε-problems (the
 //! Cayley searches' γ(ε) as the starting γ) and on those of the plant's own gain scales
-//! (bisections), each controller verified on the plant as given like the others. COMPleib
-//! NN3: 8.1498 → 7.97106 (reference 7.97464, SLICOT SB10FD); ROC4 13.935 → 9.4642
-//! (reference 8.2965: below ε = 1e-6 the loops keep a pole at −0.0118 while their fastest
-//! poles pass 1e6, a relative margin below [`crate::problem::STABILITY_MARGIN`]); 13 of the
-//! 32 seeded random continuous singular plants lower by a median 0.1 %, at most 2.3 %
-//! (97 % on one whose γ_opt is 0).
+//! (bisections), then one side's ε at a time ([`crate::native_series`]), each controller
+//! verified on the plant as given like the others and against a refined frequency grid.
+//! COMPleib NN3: 8.1498 → 7.95838 (reference 7.97464, SLICOT SB10FD); ROC4: 13.935 →
+//! 7.99544 (reference 8.2965; there the equal-ε loops keep a pole at −0.0118 ± 1.69j while
+//! their fastest poles pass 1e6 with ε, a relative margin below
+//! [`crate::problem::STABILITY_MARGIN`], and only the sensor side's ε may go further);
+//! NN11 0.019397 → 0.015729 (reference 0.034268); 14 of the 32 seeded random continuous
+//! singular plants lower, by a median 0.1 % and at most 2.3 % (99 % on one whose γ_opt is 0).
 //!
 //! **Imaginary-axis modes hidden from the disturbances.** A mode on the axis that `w` does
 //! not drive (`[A − jωI, B₁]` rank deficient: COMPleib ROC4, ROC5, TF1–TF3) or `z` does not
@@ -106,8 +108,9 @@
 
 use crate::full_information::proven_lower_bound;
 use crate::gamma_search::{riccati_candidate, riccati_search, riccati_search_exact, Candidate};
+use crate::native_series::{native_continuation, CayleySeries, NativeBest};
 use crate::plant::GeneralizedPlant;
-use crate::problem::{prepare, prepare_with, verify, Prepared, Preprocess};
+use crate::problem::{prepare, prepare_with, Prepared, Preprocess};
 pub use crate::problem::{HinfsynOptions, HinfsynResult, Method, Regularization, Route};
 use crate::regularize::{epsilon_scales, is_regular, state_epsilon_scales, state_regularize};
 use crate::HinfError;
@@ -320,57 +323,39 @@ fn epsilon_series(
             ),
         });
     };
-    // the Cayley route's verified controller is well above the γ(ε) its own searches
-    // reached at smaller ε (controllers that did not verify): go on natively in continuous
-    // time, on the same ε-problems and on those of the plant's own gain scales
-    let reached = points.iter().map(|&(_, g)| g).fold(f64::INFINITY, f64::min);
-    if !p.sys.is_discrete() && r.gamma_bracket.1 - reached > NATIVE_TRIGGER * r.gamma_bracket.1 {
-        let mut best: Option<NativeBest> = None;
-        for (scales, searched) in [((s12, s21), &points[..]), (epsilon_scales(p, p), &[][..])] {
-            let series = CayleySeries {
-                verified: (rel, &r),
-                points: searched,
-                scales,
-                state: (sb, sc),
-                proven,
-            };
-            let native = native_continuation(p, &series, opts)?;
-            steps += native.steps;
-            stopped += &native.summary;
-            if let Some(n) = native.best {
-                if best.as_ref().is_none_or(|b| n.1.gamma < b.1.gamma) {
-                    best = Some(n);
-                }
-            }
-        }
-        if let Some((nrel, nr, npoints)) = best {
-            // the series is then the verified part of the Cayley route's and the native one
-            points.retain(|&(e, _)| e >= rel);
-            points.extend(npoints);
-            (rel, r) = (nrel, nr);
-        }
+    // the native continuation (when the Cayley route stopped short, `best_native`)
+    let cayley = CayleySeries {
+        verified: (rel, &r),
+        points: &points,
+        scales: (s12, s21),
+        state: (sb, sc),
+        proven,
+    };
+    let (best, n, summary) = best_native(p, &cayley, opts)?;
+    (steps, stopped) = (steps + n, stopped + &summary);
+    let mut state_rel = rel;
+    if let Some(b) = best {
+        // the series is then the verified part of the Cayley route's and the native one
+        points.retain(|&(e, _)| e >= rel);
+        points.extend(b.points);
+        (rel, state_rel, r) = (b.rel, b.state_rel, b.result);
     }
     let g = r.gamma_bracket.1;
     let g0 = extrapolate_to_zero(&points, tol).clamp(proven.min(g), g);
-    let list: Vec<String> = points
-        .iter()
-        .map(|(e, g)| format!("{e:.0e}: {g:.9e}"))
-        .collect();
     if !failed.is_empty() {
         stopped += &format!("; did not verify: {}", failed.join("; "));
     }
     if with_states {
-        let show = |s: Option<f64>| s.map_or("none".to_string(), |v| format!("{:e}", v * rel));
+        let show =
+            |s: Option<f64>| s.map_or("none".to_string(), |v| format!("{:e}", v * state_rel));
         r.preprocessing.push(format!(
             "state regularization (imaginary-axis modes that w does not drive or z does not see): {} on a state noise in x', {} on x in z",
             show(sb),
             show(sc)
         ));
     }
-    r.preprocessing.push(format!(
-        "epsilon series (relative eps: gamma) {}{stopped}; extrapolated gamma(0) = {g0:.9e}, proven lower bound {proven:.9e}",
-        list.join(", ")
-    ));
+    r.preprocessing
+        .push(series_note(&points, &stopped, g0, proven));
     r.route = Route::Epsilon { eps: rel };
     r.iterations = steps;
     r.gamma_unregularized = g0;
@@ -379,246 +364,66 @@ fn epsilon_series(
     Ok(r)
 }
 
+/// The note of an ε-series: its points `(relative ε, γ(ε))`, why it stopped, γ(0) and
+/// the proven lower bound.
+fn series_note(points: &[(f64, f64)], stopped: &str, g0: f64, proven: f64) -> String {
+    let list: Vec<String> = points
+        .iter()
+        .map(|(e, g)| format!("{e:.0e}: {g:.9e}"))
+        .collect();
+    format!(
+        "epsilon series (relative eps: gamma) {}{stopped}; extrapolated gamma(0) = {g0:.9e}, proven lower bound {proven:.9e}",
+        list.join(", ")
+    )
+}
+
+/// The better of the native continuations ([`native_continuation`]) on the Cayley route's
+/// ε-problems (`cayley`) and on those of the plant's own gain scales, with their Riccati
+/// steps and summaries — when the plant is continuous and the Cayley route's verified
+/// controller is well above the γ(ε) its own searches reached at smaller ε (controllers
+/// that did not verify); else nothing.
+fn best_native(
+    p: &GeneralizedPlant,
+    cayley: &CayleySeries,
+    opts: &HinfsynOptions,
+) -> Result<(Option<NativeBest>, usize, String), HinfError> {
+    let verified = cayley.verified.1.gamma_bracket.1;
+    let reached = cayley
+        .points
+        .iter()
+        .map(|&(_, g)| g)
+        .fold(f64::INFINITY, f64::min);
+    if p.sys.is_discrete() || verified - reached <= NATIVE_TRIGGER * verified {
+        return Ok((None, 0, String::new()));
+    }
+    let own = CayleySeries {
+        points: &[],
+        scales: epsilon_scales(p, p),
+        ..*cayley
+    };
+    let (mut best, mut steps, mut summary): (Option<NativeBest>, usize, String) =
+        (None, 0, String::new());
+    for series in [cayley, &own] {
+        let native = native_continuation(p, series, opts)?;
+        steps += native.steps;
+        summary += &native.summary;
+        if let Some(n) = native.best {
+            if best
+                .as_ref()
+                .is_none_or(|b| n.result.gamma < b.result.gamma)
+            {
+                best = Some(n);
+            }
+        }
+    }
+    Ok((best, steps, summary))
+}
+
 /// The native continuation runs when the Cayley route's verified γ is above the smallest
 /// γ(ε) its searches reached by more than this (relative): a tenth of the issue-25
 /// acceptance (within 1e-3 of the reference); below it the continuation's cost (two CAREs
 /// per bisection step) buys less than the target resolves.
 const NATIVE_TRIGGER: f64 = 1e-4;
-
-/// Smallest relative ε of [`native_continuation`] (two decades below the Cayley series':
-/// SLICOT's SB10FD series of the COMPleib references went to 1e-10).
-const NATIVE_SMALLEST_EPSILON: i32 = 10;
-
-/// The relative ε of a native controller, its result and the series points it added.
-type NativeBest = (f64, HinfsynResult, Vec<(f64, f64)>);
-
-/// A controller of [`backed_off`]: its γ, how it was found, its verification.
-type BackedOff = (
-    f64,
-    crate::continuous_riccati::Bisection,
-    crate::problem::Verified,
-);
-
-/// What [`native_continuation`] found: the best verified controller (its relative ε, the
-/// result and the series points `(ε, γ(ε))` it added), Riccati steps and a summary.
-struct NativeContinuation {
-    best: Option<NativeBest>,
-    steps: usize,
-    summary: String,
-}
-
-/// The Cayley route's ε-series as [`native_continuation`] continues it.
-struct CayleySeries<'a> {
-    /// Relative ε and result of the controller it verified.
-    verified: (f64, &'a HinfsynResult),
-    /// `(relative ε, γ(ε))` of every search, verified or not.
-    points: &'a [(f64, f64)],
-    /// Gain scales of the `u`/`v` channels and of the state channels.
-    scales: (Option<f64>, Option<f64>),
-    state: (Option<f64>, Option<f64>),
-    /// Proven lower bound of γ_opt of the plant as given.
-    proven: f64,
-}
-
-/// The ε-series of a continuous plant continued below the Cayley route's last verified
-/// relative ε with [`crate::continuous_riccati`] (two CAREs, no map) on the same
-/// regularized problems (the ε-channels are static, so regularizing before or after the
-/// map is the same problem with the same γ(ε)): at an ε the Cayley route searched, its
-/// central controller at that search's γ(ε); below the series, a bisection between the
-/// proven lower bound and the best verified γ; each verified on the plant as given
-/// ([`verify`]) exactly as the Cayley route's, backing off above γ(ε) if needed
-/// ([`backed_off`]). Stops when γ(ε) stops moving (by less than `rel_tol/10`), after two ε
-/// in a row without an improvement that verifies, or at [`NATIVE_SMALLEST_EPSILON`].
-fn native_continuation(
-    p: &GeneralizedPlant,
-    series: &CayleySeries,
-    opts: &HinfsynOptions,
-) -> Result<NativeContinuation, HinfError> {
-    let tol = opts.rel_tol;
-    let (s12, s21) = series.scales;
-    let (mut best_gamma, proven) = (series.verified.1.gamma_bracket.1, series.proven);
-    let mut out = NativeContinuation {
-        best: None,
-        steps: 0,
-        summary: String::new(),
-    };
-    let (mut points, mut misses) = (Vec::new(), Vec::new());
-    let first = (-series.verified.0.log10()).round() as i32 + 1;
-    for k in first..=NATIVE_SMALLEST_EPSILON {
-        let rel = 10f64.powi(-k);
-        let px = match series.state {
-            (None, None) => p.clone(),
-            (sb, sc) => state_regularize(p, sb.map(|s| s * rel), sc.map(|s| s * rel))?,
-        };
-        let pe = crate::regularize::epsilon_regularize_parts(
-            &px,
-            s12.map(|s| s * rel),
-            s21.map(|s| s * rel),
-        )?;
-        if !crate::continuous_riccati::applies(&pe) {
-            out.summary =
-                "; native continuous continuation: not applicable (D11 or D22 nonzero)".into();
-            return Ok(out);
-        }
-        let searched = series
-            .points
-            .iter()
-            .find(|(e, _)| (e / rel - 1.0).abs() < 1e-9)
-            .map(|&(_, g)| g);
-        let start = match searched {
-            Some(g) => Ok(((proven, g), None)),
-            None => {
-                crate::continuous_riccati::bisect(&pe, proven, best_gamma * (1.0 + 2.0 * tol), tol)
-                    .map(|b| {
-                        out.steps += b.iterations;
-                        (b.bracket, Some(b))
-                    })
-            }
-        };
-        let prep = Prepared {
-            plant: pe,
-            continuous_w0: None,
-            notes: Vec::new(),
-            route: Route::Epsilon { eps: rel },
-        };
-        let verdict = match start {
-            Ok((bracket, first)) => {
-                backed_off(p, &prep, bracket, first, tol)?.map_err(|m| format!("{rel:e}: {m}"))
-            }
-            Err(e) => Err(format!("{rel:e}: {e}")),
-        };
-        // a controller backed off above the best verified γ is no improvement
-        let verdict = verdict.and_then(|(g, b, v)| {
-            if g < best_gamma {
-                Ok((g, b, v))
-            } else {
-                Err(format!(
-                    "{rel:e}: verified only at gamma {g:.9e}, not below {best_gamma:.9e}"
-                ))
-            }
-        });
-        match verdict {
-            Ok((g, b, v)) => {
-                out.steps += b.iterations;
-                misses.clear();
-                points.push((rel, g));
-                let moved = best_gamma - g;
-                best_gamma = g;
-                let show =
-                    |e: Option<f64>| e.map_or("none".to_string(), |v| format!("{:e}", v * rel));
-                let note = format!(
-                    "continuous plant solved natively (two CAREs, no Cayley map) below the Cayley route's last verified epsilon: epsilon regularization {} on u in z, {} on a sensor noise in y",
-                    show(s12),
-                    show(s21)
-                );
-                out.best = Some((rel, native_result(g, b, v, note, proven), points.clone()));
-                if moved <= 0.1 * tol * g {
-                    break;
-                }
-            }
-            Err(m) => {
-                misses.push(m);
-                if misses.len() >= 2 {
-                    break;
-                }
-            }
-        }
-    }
-    let list: Vec<String> = points
-        .iter()
-        .map(|(e, g)| format!("{e:.0e}: {g:.9e}"))
-        .collect();
-    out.summary = format!(
-        "; native continuous continuation, {} (relative eps: gamma) {}{}",
-        if series.points.is_empty() {
-            "gain scales of the plant as given"
-        } else {
-            "the same problems"
-        },
-        if list.is_empty() {
-            "none verified".to_string()
-        } else {
-            list.join(", ")
-        },
-        if misses.is_empty() {
-            String::new()
-        } else {
-            format!(" (stopped: {})", misses.join("; "))
-        }
-    );
-    Ok(out)
-}
-
-/// The result of a verified controller of [`native_continuation`] at relative ε `rel`
-/// (its route and series fields are the caller's to fill, as for the Cayley route's).
-fn native_result(
-    gamma: f64,
-    b: crate::continuous_riccati::Bisection,
-    v: crate::problem::Verified,
-    note: String,
-    proven: f64,
-) -> HinfsynResult {
-    let mut preprocessing = vec![note];
-    preprocessing.extend(v.note);
-    HinfsynResult {
-        controller: v.controller,
-        closed_loop: v.closed_loop,
-        gamma,
-        closed_loop_norm: v.norm,
-        stability_margin: v.margin,
-        gamma_bracket: b.bracket,
-        iterations: b.iterations,
-        conditioning: b.conditioning,
-        method: Method::Riccati,
-        preprocessing,
-        route: Route::Epsilon { eps: 0.0 },
-        gamma_unregularized: gamma,
-        gamma_lower_bound: proven,
-    }
-}
-
-/// Relative steps above γ(ε) at which [`backed_off`] tries the central controller.
-const BACK_OFF: [f64; 5] = [0.0, 1e-5, 1e-4, 1e-3, 1e-2];
-
-/// The first central controller of the problem `prep.plant` at `γ = hi (1 + δ)`, δ in
-/// [`BACK_OFF`] (`bracket = (lo, hi)`; `first`, when given, is the one at `hi`), that
-/// verifies on the plant as given, with that γ; else the reasons. Near γ_opt(ε) the
-/// central controller's `Z = (I − γ⁻²YX)⁻¹` and its fast poles (∝ 1/ε) make it lose the
-/// stability that holds in exact arithmetic (COMPleib NN3 at ε = 1e-5: a pole at +21 with
-/// the fastest at 2e6, a relative margin of −1e-5); a γ a little higher is better
-/// conditioned.
-fn backed_off(
-    p: &GeneralizedPlant,
-    prep: &Prepared,
-    (lo, hi): (f64, f64),
-    mut first: Option<crate::continuous_riccati::Bisection>,
-    tol: f64,
-) -> Result<Result<BackedOff, String>, HinfError> {
-    let mut reasons = Vec::new();
-    for (i, d) in BACK_OFF.into_iter().enumerate() {
-        let g = hi * (1.0 + d);
-        let cand = match first.take() {
-            Some(c) => c,
-            None => match crate::continuous_riccati::central_controller(&prep.plant, g) {
-                Ok((controller, conditioning)) => crate::continuous_riccati::Bisection {
-                    controller,
-                    conditioning,
-                    bracket: (lo, g),
-                    iterations: i + 1,
-                },
-                Err(e) => {
-                    reasons.push(format!("gamma {g:.9e}: {e}"));
-                    continue;
-                }
-            },
-        };
-        match verify(p, prep, &cand.controller, g, tol)? {
-            Ok(v) => return Ok(Ok((g, cand, v))),
-            Err(reason) => reasons.push(format!("gamma {g:.9e} did not verify: {reason}")),
-        }
-    }
-    Ok(Err(reasons.join("; ")))
-}
 
 /// γ(0) from `(ε, γ(ε))` at ε decreasing by ×10: Richardson with the order estimated from
 /// the last three points (`γ(ε) ≈ γ₀ + c εᵖ`: the differences shrink by `10ᵖ`, clamped to

@@ -56,6 +56,8 @@ pub mod interconnect;
 pub mod limits;
 #[cfg(feature = "sdp")]
 pub mod lmi;
+mod native_series;
+mod peak_grid;
 pub mod plant;
 pub mod plant_file;
 pub mod problem;

@@ -476,6 +476,8 @@ pub(crate) struct Verified {
     pub margin: f64,
     /// Set when the margin is below [`STABILITY_MARGIN`] because the plant forces it.
     pub note: Option<String>,
+    /// Relative rounding estimate of `norm` (lti's, plus the spread of the two formations).
+    pub rounding: f64,
 }
 
 /// Exact check of a controller of the prepared problem on the plant as given: the closed
@@ -552,7 +554,62 @@ pub(crate) fn verify(
         norm,
         margin,
         note,
+        rounding,
     }))
+}
+
+/// The allowance of [`verify_with_grid`] on lti's rounding estimate (its spread across a
+/// flat peak was 2.5 % on the case that needed it).
+const ROUNDING_ALLOWANCE: f64 = 1.25;
+
+/// [`verify`] and, for a continuous loop, the same claim against the refined frequency
+/// grid of [`crate::peak_grid`] on both formations of the loop (the larger value kept as
+/// the norm): for the controllers of the native continuous continuation, whose loops mix
+/// poles at 1e-2 and 1e7 rad/s, where lti's level-set value fell 1.1e-7 (relative) short
+/// of the grid's on a seeded random plant (tests/common/random_continuous.rs #13), past
+/// a claim `≤ γ(1 + 1e-6)` that the level set alone certified.
+pub(crate) fn verify_with_grid(
+    plant: &GeneralizedPlant,
+    prep: &Prepared,
+    k: &StateSpace,
+    gamma: f64,
+    rel_tol: f64,
+) -> Result<Result<Verified, String>, HinfError> {
+    let mut v = match verify(plant, prep, k, gamma, rel_tol)? {
+        Ok(v) => v,
+        Err(reason) => return Ok(Err(reason)),
+    };
+    // the claim must survive another evaluation of the same loop: lti's rounding estimate
+    // is taken at the peak frequency the level set stops at, and on a flat peak that moves
+    // with the tolerance (#13 of the random suite, a native loop with an estimate above the
+    // tolerance: 4.36e-6 at ω = 0.698, 4.47e-6 at 0.686 with rel_tol 1e-10, and its claim
+    // γ(1 + 1e-6) held for the first only), so the estimate gets an allowance
+    if v.norm * (1.0 + ROUNDING_ALLOWANCE * v.rounding) > gamma * (1.0 + rel_tol) {
+        return Ok(Err(format!(
+            "closed-loop norm {} not certified below gamma (1 + {rel_tol:e}) = {} with {ROUNDING_ALLOWANCE} times its relative rounding estimate {:.1e} (ill-conditioned loop)",
+            v.norm,
+            gamma * (1.0 + rel_tol),
+            v.rounding
+        )));
+    }
+    if v.closed_loop.is_discrete() || v.closed_loop.nstates() == 0 {
+        return Ok(Ok(v));
+    }
+    let poles = crate::linalg::eigenvalues(&v.closed_loop.a).ok_or(HinfError::EigenFailure)?;
+    let alt = reassociated_loop(plant, &v.controller)?;
+    let grid = crate::peak_grid::grid_peak(&v.closed_loop, &poles).max(
+        alt.as_ref()
+            .map_or(0.0, |alt| crate::peak_grid::grid_peak(alt, &poles)),
+    );
+    if grid > gamma * (1.0 + rel_tol) {
+        return Ok(Err(format!(
+            "closed-loop norm {grid} on a refined frequency grid exceeds gamma (1 + {rel_tol:e}) = {} (the level set gave {})",
+            gamma * (1.0 + rel_tol),
+            v.norm
+        )));
+    }
+    v.norm = v.norm.max(grid);
+    Ok(Ok(v))
 }
 
 /// `F_l(P, K)` for `D₂₂ = 0` with the products associated as `(B₂D_K)C₂`, `(D₁₂D_K)C₂`,

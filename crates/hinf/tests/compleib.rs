@@ -30,14 +30,10 @@ use common::compleib::{header, judge, plants, row, Outcome};
 /// none.
 const UNSOLVED: &[&str] = &[];
 
-/// Plants solved and verified but more than 1e-3 above `gamma_ref`, why: ROC4 +14 % —
-/// its ε-series reaches γ(ε) below the reference (the Cayley route 8.09, the native
-/// continuous continuation 7.95 at relative ε = 1e-8), but those controllers' loops keep a
-/// pole at −0.0118 while their fastest poles grow like 1/ε (7.9e6 at 1e-7), so the relative
-/// margin `−max Re λ / max |λ|` is 1.5e-9 < 1e-8; the last ε with the margin (1e-6) gives
-/// 9.464. (NN3, +2.2 % with the Cayley route alone, is within 1e-3 since the native
-/// continuation: 7.97106 against 7.97464.)
-const SUBOPTIMAL: &[&str] = &["ROC4"];
+/// Plants solved and verified but more than 1e-3 above `gamma_ref`, why: none (NN3 +2.2 %
+/// and ROC4 +68 % with the Cayley route alone are below the reference since the native
+/// continuous continuation of the ε-series, `hinf::native_series`).
+const SUBOPTIMAL: &[&str] = &[];
 
 fn outcomes() -> Vec<Outcome> {
     lti::sequential_dense_kernels();

@@ -83,7 +83,6 @@ pub mod h2_design;
 pub mod min_norm;
 pub mod modal;
 pub mod orders;
-mod peak_grid;
 pub mod starts;
 pub mod status;
 
@@ -784,8 +783,10 @@ fn verify_plant(p: &GeneralizedPlant, k: &StateSpace) -> Result<PlantResult, Hin
         let poles = crate::linalg::eigenvalues(&cl.a).ok_or(HinfError::EigenFailure)?;
         let grid = alt
             .as_ref()
-            .map_or(0.0, |alt| peak_grid::grid_peak(alt, &poles));
-        value.max(peak_grid::grid_peak(&cl, &poles)).max(grid)
+            .map_or(0.0, |alt| crate::peak_grid::grid_peak(alt, &poles));
+        value
+            .max(crate::peak_grid::grid_peak(&cl, &poles))
+            .max(grid)
     };
     Ok(PlantResult {
         closed_loop_norm: value * (1.0 + rounding),

@@ -1,5 +1,7 @@
-//! A second, independent estimate of a continuous loop's H∞ norm for [`super::verify`]: the
-//! largest `σ_max(T(jω))` over a frequency grid refined by golden-section search.
+//! A second, independent estimate of a continuous loop's H∞ norm (for `hinfstruct`'s
+//! verification of every loop and `hinfsyn`'s of the native continuous controllers,
+//! [`crate::problem::verify`]): the largest `σ_max(T(jω))` over a frequency grid refined by
+//! golden-section search.
 //!
 //! lti's level-set value can fall short on an ill-conditioned loop by more than its rounding
 //! estimate: COMPleib AC12 at full order, started from hinfsyn's ε-series controller, reported
