@@ -7,6 +7,7 @@
 //! cargo run --release -p hinf --example compleib -- --plant AC5 --plant HE1   # some plants
 //! cargo run --release -p hinf --example compleib -- --json /tmp/ours.json     # for benches/compleib_slycot.py
 //! cargo run --release -p hinf --example compleib -- --random                 # the seeded random continuous suite
+//! cargo run --release -p hinf --example compleib -- --random --seed 7        # another seed's (no test uses it)
 //! ```
 #[path = "../tests/common/compleib.rs"]
 mod compleib;
@@ -24,8 +25,13 @@ fn main() {
         .windows(2)
         .find(|w| w[0] == "--json")
         .map(|w| w[1].clone());
+    let seed = args.windows(2).find(|w| w[0] == "--seed").map(|w| {
+        w[1].parse::<u64>()
+            .expect("--seed takes an unsigned integer")
+    });
     let plants: Vec<compleib::Plant> = if args.iter().any(|a| a == "--random") {
-        random_continuous::suite().iter().map(Into::into).collect()
+        let suite = seed.map_or_else(random_continuous::suite, random_continuous::suite_of);
+        suite.iter().map(Into::into).collect()
     } else {
         compleib::plants_named_in(&args)
     };

@@ -28,8 +28,8 @@ fn sigma_max(sys: &StateSpace, w: f64) -> f64 {
     }
 }
 
-/// The maximum of `f` on `[a, b]` by golden-section search to width `width`.
-fn golden_section_max(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, width: f64) -> f64 {
+/// The maximum of `f` on `[a, b]` by golden-section search to width `width`, and where.
+fn golden_section_max(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, width: f64) -> (f64, f64) {
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
     let (mut fc, mut fd) = (f(c), f(d));
@@ -44,11 +44,28 @@ fn golden_section_max(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, width: f64
             fd = f(d);
         }
     }
-    fc.max(fd)
+    if fc > fd {
+        (c, fc)
+    } else {
+        (d, fd)
+    }
 }
 
 /// The grid peak of a stable continuous loop with `poles` (module docs); `σ_max(D)` included.
 pub(crate) fn grid_peak(sys: &StateSpace, poles: &[faer::c64]) -> f64 {
+    let d_inf = sys
+        .d
+        .singular_values()
+        .map_or(0.0, |s| s.first().copied().unwrap_or(0.0));
+    grid_maxima(sys, poles)
+        .iter()
+        .fold(d_inf, |m, &(_, s)| m.max(s))
+}
+
+/// The refined local maxima `(ω, σ_max)` of [`grid_peak`]'s grid (module docs), the
+/// largest first: a flat H∞-optimal loop has several within rounding of its peak, and a
+/// rounding estimate taken at one of them need not hold at the others.
+pub(crate) fn grid_maxima(sys: &StateSpace, poles: &[faer::c64]) -> Vec<(f64, f64)> {
     let mags: Vec<f64> = poles
         .iter()
         .map(|l| l.norm())
@@ -70,22 +87,22 @@ pub(crate) fn grid_peak(sys: &StateSpace, poles: &[faer::c64]) -> f64 {
     w.sort_by(|a, b| a.total_cmp(b));
     w.dedup();
     let vals: Vec<f64> = w.iter().map(|&x| sigma_max(sys, x)).collect();
-    let d_inf = sys
-        .d
-        .singular_values()
-        .map_or(0.0, |s| s.first().copied().unwrap_or(0.0));
     let mut order: Vec<usize> = (0..w.len()).collect();
     order.sort_by(|&i, &j| vals[j].total_cmp(&vals[i]));
-    let mut best = d_inf;
-    for &i in order.iter().take(REFINED) {
-        let (a, b) = (w[i.saturating_sub(1)], w[(i + 1).min(w.len() - 1)]);
-        let f = |x: f64| sigma_max(sys, x);
-        best = best.max(vals[i]).max(golden_section_max(
-            f,
-            a,
-            b,
-            1e-12 * b.max(f64::MIN_POSITIVE),
-        ));
-    }
-    best
+    let mut maxima: Vec<(f64, f64)> = order
+        .iter()
+        .take(REFINED)
+        .map(|&i| {
+            let (a, b) = (w[i.saturating_sub(1)], w[(i + 1).min(w.len() - 1)]);
+            let f = |x: f64| sigma_max(sys, x);
+            let (x, fx) = golden_section_max(f, a, b, 1e-12 * b.max(f64::MIN_POSITIVE));
+            if fx > vals[i] {
+                (x, fx)
+            } else {
+                (w[i], vals[i])
+            }
+        })
+        .collect();
+    maxima.sort_by(|a, b| b.1.total_cmp(&a.1));
+    maxima
 }

@@ -558,8 +558,8 @@ pub(crate) fn verify(
     }))
 }
 
-/// The allowance of [`verify_with_grid`] on lti's rounding estimate (its spread across a
-/// flat peak was 2.5 % on the case that needed it).
+/// The allowance of [`verify_with_grid`] on lti's rounding estimate (at one frequency it
+/// moved by 2.5 % between two level-set runs on random plant #13).
 const ROUNDING_ALLOWANCE: f64 = 1.25;
 
 /// [`verify`] and, for a continuous loop, the same claim against the refined frequency
@@ -579,36 +579,36 @@ pub(crate) fn verify_with_grid(
         Ok(v) => v,
         Err(reason) => return Ok(Err(reason)),
     };
-    // the claim must survive another evaluation of the same loop: lti's rounding estimate
-    // is taken at the peak frequency the level set stops at, and on a flat peak that moves
-    // with the tolerance (#13 of the random suite, a native loop with an estimate above the
-    // tolerance: 4.36e-6 at ω = 0.698, 4.47e-6 at 0.686 with rel_tol 1e-10, and its claim
-    // γ(1 + 1e-6) held for the first only), so the estimate gets an allowance
-    if v.norm * (1.0 + ROUNDING_ALLOWANCE * v.rounding) > gamma * (1.0 + rel_tol) {
-        return Ok(Err(format!(
-            "closed-loop norm {} not certified below gamma (1 + {rel_tol:e}) = {} with {ROUNDING_ALLOWANCE} times its relative rounding estimate {:.1e} (ill-conditioned loop)",
-            v.norm,
-            gamma * (1.0 + rel_tol),
-            v.rounding
-        )));
-    }
     if v.closed_loop.is_discrete() || v.closed_loop.nstates() == 0 {
         return Ok(Ok(v));
     }
     let poles = crate::linalg::eigenvalues(&v.closed_loop.a).ok_or(HinfError::EigenFailure)?;
     let alt = reassociated_loop(plant, &v.controller)?;
-    let grid = crate::peak_grid::grid_peak(&v.closed_loop, &poles).max(
-        alt.as_ref()
-            .map_or(0.0, |alt| crate::peak_grid::grid_peak(alt, &poles)),
-    );
-    if grid > gamma * (1.0 + rel_tol) {
+    let mut maxima = crate::peak_grid::grid_maxima(&v.closed_loop, &poles);
+    if let Some(alt) = &alt {
+        maxima.extend(crate::peak_grid::grid_maxima(alt, &poles));
+    }
+    let grid = maxima.iter().fold(0.0f64, |m, &(_, s)| m.max(s));
+    let top = grid.max(v.norm);
+    // lti's rounding estimate is taken at the one peak frequency its level set stops at; a
+    // flat (near-optimal) loop has several maxima within rounding of the top, where the
+    // estimate differs (seed-7 random plant #21: 6.7e-7 at ω = 0.705, 1.4e-6 at 0.097, and
+    // the claim γ(1 + 1e-6) held with the first only): the largest over the grid's maxima
+    // within 1e-4 of the top, with an allowance for the estimate's own spread
+    for &(w, s) in &maxima {
+        if s >= top * (1.0 - 1e-4) {
+            v.rounding = v.rounding.max(lti::sigma_rounding(&v.closed_loop, w)?);
+        }
+    }
+    if top * (1.0 + ROUNDING_ALLOWANCE * v.rounding) > gamma * (1.0 + rel_tol) {
         return Ok(Err(format!(
-            "closed-loop norm {grid} on a refined frequency grid exceeds gamma (1 + {rel_tol:e}) = {} (the level set gave {})",
+            "closed-loop norm {top} (level set {}, refined grid {grid}) not certified below gamma (1 + {rel_tol:e}) = {} with {ROUNDING_ALLOWANCE} times its largest relative rounding estimate at the maxima, {:.1e} (ill-conditioned loop)",
+            v.norm,
             gamma * (1.0 + rel_tol),
-            v.norm
+            v.rounding
         )));
     }
-    v.norm = v.norm.max(grid);
+    v.norm = top;
     Ok(Ok(v))
 }
 

@@ -177,5 +177,11 @@ fn hcat(a: &Mat<f64>, b: &Mat<f64>) -> Mat<f64> {
 }
 
 pub fn suite() -> Vec<RandomPlant> {
-    (0..SIZE).map(|i| plant(i, SEED)).collect()
+    suite_of(SEED)
+}
+
+/// The suite of another seed (the example's `--random --seed S`: plants no test uses).
+#[allow(dead_code)]
+pub fn suite_of(seed: u64) -> Vec<RandomPlant> {
+    (0..SIZE).map(|i| plant(i, seed)).collect()
 }
