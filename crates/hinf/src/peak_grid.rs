@@ -57,15 +57,13 @@ pub(crate) fn grid_peak(sys: &StateSpace, poles: &[faer::c64]) -> f64 {
         .d
         .singular_values()
         .map_or(0.0, |s| s.first().copied().unwrap_or(0.0));
-    grid_maxima(sys, poles)
-        .iter()
-        .fold(d_inf, |m, &(_, s)| m.max(s))
+    scan(sys, poles).iter().fold(d_inf, |m, &(_, s)| m.max(s))
 }
 
-/// The refined local maxima `(ω, σ_max)` of [`grid_peak`]'s grid (module docs), the
-/// largest first: a flat H∞-optimal loop has several within rounding of its peak, and a
-/// rounding estimate taken at one of them need not hold at the others.
-pub(crate) fn grid_maxima(sys: &StateSpace, poles: &[faer::c64]) -> Vec<(f64, f64)> {
+/// Every point `(ω, σ_max)` of [`grid_peak`]'s grid (module docs) and its refined maxima:
+/// a flat H∞-optimal loop is within rounding of its peak over a band, and a rounding
+/// estimate taken at one frequency of it need not hold at the others.
+pub(crate) fn scan(sys: &StateSpace, poles: &[faer::c64]) -> Vec<(f64, f64)> {
     let mags: Vec<f64> = poles
         .iter()
         .map(|l| l.norm())
@@ -89,20 +87,14 @@ pub(crate) fn grid_maxima(sys: &StateSpace, poles: &[faer::c64]) -> Vec<(f64, f6
     let vals: Vec<f64> = w.iter().map(|&x| sigma_max(sys, x)).collect();
     let mut order: Vec<usize> = (0..w.len()).collect();
     order.sort_by(|&i, &j| vals[j].total_cmp(&vals[i]));
-    let mut maxima: Vec<(f64, f64)> = order
+    let refined: Vec<(f64, f64)> = order
         .iter()
         .take(REFINED)
         .map(|&i| {
             let (a, b) = (w[i.saturating_sub(1)], w[(i + 1).min(w.len() - 1)]);
             let f = |x: f64| sigma_max(sys, x);
-            let (x, fx) = golden_section_max(f, a, b, 1e-12 * b.max(f64::MIN_POSITIVE));
-            if fx > vals[i] {
-                (x, fx)
-            } else {
-                (w[i], vals[i])
-            }
+            golden_section_max(f, a, b, 1e-12 * b.max(f64::MIN_POSITIVE))
         })
         .collect();
-    maxima.sort_by(|a, b| b.1.total_cmp(&a.1));
-    maxima
+    w.into_iter().zip(vals).chain(refined).collect()
 }

@@ -584,18 +584,19 @@ pub(crate) fn verify_with_grid(
     }
     let poles = crate::linalg::eigenvalues(&v.closed_loop.a).ok_or(HinfError::EigenFailure)?;
     let alt = reassociated_loop(plant, &v.controller)?;
-    let mut maxima = crate::peak_grid::grid_maxima(&v.closed_loop, &poles);
+    let mut points = crate::peak_grid::scan(&v.closed_loop, &poles);
     if let Some(alt) = &alt {
-        maxima.extend(crate::peak_grid::grid_maxima(alt, &poles));
+        points.extend(crate::peak_grid::scan(alt, &poles));
     }
-    let grid = maxima.iter().fold(0.0f64, |m, &(_, s)| m.max(s));
+    let grid = points.iter().fold(0.0f64, |m, &(_, s)| m.max(s));
     let top = grid.max(v.norm);
-    // lti's rounding estimate is taken at the one peak frequency its level set stops at; a
-    // flat (near-optimal) loop has several maxima within rounding of the top, where the
-    // estimate differs (seed-7 random plant #21: 6.7e-7 at ω = 0.705, 1.4e-6 at 0.097, and
-    // the claim γ(1 + 1e-6) held with the first only): the largest over the grid's maxima
-    // within 1e-4 of the top, with an allowance for the estimate's own spread
-    for &(w, s) in &maxima {
+    // lti's rounding estimate is taken at the one frequency its level set stops at; a flat
+    // (near-optimal) loop is within rounding of its top over a band where the estimate
+    // differs (random plants: seed 7 #21, 6.7e-7 at ω = 0.705 and 1.4e-6 at 0.097; seed 13
+    // #22, 6.5e-7 at 1.52 and 2.2e-6 at 0.82, where the claim γ(1 + 1e-6) held with the
+    // first only): the largest over the grid points within 1e-4 of the top, with an
+    // allowance for the estimate's own spread
+    for &(w, s) in &points {
         if s >= top * (1.0 - 1e-4) {
             v.rounding = v.rounding.max(lti::sigma_rounding(&v.closed_loop, w)?);
         }
@@ -610,6 +611,12 @@ pub(crate) fn verify_with_grid(
     }
     v.norm = top;
     Ok(Ok(v))
+}
+
+/// The γ a verified loop certifies: its norm raised by the rounding estimate with
+/// [`verify_with_grid`]'s allowance (the LMI route, which reports the norm it verified).
+pub(crate) fn certified_bound(v: &Verified) -> f64 {
+    v.norm * (1.0 + ROUNDING_ALLOWANCE * v.rounding)
 }
 
 /// `F_l(P, K)` for `D₂₂ = 0` with the products associated as `(B₂D_K)C₂`, `(D₁₂D_K)C₂`,

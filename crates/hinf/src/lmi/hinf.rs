@@ -10,7 +10,7 @@ use super::scaling::rescale;
 use super::solve::{solve_lmis, LmiOptions, LmiSolution};
 use super::LmiGamma;
 use crate::plant::{GeneralizedPlant, PlantBlocks};
-use crate::problem::{controller_back, HinfsynOptions, HinfsynResult, Method, Prepared};
+use crate::problem::{HinfsynOptions, HinfsynResult, Method, Prepared};
 use crate::HinfError;
 use faer::Mat;
 
@@ -389,20 +389,25 @@ pub(super) fn finish_hinf(
         &reconstruct(&r.b, &r.v, &sol.x, prep.plant.sys.sample_time)?,
         d22,
     )?;
-    let controller = controller_back(&k, prep, p)?;
-    let closed_loop = p.close_loop(&controller)?;
-    if !closed_loop.is_stable()? {
-        return Err(HinfError::Lmi {
-            status: format!("{:?}", sol.accuracy),
-            detail: "the rebuilt controller does not stabilize the plant".into(),
-        });
-    }
-    let (stability_margin, note) =
-        crate::problem::relative_margin(p, &closed_loop)?.map_err(|reason| HinfError::Lmi {
-            status: format!("{:?}", sol.accuracy),
-            detail: reason,
+    // the claim is the verified norm raised by its rounding estimate (both formations of
+    // the loop, and in continuous time the refined grid: seed-13 random plant #06, a loop
+    // with D_K = 6.6e7 whose level-set value alone was 4.7e-5 below the bound)
+    let v =
+        crate::problem::verify_with_grid(p, prep, &k, f64::INFINITY, 0.0)?.map_err(|reason| {
+            HinfError::Lmi {
+                status: format!("{:?}", sol.accuracy),
+                detail: format!("the rebuilt controller: {reason}"),
+            }
         })?;
-    let closed_loop_norm = lti::hinf_norm(&closed_loop, 1e-9)?.value;
+    let gamma = crate::problem::certified_bound(&v);
+    let crate::problem::Verified {
+        controller,
+        closed_loop,
+        norm: closed_loop_norm,
+        margin: stability_margin,
+        note,
+        ..
+    } = v;
     let mut notes = prep.notes.clone();
     notes.extend(note);
     if pass > 0 {
@@ -418,7 +423,7 @@ pub(super) fn finish_hinf(
     Ok(HinfsynResult {
         controller,
         closed_loop,
-        gamma: closed_loop_norm,
+        gamma,
         closed_loop_norm,
         stability_margin,
         gamma_bracket: (
@@ -430,7 +435,7 @@ pub(super) fn finish_hinf(
         method: Method::Lmi,
         preprocessing: notes,
         route: crate::problem::Route::Lmi,
-        gamma_unregularized: closed_loop_norm,
+        gamma_unregularized: gamma,
         gamma_lower_bound: crate::full_information::proven_lower_bound(&prep.plant)?,
     })
 }
