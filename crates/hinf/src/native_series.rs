@@ -3,8 +3,11 @@
 //! Cayley map), where the Cayley route's small-ε central controllers do not verify
 //! ([`crate::hinfsyn`](mod@crate::hinfsyn), "Native continuation").
 //!
-//! Two phases, each controller verified on the plant as given as the Cayley route's are,
-//! and against a refined frequency grid ([`verify_with_grid`]), backed off above γ(ε) when it does not ([`backed_off`]):
+//! Two phases, each controller verified on the plant as given ([`certify`]: stable with
+//! the margin, the norm by the level set on both formations of the loop and a refined
+//! frequency grid) and claimed at the larger of its γ and the γ its loop certifies with
+//! lti's rounding estimate ([`certified_bound`]: these loops mix poles at 1e-2 and 1e7
+//! rad/s), backed off above γ(ε) when it does not ([`backed_off`]):
 //! 1. **the same ε on every channel**, decreasing by ×10 below the Cayley route's last
 //!    verified ε: at an ε the Cayley route searched, its central controller at that
 //!    search's γ(ε) (the ε-channels are static, so regularizing before or after the map is
@@ -23,7 +26,7 @@
 use crate::continuous_riccati::{applies, bisect, central_controller, Bisection};
 use crate::plant::GeneralizedPlant;
 use crate::problem::{
-    verify_with_grid, HinfsynOptions, HinfsynResult, Method, Prepared, Route, Verified,
+    certified_bound, certify, HinfsynOptions, HinfsynResult, Method, Prepared, Route, Verified,
 };
 use crate::regularize::{epsilon_regularize_parts, state_regularize};
 use crate::HinfError;
@@ -149,7 +152,7 @@ impl Run<'_, '_> {
             route: Route::Epsilon { eps: eu },
         };
         let found = match start {
-            Ok((bracket, first)) => backed_off(p, &prep, bracket, first, self.best_gamma, tol)?,
+            Ok((bracket, first)) => backed_off(p, &prep, bracket, first, self.best_gamma)?,
             Err(err) => Err(err.to_string()),
         };
         let (g, b, v) = match found {
@@ -301,7 +304,7 @@ fn native_result(
         gamma,
         closed_loop_norm: v.norm,
         stability_margin: v.margin,
-        gamma_bracket: b.bracket,
+        gamma_bracket: (b.bracket.0.min(gamma), gamma),
         iterations: b.iterations,
         conditioning: b.conditioning,
         method: Method::Riccati,
@@ -325,7 +328,6 @@ fn backed_off(
     (lo, hi): (f64, f64),
     mut first: Option<Bisection>,
     below: f64,
-    tol: f64,
 ) -> Result<Result<BackedOff, String>, HinfError> {
     let mut reasons = Vec::new();
     for (i, d) in BACK_OFF.into_iter().enumerate() {
@@ -350,8 +352,18 @@ fn backed_off(
                 }
             },
         };
-        match verify_with_grid(p, prep, &cand.controller, g, tol)? {
-            Ok(v) => return Ok(Ok((g, cand, v))),
+        match certify(p, prep, &cand.controller)? {
+            // the claim is the larger of the γ it was built at and what its loop certifies
+            Ok(v) => {
+                let claim = g.max(certified_bound(&v));
+                if claim < below {
+                    return Ok(Ok((claim, cand, v)));
+                }
+                reasons.push(format!(
+                    "gamma {g:.9e}: its loop certifies only {claim:.9e} (norm {:.9e}, rounding estimate {:.1e}), not below {below:.9e}",
+                    v.norm, v.rounding
+                ));
+            }
             Err(reason) => reasons.push(format!("gamma {g:.9e} did not verify: {reason}")),
         }
     }

@@ -558,24 +558,23 @@ pub(crate) fn verify(
     }))
 }
 
-/// The allowance of [`verify_with_grid`] on lti's rounding estimate (at one frequency it
-/// moved by 2.5 % between two level-set runs on random plant #13).
+/// The allowance of [`certify`] on lti's rounding estimate (at one frequency it moved by
+/// 2.5 % between two level-set runs on a random plant, seed 25 #13).
 const ROUNDING_ALLOWANCE: f64 = 1.25;
 
-/// [`verify`] and, for a continuous loop, the same claim against the refined frequency
-/// grid of [`crate::peak_grid`] on both formations of the loop (the larger value kept as
-/// the norm): for the controllers of the native continuous continuation, whose loops mix
-/// poles at 1e-2 and 1e7 rad/s, where lti's level-set value fell 1.1e-7 (relative) short
-/// of the grid's on a seeded random plant (tests/common/random_continuous.rs #13), past
-/// a claim `≤ γ(1 + 1e-6)` that the level set alone certified.
-pub(crate) fn verify_with_grid(
+/// A loop's norm and the γ it certifies, without a γ to meet: [`verify`]'s checks
+/// (stability with the margin, both formations of the loop) and, for a continuous loop, a
+/// refined frequency grid ([`crate::peak_grid`], the larger value kept as the norm) and
+/// lti's rounding estimate at every grid point within 1e-4 of the top
+/// ([`certified_bound`]). For the routes that report the γ their controller certifies
+/// rather than the γ it was built at: the native continuous continuation, whose loops mix
+/// poles at 1e-2 and 1e7 rad/s (rounding estimates of 1e-6 to 1e-3), and the LMI.
+pub(crate) fn certify(
     plant: &GeneralizedPlant,
     prep: &Prepared,
     k: &StateSpace,
-    gamma: f64,
-    rel_tol: f64,
 ) -> Result<Result<Verified, String>, HinfError> {
-    let mut v = match verify(plant, prep, k, gamma, rel_tol)? {
+    let mut v = match verify(plant, prep, k, f64::INFINITY, 0.0)? {
         Ok(v) => v,
         Err(reason) => return Ok(Err(reason)),
     };
@@ -594,27 +593,18 @@ pub(crate) fn verify_with_grid(
     // (near-optimal) loop is within rounding of its top over a band where the estimate
     // differs (random plants: seed 7 #21, 6.7e-7 at ω = 0.705 and 1.4e-6 at 0.097; seed 13
     // #22, 6.5e-7 at 1.52 and 2.2e-6 at 0.82, where the claim γ(1 + 1e-6) held with the
-    // first only): the largest over the grid points within 1e-4 of the top, with an
-    // allowance for the estimate's own spread
+    // first only): the largest over the grid points within 1e-4 of the top
     for &(w, s) in &points {
         if s >= top * (1.0 - 1e-4) {
             v.rounding = v.rounding.max(lti::sigma_rounding(&v.closed_loop, w)?);
         }
     }
-    if top * (1.0 + ROUNDING_ALLOWANCE * v.rounding) > gamma * (1.0 + rel_tol) {
-        return Ok(Err(format!(
-            "closed-loop norm {top} (level set {}, refined grid {grid}) not certified below gamma (1 + {rel_tol:e}) = {} with {ROUNDING_ALLOWANCE} times its largest relative rounding estimate at the maxima, {:.1e} (ill-conditioned loop)",
-            v.norm,
-            gamma * (1.0 + rel_tol),
-            v.rounding
-        )));
-    }
     v.norm = top;
     Ok(Ok(v))
 }
 
-/// The γ a verified loop certifies: its norm raised by the rounding estimate with
-/// [`verify_with_grid`]'s allowance (the LMI route, which reports the norm it verified).
+/// The γ a loop of [`certify`] certifies: its norm raised by the rounding estimate with an
+/// allowance for the estimate's own spread ([`ROUNDING_ALLOWANCE`]).
 pub(crate) fn certified_bound(v: &Verified) -> f64 {
     v.norm * (1.0 + ROUNDING_ALLOWANCE * v.rounding)
 }

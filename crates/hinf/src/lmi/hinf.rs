@@ -392,13 +392,10 @@ pub(super) fn finish_hinf(
     // the claim is the verified norm raised by its rounding estimate (both formations of
     // the loop, and in continuous time the refined grid: seed-13 random plant #06, a loop
     // with D_K = 6.6e7 whose level-set value alone was 4.7e-5 below the bound)
-    let v =
-        crate::problem::verify_with_grid(p, prep, &k, f64::INFINITY, 0.0)?.map_err(|reason| {
-            HinfError::Lmi {
-                status: format!("{:?}", sol.accuracy),
-                detail: format!("the rebuilt controller: {reason}"),
-            }
-        })?;
+    let v = crate::problem::certify(p, prep, &k)?.map_err(|reason| HinfError::Lmi {
+        status: format!("{:?}", sol.accuracy),
+        detail: format!("the rebuilt controller: {reason}"),
+    })?;
     let gamma = crate::problem::certified_bound(&v);
     let crate::problem::Verified {
         controller,
