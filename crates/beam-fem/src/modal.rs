@@ -8,7 +8,7 @@ use crate::assembly::Model;
 use crate::boundary::Boundary;
 use crate::config::BeamConfig;
 use crate::FemError;
-use faer::{Mat, Par, Side};
+use faer::{Mat, Side};
 use lti::decompositions::{
     llt, self_adjoint_eigen, solve_lower_triangular_in_place, solve_upper_triangular_in_place,
 };
@@ -137,9 +137,9 @@ pub(crate) fn linalg_error(what: &str, e: impl std::fmt::Debug) -> FemError {
 /// `L⁻¹ X L⁻ᵀ` for a dense square X and lower-triangular L.
 pub(crate) fn congruence(l: &Mat<f64>, x: &Mat<f64>) -> Mat<f64> {
     let mut y = x.clone();
-    solve_lower_triangular_in_place(l.as_ref(), y.as_mut(), Par::Seq);
+    solve_lower_triangular_in_place(l.as_ref(), y.as_mut());
     let mut z = y.transpose().to_owned();
-    solve_lower_triangular_in_place(l.as_ref(), z.as_mut(), Par::Seq);
+    solve_lower_triangular_in_place(l.as_ref(), z.as_mut());
     z.transpose().to_owned()
 }
 
@@ -187,7 +187,7 @@ impl Model {
             .map(|k| evd.S().column_vector()[n - 1 - k])
             .collect();
         let mut vectors = Mat::from_fn(n, count, |i, k| evd.U()[(i, n - 1 - k)]);
-        solve_upper_triangular_in_place(lk.transpose(), vectors.as_mut(), Par::Seq);
+        solve_upper_triangular_in_place(lk.transpose(), vectors.as_mut());
         let mut frequencies_hz = Vec::with_capacity(count);
         let mut shapes = Vec::with_capacity(count);
         for k in 0..count {

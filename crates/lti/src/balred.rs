@@ -45,12 +45,12 @@ pub fn gramians(sys: &StateSpace) -> Result<(Mat<f64>, Mat<f64>), LtiError> {
 /// eigenvalues of a semidefinite Gramian are clipped to zero, where Cholesky would fail).
 fn psd_factor(w: &Mat<f64>) -> Result<Mat<f64>, LtiError> {
     let n = w.nrows();
-    let e = w
-        .self_adjoint_eigen(Side::Lower)
-        .map_err(|e| LtiError::Decomposition {
+    let e = crate::decompositions::self_adjoint_eigen(w.as_ref(), Side::Lower).map_err(|e| {
+        LtiError::Decomposition {
             what: "Gramian eigen-decomposition",
             detail: format!("{e:?}"),
-        })?;
+        }
+    })?;
     let s = e.S().column_vector();
     let u = e.U();
     Ok(Mat::from_fn(n, n, |i, j| u[(i, j)] * s[j].max(0.0).sqrt()))
@@ -80,7 +80,7 @@ pub fn balanced_truncation(sys: &StateSpace, order: usize) -> Result<BalancedTru
     let lc = psd_factor(&wc)?;
     let lo = psd_factor(&wo)?;
     let m = lo.transpose() * &lc;
-    let svd = m.svd().map_err(|e| LtiError::Decomposition {
+    let svd = crate::decompositions::svd(m.as_ref()).map_err(|e| LtiError::Decomposition {
         what: "SVD of L_oᵀ L_c",
         detail: format!("{e:?}"),
     })?;

@@ -198,7 +198,7 @@ fn solve_equilibrated<T: Entry>(
     let n = a.nrows();
     let (r, c) = equilibration(n, |i, j| a[(i, j)].magnitude());
     let ae = Mat::from_fn(n, n, |i, j| a[(i, j)].equilibrate(r[i], c[j]));
-    let lu = ae.partial_piv_lu();
+    let lu = crate::decompositions::lu_generic(ae.as_ref());
     let u = lu.U();
     let rc = pivot_ratio((0..n).map(|i| u[(i, i)].magnitude()));
     let singular = || LtiError::Singular {
@@ -210,7 +210,7 @@ fn solve_equilibrated<T: Entry>(
         return Err(singular());
     }
     let be = Mat::from_fn(n, b.ncols(), |i, j| b[(i, j)].times(r[i]));
-    let y = lu.solve(&be);
+    let y = crate::decompositions::lu_solve_generic(&lu, be.as_ref(), false);
     let x = Mat::from_fn(n, b.ncols(), |i, j| y[(i, j)].times(c[i]));
     if !x.is_all_finite() {
         return Err(singular());
@@ -546,7 +546,7 @@ pub(crate) fn eigenvalues(a: MatRef<'_, f64>, what: &'static str) -> Result<Vec<
     }
     check_finite(what, a)?;
     let (ab, _) = crate::balance::balance(a);
-    ab.eigenvalues().map_err(|e| LtiError::Decomposition {
+    crate::decompositions::eigenvalues(ab.as_ref()).map_err(|e| LtiError::Decomposition {
         what,
         detail: format!("eigenvalue iteration: {e:?}"),
     })
@@ -560,7 +560,7 @@ pub(crate) fn singular_values(
     if a.nrows() == 0 || a.ncols() == 0 {
         return Ok(Vec::new());
     }
-    a.singular_values().map_err(|e| LtiError::Decomposition {
+    crate::decompositions::singular_values(a).map_err(|e| LtiError::Decomposition {
         what,
         detail: format!("SVD: {e:?}"),
     })
@@ -571,7 +571,7 @@ pub(crate) fn sigma_max_c(a: MatRef<'_, C64>) -> Result<f64, LtiError> {
     if a.nrows() == 0 || a.ncols() == 0 {
         return Ok(0.0);
     }
-    let s = a.singular_values().map_err(|e| LtiError::Decomposition {
+    let s = crate::decompositions::singular_values_c64(a).map_err(|e| LtiError::Decomposition {
         what: "singular values of a frequency response",
         detail: format!("SVD: {e:?}"),
     })?;

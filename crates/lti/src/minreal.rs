@@ -39,9 +39,11 @@ fn controllable_basis(
                 }
             }
         }
-        let svd = block.thin_svd().map_err(|e| LtiError::Decomposition {
-            what: "minimal realization (SVD of a Krylov block)",
-            detail: format!("{e:?}"),
+        let svd = crate::decompositions::thin_svd(block.as_ref()).map_err(|e| {
+            LtiError::Decomposition {
+                what: "minimal realization (SVD of a Krylov block)",
+                detail: format!("{e:?}"),
+            }
         })?;
         let s = svd.S().column_vector();
         let u = svd.U();

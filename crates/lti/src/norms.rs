@@ -614,8 +614,8 @@ fn cayley_eigenvalues(m: &Mat<f64>, l: &Mat<f64>) -> Result<Option<Vec<(C64, C64
     };
     for sign in [1.0, -1.0] {
         let p = m + l * faer::Scale(sign);
-        let lu = p.partial_piv_lu();
-        let pinv = faer::linalg::solvers::Solve::solve(&lu, Mat::<f64>::identity(n, n));
+        let lu = crate::decompositions::lu(p.as_ref());
+        let pinv = crate::decompositions::lu_solve(&lu, Mat::<f64>::identity(n, n).as_ref());
         let cond = norm1(&p) * norm1(&pinv);
         if !(cond.is_finite() && cond <= CAYLEY_MAX_COND) {
             continue;
@@ -650,8 +650,8 @@ fn pencil_eigenvalues(a: Mat<f64>, b: Mat<f64>) -> Result<Vec<(C64, C64)>, LtiEr
     check_finite("H∞ level-set pencil", a.as_ref())?;
     check_finite("H∞ level-set pencil", b.as_ref())?;
     // triangular b, the precondition of the Hessenberg–triangular reduction
-    let qr = b.qr();
-    let mut s = qr.compute_Q().transpose() * &a;
+    let qr = crate::decompositions::qr(b.as_ref());
+    let mut s = crate::decompositions::q_factor(&qr).transpose() * &a;
     let mut t = qr.R().to_owned();
     for j in 0..n {
         for i in j + 1..n {
@@ -802,15 +802,15 @@ pub fn sigma_rounding(sys: &StateSpace, omega: f64) -> Result<f64, LtiError> {
             a
         }
     });
-    let lu = m.partial_piv_lu();
+    let lu = crate::decompositions::lu_c64(m.as_ref());
     let bc = crate::dense::to_complex(bal.b.as_ref());
-    let x = faer::linalg::solvers::Solve::solve(&lu, bc.as_ref());
+    let x = crate::decompositions::lu_solve_c64(&lu, bc.as_ref());
     let g =
         crate::dense::to_complex(bal.c.as_ref()) * &x + crate::dense::to_complex(bal.d.as_ref());
     if !g.is_all_finite() {
         return Ok(f64::INFINITY);
     }
-    let svd = g.svd().map_err(|e| LtiError::Decomposition {
+    let svd = crate::decompositions::svd_c64(g.as_ref()).map_err(|e| LtiError::Decomposition {
         what: "singular vectors of a frequency response",
         detail: format!("SVD: {e:?}"),
     })?;
@@ -821,7 +821,7 @@ pub fn sigma_rounding(sys: &StateSpace, omega: f64) -> Result<f64, LtiError> {
     let (u, v) = (svd.U().col(0), svd.V().col(0));
     let q = &x * v;
     let ctu = crate::dense::to_complex(bal.c.transpose()) * u;
-    let r = faer::linalg::solvers::Solve::solve_adjoint(&lu, ctu.as_mat());
+    let r = crate::decompositions::lu_solve_adjoint_c64(&lu, ctu.as_mat());
     let abs = |c: C64| c.norm();
     // |x|ᵀ |M| |y| for a real matrix M and complex vectors given by index
     let bilinear = |mat: &Mat<f64>, x: &dyn Fn(usize) -> f64, y: &dyn Fn(usize) -> f64| {

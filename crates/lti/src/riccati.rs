@@ -220,7 +220,7 @@ pub(crate) fn compress(
         return Ok((m, l));
     }
     let last = m.as_ref().submatrix(0, 2 * n, dim, k);
-    let qr = last.qr();
+    let qr = crate::decompositions::qr(last);
     let r = qr.R();
     let rmax = (0..k).map(|i| r[(i, i)].abs()).fold(0.0, f64::max);
     let rmin = (0..k)
@@ -236,7 +236,7 @@ pub(crate) fn compress(
             ),
         });
     }
-    let qf = qr.compute_Q();
+    let qf = crate::decompositions::q_factor(&qr);
     let w = qf.as_ref().submatrix(0, k, dim, 2 * n);
     Ok((
         w.transpose() * m.as_ref().submatrix(0, 0, dim, 2 * n),

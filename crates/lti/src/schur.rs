@@ -56,8 +56,8 @@ pub(crate) fn qz(a: MatRef<'_, C64>, b: MatRef<'_, C64>) -> Result<Qz, LtiError>
         });
     }
     // Triangularize B first (B = Q0 R), the precondition of the Hessenberg–triangular reduction.
-    let qr = b.qr();
-    let q0 = qr.compute_Q();
+    let qr = crate::decompositions::qr_c64(b.as_ref());
+    let q0 = crate::decompositions::q_factor_c64(&qr);
     let mut t = qr.R().to_owned();
     for j in 0..n {
         for i in j + 1..n {

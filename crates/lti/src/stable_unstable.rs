@@ -24,7 +24,6 @@
 use crate::dense::{singular_values, to_complex};
 use crate::schur::{qz, reorder};
 use crate::{balanced_truncation, hankel_singular_values, parallel, LtiError, StateSpace};
-use faer::prelude::Solve;
 use faer::Mat;
 use num_complex::Complex64 as C64;
 
@@ -107,7 +106,7 @@ pub fn stable_unstable(sys: &StateSpace) -> Result<StableUnstable, LtiError> {
     let pu = Mat::from_fn(n, n, |i, j| pu_c[(i, j)].re);
     let ps = Mat::from_fn(n, n, |i, j| if i == j { 1.0 } else { 0.0 } - pu[(i, j)]);
     let basis = |p: &Mat<f64>, rank: usize| -> Result<Mat<f64>, LtiError> {
-        let svd = p.svd().map_err(|e| LtiError::Decomposition {
+        let svd = crate::decompositions::svd(p.as_ref()).map_err(|e| LtiError::Decomposition {
             what: "SVD of a spectral projector",
             detail: format!("{e:?}"),
         })?;
@@ -125,9 +124,9 @@ pub fn stable_unstable(sys: &StateSpace) -> Result<StableUnstable, LtiError> {
             why: "the stable and unstable invariant subspaces are nearly parallel".into(),
         });
     }
-    let lu = t.partial_piv_lu();
-    let ab = lu.solve(&sys.a * &t);
-    let bb = lu.solve(&sys.b);
+    let lu = crate::decompositions::lu(t.as_ref());
+    let ab = crate::decompositions::lu_solve(&lu, (&sys.a * &t).as_ref());
+    let bb = crate::decompositions::lu_solve(&lu, sys.b.as_ref());
     let cb = &sys.c * &t;
     let (m, p) = (sys.ninputs(), sys.noutputs());
     let part = |off: usize, len: usize, d: Mat<f64>| {
@@ -244,7 +243,12 @@ mod tests {
         let t = Mat::from_fn(n, n, |i, j| {
             f64::from(u8::from(i == j)) + 0.3 * rng.random_range(-1.0..1.0)
         });
-        let a = &t * &d * t.partial_piv_lu().solve(Mat::<f64>::identity(n, n));
+        let a = &t
+            * &d
+            * crate::decompositions::lu_solve(
+                &crate::decompositions::lu(t.as_ref()),
+                Mat::<f64>::identity(n, n).as_ref(),
+            );
         let b = Mat::from_fn(n, 1, |_, _| rng.random_range(-1.0..1.0));
         let c = Mat::from_fn(1, n, |_, _| rng.random_range(-1.0..1.0));
         let dd = Mat::from_fn(1, 1, |_, _| 0.1);

@@ -40,7 +40,6 @@
 use super::controller::Shape;
 use crate::plant::GeneralizedPlant;
 use crate::HinfError;
-use faer::linalg::solvers::PartialPivLu;
 use faer::{c64, Mat};
 use lti::small_eigen::{NoConvergence, SmallEigen};
 use lti::{hinf_norm, LtiError, SampleTime, StateSpace};
@@ -358,7 +357,7 @@ impl AffineLoop {
         &self,
         cl: &ClosedLoop,
         omega: f64,
-    ) -> Result<(PartialPivLu<c64>, Mat<c64>, Mat<c64>), HinfError> {
+    ) -> Result<(lti::decompositions::Lu<c64>, Mat<c64>, Mat<c64>), HinfError> {
         let nk = cl.a.nrows();
         let z = match self.domain {
             Domain::Discrete { dt } => c64::from_polar(1.0, omega * dt),

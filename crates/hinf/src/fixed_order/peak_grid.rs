@@ -20,7 +20,9 @@ const REFINED: usize = 12;
 
 fn sigma_max(sys: &StateSpace, w: f64) -> f64 {
     match sys.eval(sys.frequency_point(w)) {
-        Ok(g) => g.singular_values().map_or(f64::INFINITY, |s| s[0]),
+        Ok(g) => {
+            lti::decompositions::singular_values_c64(g.as_ref()).map_or(f64::INFINITY, |s| s[0])
+        }
         // a frequency at a pole: the loop is not stable, which the caller has ruled out
         Err(_) => f64::INFINITY,
     }
@@ -68,9 +70,7 @@ pub(crate) fn grid_peak(sys: &StateSpace, poles: &[faer::c64]) -> f64 {
     w.sort_by(|a, b| a.total_cmp(b));
     w.dedup();
     let vals: Vec<f64> = w.iter().map(|&x| sigma_max(sys, x)).collect();
-    let d_inf = sys
-        .d
-        .singular_values()
+    let d_inf = lti::decompositions::singular_values(sys.d.as_ref())
         .map_or(0.0, |s| s.first().copied().unwrap_or(0.0));
     let mut order: Vec<usize> = (0..w.len()).collect();
     order.sort_by(|&i, &j| vals[j].total_cmp(&vals[i]));
