@@ -464,7 +464,8 @@ fn _panic_for_tests(py: Python<'_>) -> PyResult<()> {
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    // small dense problems: faer on the calling thread (see `lti::sequential_dense_kernels`)
+    // small dense problems: faer's products on the calling thread, for speed (the results do not
+    // depend on it; see `lti::sequential_dense_kernels`)
     lti::sequential_dense_kernels();
     errors::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

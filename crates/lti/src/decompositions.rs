@@ -9,23 +9,26 @@
 //!
 //! Every function here runs faer's kernel with [`PAR`] (`Par::Seq`), not with faer's *global*
 //! parallelism: faer's high-level API (`a.svd()`, `a.qr()`, `lu.solve(b)`, …) reads
-//! `faer::get_global_parallelism()` on every call, so a library result used to depend on whether
-//! the calling program had called `faer::set_global_parallelism` (measured: the QR `R` of an
-//! 84 × 84 matrix, the `U` of its SVD and, at 300 × 300, its singular values and eigenvalues
-//! differ in the last bits between `Par::Seq` and `Par::rayon(2)`; `lti/tests/global_parallelism.rs`).
-//! The bodies are faer 0.24's own `new` of the same decomposition (same kernels, default
+//! `faer::get_global_parallelism()` on every call, and its blocked algorithms then split the
+//! work differently, so a library result depended on whether the calling program had called
+//! `faer::set_global_parallelism` (measured with faer 0.24.4: the QR's `R` and the SVD's `U` of
+//! an 84 × 84 matrix, and at 300 × 300 the singular values and eigenvalues, differ in the last
+//! bits between `Par::Seq` and `Par::rayon(2)`; the balanced truncation of the linearized FEM
+//! and an `hinfsyn` design changed with it, `sweep-cli/tests/global_parallelism.rs`). The
+//! bodies are faer 0.24's own `new` of the same decomposition (same kernels, default
 //! parameters, same post-processing) with the parallelism fixed, so the results are those of
-//! faer's API under `Par::Seq`, which is what the `aeroctl` CLI always set. The returned types
-//! mirror faer's accessors (`U()`, `S()`, `V()`, `L()`, `R()`) so callers read them as before.
+//! faer's API under `Par::Seq`, which `aeroctl` always set. The returned types mirror faer's
+//! accessors (`U()`, `S()`, `V()`, `L()`, `R()`) so callers read them as before.
 //! [`lu_solve_checked`] is [`lu`] then [`lu_solve`] with a pivot test between.
 //! `#[inline(never)]` keeps the concrete functions from being inlined into a caller, which would
 //! bring the instantiation back into the calling crate.
 //!
-//! Products `&a * &b` also read the global setting, but their bits do not depend on it: faer
-//! 0.24 splits a matrix product only over tiles of the output (each entry's inner sum is
-//! formed by one thread in the sequential order), and a matrix–vector product splits its
-//! inner dimension only from 256 × 256 = 65 536 entries of the matrix up, a size no library
-//! product here reaches with a single-column right side (the test above checks both).
+//! Products `&a * &b` read the global setting too, but their bits do not depend on it, so they
+//! stay operators: faer 0.24 splits a matrix product only over tiles of the output (each
+//! entry's inner sum is formed by one thread, in the sequential order), and a matrix–vector
+//! product splits its inner dimension only from 256 × 256 = 65 536 matrix entries up, far above
+//! the state dimensions here (84 for the FEM models). `lti/tests/global_parallelism.rs` checks
+//! both, and every function below, under `Par::rayon(2)` against `Par::Seq`.
 //!
 //! | decomposition | real `f64` | complex [`c64`] |
 //! |---|---|---|

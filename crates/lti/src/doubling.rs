@@ -188,11 +188,12 @@ pub(crate) fn graph_rcond(x: &Mat<f64>) -> Result<f64, LtiError> {
     if x.nrows() == 0 {
         return Ok(1.0);
     }
-    let ev = x
-        .self_adjoint_eigenvalues(Side::Lower)
-        .map_err(|e| LtiError::Decomposition {
-            what: "eigenvalues of the doubling DARE solution",
-            detail: format!("{e:?}"),
+    let ev =
+        crate::decompositions::self_adjoint_eigenvalues(x.as_ref(), Side::Lower).map_err(|e| {
+            LtiError::Decomposition {
+                what: "eigenvalues of the doubling DARE solution",
+                detail: format!("{e:?}"),
+            }
         })?;
     let (lo, hi) = ev.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
         (lo.min(v * v), hi.max(v * v))

@@ -121,20 +121,23 @@ pub use state_space::{SampleTime, StateSpace};
 pub use state_space_file::{NoMetadata, SignalNames, StateSpaceFile};
 pub use transfer_function::TransferFunction;
 
-/// Run faer's dense kernels on the calling thread (`faer::Par::Seq`) for the whole process.
+/// Run faer's products (`&a * &b`) on the calling thread (`faer::Par::Seq`) for the whole
+/// process: a speed setting, not a numerical one.
 ///
-/// faer's default global parallelism dispatches every product (`&a * &b`) through rayon. On
-/// the small matrices of this workspace (tens of states) that costs more than the arithmetic:
-/// closing a 17-state plant with a 17-state controller took 170 µs instead of 7 µs, and the
-/// 17-state H∞ γ search 5.8 ms instead of 3.7 ms (hinf's BENCHMARKS.md); a split of the work
-/// makes results depend on the thread count. This workspace parallelizes at the job level
-/// (sweeps, concurrent simulations) instead, so the `aeroctl` CLI and the Python module call
-/// this at start-up. **Library users must call it too to get the CLI's bits**: without it the
-/// products and decompositions split across rayon's threads, and the last digits move with
-/// the thread count — measured, the Hankel singular values of `balanced_truncation_unstable`
-/// (…171 against …18) and, through a fixed-order search stopped at its iteration limit, an
-/// envelope design's γ 3.7905 against the CLI's 3.7228 (`sweep-cli/tests/envelope.rs`, which
-/// now pins it and compares the library with the CLI bit for bit).
+/// faer's default global parallelism dispatches every product through rayon. On the small
+/// matrices of this workspace (tens of states) that costs more than the arithmetic: closing a
+/// 17-state plant with a 17-state controller took 170 µs instead of 7 µs, and the 17-state H∞
+/// γ search 5.8 ms instead of 3.7 ms (hinf's BENCHMARKS.md). This workspace parallelizes at the
+/// job level (sweeps, concurrent simulations) instead, so the `aeroctl` CLI and the Python
+/// module call this at start-up; a library user may too, for the same speed.
+///
+/// The results are the same bits with or without it: every decomposition and solve of the
+/// workspace's libraries runs at [`decompositions::PAR`] whatever the global setting, and
+/// faer's products split only the output, not the inner sums (module docs of
+/// [`decompositions`]; `sweep-cli/tests/global_parallelism.rs` runs a balanced truncation of
+/// the linearized FEM, an `hinfsyn` design and an ARX sweep under `Par::rayon(2)` and
+/// `Par::Seq`). Before that, the decompositions took the global setting, and an envelope design
+/// gave γ 3.7905 in a library caller against the CLI's 3.7228.
 pub fn sequential_dense_kernels() {
     faer::set_global_parallelism(faer::Par::Seq);
 }

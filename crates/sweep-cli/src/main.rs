@@ -55,7 +55,8 @@ fn remove_partial_output_on_signals() {
 
 fn main() {
     // Parallel work here is per job (rayon over sweep cases and simulations); faer's own
-    // threading of small products only adds overhead (see `lti::sequential_dense_kernels`).
+    // threading of small products only adds overhead (see `lti::sequential_dense_kernels`;
+    // a speed setting, the results are the same bits without it).
     lti::sequential_dense_kernels();
     // A panic is a bug, but it still must reach the user as one line, not a backtrace.
     std::panic::set_hook(Box::new(|info| {

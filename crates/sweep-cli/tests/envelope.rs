@@ -10,18 +10,12 @@ use sweep_cli::envelope::check_envelope;
 use sweep_cli::linearized::{linearized_model, zoh_plant};
 use sweep_cli::Scenario;
 
-/// The scenario, with faer's dense kernels on the calling thread as `aeroctl` and the Python
-/// module run them (`lti::sequential_dense_kernels`): faer's default global parallelism
-/// (rayon over every thread) splits products differently and so changes the bits; the
-/// refinement's round-1 γ was 3.7905 here against 3.7228 from `aeroctl design` (and 3.7228
-/// here too with RAYON_NUM_THREADS=1). The ZOH plant is the same bits either way; the balanced
-/// truncation's Hankel singular values differ in the last digits (0.08618383111737171 against
-/// 0.0861838311173718 at λ = 100: faer's products, SVD and LU there take the global setting),
-/// and the fixed-order search, stopped at its iteration limit, carries that to γ. Every test
-/// of this file loads through here, before any numerics, so all of them see what the CLI
-/// computes.
+/// The scenario. No `lti::sequential_dense_kernels` here (`aeroctl` calls it): the library's
+/// results do not depend on faer's global parallelism, which
+/// `envelope_refinement_gives_the_cli_bits_in_the_library` checks against the CLI (before the
+/// decompositions fixed their own, this file had to pin it: the refinement's round-1 γ was
+/// 3.7905 here against 3.7228 from `aeroctl design`).
 fn load(case: &str, overrides: &[&str]) -> Scenario {
-    lti::sequential_dense_kernels();
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     Scenario::load(case, &o).unwrap()
 }
@@ -225,9 +219,10 @@ const REFINEMENT_SET: [&str; 6] = [
 ];
 
 // Reference: the `aeroctl design --json` binary on the same case and keys. The library in this
-// process and the CLI must give the same bits for every round's γ and check (the project's
-// determinism rule); before `load` pinned faer's kernels to the calling thread as the CLI does,
-// round 1 was 3.790488843724761 here against 3.722800233821183 from the CLI.
+// process (faer's default global parallelism) and the CLI (`Par::Seq`) must give the same bits
+// for every round's γ and check (the project's determinism rule); when the decompositions took
+// faer's global setting, round 1 was 3.790488843724761 here against 3.722800233821183 from the
+// CLI.
 #[test]
 fn envelope_refinement_gives_the_cli_bits_in_the_library() {
     let mut set = REFINEMENT_SET.to_vec();
