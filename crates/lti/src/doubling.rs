@@ -17,12 +17,13 @@
 //! first try of [`crate::RiccatiMethod::Auto`]. The caller ([`crate::dare_with`]) refines
 //! the result by Newton's method and checks stability and the residual exactly as for QZ.
 
+use crate::decompositions::PAR;
 use crate::dense::{solve, symmetrize, SolveWorkspace};
 use crate::riccati::Data;
 use crate::LtiError;
 use faer::linalg::matmul::matmul;
 use faer::reborrow::ReborrowMut;
-use faer::{Accum, Mat, Par, Side};
+use faer::{Accum, Mat, Side};
 
 /// Doubling steps before giving up. Convergence is quadratic with rate `ρ(A − BK)²ᵏ`: with
 /// `ρ = 1 − δ`, `ρ^(2^k) < ε` once `2^k δ > ln(1/ε) ≈ 36`, so 50 steps only fail when the
@@ -79,7 +80,7 @@ pub(crate) fn sda(data: Data<'_>) -> Result<Mat<f64>, LtiError> {
     for k in 0..MAX_ITERATIONS {
         // W = I + G_k H_k
         let mut w = lu.lhs_mut();
-        matmul(w.rb_mut(), Accum::Replace, &gk, &hk, 1.0, Par::Seq);
+        matmul(w.rb_mut(), Accum::Replace, &gk, &hk, 1.0, PAR);
         for i in 0..n {
             w[(i, i)] += 1.0;
         }
@@ -107,22 +108,22 @@ pub(crate) fn sda(data: Data<'_>) -> Result<Mat<f64>, LtiError> {
             &hk,
             &ak,
             1.0,
-            Par::Seq,
+            PAR,
         );
         // h_next, g_next: the increments; H_k, G_k are added in the symmetrization below
-        matmul(h_next.as_mut(), Accum::Replace, &t, wi_a, 1.0, Par::Seq);
+        matmul(h_next.as_mut(), Accum::Replace, &t, wi_a, 1.0, PAR);
         // G_{k+1} = G_k + (A_k W⁻¹G_k) A_kᵀ
-        matmul(t.as_mut(), Accum::Replace, &ak, wi_g, 1.0, Par::Seq);
+        matmul(t.as_mut(), Accum::Replace, &ak, wi_g, 1.0, PAR);
         matmul(
             g_next.as_mut(),
             Accum::Replace,
             &t,
             ak.transpose(),
             1.0,
-            Par::Seq,
+            PAR,
         );
         // A_{k+1} = A_k W⁻¹A_k
-        matmul(a_next.as_mut(), Accum::Replace, &ak, wi_a, 1.0, Par::Seq);
+        matmul(a_next.as_mut(), Accum::Replace, &ak, wi_a, 1.0, PAR);
         // Add H_k and G_k, symmetrize, test finiteness and accumulate the squared
         // Frobenius norms in one pass: `H_{k+1} = ((H_k + ΔH) + (H_k + ΔH)ᵀ)/2` as
         // before, with `H_k = H_kᵀ` exactly. Squared norms: faer's overflow-safe

@@ -665,7 +665,7 @@ fn pencil_eigenvalues(a: Mat<f64>, b: Mat<f64>) -> Result<Vec<(C64, C64)>, LtiEr
     schur_params.blocking_threshold = schur_params.blocking_threshold.max(400);
     let mut buf = MemBuffer::new(StackReq::any_of(&[
         gen_hessenberg::generalized_hessenberg_scratch::<f64>(n, hess_params),
-        qz_real::hessenberg_to_qz_scratch::<f64>(n, faer::Par::Seq, schur_params),
+        qz_real::hessenberg_to_qz_scratch::<f64>(n, crate::decompositions::PAR, schur_params),
     ]));
     let stack = MemStack::new(&mut buf);
     let mut z = Mat::<f64>::identity(n, n);
@@ -674,7 +674,7 @@ fn pencil_eigenvalues(a: Mat<f64>, b: Mat<f64>) -> Result<Vec<(C64, C64)>, LtiEr
         t.as_mut(),
         None,
         Some(z.as_mut()),
-        faer::Par::Seq,
+        crate::decompositions::PAR,
         stack,
         hess_params,
     );
@@ -690,7 +690,7 @@ fn pencil_eigenvalues(a: Mat<f64>, b: Mat<f64>) -> Result<Vec<(C64, C64)>, LtiEr
         im.as_mut(),
         beta.as_mut(),
         ComputeEigenvectors::No,
-        faer::Par::Seq,
+        crate::decompositions::PAR,
         schur_params,
         stack,
     );

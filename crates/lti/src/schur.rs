@@ -14,11 +14,12 @@
 //! corresponding deflating subspace — the object every Riccati solver here needs.
 //! A standard complex Schur form `A = U R Uᴴ` is obtained from the QZ form of `(A, I)`.
 
+use crate::decompositions::PAR;
 use crate::LtiError;
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::gevd::{gen_hessenberg, qz_cplx, ComputeEigenvectors, GeneralizedSchurParams};
 use faer::prelude::*;
-use faer::{Auto, Mat, Par};
+use faer::{Auto, Mat};
 use num_complex::Complex64 as C64;
 
 /// A complex generalized Schur decomposition `A = Q S Zᴴ`, `B = Q T Zᴴ`.
@@ -76,7 +77,7 @@ pub(crate) fn qz(a: MatRef<'_, C64>, b: MatRef<'_, C64>) -> Result<Qz, LtiError>
     schur_params.blocking_threshold = schur_params.blocking_threshold.max(400);
     let req = StackReq::any_of(&[
         gen_hessenberg::generalized_hessenberg_scratch::<C64>(n, hess_params),
-        qz_cplx::hessenberg_to_qz_scratch::<C64>(n, Par::Seq, schur_params),
+        qz_cplx::hessenberg_to_qz_scratch::<C64>(n, PAR, schur_params),
     ]);
     let mut buf = MemBuffer::new(req);
     let stack = MemStack::new(&mut buf);
@@ -85,7 +86,7 @@ pub(crate) fn qz(a: MatRef<'_, C64>, b: MatRef<'_, C64>) -> Result<Qz, LtiError>
         t.as_mut(),
         Some(q.as_mut()),
         Some(z.as_mut()),
-        Par::Seq,
+        PAR,
         stack,
         hess_params,
     );
@@ -99,7 +100,7 @@ pub(crate) fn qz(a: MatRef<'_, C64>, b: MatRef<'_, C64>) -> Result<Qz, LtiError>
         alpha.as_mut(),
         beta.as_mut(),
         ComputeEigenvectors::Yes,
-        Par::Seq,
+        PAR,
         schur_params,
         stack,
     );
