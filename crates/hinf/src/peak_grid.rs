@@ -22,7 +22,9 @@ const REFINED: usize = 12;
 
 fn sigma_max(sys: &StateSpace, w: f64) -> f64 {
     match sys.eval(sys.frequency_point(w)) {
-        Ok(g) => g.singular_values().map_or(f64::INFINITY, |s| s[0]),
+        Ok(g) => {
+            lti::decompositions::singular_values_c64(g.as_ref()).map_or(f64::INFINITY, |s| s[0])
+        }
         // a frequency at a pole: the loop is not stable, which the caller has ruled out
         Err(_) => f64::INFINITY,
     }
@@ -53,9 +55,7 @@ fn golden_section_max(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, width: f64
 
 /// The grid peak of a stable continuous loop with `poles` (module docs); `σ_max(D)` included.
 pub(crate) fn grid_peak(sys: &StateSpace, poles: &[faer::c64]) -> f64 {
-    let d_inf = sys
-        .d
-        .singular_values()
+    let d_inf = lti::decompositions::singular_values(sys.d.as_ref())
         .map_or(0.0, |s| s.first().copied().unwrap_or(0.0));
     scan(sys, poles).iter().fold(d_inf, |m, &(_, s)| m.max(s))
 }
