@@ -202,7 +202,11 @@ pub(crate) fn riccati_search(
     opts: &HinfsynOptions,
     known_lower: Option<f64>,
 ) -> Result<HinfsynResult, HinfError> {
-    let fast = search(plant, prep, opts, Decide::Riccati, known_lower)?;
+    let from = Continuation {
+        known_lower,
+        ..Continuation::default()
+    };
+    let fast = search(plant, prep, opts, Decide::Riccati, from)?;
     match fast.verified(plant, prep, opts.rel_tol)? {
         Ok(r) => Ok(r),
         Err(_) => riccati_search_exact(plant, prep, opts),
@@ -217,7 +221,7 @@ pub(crate) fn riccati_search_exact(
     prep: &Prepared,
     opts: &HinfsynOptions,
 ) -> Result<HinfsynResult, HinfError> {
-    search(plant, prep, opts, Decide::Verify, None)?
+    search(plant, prep, opts, Decide::Verify, Continuation::default())?
         .verified(plant, prep, opts.rel_tol)?
         .map_err(|(gamma, reason)| HinfError::NotAdmissible {
             gamma,
@@ -227,14 +231,39 @@ pub(crate) fn riccati_search_exact(
 
 /// The fast search of [`riccati_search`] without the exact check of its controller
 /// on the plant as given, which the caller does ([`Candidate::verified`]) — the ε-series
-/// verifies only the controller it returns.
+/// verifies only the controller it returns — continuing `from` what a neighbouring
+/// search found.
 pub(crate) fn riccati_candidate(
     plant: &GeneralizedPlant,
     prep: &Prepared,
     opts: &HinfsynOptions,
-    known_lower: Option<f64>,
+    from: Continuation,
 ) -> Result<Candidate, HinfError> {
-    search(plant, prep, opts, Decide::Riccati, known_lower)
+    search(plant, prep, opts, Decide::Riccati, from)
+}
+
+/// What a search may start from besides the problem: what the search of a neighbouring
+/// problem found (the ε-series: the previous ε's). None of it decides a step — each γ is
+/// still accepted by its own Riccati equations, solved to their own tolerance — so it
+/// changes which γ are tried and how fast Newton converges, not what a step certifies.
+#[derive(Default)]
+pub(crate) struct Continuation {
+    /// A proven lower bound of γ_opt of the prepared problem known already (the ε-series
+    /// passes that of the unregularized plant, which bounds every γ(ε) from below): the
+    /// frequency-domain bounds and the steps just above them (steps 1–3) are skipped, the
+    /// coupling search starts from `gamma_max` — or from `guess`.
+    pub(crate) known_lower: Option<f64>,
+    /// With `known_lower`: the first γ the coupling search tries when it lies in its range
+    /// (the ε-series: γ(ε) extrapolated from the previous ε, within ~1e-7 of the root on
+    /// the series that converge linearly, where `gamma_max` is a decade of the series away
+    /// — one to three Newton steps fewer per ε).
+    pub(crate) guess: Option<f64>,
+    /// Newton starts of the first X- and Y-equations (solutions of a neighbouring problem
+    /// of the same state dimension; ignored otherwise): `lti::dare_continued` takes a
+    /// start only when its Newton iteration converges from it to a stabilizing solution,
+    /// otherwise it solves from scratch.
+    pub(crate) x: Option<Mat<f64>>,
+    pub(crate) y: Option<Mat<f64>>,
 }
 
 /// What a γ search found, before the exact check of its controller on the plant as given.
@@ -251,6 +280,10 @@ pub(crate) struct Candidate {
     /// Closed by a frequency-domain bound (steps 1–3 of the module docs), not by the
     /// coupling search.
     pub(crate) closed_by_bound: bool,
+    /// The last Riccati solutions the search computed (at `gamma` or next to it), for
+    /// [`Continuation`].
+    pub(crate) x: Option<Mat<f64>>,
+    pub(crate) y: Option<Mat<f64>>,
 }
 
 impl Candidate {
@@ -444,6 +477,16 @@ fn bracket<T>(
     }))
 }
 
+/// Where [`coupling_newton`] starts besides `lo`.
+struct NewtonStart {
+    /// The coupling function at `lo` (with its slope), when known.
+    coupling: Option<Coupling>,
+    /// `gamma_max`: nothing above is tried.
+    cap: Option<f64>,
+    /// The first γ to try ([`Continuation::guess`]).
+    guess: Option<f64>,
+}
+
 /// How [`coupling_newton`] ended.
 enum NewtonEnd {
     Closed(Box<Bracket<Found>>),
@@ -473,15 +516,22 @@ const NEWTON_EVALUATIONS: usize = 24;
 /// an end, the next γ is `0.9 tol` across it, which closes the bracket (the estimate's
 /// error is then of the order of the square of the last step, far below tol). Gives up
 /// ([`NewtonEnd::GaveUp`]) after [`NEWTON_EVALUATIONS`] or when no step is possible.
+/// The first γ is `first.guess` when given and inside `(lo, cap)` (an estimate of the
+/// root from elsewhere, [`Continuation::guess`]); a guess that is rejected without a
+/// coupling value only raises `lo`.
 fn coupling_newton(
     t: &mut Tester,
     var: Variable,
     mut lo: f64,
-    start: Option<Coupling>,
-    cap: Option<f64>,
+    first: NewtonStart,
     tol: f64,
     budget: usize,
 ) -> Result<NewtonEnd, HinfError> {
+    let NewtonStart {
+        coupling: start,
+        cap,
+        guess,
+    } = first;
     // the highest rejected and the lowest accepted γ with the coupling function and its slope
     let mut left = start.filter(|k| k.g < 0.0 && k.slope.is_some());
     let mut right: Option<Coupling> = None;
@@ -526,7 +576,9 @@ fn coupling_newton(
         } else {
             root
         };
-        let c = if aim > lo && aim < upper {
+        let c = if let Some(g) = guess.filter(|g| evaluations == 0 && *g > lo && *g < upper) {
+            g
+        } else if aim > lo && aim < upper {
             aim
         } else if let Some((h, _)) = &hi {
             // bisection in s
@@ -675,7 +727,7 @@ fn search(
     prep: &Prepared,
     opts: &HinfsynOptions,
     decide: Decide,
-    known_lower: Option<f64>,
+    from: Continuation,
 ) -> Result<Candidate, HinfError> {
     let lo0 = opts.gamma_min.unwrap_or(0.0);
     let range = Range {
@@ -684,6 +736,7 @@ fn search(
         grow: opts.gamma_max.is_none(),
         try_lo: opts.gamma_min,
     };
+    let n = prep.plant.nstates();
     let mut t = Tester {
         plant,
         prep,
@@ -691,9 +744,12 @@ fn search(
         decide,
         warm_x: false,
         slope_when_accepted: false,
-        x_start: None,
-        y_start: None,
+        x_start: from.x.filter(|x| x.nrows() == n),
+        y_start: from.y.filter(|y| y.nrows() == n),
     };
+    let Continuation {
+        known_lower, guess, ..
+    } = from;
     // with the frequency-domain bounds computed on the way (proven lower bounds, unlike a
     // rejected step)
     let (found, proven, closed_by_bound) = match decide {
@@ -709,7 +765,7 @@ fn search(
                 None => {
                     let proven = low.proven;
                     (
-                        above_bounds(&mut t, opts, range, low, known_lower)?,
+                        above_bounds(&mut t, opts, range, low, known_lower, guess)?,
                         Some(proven),
                         false,
                     )
@@ -831,6 +887,7 @@ fn above_bounds(
     range: Range,
     low: Lower,
     known_lower: Option<f64>,
+    guess: Option<f64>,
 ) -> Result<Bracket<Found>, HinfError> {
     let Lower {
         lo,
@@ -860,7 +917,12 @@ fn above_bounds(
         let var = Variable {
             base: (coupling.is_some() || known_lower.is_some()).then_some(bound.max(estimation)),
         };
-        coupling_newton(t, var, lo, coupling, opts.gamma_max, tol, budget)?
+        let first = NewtonStart {
+            coupling,
+            cap: opts.gamma_max,
+            guess,
+        };
+        coupling_newton(t, var, lo, first, tol, budget)?
     } else {
         NewtonEnd::GaveUp { lo, evaluations: 0 }
     };
@@ -933,6 +995,8 @@ fn with_design_margin(
         iterations,
         proven,
         closed_by_bound,
+        x: t.x_start.take(),
+        y: t.y_start.take(),
     })
 }
 
@@ -975,7 +1039,7 @@ mod tests {
         let prep = prepare(p, &opts).unwrap();
         let bound = full_information_bound(&prep.plant).unwrap().gamma;
         let run = |decide| {
-            search(p, &prep, &opts, decide, None)
+            search(p, &prep, &opts, decide, Continuation::default())
                 .unwrap()
                 .verified(p, &prep, tol)
                 .unwrap()

@@ -94,7 +94,9 @@
 #![allow(non_snake_case)]
 
 use crate::full_information::proven_lower_bound;
-use crate::gamma_search::{riccati_candidate, riccati_search, riccati_search_exact, Candidate};
+use crate::gamma_search::{
+    riccati_candidate, riccati_search, riccati_search_exact, Candidate, Continuation,
+};
 use crate::plant::GeneralizedPlant;
 use crate::problem::{prepare, prepare_with, Prepared, Preprocess};
 pub use crate::problem::{HinfsynOptions, HinfsynResult, Method, Regularization, Route};
@@ -245,8 +247,16 @@ fn epsilon_series(
         } else {
             p.clone()
         };
+        // the previous ε's Riccati solutions as Newton starts, and its γ(ε) extrapolated
+        let previous = searches.last_mut().map(|s| &mut s.candidate);
+        let from = Continuation {
+            known_lower: known,
+            guess: known.and_then(|_| predict_next(&points)),
+            x: previous.as_ref().and_then(|c| c.x.clone()),
+            y: previous.and_then(|c| c.y.take()),
+        };
         let found = prepare_with(&px, &o, pre, o.check_assumptions)
-            .and_then(|prep| riccati_candidate(p, &prep, &o, known).map(|c| (prep, c)));
+            .and_then(|prep| riccati_candidate(p, &prep, &o, from).map(|c| (prep, c)));
         let (prep, candidate) = match found {
             Ok(f) => f,
             Err(e) => {
@@ -338,27 +348,44 @@ fn epsilon_series(
     Ok(r)
 }
 
-/// γ(0) from `(ε, γ(ε))` at ε decreasing by ×10: Richardson with the order estimated from
-/// the last three points (`γ(ε) ≈ γ₀ + c εᵖ`: the differences shrink by `10ᵖ`, clamped to
-/// `p ∈ [1/2, 4]`), linear (`p = 1`) from two; the last value itself when the last
-/// difference is within the searches' tolerance (`2 tol γ`).
-fn extrapolate_to_zero(points: &[(f64, f64)], tol: f64) -> f64 {
+/// γ at the next ε (÷10) from `(ε, γ(ε))` at ε decreasing by ×10, by the model of
+/// [`extrapolate_to_zero`] (the next difference is the last one over [`differences`]'
+/// ratio); `None` with fewer than two points or when γ(ε) did not decrease. The first γ
+/// the next search tries ([`Continuation::guess`]).
+fn predict_next(points: &[(f64, f64)]) -> Option<f64> {
+    let (d1, ratio) = differences(points)?;
+    let next = points[points.len() - 1].1 - d1 / ratio;
+    (d1 > 0.0 && next.is_finite()).then_some(next)
+}
+
+/// The last difference `γ(ε_{n−1}) − γ(ε_n)` of the series and the ratio by which the
+/// differences shrink per decade (`γ(ε) ≈ γ₀ + c εᵖ`: `10ᵖ`, from the last two
+/// differences clamped to `p ∈ [1/2, 4]`; `p = 1` from two points); `None` from one point.
+fn differences(points: &[(f64, f64)]) -> Option<(f64, f64)> {
     let n = points.len();
-    let g = points[n - 1].1;
     if n < 2 {
-        return g;
+        return None;
     }
-    let d1 = points[n - 2].1 - g;
-    if d1 <= 2.0 * tol * g {
-        return g;
-    }
+    let d1 = points[n - 2].1 - points[n - 1].1;
     let ratio = if n >= 3 {
         let d2 = points[n - 3].1 - points[n - 2].1;
         (d2 / d1).clamp(10f64.sqrt(), 1e4)
     } else {
         10.0
     };
-    g - d1 / (ratio - 1.0)
+    Some((d1, ratio))
+}
+
+/// γ(0) from `(ε, γ(ε))` at ε decreasing by ×10: Richardson with the order estimated from
+/// the last three points ([`differences`]), linear from two: `γ₀ = γ(ε_n) − d/(10ᵖ − 1)`;
+/// the last value itself when the last difference `d` is within the searches' tolerance
+/// (`2 tol γ`).
+fn extrapolate_to_zero(points: &[(f64, f64)], tol: f64) -> f64 {
+    let g = points[points.len() - 1].1;
+    match differences(points) {
+        Some((d1, ratio)) if d1 > 2.0 * tol * g => g - d1 / (ratio - 1.0),
+        _ => g,
+    }
 }
 
 #[cfg(feature = "sdp")]
@@ -405,6 +432,23 @@ mod tests {
             extrapolate_to_zero(&[(1e-2, 1.0 + 1e-7), (1e-3, 1.0)], 1e-6),
             1.0
         );
+    }
+
+    // Reference (arithmetic): the same model one decade ahead. γ(ε) = 1 + 0.5 ε at 1e-2,
+    // 1e-3 predicts 1 + 0.5e-4 at 1e-4 (ratio 10 from two points), and with a third point
+    // of a quadratic series 2 + ε² (ratio 100 measured) 2 + 1e-8 at 1e-4, to rounding of
+    // the differences (1e-15); a series that did not decrease predicts nothing.
+    #[test]
+    fn prediction_continues_the_series() {
+        let lin = [(1e-2, 1.0 + 0.5e-2), (1e-3, 1.0 + 0.5e-3)];
+        assert!((predict_next(&lin).unwrap() - (1.0 + 0.5e-4)).abs() < 1e-15);
+        let quad: Vec<(f64, f64)> = [1e-1, 1e-2, 1e-3]
+            .iter()
+            .map(|&e| (e, 2.0 + e * e))
+            .collect();
+        assert!((predict_next(&quad).unwrap() - (2.0 + 1e-8)).abs() < 1e-14);
+        assert_eq!(predict_next(&[(1e-2, 1.0)]), None);
+        assert_eq!(predict_next(&[(1e-2, 1.0), (1e-3, 1.0)]), None);
     }
 
     // Reference (the option grammar of the issue): the four spellings parse and print back.
