@@ -10,7 +10,7 @@ use crate::plant::GeneralizedPlant;
 use crate::regularize::{epsilon_regularize_parts, is_regular, shift_regularize};
 use crate::HinfError;
 use lti::StateSpace;
-use lti::{balance_states, c2d, d2c, hinf_norm, hinf_norm_near, Discretization};
+use lti::{balance_states, c2d, d2c, hinf_norm, Discretization};
 use serde::{Deserialize, Serialize};
 
 /// Synthesis method.
@@ -520,9 +520,7 @@ pub(crate) fn verify(
     // does not see, and the claim must hold for both
     let (norm, rounding) = match reassociated_loop(plant, &controller)? {
         None => (h.value, h.rounding),
-        // started at the first formation's peak: the same certificate, one eigenvalue
-        // problem when the two loops agree (`lti::hinf_norm_near`)
-        Some(alt) => match hinf_norm_near(&alt, 1e-9, h.peak_frequency) {
+        Some(alt) => match hinf_norm(&alt, 1e-9) {
             Ok(h2) => {
                 let spread = (h.value - h2.value).abs() / h.value.min(h2.value);
                 (h.value.max(h2.value), h.rounding.max(h2.rounding) + spread)

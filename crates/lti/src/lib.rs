@@ -107,7 +107,7 @@ pub use faer::Mat;
 pub use freqresp::{bode, freqresp, Bode};
 pub use interconnect::{append, feedback, lft_lower, lft_upper, parallel, series, FeedbackSign};
 pub use lyapunov::{dlyap, lyap};
-pub use norms::{h2_norm, hinf_norm, hinf_norm_near, sigma_rounding, HessenbergResponse, HinfNorm};
+pub use norms::{h2_norm, hinf_norm, sigma_rounding, HessenbergResponse, HinfNorm};
 pub use num_complex::Complex64;
 pub use peak::local_peak;
 pub use riccati::{RiccatiMethod, RiccatiOptions, RiccatiSolution};

@@ -397,29 +397,6 @@ fn initial_bound(rsp: &Response<'_>, poles: &[C64]) -> Result<(f64, f64), LtiErr
     Ok(start)
 }
 
-/// The attained lower bound `(σ, ω)` of [`hinf_norm_near`]: `σ_max G` at `w` by the
-/// reference evaluator (`σ_max D` at `w = ∞`), or `σ_max D` at `ω = ∞` (continuous) when
-/// larger, as in [`initial_bound`].
-fn start_at(sys: &StateSpace, w: f64) -> Result<(f64, f64), LtiError> {
-    let sd = || -> Result<f64, LtiError> {
-        Ok(singular_values(sys.d.as_ref(), "σ(D)")?
-            .first()
-            .copied()
-            .unwrap_or(0.0))
-    };
-    if w.is_infinite() {
-        return Ok((sd()?, f64::INFINITY));
-    }
-    let s = sigma_at(sys, w)?;
-    if !sys.is_discrete() {
-        let d = sd()?;
-        if d > s {
-            return Ok((d, f64::INFINITY));
-        }
-    }
-    Ok((s, w))
-}
-
 /// Level-set iteration from the attained lower bound `start = (σ, ω)`: on the imaginary axis
 /// (continuous) or the unit circle (discrete).
 fn level_set(sys: &StateSpace, tol: f64, start: (f64, f64)) -> Result<LevelSet, LtiError> {
@@ -741,29 +718,6 @@ fn pencil_eigenvalues(a: Mat<f64>, b: Mat<f64>) -> Result<Vec<(C64, C64)>, LtiEr
 /// Errors: [`LtiError::Unstable`]; `rel_tol` outside `[1e-14, 0.1]`;
 /// [`LtiError::NoConvergence`] if the level-set iteration exceeds its limit.
 pub fn hinf_norm(sys: &StateSpace, rel_tol: f64) -> Result<HinfNorm, LtiError> {
-    hinf_norm_from(sys, rel_tol, None)
-}
-
-/// [`hinf_norm`] of a system whose peak is expected near the frequency `omega` (rad/s;
-/// `∞` for `ω = ∞` in continuous time), e.g. the same loop formed another way: the
-/// level-set iteration starts from `σ_max G` at `omega` instead of the pole-frequency
-/// candidates and their local climbs. The start is only an attained lower bound, the
-/// iteration still ends only when the level set at `(1 + 2·rel_tol)` times the value has
-/// no interval (a peak elsewhere is found by the iteration's own crossings), so the result
-/// carries the same certificate `value ≤ ‖G‖∞ ≤ (1 + 2·rel_tol)·value`; from a start at
-/// the peak it costs one Hamiltonian (or pencil) eigenvalue problem, against the climbs
-/// and the golden-section polish of [`hinf_norm`] (hinf's verification of a controller
-/// evaluates its loop formed two ways: the second norm took ~40 % of the verification).
-/// `omega` outside the frequency range (or NaN), or where `σ_max G` is 0, or a level-set
-/// iteration from it that does not converge, falls back to [`hinf_norm`]'s start. (The certificate needs the level above `σ_max D` in continuous
-/// time, for `σ_max G(jω) − γ` to change sign at every interval: the start is never below
-/// `σ_max D`.)
-pub fn hinf_norm_near(sys: &StateSpace, rel_tol: f64, omega: f64) -> Result<HinfNorm, LtiError> {
-    hinf_norm_from(sys, rel_tol, Some(omega))
-}
-
-/// [`hinf_norm`] and [`hinf_norm_near`].
-fn hinf_norm_from(sys: &StateSpace, rel_tol: f64, near: Option<f64>) -> Result<HinfNorm, LtiError> {
     if !(rel_tol.is_finite() && (1e-14..=0.1).contains(&rel_tol)) {
         return Err(LtiError::InvalidParameter {
             name: "rel_tol",
@@ -798,22 +752,8 @@ fn hinf_norm_from(sys: &StateSpace, rel_tol: f64, near: Option<f64>) -> Result<H
             SampleTime::Discrete(dt) => std::f64::consts::PI / dt,
         },
     };
-    // a start of 0 (a transmission zero, or ω = ∞ of a strictly proper system) is no
-    // level: the candidates' start then
-    let start = match near.filter(|w| *w >= 0.0 && *w <= rsp.w_max) {
-        Some(w) => Some(start_at(sys, w)?).filter(|s| s.0 > 0.0),
-        None => None,
-    };
-    let ls = match start.map(|s| level_set(sys, rel_tol, s)) {
-        Some(Ok(ls)) => ls,
-        // from a start far below the peak the continuous iteration can exhaust its steps
-        // (G = 1/(s² + 0.2s + 1) from ω = 10, σ = 0.01: the test below): the candidates'
-        // start then
-        Some(Err(LtiError::NoConvergence { .. })) | None => {
-            level_set(sys, rel_tol, initial_bound(&rsp, &poles)?)?
-        }
-        Some(Err(e)) => return Err(e),
-    };
+    let start = initial_bound(&rsp, &poles)?;
+    let ls = level_set(sys, rel_tol, start)?;
     let (mut value, mut peak) = (ls.value, ls.peak);
     // Golden-section polish inside the last level-set interval around the peak (only ever
     // raising the attained lower bound).
@@ -966,47 +906,6 @@ mod tests {
         assert!(gmax <= (1.0 + 2e-9) * h.value, "grid {gmax} > {}", h.value);
         assert!(gmax >= (1.0 - 1e-3) * h.value, "grid {gmax} vs {}", h.value);
         assert!((gw - h.peak_frequency).abs() <= nyq / 4000.0);
-    }
-
-    // Reference (analytic): G(s) = 1/(s² + 2ζs + 1), ζ = 0.1, peaks at ω = √(1 − 2ζ²) with
-    // ‖G‖∞ = 1/(2ζ√(1 − ζ²)); and closed_loop_34's 0.8111274612969211 as above. From the
-    // peak, from far below it (ω = 0, 10 on the continuous system, θ = 0 on the discrete
-    // one) and from a start of σ = 0 (ω = ∞ of a strictly proper G: hinf_norm's own start
-    // is taken), hinf_norm_near must certify the same value: attained σ within a factor
-    // (1 + 2·rel_tol) of the norm, so within 2e-9 relative of the reference (plus the
-    // reference's own 1e-15).
-    #[test]
-    fn hinf_norm_near_certifies_from_any_start() {
-        let z = 0.1f64;
-        let sys = StateSpace::new(
-            faer::mat![[0.0, 1.0], [-1.0, -2.0 * z]],
-            faer::mat![[0.0], [1.0]],
-            faer::mat![[1.0, 0.0]],
-            faer::mat![[0.0]],
-            SampleTime::Continuous,
-        )
-        .unwrap();
-        let exact = 1.0 / (2.0 * z * (1.0 - z * z).sqrt());
-        let peak = (1.0 - 2.0 * z * z).sqrt();
-        for w in [peak, 0.0, 10.0, f64::INFINITY, f64::NAN] {
-            let h = hinf_norm_near(&sys, 1e-9, w).unwrap();
-            assert!(
-                (h.value - exact).abs() <= 2e-9 * exact,
-                "from {w}: {} vs {exact}",
-                h.value
-            );
-        }
-        let cl = closed_loop_34();
-        let reference = 0.811_127_461_296_921_1;
-        let full = hinf_norm(&cl, 1e-9).unwrap();
-        for w in [full.peak_frequency, 0.0] {
-            let h = hinf_norm_near(&cl, 1e-9, w).unwrap();
-            assert!(
-                (h.value - reference).abs() <= 2e-9 * reference,
-                "from {w}: {}",
-                h.value
-            );
-        }
     }
 
     // Reference: the equilibrated dense solve `sigma_at`. The Hessenberg realization is an
