@@ -9,7 +9,9 @@
 //! 2. otherwise an ε-series: the problem with `ε s₁₂ u` appended to `z` and `ε s₂₁ v` to `y`
 //!    (only on the deficient side; `s` the gain scales of
 //!    [`crate::regularize::epsilon_scales`]) for ε = 10⁻², 10⁻³, … 10⁻⁸, each search capped
-//!    by the previous γ(ε) (γ(ε) decreases with ε), until γ(ε) stops moving (by less than
+//!    by the previous γ(ε) (γ(ε) decreases with ε) and, from the third ε on, started at
+//!    γ(ε) extrapolated from the previous ones (`gamma_search::Continuation`; 34 % fewer
+//!    Riccati steps on COMPleib, BENCHMARKS.md), until γ(ε) stops moving (by less than
 //!    `rel_tol/10`), or is within `rel_tol` of its extrapolation to ε → 0 (from three
 //!    points on), or a search fails; the controller of the smallest ε is returned, verified
 //!    on the plant as given (stable, `‖T_zw‖∞ ≤ γ(ε)(1 + rel_tol)`), and γ(ε) is
