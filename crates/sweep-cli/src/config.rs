@@ -208,6 +208,11 @@ pub struct SynthesisConfig {
     /// restarts from the last controller (`crate::envelope_design`). Linearized design models,
     /// numeric values and objective `hinf` only.
     pub envelope_refinement: usize,
+    /// Continuation in the model fidelity of the envelope's refinement (default none): the
+    /// Hankel tolerance of a first design on coarser reduced models at the given design
+    /// values, whose controller is an extra start of the first round's search on the models of
+    /// `identification.hsv_tolerance` (`crate::envelope_design`). Above that tolerance, below 1.
+    pub envelope_continuation: Option<f64>,
     /// Options of the fixed-order search (`hinf::HinfstructOptions`).
     pub fixed_order: HinfstructOptions,
     /// Design at `(1 + δ) γ_opt`: 1 % keeps the controller well conditioned and is the
@@ -236,6 +241,7 @@ impl Default for SynthesisConfig {
             robust_over: BTreeMap::new(),
             envelope_step: None,
             envelope_refinement: 0,
+            envelope_continuation: None,
             fixed_order: HinfstructOptions::default(),
             design_margin: 0.01,
             rel_tol: 1e-6,

@@ -21,6 +21,14 @@
 //!    states at the default tolerance 1e-3: a finer `identification.hsv_tolerance` is the
 //!    remedy, not one more point).
 //!
+//! With `synthesis.envelope_continuation = τ_c` the first round's search has one more start: the
+//! controller $K_0$ of a first design over the given values on the coarser reduced models of
+//! Hankel tolerance $τ_c$ (fewer states, so cheaper, and a different landscape): a
+//! continuation in the model fidelity. The search is a descent from every start it keeps, so
+//! round 1's γ on the fine models is at most $\max_v \|T_{zw}(K_0, v)\|_\infty$ there. It
+//! is aimed at the poor local optima the fine models' search finds from its own starts
+//! (measured at tip/tip: γ = 9.36 on the 1e-4 models, where the 1e-3 models reached 3.44).
+//!
 //! After `synthesis.envelope_refinement` rounds at most, the controller kept is the best
 //! verified one of all rounds: the fewest unstable grid points, then the smallest largest
 //! spectral radius (when unstable) or the smallest largest ‖S‖∞ (when stable), ties to the
@@ -77,6 +85,12 @@ pub struct Round {
     /// Largest ‖S‖∞ on the full model over the grid (∞ when unstable) and where.
     pub max_sensitivity: f64,
     pub max_sensitivity_at: String,
+    /// The start of the fixed-order search that won (`given`: a controller passed in, the
+    /// last round's or the continuation's).
+    pub winning_start: String,
+    /// The smallest γ the search reached from a given start (none: no start was given, or
+    /// the search skipped it); the round's γ is the best of all starts, so at most this.
+    pub given_gamma: Option<f64>,
     /// The point added after this round and why (none: the round passed, or the last round).
     pub added: Option<String>,
     pub violation: Option<Violation>,
@@ -86,11 +100,63 @@ pub struct Round {
 #[derive(Debug, Clone, Serialize)]
 pub struct Refinement {
     pub key: String,
+    /// The continuation's first design (`synthesis.envelope_continuation`), when set.
+    pub continuation: Option<Continuation>,
     pub rounds: Vec<Round>,
     /// Index into `rounds` of the controller returned.
     pub kept: usize,
     /// Whether the last round found no violation (the loop converged).
     pub converged: bool,
+}
+
+/// The first design of the continuation in the model fidelity (module docs).
+#[derive(Debug, Clone, Serialize)]
+pub struct Continuation {
+    /// Its Hankel tolerance (`synthesis.envelope_continuation`).
+    pub hsv_tolerance: f64,
+    /// Its largest ‖T_zw‖∞ over its own (coarse) design models.
+    pub gamma: f64,
+    /// The orders of those models.
+    pub model_orders: Vec<usize>,
+}
+
+/// The continuation's first design (module docs) of the envelope `key` over `values`: the
+/// design of `scenario` at those values on the reduced models of Hankel tolerance
+/// `synthesis.envelope_continuation`, unrefined; `None` when that key is not set.
+pub fn continuation_design(
+    scenario: &Scenario,
+    key: &str,
+    values: &[toml::Value],
+) -> Result<Option<DesignReport>, EnvelopeDesignError> {
+    let Some(tolerance) = scenario.synthesis.envelope_continuation else {
+        return Ok(None);
+    };
+    let coarse = at_values(scenario, key, values, Some(tolerance))?;
+    let (_, d) = crate::synthesis::design_linearized_from(
+        &coarse,
+        &crate::identification::model_at_order,
+        &[],
+    )?;
+    Ok(Some(d))
+}
+
+/// `scenario` designing over `key = values` only (no check grid, no refinement, no
+/// continuation), on models of Hankel tolerance `tolerance` when given.
+fn at_values(
+    scenario: &Scenario,
+    key: &str,
+    values: &[toml::Value],
+    tolerance: Option<f64>,
+) -> Result<Scenario, crate::ScenarioError> {
+    scenario.edited(|e| {
+        e.synthesis.robust_over = [(key.to_string(), values.to_vec())].into();
+        e.synthesis.envelope_step = None;
+        e.synthesis.envelope_refinement = 0;
+        e.synthesis.envelope_continuation = None;
+        if let Some(t) = tolerance {
+            e.identification.hsv_tolerance = t;
+        }
+    })
 }
 
 /// The grid point to add after a check, and why: module docs, step 3. `design[i]` says
@@ -121,6 +187,16 @@ pub fn violation(check: &EnvelopeCheck, design: &[bool]) -> Option<(usize, Viola
         .map(|(i, peak)| (i, Violation::Sensitivity { peak, design_peak }))
 }
 
+/// [`Round::given_gamma`] of a design's fixed-order search.
+fn given_gamma(d: &DesignReport) -> Option<f64> {
+    d.fixed_order
+        .iter()
+        .flat_map(|f| &f.starts)
+        .filter(|s| matches!(s.kind, hinf::fixed_order::StartKind::Given { .. }))
+        .map(|s| s.gamma)
+        .min_by(f64::total_cmp)
+}
+
 /// The order in which rounds are preferred (module docs): smaller is better.
 fn score(r: &Round) -> (usize, f64) {
     if r.unstable_points > 0 {
@@ -143,17 +219,23 @@ pub fn design_linearized(
         return Ok((m, d, None));
     };
     let mut values = scenario.synthesis.robust_over[&key].clone();
-    let mut given: Vec<StateSpace> = Vec::new();
+    let first = continuation_design(scenario, &key, &values)?;
+    let continuation = first.as_ref().map(|d| Continuation {
+        hsv_tolerance: scenario.synthesis.envelope_continuation.unwrap_or(f64::NAN),
+        gamma: d.closed_loop_norm,
+        model_orders: d
+            .fixed_order
+            .iter()
+            .flat_map(|f| f.models.iter().map(|m| m.model_order))
+            .collect(),
+    });
+    let mut given: Vec<StateSpace> = first.into_iter().map(|d| d.controller).collect();
     let mut record = Vec::new();
     let mut best: Option<(LinearizedModel, DesignReport)> = None;
     let mut converged = false;
     let mut kept = 0;
     for r in 0..=rounds {
-        let at = scenario.edited(|e| {
-            e.synthesis.robust_over = [(key.clone(), values.clone())].into();
-            e.synthesis.envelope_step = None;
-            e.synthesis.envelope_refinement = 0;
-        })?;
+        let at = at_values(scenario, &key, &values, None)?;
         let (m, d) = crate::synthesis::design_linearized_from(
             &at,
             &crate::identification::model_at_order,
@@ -167,6 +249,11 @@ pub fn design_linearized(
         let round = Round {
             design_values: values.iter().map(|v| v.to_string()).collect(),
             gamma: d.closed_loop_norm,
+            winning_start: d
+                .fixed_order
+                .as_ref()
+                .map_or(String::new(), |f| f.winning_start.clone()),
+            given_gamma: given_gamma(&d),
             unstable_points: check.unstable_points,
             worst_radius: check
                 .points
@@ -198,6 +285,7 @@ pub fn design_linearized(
     let (m, d) = best.expect("at least one round");
     let refinement = Refinement {
         key,
+        continuation,
         rounds: record,
         kept,
         converged,
@@ -221,13 +309,21 @@ impl fmt::Display for Refinement {
             },
             self.kept + 1
         )?;
+        if let Some(c) = &self.continuation {
+            writeln!(
+                f,
+                "  continuation: first design at hsv tolerance {:e} (model orders {:?}), gamma {:.4}",
+                c.hsv_tolerance, c.model_orders, c.gamma
+            )?;
+        }
         for (i, r) in self.rounds.iter().enumerate() {
             write!(
                 f,
-                "  round {}: {} design values, gamma {:.4}, ",
+                "  round {}: {} design values, gamma {:.4} (start {}), ",
                 i + 1,
                 r.design_values.len(),
-                r.gamma
+                r.gamma,
+                r.winning_start
             )?;
             if r.unstable_points > 0 {
                 write!(

@@ -184,7 +184,37 @@ impl Scenario {
         // `synthesis.robust_over`: one key, at least two values, each giving a valid scenario
         self.robust_scenarios()?;
         self.envelope_grid()?;
-        self.validate_refinement()
+        self.validate_refinement()?;
+        self.validate_continuation()
+    }
+
+    /// `synthesis.envelope_continuation`: a Hankel tolerance coarser than
+    /// `identification.hsv_tolerance` (the first design's models must be the cheaper ones),
+    /// for a refined envelope design, whose first round takes its controller as a start.
+    fn validate_continuation(&self) -> Result<(), ScenarioError> {
+        let Some(t) = self.synthesis.envelope_continuation else {
+            return Ok(());
+        };
+        let fine = self.identification.hsv_tolerance;
+        let fail = |why: String| {
+            Err(ScenarioError::Key {
+                path: "synthesis.envelope_continuation".into(),
+                message: format!("{t} is not allowed: {why}"),
+            })
+        };
+        if !(t > fine && t < 1.0) {
+            return fail(format!(
+                "expected a Hankel tolerance above identification.hsv_tolerance = {fine} and \
+                 below 1 (the first design is on the coarser models)"
+            ));
+        }
+        if self.synthesis.envelope_refinement == 0 {
+            return fail(
+                "it starts the envelope's refinement: set synthesis.envelope_refinement >= 1"
+                    .into(),
+            );
+        }
+        Ok(())
     }
 
     /// `synthesis.envelope_refinement`: its rounds add check-grid points of a numeric
@@ -321,6 +351,7 @@ impl Scenario {
         scenario.synthesis.robust_over.clear();
         scenario.synthesis.envelope_step = None;
         scenario.synthesis.envelope_refinement = 0;
+        scenario.synthesis.envelope_continuation = None;
         scenario.validate()?;
         Ok(scenario)
     }

@@ -332,6 +332,45 @@ fn envelope_refinements_that_cannot_run_are_refused() {
     with(&[fixed, over], "-1", &[]);
 }
 
+// Issue 26, item 3: synthesis.envelope_continuation is a Hankel tolerance coarser than
+// identification.hsv_tolerance (default 1e-3), below 1, for a refined envelope design.
+#[test]
+fn envelope_continuations_that_cannot_run_are_refused() {
+    let over = "synthesis.robust_over={\"aero.lambda\"=[0.0, 100.0, 400.0]}";
+    let fixed = "synthesis.method=fixed-order";
+    let with = |extra: &[&str], t: &str, needles: &[&str]| {
+        let c = format!("synthesis.envelope_continuation={t}");
+        let mut args = vec!["design", "--case", "flutter-near-limit", "--set", &c];
+        args.extend(["--set", fixed, "--set", over]);
+        for e in extra {
+            args.extend(["--set", e]);
+        }
+        let mut all = vec!["synthesis.envelope_continuation"];
+        all.extend(needles);
+        refused(&args, &all);
+    };
+    let refine = "synthesis.envelope_refinement=2";
+    with(
+        &[],
+        "1e-2",
+        &["0.01 is not allowed", "envelope_refinement >= 1"],
+    );
+    with(
+        &[refine],
+        "1e-4",
+        &[
+            "0.0001 is not allowed",
+            "above identification.hsv_tolerance = 0.001",
+        ],
+    );
+    with(&[refine], "1.5", &["1.5 is not allowed", "below 1"]);
+    with(
+        &[refine, "identification.hsv_tolerance=1e-2"],
+        "1e-3",
+        &["0.001 is not allowed"],
+    );
+}
+
 /// Ranges print as intervals, not as f64::MAX's 309 digits.
 #[test]
 fn unbounded_ranges_print_as_inequalities() {

@@ -371,3 +371,65 @@ fn envelope_refinement_adds_the_worst_grid_point_and_keeps_the_best_round() {
         assert_eq!(kept.added, expected.map(|e| e.0));
     }
 }
+
+// Issue 26, item 3: the continuation in the model fidelity (`synthesis.envelope_continuation`).
+// Reference (independent computation): the continuation's controller K₀ — the design over the
+// same values on the coarser models, recomputed here through the public function — closed by
+// hand (`lti::lft_lower`) around the generalized plant of each *fine* design model (the reduced
+// ZOH model at `identification.hsv_tolerance`, built here from `linearized_model`), its
+// ‖T_zw‖∞ by `lti::hinf_norm`. Round 1's search runs K₀ as a start (its record names the γ
+// that start reached) and descends from it, so that γ cannot exceed K₀'s largest norm there,
+// nor round 1's γ — the best of all starts — that one (both to the norms' relative tolerance
+// 1e-6, the search's own `norm_tol` being 1e-9); a start skipped or not descended fails. The coarse models have no more states
+// than the fine ones (a larger Hankel tolerance truncates more).
+#[test]
+fn envelope_continuation_starts_round_one_from_the_coarse_design() {
+    use sweep_cli::envelope_design::{continuation_design, design_linearized};
+    let mut set = REFINEMENT_SET.to_vec();
+    set.extend([
+        "synthesis.envelope_refinement=1",
+        "synthesis.envelope_continuation=1e-2",
+    ]);
+    let s = load("flutter-near-limit", &set);
+    let (_, _, r) = design_linearized(&s).unwrap();
+    let r = r.expect("a refinement record");
+    println!("{r}");
+    let c = r.continuation.as_ref().expect("a continuation record");
+    assert_eq!(c.hsv_tolerance, 1e-2);
+    let values = s.synthesis.robust_over["aero.lambda"].clone();
+    let k0 = continuation_design(&s, "aero.lambda", &values)
+        .unwrap()
+        .expect("the key is set");
+    assert_eq!(c.gamma.to_bits(), k0.closed_loop_norm.to_bits());
+
+    let mut start = 0.0_f64;
+    let settings = s.robust_scenarios().unwrap();
+    assert_eq!(settings.len(), c.model_orders.len());
+    for ((_, sv), &coarse_order) in settings.iter().zip(&c.model_orders) {
+        let fine = linearized_model(sv).unwrap();
+        assert!(
+            coarse_order <= fine.order,
+            "{coarse_order} > {}",
+            fine.order
+        );
+        let p = sweep_cli::synthesis::generalized_plant(sv, &fine.model).unwrap();
+        let cl = lti::lft_lower(&p.sys, &k0.controller, p.ncon, p.nmeas).unwrap();
+        let norm = lti::hinf_norm(&cl, 1e-8).map_or(f64::INFINITY, |n| n.value);
+        start = start.max(norm);
+    }
+    let round1 = &r.rounds[0];
+    assert_eq!(round1.design_values, ["100.0", "300.0"]);
+    // the start was run (not skipped), descended from K₀'s norm, and the round kept the best
+    let from_k0 = round1
+        .given_gamma
+        .expect("the continuation's start was run");
+    assert!(
+        from_k0 <= start * (1.0 + 1e-6),
+        "the start ended at {from_k0}, above where it began, {start}: {r}"
+    );
+    assert!(
+        round1.gamma <= from_k0 * (1.0 + 1e-6),
+        "round 1 gamma {} above its start's {from_k0}: {r}",
+        round1.gamma
+    );
+}
