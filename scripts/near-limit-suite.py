@@ -22,7 +22,11 @@ A case meets issue 26's target when it is stable at every check point with ‖S�
 [0, 400] and ≤ 6 over [0, 300].
 
     python3 scripts/near-limit-suite.py --aeroctl target/release/aeroctl --cases 6 --envelope \
-        --values 0,100,200,300,400 --refinement 8
+        --values 0,100,200,300,400 --refinement 8 --set identification.hsv_tolerance=1e-4 \
+        --set synthesis.envelope_continuation=1e-3
+
+(the README's figures: the fine models of tolerance 1e-4, and round 1 also started from a first
+design on the 1e-3 models).
 """
 
 import argparse
