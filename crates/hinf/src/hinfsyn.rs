@@ -51,18 +51,19 @@
 //!
 //! **Native continuation.** Where the Cayley route's small-ε central controllers do not
 //! verify (their poles grow like `1/ε`, and the map back loses `ε_mach |s|/ω₀`), so that
-//! its verified γ stays more than [`NATIVE_TRIGGER`] above the γ(ε) its own searches
+//! its verified γ stays more than `NATIVE_TRIGGER` (1e-4) above the γ(ε) its own searches
 //! reached, the series goes on in continuous time ([`crate::continuous_riccati`]: two
 //! CAREs, the central controller built without a map), on the same ε-problems (the
 //! Cayley searches' γ(ε) as the starting γ) and on those of the plant's own gain scales
-//! (bisections), then one side's ε at a time ([`crate::native_series`]), each controller
-//! verified on the plant as given like the others and against a refined frequency grid.
-//! COMPleib NN3: 8.1498 → 7.95838 (reference 7.97464, SLICOT SB10FD); ROC4: 13.935 →
-//! 7.99544 (reference 8.2965; there the equal-ε loops keep a pole at −0.0118 ± 1.69j while
-//! their fastest poles pass 1e6 with ε, a relative margin below
+//! (bisections), then one side's ε at a time (`native_series`), each controller
+//! verified on the plant as given like the others, and claimed at the larger of its γ and
+//! the bound its loop certifies with lti's rounding estimate over the near-peak band of a
+//! refined frequency grid (these loops are flat near their peak, where the estimate varies
+//! 2–3×). COMPleib NN3: 8.1498 → 7.94127 (reference 7.97464, SLICOT SB10FD); ROC4: 13.935
+//! → 8.00549 (reference 8.2965; there the equal-ε loops keep a pole at −0.0118 ± 1.69j
+//! while their fastest poles pass 1e6 with ε, a relative margin below
 //! [`crate::problem::STABILITY_MARGIN`], and only the sensor side's ε may go further);
-//! NN11 0.019397 → 0.015729 (reference 0.034268); 14 of the 32 seeded random continuous
-//! singular plants lower, by a median 0.1 % and at most 2.3 % (99 % on one whose γ_opt is 0).
+//! NN11 0.019397 → 0.016118 (reference 0.034268).
 //!
 //! **Imaginary-axis modes hidden from the disturbances.** A mode on the axis that `w` does
 //! not drive (`[A − jωI, B₁]` rank deficient: COMPleib ROC4, ROC5, TF1–TF3) or `z` does not
