@@ -427,7 +427,15 @@ fn best_native(
     let (mut best, mut steps, mut summary): (Option<NativeBest>, usize, String) =
         (None, 0, String::new());
     for series in [cayley, &own] {
-        let native = native_continuation(p, series, opts)?;
+        // an optional improvement: a failure of its own (an eigensolver, a norm) leaves the
+        // Cayley route's verified controller in place
+        let native = match native_continuation(p, series, opts) {
+            Ok(n) => n,
+            Err(e) => {
+                summary += &format!("; native continuous continuation failed: {e}");
+                continue;
+            }
+        };
         steps += native.steps;
         summary += &native.summary;
         if let Some(n) = native.best {
