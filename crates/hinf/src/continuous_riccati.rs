@@ -1,7 +1,8 @@
 //! Continuous-time H∞ sub-optimal central controller at a fixed γ by two CAREs with
 //! indefinite weights (Glover & Doyle 1988; Zhou, Doyle & Glover, *Robust and Optimal
-//! Control*, 1996, §14.5 and §17.1 with the cross terms `D₁₂ᵀC₁`, `B₁D₂₁ᵀ` kept; the route
-//! of SLICOT SB10FD, written from the formulas), and a bisection on it.
+//! Control*, 1996, the output-feedback H∞ chapters, with the cross terms `D₁₂ᵀC₁`,
+//! `B₁D₂₁ᵀ` kept; the route of SLICOT SB10FD, written from the formulas), and a bisection
+//! on it.
 //!
 //! Used by the ε-series of continuous plants ([`crate::hinfsyn`](mod@crate::hinfsyn)) where
 //! the Cayley route's central controllers at small ε lose the digits they need (COMPleib
