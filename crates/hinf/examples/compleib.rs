@@ -8,6 +8,7 @@
 //! cargo run --release -p hinf --example compleib -- --json /tmp/ours.json     # for benches/compleib_slycot.py
 //! cargo run --release -p hinf --example compleib -- --random                 # the seeded random continuous suite
 //! cargo run --release -p hinf --example compleib -- --random --seed 7        # another seed's (no test uses it)
+//! cargo run --release -p hinf --example compleib -- --random --seed 15 --index 30 --notes  # one plant
 //! ```
 #[path = "../tests/common/compleib.rs"]
 mod compleib;
@@ -31,7 +32,16 @@ fn main() {
     });
     let plants: Vec<compleib::Plant> = if args.iter().any(|a| a == "--random") {
         let suite = seed.map_or_else(random_continuous::suite, random_continuous::suite_of);
-        suite.iter().map(Into::into).collect()
+        // `--index I`: only plant #I of the suite
+        let only = args.windows(2).find(|w| w[0] == "--index").map(|w| {
+            w[1].parse::<usize>()
+                .expect("--index takes a plant number of the random suite")
+        });
+        suite
+            .iter()
+            .filter(|p| only.is_none_or(|i| p.index == i))
+            .map(Into::into)
+            .collect()
     } else {
         compleib::plants_named_in(&args)
     };

@@ -494,7 +494,19 @@ pub(crate) fn verify(
     gamma: f64,
     rel_tol: f64,
 ) -> Result<Result<Verified, String>, HinfError> {
-    let controller = controller_back(k, prep, plant)?;
+    // A discrete controller of the Cayley route with a pole at z = −1 to working precision
+    // has no continuous counterpart (the bilinear map sends it to s = ∞): the candidate is
+    // refused like an unstable one and the caller goes on (random suite seed 15 #30, where
+    // this error ended the whole ε-series)
+    let controller = match controller_back(k, prep, plant) {
+        Ok(c) => c,
+        Err(HinfError::Lti(e @ lti::LtiError::Singular { .. })) => {
+            return Ok(Err(format!(
+                "the controller has no continuous-time counterpart: {e}"
+            )))
+        }
+        Err(e) => return Err(e),
+    };
     let closed_loop = plant.close_loop(&controller)?;
     let (margin, note) = match relative_margin(plant, &closed_loop)? {
         Ok(m) => m,

@@ -100,6 +100,29 @@ fn random_continuous_singular_suite_guarantees() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
+/// Plants of other seeds' suites (`examples/compleib --random --seed S`) that once failed,
+/// with the same guarantee as above. Seed 15 #30 (`D₁₂ = D₂₁ = 0`, 10 states): at relative
+/// ε = 1e-8 the Cayley route's discrete controller had a pole at z = −1 to working precision,
+/// whose map back to continuous time (`A_d + I` singular) ended the whole ε-series with an
+/// error after 108 s; such a controller is now refused like an unstable one and the larger ε
+/// give a verified controller.
+#[test]
+fn random_continuous_plants_that_failed() {
+    lti::sequential_dense_kernels();
+    let mut failures = Vec::new();
+    for (seed, index) in [(15, 30)] {
+        let rp = common::random_continuous::plant(index, seed);
+        let o = judge(&(&rp).into());
+        println!("seed {seed} {}", row(&o));
+        failures.extend(
+            o.problems()
+                .into_iter()
+                .map(|p| format!("seed {seed} {}: {p}", rp.label())),
+        );
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
 /// Continuous `h2syn` (two CAREs, DGKF) on the regular COMPleib plants with `D₁₁ = 0`
 /// against SLICOT SB10HD (golden file tests/data/compleib/h2_sb10hd.json, made by
 /// benches/compleib_h2_slycot.py): the loop closed here is stable and its H2 norm (lti's
