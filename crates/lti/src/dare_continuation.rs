@@ -28,7 +28,8 @@ use crate::dense::symmetrize as sym;
 use crate::riccati::{Problem, RiccatiMethod, RiccatiOptions, RiccatiSolution};
 use crate::smith::{squared_frobenius, stein_smith};
 use crate::LtiError;
-use faer::{Mat, MatRef};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatRef};
 
 /// Residual up to which the doubling solution is taken without trying QZ: well inside
 /// the default acceptance √ε of [`crate::dare_with`], so that QZ gets the chance to do
@@ -221,20 +222,45 @@ fn newton_from(
     L: &Mat<f64>,
     X0: &Mat<f64>,
 ) -> Option<Newton> {
+    let (n, m) = (A.nrows(), B.ncols());
     let mut X = X0.clone();
+    // the loop-invariant transposes once, the products into buffers allocated once: each
+    // product is the same `matmul` on the same column-major operands as the operator form
+    // `tr(A) * &X * A` etc., so the iterates are bit for bit those of that form
+    let (At, Bt, Lt) = (tr(A.as_ref()), tr(B.as_ref()), tr(L.as_ref()));
+    let zeros = Mat::<f64>::zeros;
+    let (mut XB, mut XBt, mut BtXB) = (zeros(n, m), zeros(m, n), zeros(m, m));
+    let (mut H, mut Ht) = (zeros(m, n), zeros(n, m));
+    let (mut AtX, mut AtXA, mut cross, mut BK) =
+        (zeros(n, n), zeros(n, n), zeros(n, n), zeros(n, n));
+    let par = faer::get_global_parallelism();
+    let mul = |dst: &mut Mat<f64>, l: &Mat<f64>, r: &Mat<f64>| {
+        matmul(dst, Accum::Replace, l, r, 1.0, par);
+    };
     for _ in 0..8 {
-        let XB = &X * B;
-        let Rx = sym(&(R + tr(B.as_ref()) * &XB));
-        let H = tr(XB.as_ref()) * A + tr(L.as_ref()); // BᵀXA + Lᵀ
+        mul(&mut XB, &X, B);
+        mul(&mut BtXB, &Bt, &XB);
+        let Rx = sym(&(R + &BtXB));
+        XBt.copy_from(XB.transpose());
+        mul(&mut H, &XBt, A); // BᵀXA + Lᵀ
+        H += &Lt;
         let K = lu_solve_checked(Rx.as_ref(), H.as_ref())?;
-        let AtXA = tr(A.as_ref()) * &X * A;
-        let cross = tr(H.as_ref()) * &K;
-        let res = sym(&(&AtXA - &X - &cross + Q));
+        mul(&mut AtX, &At, &X);
+        mul(&mut AtXA, &AtX, A);
+        Ht.copy_from(H.transpose());
+        mul(&mut cross, &Ht, &K);
+        // ((AᵀXA − X) − cross) + Q, element by element as the operator form sums it
+        let mut res = AtXA.clone();
+        res -= &X;
+        res -= &cross;
+        res += Q;
+        let res = sym(&res);
         // plain sums of squares (`squared_frobenius`): entries beyond 1e154 only make `rel`
         // non-finite, i.e. no acceptance
         let scale = frobenius(&AtXA) + frobenius(&X) + frobenius(&cross) + frobenius(Q);
         let rel = frobenius(&res) / scale.max(f64::MIN_POSITIVE);
-        let AK = A - B * &K;
+        mul(&mut BK, B, &K);
+        let AK = A - &BK;
         if rel <= 1e-13 {
             let rho = spectral_radius(&AK)?;
             return (rho < 1.0 && rel <= DOUBLING_ACCEPT).then_some(Newton {

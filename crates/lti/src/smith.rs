@@ -6,16 +6,31 @@
 //! of the H∞ γ iteration is several times cheaper.
 #![allow(non_snake_case)]
 
-use faer::{Mat, MatRef};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatRef};
 
 /// The solution `E` of `MᵀEM − E + F = 0` by Smith's squared series (module docs), to a
 /// relative change `‖ΔE‖_F² ≤ 10⁻³² ‖E‖_F²`. `None` when it does not converge within 60
 /// squarings (`ρ(M) ≥ 1` or too close to 1) or overflows.
 pub fn stein_smith(m: MatRef<'_, f64>, f: MatRef<'_, f64>) -> Option<Mat<f64>> {
+    let n = m.nrows();
     let mut M = m.to_owned();
     let mut E = f.to_owned();
+    // the products of each step go to buffers allocated once (the squarings are the inner
+    // loop of the γ iteration's Newton steps, and an allocation per product was a third of
+    // their time); each is the same `matmul` on the same column-major operands as the
+    // operator form `Mᵀ.to_owned() * E * M`, so the bits are those of that form
+    let (mut Mt, mut MtE, mut dE, mut M2) = (
+        Mat::<f64>::zeros(n, n),
+        Mat::<f64>::zeros(n, n),
+        Mat::<f64>::zeros(n, n),
+        Mat::<f64>::zeros(n, n),
+    );
+    let par = faer::get_global_parallelism();
     for _ in 0..60 {
-        let dE = M.transpose().to_owned() * &E * &M;
+        Mt.copy_from(M.transpose());
+        matmul(&mut MtE, Accum::Replace, &Mt, &E, 1.0, par);
+        matmul(&mut dE, Accum::Replace, &MtE, &M, 1.0, par);
         let (d, e) = (squared_frobenius(&dE), squared_frobenius(&E));
         E += &dE;
         if !(d.is_finite() && e.is_finite()) {
@@ -24,7 +39,8 @@ pub fn stein_smith(m: MatRef<'_, f64>, f: MatRef<'_, f64>) -> Option<Mat<f64>> {
         if d <= 1e-32 * e {
             return Some(E);
         }
-        M = &M * &M;
+        matmul(&mut M2, Accum::Replace, &M, &M, 1.0, par);
+        std::mem::swap(&mut M, &mut M2);
     }
     None
 }
