@@ -519,7 +519,13 @@ pub(crate) fn verify(
     };
     // the same loop formed a second way: the spread of the two level-set values is rounding
     // of the loop's formation that lti's estimate (componentwise in the loop as formed)
-    // does not see, and the claim must hold for both
+    // does not see, and the claim must hold for both. The second formation can only raise
+    // the norm and the rounding (the larger of each is kept), so a first one that already
+    // fails the claim below is refused without it (a third of the exact search's steps).
+    let claim = gamma * (1.0 + rel_tol);
+    if h.value > claim || h.value * (1.0 + h.rounding) > claim {
+        return Ok(Err(refusal(h.value, h.rounding, gamma, rel_tol)));
+    }
     let (norm, rounding) = match reassociated_loop(plant, &controller)? {
         None => (h.value, h.rounding),
         Some(alt) => match hinf_norm(&alt, 1e-9) {
@@ -534,19 +540,8 @@ pub(crate) fn verify(
             }
         },
     };
-    if norm > gamma * (1.0 + rel_tol) {
-        return Ok(Err(format!(
-            "closed-loop norm {norm} exceeds gamma (1 + {rel_tol:e}) = {}",
-            gamma * (1.0 + rel_tol)
-        )));
-    }
-    // The level-set value is that of a loop within rounding of this one: the claim needs it
-    // to hold up to lti's rounding estimate too (COMPleib NN17's ε-series loop: 6e-4).
-    if norm * (1.0 + rounding) > gamma * (1.0 + rel_tol) {
-        return Ok(Err(format!(
-            "closed-loop norm {norm} not certified below gamma (1 + {rel_tol:e}) = {}: rounding may move it by a relative {rounding:.1e} in double precision (ill-conditioned loop)",
-            gamma * (1.0 + rel_tol),
-        )));
+    if norm > claim || norm * (1.0 + rounding) > claim {
+        return Ok(Err(refusal(norm, rounding, gamma, rel_tol)));
     }
     Ok(Ok(Verified {
         controller,
@@ -556,6 +551,21 @@ pub(crate) fn verify(
         note,
         rounding,
     }))
+}
+
+/// Why [`verify`] refuses a loop of level-set value `norm` and rounding estimate `rounding`
+/// at γ: the norm above `γ(1 + rel_tol)`, or (the level-set value is that of a loop within
+/// rounding of this one, so the claim must hold up to lti's rounding estimate too; COMPleib
+/// NN17's ε-series loop: 6e-4) not below it once raised by the rounding.
+fn refusal(norm: f64, rounding: f64, gamma: f64, rel_tol: f64) -> String {
+    let claim = gamma * (1.0 + rel_tol);
+    if norm > claim {
+        format!("closed-loop norm {norm} exceeds gamma (1 + {rel_tol:e}) = {claim}")
+    } else {
+        format!(
+            "closed-loop norm {norm} not certified below gamma (1 + {rel_tol:e}) = {claim}: rounding may move it by a relative {rounding:.1e} in double precision (ill-conditioned loop)"
+        )
+    }
 }
 
 /// The allowance of [`certify`] on lti's rounding estimate (at one frequency it moved by
