@@ -170,25 +170,72 @@ pub(crate) struct XEquation {
     neg_nabla: Mat<f64>,
 }
 
+/// The γ-independent data of an X-equation (of a plant, or of its dual for the
+/// Y-equation): formed once per γ search instead of at every γ, the same products of the
+/// same operands, so every equation is bit for bit the one formed from the plant directly.
+pub(crate) struct XData {
+    a: Mat<f64>,
+    /// `[B₁ B₂]` and its transpose
+    b: Mat<f64>,
+    bt: Mat<f64>,
+    /// `D₁ᵀD₁`, `C₁ᵀC₁`, `C₁ᵀD₁`, `D₁ᵀC₁` (`D₁ = [D₁₁ D₁₂]`)
+    d1td1: Mat<f64>,
+    q: Mat<f64>,
+    lx: Mat<f64>,
+    d1tc1: Mat<f64>,
+    m1: usize,
+    m2: usize,
+}
+
+impl XData {
+    pub(crate) fn of(p: &GeneralizedPlant) -> Self {
+        let b = p.blocks();
+        let D1 = hcat(&b.d11, &b.d12);
+        let B = hcat(&b.b1, &b.b2);
+        XData {
+            d1td1: tr(D1.as_ref()) * &D1,
+            q: tr(b.c1.as_ref()) * &b.c1,
+            lx: tr(b.c1.as_ref()) * &D1,
+            d1tc1: tr(D1.as_ref()) * &b.c1,
+            bt: tr(B.as_ref()),
+            b: B,
+            a: b.a,
+            m1: p.nw(),
+            m2: p.ncon,
+        }
+    }
+}
+
+/// The [`XData`] of a plant's X- and Y-equations (the latter that of its [`dual`]).
+pub(crate) struct Equations {
+    pub(crate) x: XData,
+    pub(crate) y: XData,
+}
+
+impl Equations {
+    pub(crate) fn of(p: &GeneralizedPlant) -> Result<Self, HinfError> {
+        Ok(Equations {
+            x: XData::of(p),
+            y: XData::of(&dual(p)?),
+        })
+    }
+}
+
 fn x_equation(
-    p: &GeneralizedPlant,
+    d: &XData,
     gamma: f64,
     which: &str,
     warm: Option<&Mat<f64>>,
 ) -> Result<XEquation, HinfError> {
-    let b = p.blocks();
-    let (m1, m2) = (p.nw(), p.ncon);
-    let D1 = hcat(&b.d11, &b.d12);
-    let B = hcat(&b.b1, &b.b2);
-    let mut R0 = tr(D1.as_ref()) * &D1;
+    let (m1, m2) = (d.m1, d.m2);
+    let B = &d.b;
+    let mut R0 = d.d1td1.clone();
     for i in 0..m1 {
         R0[(i, i)] -= gamma * gamma;
     }
-    let Q = tr(b.c1.as_ref()) * &b.c1;
-    let Lx = tr(b.c1.as_ref()) * &D1;
-    let xs = solve_dare(which, gamma, &b.a, &B, &Q, &R0, &Lx, warm)?;
+    let xs = solve_dare(which, gamma, &d.a, B, &d.q, &R0, &d.lx, warm)?;
     psd_ok(which, &xs.x, gamma)?;
-    let R = sym(&(&R0 + tr(B.as_ref()) * &xs.x * &B));
+    let R = sym(&(&R0 + &d.bt * &xs.x * B));
     let R1 = R.as_ref().submatrix(0, 0, m1, m1).to_owned();
     let R2 = R.as_ref().submatrix(m1, 0, m2, m1).to_owned();
     let R3 = R.as_ref().submatrix(m1, m1, m2, m2).to_owned();
@@ -226,7 +273,7 @@ pub fn full_information_margin(p: &GeneralizedPlant, gamma: f64) -> Result<f64, 
 
 /// [`full_information_margin`] keeping the solution, for [`central_controller_with`].
 pub(crate) fn full_information(p: &GeneralizedPlant, gamma: f64) -> Result<XEquation, HinfError> {
-    x_equation(p, gamma, "X", None)
+    x_equation(&XData::of(p), gamma, "X", None)
 }
 
 impl XEquation {
@@ -288,7 +335,8 @@ pub(crate) fn central_controller_with(
     xe: Option<XEquation>,
     y_start: Option<&Mat<f64>>,
 ) -> Result<CentralController, HinfError> {
-    controller_of_pair(p, gamma, riccati_pair(p, gamma, xe, None, y_start)?)
+    let pair = riccati_pair(&Equations::of(p)?, gamma, xe, None, y_start)?;
+    controller_of_pair(p, gamma, pair)
 }
 
 /// The X- and Y-equations at one γ, both admissible, and `ρ(XY)`: everything of the
@@ -313,7 +361,7 @@ impl RiccatiPair {
 /// Newton from `x_start` when given, else from scratch), the Y-equation by Newton from
 /// `y_start` when given. `NotAdmissible` when either equation or its sign conditions fail.
 pub(crate) fn riccati_pair(
-    p: &GeneralizedPlant,
+    eq: &Equations,
     gamma: f64,
     xe: Option<XEquation>,
     x_start: Option<&Mat<f64>>,
@@ -321,9 +369,9 @@ pub(crate) fn riccati_pair(
 ) -> Result<RiccatiPair, HinfError> {
     let xe = match xe {
         Some(x) => x,
-        None => x_equation(p, gamma, "X", x_start)?,
+        None => x_equation(&eq.x, gamma, "X", x_start)?,
     };
-    let ye = x_equation(&dual(p)?, gamma, "Y", y_start)?;
+    let ye = x_equation(&eq.y, gamma, "Y", y_start)?;
     let rho =
         crate::linalg::spectral_radius(&(&xe.x.x * &ye.x.x)).ok_or(HinfError::EigenFailure)?;
     Ok(RiccatiPair { xe, ye, rho })
@@ -335,18 +383,16 @@ pub(crate) fn riccati_pair(
 /// $$ X' = A_K^\top X' A_K + K^\top R_0' K, \qquad R_0' = -2\gamma\,\mathrm{diag}(I, 0), $$
 /// i.e. `X' = −2γ Σ_j (A_Kᵀ)^j K₁ᵀK₁ A_K^j` with `K₁` the disturbance rows of `K` (so `X`
 /// decreases with γ). `None` when the gain or the Stein series fails.
-fn gamma_derivative(p: &GeneralizedPlant, gamma: f64, X: &Mat<f64>) -> Option<Mat<f64>> {
-    let b = p.blocks();
-    let m1 = p.nw();
-    let D1 = hcat(&b.d11, &b.d12);
-    let B = hcat(&b.b1, &b.b2);
-    let mut R = tr(D1.as_ref()) * &D1 + tr(B.as_ref()) * X * &B;
+fn gamma_derivative(d: &XData, gamma: f64, X: &Mat<f64>) -> Option<Mat<f64>> {
+    let m1 = d.m1;
+    let B = &d.b;
+    let mut R = &d.d1td1 + &d.bt * X * B;
     for i in 0..m1 {
         R[(i, i)] -= gamma * gamma;
     }
-    let H = tr(B.as_ref()) * X * &b.a + tr(D1.as_ref()) * &b.c1;
+    let H = &d.bt * X * &d.a + &d.d1tc1;
     let K = solve(&sym(&R), &H)?;
-    let AK = &b.a - &B * &K;
+    let AK = &d.a - B * &K;
     let K1 = K.as_ref().submatrix(0, 0, m1, K.ncols());
     let F = scale(&(K1.transpose() * K1), -2.0 * gamma);
     lti::stein_smith(AK.as_ref(), F.as_ref()).map(|e| sym(&e))
@@ -359,8 +405,8 @@ fn gamma_derivative(p: &GeneralizedPlant, gamma: f64, X: &Mat<f64>) -> Option<Ma
 ///    = \frac{v^\top X' v}{\rho} + u^\top Y' u $$
 /// (`Yu = v` and `vᵀX = qᵀRYRᵀR = ρuᵀ`), with `X'`, `Y'` from [`gamma_derivative`] on the plant and
 /// on its dual. `None` when ρ = 0 or a factorization or Stein series fails.
-pub(crate) fn coupling_slope(p: &GeneralizedPlant, gamma: f64, pair: &RiccatiPair) -> Option<f64> {
-    let n = p.nstates();
+pub(crate) fn coupling_slope(eq: &Equations, gamma: f64, pair: &RiccatiPair) -> Option<f64> {
+    let n = eq.x.a.nrows();
     let (X, Y) = (pair.x(), pair.y());
     let ex = lti::decompositions::self_adjoint_eigen(sym(X).as_ref(), Side::Lower).ok()?;
     let s = ex.S().column_vector();
@@ -380,8 +426,8 @@ pub(crate) fn coupling_slope(p: &GeneralizedPlant, gamma: f64, pair: &RiccatiPai
     let q = ey.U().col(k).to_owned();
     let u = tr(R.as_ref()) * &q;
     let v = Y * &u;
-    let dX = gamma_derivative(p, gamma, X)?;
-    let dY = gamma_derivative(&dual(p).ok()?, gamma, Y)?;
+    let dX = gamma_derivative(&eq.x, gamma, X)?;
+    let dY = gamma_derivative(&eq.y, gamma, Y)?;
     let quad = |m: &Mat<f64>, x: &faer::Col<f64>| x.transpose() * m * x;
     let d = quad(&dX, &v) / rho + quad(&dY, &u);
     d.is_finite().then_some(d)
@@ -592,10 +638,11 @@ mod tests {
         let (p, _, _) = crate::regularize::shift_regularize(&p).unwrap();
         let g = 1.0;
         let h = 1e-4 * g;
-        let rho = |g: f64| riccati_pair(&p, g, None, None, None).unwrap().rho;
+        let eq = Equations::of(&p).unwrap();
+        let rho = |g: f64| riccati_pair(&eq, g, None, None, None).unwrap().rho;
         let fd = (rho(g + h) - rho(g - h)) / (2.0 * h);
-        let pair = riccati_pair(&p, g, None, None, None).unwrap();
-        let d = coupling_slope(&p, g, &pair).unwrap();
+        let pair = riccati_pair(&eq, g, None, None, None).unwrap();
+        let d = coupling_slope(&eq, g, &pair).unwrap();
         assert!(d < 0.0, "rho(XY) decreases with gamma: {d}");
         assert!(
             (d - fd).abs() <= 1e-6 * fd.abs(),

@@ -28,7 +28,8 @@
 #![allow(non_snake_case)]
 
 use crate::discrete_riccati::{
-    controller_of_pair, coupling_slope, full_information, riccati_pair, Conditioning, XEquation,
+    controller_of_pair, coupling_slope, full_information, riccati_pair, Conditioning, Equations,
+    XEquation,
 };
 use crate::full_information::full_information_bound;
 use crate::plant::GeneralizedPlant;
@@ -112,6 +113,8 @@ struct Tester<'a> {
     slope_when_accepted: bool,
     x_start: Option<Mat<f64>>,
     y_start: Option<Mat<f64>>,
+    /// The γ-independent data of the prepared plant's X- and Y-equations.
+    equations: Equations,
 }
 
 impl Tester<'_> {
@@ -125,7 +128,8 @@ impl Tester<'_> {
     ) -> Result<(Step<Found>, Option<Coupling>), HinfError> {
         let p = &self.prep.plant;
         let x_start = self.x_start.as_ref().filter(|_| self.warm_x);
-        let pair = match riccati_pair(p, gamma, xe, x_start, self.y_start.as_ref()) {
+        let eq = &self.equations;
+        let pair = match riccati_pair(eq, gamma, xe, x_start, self.y_start.as_ref()) {
             Ok(pair) => pair,
             Err(HinfError::NotAdmissible { reason, .. }) => {
                 return Ok((Step::Rejected(reason), None))
@@ -136,7 +140,7 @@ impl Tester<'_> {
         self.y_start = Some(pair.y().clone());
         let holds = pair.rho < gamma * gamma;
         let slope = (!holds || self.slope_when_accepted)
-            .then(|| coupling_slope(p, gamma, &pair))
+            .then(|| coupling_slope(eq, gamma, &pair))
             .flatten()
             .map(|d| 1.0 / gamma - d / (2.0 * pair.rho));
         let coupling = Some(Coupling {
@@ -746,6 +750,7 @@ fn search(
         slope_when_accepted: false,
         x_start: from.x.filter(|x| x.nrows() == n),
         y_start: from.y.filter(|y| y.nrows() == n),
+        equations: Equations::of(&prep.plant)?,
     };
     let Continuation {
         known_lower, guess, ..
