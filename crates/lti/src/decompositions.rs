@@ -248,18 +248,49 @@ pub fn lu_solve_checked(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Option<Mat<f6
     if a.nrows() == 0 {
         return Some(Mat::zeros(0, b.ncols()));
     }
-    let lu = lu(a);
-    let u = lu.U();
+    // the factor packed as faer leaves it (unit L strictly below the diagonal, U on and
+    // above), solved from there: the same factorization and triangular solves as
+    // [`lu`] + [`lu_solve`], without copying L and U apart (the γ iteration's Newton steps
+    // call this once per step on small systems, where the copies cost as much as the solve)
+    let n = a.nrows();
+    assert!(a.ncols() == n && b.nrows() == n, "LU solve: shapes");
+    let mut lu = a.to_owned();
+    let (mut fwd, mut bwd) = (vec![0usize; n], vec![0usize; n]);
+    let req = flu::partial_pivoting::factor::lu_in_place_scratch::<usize, f64>(
+        n,
+        n,
+        PAR,
+        Default::default(),
+    );
+    flu::partial_pivoting::factor::lu_in_place(
+        lu.as_mut(),
+        &mut fwd,
+        &mut bwd,
+        PAR,
+        MemStack::new(&mut MemBuffer::new(req)),
+        Default::default(),
+    );
     let (mut umax, mut umin) = (0.0f64, f64::INFINITY);
-    for i in 0..u.nrows() {
-        let v = u[(i, i)].abs();
+    for i in 0..n {
+        let v = lu[(i, i)].abs();
         umax = umax.max(v);
         umin = umin.min(v);
     }
     if umin.is_nan() || umin <= 1e-14 * umax {
         return None;
     }
-    let x = lu_solve(&lu, b);
+    let p = Perm::new_checked(fwd.into_boxed_slice(), bwd.into_boxed_slice(), n);
+    let mut x = b.to_owned();
+    let req = flu::partial_pivoting::solve::solve_in_place_scratch::<usize, f64>(n, x.ncols(), PAR);
+    flu::partial_pivoting::solve::solve_in_place_with_conj(
+        lu.as_ref(),
+        lu.as_ref(),
+        p.as_ref(),
+        Conj::No,
+        x.as_mut(),
+        PAR,
+        MemStack::new(&mut MemBuffer::new(req)),
+    );
     x.is_all_finite().then_some(x)
 }
 
