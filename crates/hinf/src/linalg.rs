@@ -179,7 +179,17 @@ pub fn sigma_max_columns(cols: &[Vec<c64>]) -> f64 {
             cols.iter().map(|c| c[i] * c[j].conj()).sum()
         }
     };
-    let gram: Vec<c64> = (0..k * k).map(|ij| entry(ij / k, ij % k)).collect();
+    // the upper triangle, mirrored: the (j, i) entry sums the conjugated products of the
+    // (i, j) one in the same order, so it is its exact conjugate (IEEE sums and products are
+    // symmetric in sign) and the mirror is the matrix the full loop forms, at half the cost
+    let mut gram = vec![c64::new(0.0, 0.0); k * k];
+    for i in 0..k {
+        for j in i..k {
+            let e = entry(i, j);
+            gram[i * k + j] = e;
+            gram[j * k + i] = e.conj();
+        }
+    }
     hermitian_lambda_max(&gram, k).max(0.0).sqrt()
 }
 
