@@ -161,6 +161,53 @@ pub enum SynthesisMethod {
 /// check of the envelope on the full model).
 pub const MAX_REFINEMENT_ROUNDS: usize = 50;
 
+/// `identification.hsv_tolerance` of a refined envelope (`synthesis.envelope_refinement` ≥ 1)
+/// when the scenario does not set it. At the general default 1e-3 the reduced model at λ = 0
+/// keeps 10–12 states and disagrees with the full FEM at that design value (‖S‖∞ 14.1 on the
+/// full model against γ = 5.7 on the reduced one), which no refinement round can repair; at
+/// 1e-4 (20–22 states at λ = 0, 26–36 at 100–400) all six cases of
+/// `scripts/near-limit-suite.py --envelope` are stable at every check point (BENCHMARKS.md).
+pub const ENVELOPE_HSV_TOLERANCE: f64 = 1e-4;
+
+/// `synthesis.envelope_continuation` of a refined envelope when the scenario does not set it:
+/// this factor times `identification.hsv_tolerance` (1e-3 on the default 1e-4, the coarse
+/// models of the general default), when that is below 1. The continuation repaired the
+/// fine models' poor local optimum at tip/tip (γ 9.36 → 3.53) and won round 1 in 5 of the
+/// suite's 6 cases; a coarser τ_c = 1e-2 was worse (README).
+pub const ENVELOPE_CONTINUATION_FACTOR: f64 = 10.0;
+
+/// The defaults of a refined envelope design, on the scenario's TOML table before it is
+/// deserialized (so that only a key the scenario leaves out is chosen): when
+/// `synthesis.envelope_refinement` ≥ 1, an absent `identification.hsv_tolerance` becomes
+/// [`ENVELOPE_HSV_TOLERANCE`], and an absent `synthesis.envelope_continuation` becomes
+/// [`ENVELOPE_CONTINUATION_FACTOR`] × the tolerance (when below 1). The values chosen are
+/// written into the scenario, so `design.json`'s scenario reloads to the same design.
+pub fn envelope_defaults(table: &mut toml::Table) {
+    let section = |t: &toml::Table, name: &str| t.get(name).and_then(|v| v.as_table()).cloned();
+    let synthesis = section(table, "synthesis").unwrap_or_default();
+    let refined = synthesis
+        .get("envelope_refinement")
+        .and_then(|v| v.as_integer())
+        .is_some_and(|n| n >= 1);
+    if !refined {
+        return;
+    }
+    let mut identification = section(table, "identification").unwrap_or_default();
+    let tolerance = identification
+        .entry("hsv_tolerance")
+        .or_insert(toml::Value::Float(ENVELOPE_HSV_TOLERANCE))
+        .clone();
+    let mut synthesis = synthesis;
+    if let Some(t) = tolerance.as_float() {
+        let coarse = ENVELOPE_CONTINUATION_FACTOR * t;
+        if coarse < 1.0 && !synthesis.contains_key("envelope_continuation") {
+            synthesis.insert("envelope_continuation".into(), toml::Value::Float(coarse));
+        }
+    }
+    table.insert("identification".into(), toml::Value::Table(identification));
+    table.insert("synthesis".into(), toml::Value::Table(synthesis));
+}
+
 /// `[synthesis]`: weights, interconnection and γ search.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -208,10 +255,12 @@ pub struct SynthesisConfig {
     /// restarts from the last controller (`crate::envelope_design`). Linearized design models,
     /// numeric values and objective `hinf` only.
     pub envelope_refinement: usize,
-    /// Continuation in the model fidelity of the envelope's refinement (default none): the
-    /// Hankel tolerance of a first design on coarser reduced models at the given design
-    /// values, whose controller is an extra start of the first round's search on the models of
-    /// `identification.hsv_tolerance` (`crate::envelope_design`). Above that tolerance, below 1.
+    /// Continuation in the model fidelity of the envelope's refinement: the Hankel tolerance
+    /// of a first design on coarser reduced models at the given design values, whose
+    /// controller is an extra start of the first round's search on the models of
+    /// `identification.hsv_tolerance` (`crate::envelope_design`). Above that tolerance, below
+    /// 1; 0 turns it off. Default none, except for a refined envelope
+    /// ([`envelope_defaults`]): [`ENVELOPE_CONTINUATION_FACTOR`] × `hsv_tolerance`.
     pub envelope_continuation: Option<f64>,
     /// Options of the fixed-order search (`hinf::HinfstructOptions`).
     pub fixed_order: HinfstructOptions,
@@ -251,6 +300,11 @@ impl Default for SynthesisConfig {
 }
 
 impl SynthesisConfig {
+    /// The continuation's Hankel tolerance, `None` when it is off (absent, or 0).
+    pub fn continuation_tolerance(&self) -> Option<f64> {
+        self.envelope_continuation.filter(|&t| t != 0.0)
+    }
+
     /// Check `[synthesis]` at scenario load, before any stage runs: both weights (coefficients,
     /// and a realization at the loop's sample time `dt`), the γ-search options under their
     /// scenario keys. Cross-key rules with `[identification]` are in `Scenario::validate`.

@@ -122,13 +122,13 @@ pub struct Continuation {
 
 /// The continuation's first design (module docs) of the envelope `key` over `values`: the
 /// design of `scenario` at those values on the reduced models of Hankel tolerance
-/// `synthesis.envelope_continuation`, unrefined; `None` when that key is not set.
+/// `synthesis.envelope_continuation`, unrefined; `None` when it is off.
 pub fn continuation_design(
     scenario: &Scenario,
     key: &str,
     values: &[toml::Value],
 ) -> Result<Option<DesignReport>, EnvelopeDesignError> {
-    let Some(tolerance) = scenario.synthesis.envelope_continuation else {
+    let Some(tolerance) = scenario.synthesis.continuation_tolerance() else {
         return Ok(None);
     };
     let coarse = at_values(scenario, key, values, Some(tolerance))?;
@@ -221,7 +221,10 @@ pub fn design_linearized(
     let mut values = scenario.synthesis.robust_over[&key].clone();
     let first = continuation_design(scenario, &key, &values)?;
     let continuation = first.as_ref().map(|d| Continuation {
-        hsv_tolerance: scenario.synthesis.envelope_continuation.unwrap_or(f64::NAN),
+        hsv_tolerance: scenario
+            .synthesis
+            .continuation_tolerance()
+            .unwrap_or(f64::NAN),
         gamma: d.closed_loop_norm,
         model_orders: d
             .fixed_order

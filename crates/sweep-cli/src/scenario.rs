@@ -118,6 +118,7 @@ impl Scenario {
         for o in overrides {
             apply_override(&mut table, o)?;
         }
+        crate::config::envelope_defaults(&mut table);
         let scenario: Scenario = serde_path_to_error::deserialize(toml::Value::Table(table))
             .map_err(|e| ScenarioError::Key {
                 path: e.path().to_string(),
@@ -192,7 +193,7 @@ impl Scenario {
     /// `identification.hsv_tolerance` (the first design's models must be the cheaper ones),
     /// for a refined envelope design, whose first round takes its controller as a start.
     fn validate_continuation(&self) -> Result<(), ScenarioError> {
-        let Some(t) = self.synthesis.envelope_continuation else {
+        let Some(t) = self.synthesis.continuation_tolerance() else {
             return Ok(());
         };
         let fine = self.identification.hsv_tolerance;
@@ -205,7 +206,7 @@ impl Scenario {
         if !(t > fine && t < 1.0) {
             return fail(format!(
                 "expected a Hankel tolerance above identification.hsv_tolerance = {fine} and \
-                 below 1 (the first design is on the coarser models)"
+                 below 1 (the first design is on the coarser models), or 0 (no continuation)"
             ));
         }
         if self.synthesis.envelope_refinement == 0 {

@@ -333,7 +333,8 @@ fn envelope_refinements_that_cannot_run_are_refused() {
 }
 
 // Issue 26, item 3: synthesis.envelope_continuation is a Hankel tolerance coarser than
-// identification.hsv_tolerance (default 1e-3), below 1, for a refined envelope design.
+// identification.hsv_tolerance (default 1e-3, 1e-4 for a refined envelope:
+// `sweep_cli::config::envelope_defaults`), below 1, for a refined envelope design, or 0 (off).
 #[test]
 fn envelope_continuations_that_cannot_run_are_refused() {
     let over = "synthesis.robust_over={\"aero.lambda\"=[0.0, 100.0, 400.0]}";
@@ -357,6 +358,15 @@ fn envelope_continuations_that_cannot_run_are_refused() {
     );
     with(
         &[refine],
+        "1e-5",
+        &[
+            "0.00001 is not allowed",
+            "above identification.hsv_tolerance = 0.0001",
+            "or 0 (no continuation)",
+        ],
+    );
+    with(
+        &[refine, "identification.hsv_tolerance=1e-3"],
         "1e-4",
         &[
             "0.0001 is not allowed",
@@ -364,6 +374,7 @@ fn envelope_continuations_that_cannot_run_are_refused() {
         ],
     );
     with(&[refine], "1.5", &["1.5 is not allowed", "below 1"]);
+    with(&[refine], "-1e-3", &["-0.001 is not allowed"]);
     with(
         &[refine, "identification.hsv_tolerance=1e-2"],
         "1e-3",

@@ -208,14 +208,18 @@ fn golden_envelope_controller_is_stable_from_0_to_400() {
 // last one's plus the point it added, a grid point not yet in it, chosen by the rule of the
 // module docs as recomputed here from an independent check of the kept controller; the kept
 // controller's re-check reproduces its round's record, and no round scores better.
-/// The overrides of the refinement tests (the case is `flutter-near-limit`).
-const REFINEMENT_SET: [&str; 6] = [
+/// The overrides of the refinement tests (the case is `flutter-near-limit`): the models of the
+/// general default tolerance 1e-3 and no continuation, instead of a refined envelope's
+/// defaults (`sweep_cli::config::envelope_defaults`), to keep them fast.
+const REFINEMENT_SET: [&str; 8] = [
     "synthesis.method=fixed-order",
     "synthesis.controller_order=4",
     "synthesis.robust_over={\"aero.lambda\"=[100.0, 300.0]}",
     "synthesis.envelope_step=25",
     "synthesis.fixed_order.max_iterations=300",
     "synthesis.fixed_order.random_starts=1",
+    "identification.hsv_tolerance=1e-3",
+    "synthesis.envelope_continuation=0",
 ];
 
 // Reference: the `aeroctl design --json` binary on the same case and keys. The library in this
@@ -427,4 +431,52 @@ fn envelope_continuation_starts_round_one_from_the_coarse_design() {
         "round 1 gamma {} above its start's {from_k0}: {r}",
         round1.gamma
     );
+}
+
+// Issue 26, item 3: a refined envelope chooses its own reduced models
+// (`sweep_cli::config::envelope_defaults`). Reference: the scenario with the two keys the suite
+// used to need set by hand (`identification.hsv_tolerance = 1e-4`,
+// `synthesis.envelope_continuation = 1e-3`, README "One controller over an envelope") — the
+// defaulted scenario must be that one, key for key (its TOML), so it designs the same
+// controller. A key the user sets is kept (the continuation follows a set tolerance at 10×
+// it; 0 turns it off), and nothing changes without the refinement.
+#[test]
+fn refined_envelope_defaults_are_the_suites_hand_set_models() {
+    let envelope = [
+        "synthesis.method=fixed-order",
+        "synthesis.robust_over={\"aero.lambda\"=[0.0, 200.0, 400.0]}",
+        "synthesis.envelope_refinement=2",
+    ];
+    let with = |extra: &[&str]| {
+        let mut set = envelope.to_vec();
+        set.extend(extra);
+        load("flutter-near-limit", &set)
+    };
+    let defaulted = with(&[]);
+    let by_hand = with(&[
+        "identification.hsv_tolerance=1e-4",
+        "synthesis.envelope_continuation=1e-3",
+    ]);
+    assert_eq!(defaulted.to_toml(), by_hand.to_toml());
+    assert_eq!(defaulted.identification.hsv_tolerance, 1e-4);
+    assert_eq!(defaulted.synthesis.continuation_tolerance(), Some(1e-3));
+
+    let coarser = with(&["identification.hsv_tolerance=1e-3"]);
+    assert_eq!(coarser.identification.hsv_tolerance, 1e-3);
+    assert_eq!(coarser.synthesis.continuation_tolerance(), Some(1e-2));
+    let own = with(&["synthesis.envelope_continuation=5e-4"]);
+    assert_eq!(own.synthesis.continuation_tolerance(), Some(5e-4));
+    let off = with(&["synthesis.envelope_continuation=0"]);
+    assert_eq!(off.identification.hsv_tolerance, 1e-4);
+    assert_eq!(off.synthesis.continuation_tolerance(), None);
+    // the defaults are written out: the scenario reloads to itself
+    let path = std::env::temp_dir().join(format!("envelope-defaults-{}.toml", std::process::id()));
+    std::fs::write(&path, off.to_toml()).unwrap();
+    let reloaded = Scenario::load(path.to_str().unwrap(), &[]).unwrap();
+    std::fs::remove_file(&path).ok();
+    assert_eq!(reloaded.to_toml(), off.to_toml());
+
+    let unrefined = load("flutter-near-limit", &envelope[..2]);
+    assert_eq!(unrefined.identification.hsv_tolerance, 1e-3);
+    assert_eq!(unrefined.synthesis.envelope_continuation, None);
 }
