@@ -18,15 +18,19 @@ aero.lambda = 0, 100, 180, 300, 400 (3000 iterations), checked on the full linea
 --refinement N adds synthesis.envelope_refinement = N (the worst check point joins the design
 models, at most N times) and reports the rounds run and whether the refinement converged;
 --set KEY=VALUE (repeatable) adds an override to every case's design.
+Each case's controller is then simulated on the nonlinear FEM at λ = 100, 250, 400 (`aeroctl
+simulate`, the scenario's record and impulse): it decays when max |y| over the last tenth of the
+record is below 1 % of max |y| over the whole record, the judgement of `aeroctl reproduce --case
+envelope` (`reproduce/envelope.rs::nonlinear_decay`); the column is that ratio per λ.
 A case meets issue 26's target when it is stable at every check point with ‖S‖∞ ≤ 10 over
-[0, 400] and ≤ 6 over [0, 300].
+[0, 400] and ≤ 6 over [0, 300], and decays at the three λ on the nonlinear FEM.
 
     python3 scripts/near-limit-suite.py --aeroctl target/release/aeroctl --cases 6 --envelope \
-        --values 0,100,200,300,400 --refinement 8 --set identification.hsv_tolerance=1e-4 \
-        --set synthesis.envelope_continuation=1e-3
+        --values 0,100,200,300,400 --refinement 8
 
-(the README's figures: the fine models of tolerance 1e-4, and round 1 also started from a first
-design on the 1e-3 models).
+(BENCHMARKS.md's figures; a refined envelope chooses its reduced models itself, tolerance 1e-4
+and round 1 also started from a first design on the 1e-3 models:
+`sweep_cli::config::envelope_defaults`).
 """
 
 import argparse
@@ -122,9 +126,40 @@ def envelope_sets(values, refinement):
     return sets
 
 
+# Item 3 asks the envelope controller to hold on the nonlinear FEM here
+# (`reproduce::envelope::NONLINEAR_LAMBDAS`), judged as `reproduce/envelope.rs::nonlinear_decay`
+# does: the impulse response decays when max |y| over the last tenth of the record is below
+# DECAY_FRACTION of max |y| over the whole record (and finite).
+NONLINEAR_LAMBDAS = (100, 250, 400)
+DECAY_FRACTION = 0.01
+
+
+def tail_ratio(path):
+    """max |y| over the last tenth of the record over max |y| over all of it (inf: not finite)."""
+    y = [abs(float(r["y"])) for r in csv.DictReader(open(path))]
+    whole, tail = max(y), max(y[len(y) - len(y) // 10:])
+    finite = all(v == v and v != float("inf") for v in y)
+    return tail / whole if finite and whole > 0 else float("inf")
+
+
+def nonlinear_decay(aeroctl, physical, controller, work):
+    """Per λ of NONLINEAR_LAMBDAS: the tail ratio of the closed loop on the nonlinear FEM, or the
+    error of the simulation (the scenario's own record and impulse, as `reproduce` runs it)."""
+    out = {}
+    for lam in NONLINEAR_LAMBDAS:
+        sets = [*physical, f"aero.lambda={lam}"]
+        args = [a for s in sets for a in ("--set", s)]
+        o = work / f"nl{lam}"
+        _, err = run([aeroctl, "simulate", "--case", "flutter-near-limit", *args,
+                      "--controller", str(controller), "--out", str(o)])
+        out[lam] = float("inf") if err else tail_ratio(o / "simulate.csv")
+    return out
+
+
 def envelope(aeroctl, mu, mach, xc, xs, work, extra):
-    sets = [f"aero.mu={mu}", f"aero.mach={mach}", f"actuator.location={xc}",
-            f"sensor.location={xs}", *extra]
+    physical = [f"aero.mu={mu}", f"aero.mach={mach}", f"actuator.location={xc}",
+                f"sensor.location={xs}"]
+    sets = [*physical, *extra]
     args = [a for s in sets for a in ("--set", s)]
     d = work / "design"
     _, err = run([aeroctl, "design", "--case", "flutter-near-limit", *args, "--out", str(d),
@@ -141,10 +176,14 @@ def envelope(aeroctl, mu, mach, xc, xs, work, extra):
         "S300": max(s(p) for p in pts if float(p["value"]) <= 300),
         "S400": max(s(p) for p in pts),
     }
-    row["target"] = row["unstable"] == 0 and row["S400"] <= 10 and row["S300"] <= 6
+    row["linear"] = row["unstable"] == 0 and row["S400"] <= 10 and row["S300"] <= 6
     r = design.get("refinement")
     row["rounds"] = len(r["rounds"]) if r else 1
     row["converged"] = r["converged"] if r else None
+    row["decay"] = nonlinear_decay(aeroctl, physical, d / "controller.json", work)
+    row["decay_worst"] = max(row["decay"].values())
+    row["decays"] = row["decay_worst"] < DECAY_FRACTION
+    row["target"] = row["linear"] and row["decays"]
     return row
 
 
@@ -169,26 +208,32 @@ def envelope_suite(a):
     def render(r):
         if "error" in r:
             return f"design failed: {r['error']}"
+        nl = "  ".join(f"{r['decay'][lam]:.1e}" for lam in NONLINEAR_LAMBDAS)
         return (
             f"{r['unstable']:8d}  {r['radius']:.6f}  {r['S300']:17.3f}  {r['S400']:7.3f} | "
-            f"{r['rounds']:6d}  {r['converged']!s:9}  {r['target']}"
+            f"{r['rounds']:6d}  {r['converged']!s:9} | {nl}  {r['decays']!s:6} | {r['target']}"
         )
 
     extra = envelope_sets([float(v) for v in a.values.split(",")], a.refinement) + a.set
     print("design:", " ".join(extra))
+    lams = "  ".join(f"λ={lam:<5}" for lam in NONLINEAR_LAMBDAS)
     header = (
         "mu     M     x_c  x*   | unstable  max radius  max ||S|| [0,300]  [0,400]  "
-        "| rounds  converged  target"
+        f"| rounds  converged | tail/peak {lams} decays | target"
     )
     evaluate = lambda *c: envelope(*c, extra)
     rows = each_case(a, header, evaluate, render)
     done = [r for r in rows if "error" not in r]
     if done:
-        for k in ("S300", "S400", "radius"):
+        for k in ("S300", "S400", "radius", "decay_worst"):
             v = [r[k] for r in done]
             print(f"{k}: median {statistics.median(v):.4g}, worst {max(v):.4g}")
         print(f"stable at all 81 points: {sum(r['unstable'] == 0 for r in done)} of {len(done)}")
-        print(f"meets the target: {sum(r['target'] for r in done)} of {len(done)}")
+        print(f"||S|| on target (stable, <= 10 on [0,400], <= 6 on [0,300]): "
+              f"{sum(r['linear'] for r in done)} of {len(done)}")
+        print(f"decays on the nonlinear FEM at every λ of {NONLINEAR_LAMBDAS}: "
+              f"{sum(r['decays'] for r in done)} of {len(done)}")
+        print(f"meets the target (both): {sum(r['target'] for r in done)} of {len(done)}")
     print(f"failed: {len(rows) - len(done)} of {len(rows)}")
 
 
