@@ -12,7 +12,7 @@ below 1 % of the open-loop limit-cycle amplitude and below 10 % at any time (iss
     python3 scripts/near-limit-suite.py [--aeroctl target/debug/aeroctl] [--cases 10] [--seed 26]
 
 With --envelope, item 3 instead: per case, the order-8 fixed-order design of the preset over
-aero.lambda = 0, 100, 180, 300, 400 (3000 iterations), checked on the full linearized FEM at
+aero.lambda = 0, 100, 180, 300, 400 (--iterations, default 20000), checked on the full linearized FEM at
 λ = 0, 5, ..., 400 (design.json's envelope): unstable points, largest spectral radius, largest
 ‖S‖∞ over [0, 300] and over [0, 400]. --values sets the design values (comma-separated);
 --refinement N adds synthesis.envelope_refinement = N (the worst check point joins the design
@@ -29,8 +29,8 @@ A case meets issue 26's target when it is stable at every check point with ‖S�
         --values 0,100,200,300,400 --refinement 8
 
 (BENCHMARKS.md's figures; a refined envelope chooses its reduced models itself, tolerance 1e-4
-and round 1 also started from a first design on the 1e-3 models:
-`sweep_cli::config::envelope_defaults`).
+and round 1 also started from a first design on the 1e-3 models, and its search budget, 20000
+iterations: `sweep_cli::config::envelope_defaults`).
 """
 
 import argparse
@@ -111,15 +111,16 @@ def one(aeroctl, mu, mach, xc, xs, work):
     return row
 
 
-def envelope_sets(values, refinement):
-    """The --set overrides of the envelope design: `values` the design λ, `refinement` rounds."""
+def envelope_sets(values, refinement, iterations):
+    """The --set overrides of the envelope design: `values` the design λ, `refinement` rounds,
+    `iterations` the fixed-order search's budget per start and phase."""
     over = ",".join(f"{float(v)!r}" for v in values)
     sets = [
         "synthesis.method=fixed-order",
         "synthesis.controller_order=8",
         f'synthesis.robust_over={{"aero.lambda"=[{over}]}}',
         "synthesis.envelope_step=5",
-        "synthesis.fixed_order.max_iterations=3000",
+        f"synthesis.fixed_order.max_iterations={iterations}",
     ]
     if refinement:
         sets.append(f"synthesis.envelope_refinement={refinement}")
@@ -214,7 +215,8 @@ def envelope_suite(a):
             f"{r['rounds']:6d}  {r['converged']!s:9} | {nl}  {r['decays']!s:6} | {r['target']}"
         )
 
-    extra = envelope_sets([float(v) for v in a.values.split(",")], a.refinement) + a.set
+    extra = envelope_sets([float(v) for v in a.values.split(",")], a.refinement, a.iterations)
+    extra += a.set
     print("design:", " ".join(extra))
     lams = "  ".join(f"λ={lam:<5}" for lam in NONLINEAR_LAMBDAS)
     header = (
@@ -259,6 +261,9 @@ def main():
     ap.add_argument("--envelope", action="store_true")
     ap.add_argument("--values", default="0,100,180,300,400", help="--envelope: design λ")
     ap.add_argument("--refinement", type=int, default=0, help="--envelope: refinement rounds")
+    ap.add_argument("--iterations", type=int, default=20000,
+                    help="--envelope: synthesis.fixed_order.max_iterations (a refined envelope's "
+                    "own default; 3000 until session 16)")
     ap.add_argument("--set", action="append", default=[], help="--envelope: one more override")
     ap.add_argument("--keep", help="a folder to keep each case's design in")
     a = ap.parse_args()

@@ -176,11 +176,22 @@ pub const ENVELOPE_HSV_TOLERANCE: f64 = 1e-4;
 /// suite's 6 cases; a coarser τ_c = 1e-2 was worse (README).
 pub const ENVELOPE_CONTINUATION_FACTOR: f64 = 10.0;
 
+/// `synthesis.fixed_order.max_iterations` of a refined envelope when the scenario does not set
+/// it (the general default is HIFOO's 1000). The envelope's min-max over the design models is
+/// nonsmooth and its descent slow: on the suite's one miss (μ = 0.188, M∞ = 3.51, x_c = 0.9,
+/// x* = 0.5) every start stopped at the limit, and the largest ‖S‖∞ on the full FEM fell
+/// with the budget, 9.00 at 3000 iterations, 7.47 at 8000, 5.28 at 20000, where the winning
+/// start converged (relative decrease below `f_tol`) after 11 762 iterations (BENCHMARKS.md).
+/// The race still drops the losing starts after a few hundred iterations, so the budget is
+/// mostly the winner's.
+pub const ENVELOPE_MAX_ITERATIONS: i64 = 20_000;
+
 /// The defaults of a refined envelope design, on the scenario's TOML table before it is
 /// deserialized (so that only a key the scenario leaves out is chosen): when
 /// `synthesis.envelope_refinement` ≥ 1, an absent `identification.hsv_tolerance` becomes
 /// [`ENVELOPE_HSV_TOLERANCE`], and an absent `synthesis.envelope_continuation` becomes
-/// [`ENVELOPE_CONTINUATION_FACTOR`] × the tolerance (when below 1). The values chosen are
+/// [`ENVELOPE_CONTINUATION_FACTOR`] × the tolerance (when below 1), and an absent
+/// `synthesis.fixed_order.max_iterations` becomes [`ENVELOPE_MAX_ITERATIONS`]. The values chosen are
 /// written into the scenario, so `design.json`'s scenario reloads to the same design.
 pub fn envelope_defaults(table: &mut toml::Table) {
     let section = |t: &toml::Table, name: &str| t.get(name).and_then(|v| v.as_table()).cloned();
@@ -204,6 +215,11 @@ pub fn envelope_defaults(table: &mut toml::Table) {
             synthesis.insert("envelope_continuation".into(), toml::Value::Float(coarse));
         }
     }
+    let mut fixed_order = section(&synthesis, "fixed_order").unwrap_or_default();
+    fixed_order
+        .entry("max_iterations")
+        .or_insert(toml::Value::Integer(ENVELOPE_MAX_ITERATIONS));
+    synthesis.insert("fixed_order".into(), toml::Value::Table(fixed_order));
     table.insert("identification".into(), toml::Value::Table(identification));
     table.insert("synthesis".into(), toml::Value::Table(synthesis));
 }

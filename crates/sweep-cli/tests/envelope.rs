@@ -436,7 +436,8 @@ fn envelope_continuation_starts_round_one_from_the_coarse_design() {
 // Issue 26, item 3: a refined envelope chooses its own reduced models
 // (`sweep_cli::config::envelope_defaults`). Reference: the scenario with the two keys the suite
 // used to need set by hand (`identification.hsv_tolerance = 1e-4`,
-// `synthesis.envelope_continuation = 1e-3`, README "One controller over an envelope") — the
+// `synthesis.envelope_continuation = 1e-3`, README "One controller over an envelope", and the
+// search budget that repaired the suite's miss, `synthesis.fixed_order.max_iterations = 20000`) — the
 // defaulted scenario must be that one, key for key (its TOML), so it designs the same
 // controller. A key the user sets is kept (the continuation follows a set tolerance at 10×
 // it; 0 turns it off), and nothing changes without the refinement.
@@ -456,10 +457,20 @@ fn refined_envelope_defaults_are_the_suites_hand_set_models() {
     let by_hand = with(&[
         "identification.hsv_tolerance=1e-4",
         "synthesis.envelope_continuation=1e-3",
+        "synthesis.fixed_order.max_iterations=20000",
     ]);
     assert_eq!(defaulted.to_toml(), by_hand.to_toml());
     assert_eq!(defaulted.identification.hsv_tolerance, 1e-4);
     assert_eq!(defaulted.synthesis.continuation_tolerance(), Some(1e-3));
+    assert_eq!(defaulted.synthesis.fixed_order.max_iterations, 20000);
+    // the search's other options keep their defaults, a set budget is kept
+    let general = hinf::HinfstructOptions::default();
+    assert_eq!(
+        defaulted.synthesis.fixed_order.random_starts,
+        general.random_starts
+    );
+    let budget = with(&["synthesis.fixed_order.max_iterations=3000"]);
+    assert_eq!(budget.synthesis.fixed_order.max_iterations, 3000);
 
     let coarser = with(&["identification.hsv_tolerance=1e-3"]);
     assert_eq!(coarser.identification.hsv_tolerance, 1e-3);
@@ -479,4 +490,8 @@ fn refined_envelope_defaults_are_the_suites_hand_set_models() {
     let unrefined = load("flutter-near-limit", &envelope[..2]);
     assert_eq!(unrefined.identification.hsv_tolerance, 1e-3);
     assert_eq!(unrefined.synthesis.envelope_continuation, None);
+    assert_eq!(
+        unrefined.synthesis.fixed_order.max_iterations,
+        general.max_iterations
+    );
 }
