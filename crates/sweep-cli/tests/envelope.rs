@@ -495,3 +495,87 @@ fn refined_envelope_defaults_are_the_suites_hand_set_models() {
         general.max_iterations
     );
 }
+
+/// `scripts/near-limit-suite.py`'s `nonlinear_decay` for `controller` on the default case, run
+/// by python3 with this test's `aeroctl`: λ → max |y| over the record's last tenth over max |y|.
+fn suite_script_decay(controller: &std::path::Path, work: &std::path::Path) -> Vec<(f64, f64)> {
+    let script = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scripts/near-limit-suite.py"
+    );
+    let code = "import importlib.util, json, sys, pathlib\n\
+        spec = importlib.util.spec_from_file_location('suite', sys.argv[1])\n\
+        m = importlib.util.module_from_spec(spec); spec.loader.exec_module(m)\n\
+        r = m.nonlinear_decay(sys.argv[2], [], sys.argv[3], pathlib.Path(sys.argv[4]))\n\
+        print(json.dumps([[k, v] for k, v in r.items()]))";
+    let out = std::process::Command::new("python3")
+        .args(["-c", code, script, env!("CARGO_BIN_EXE_aeroctl")])
+        .arg(controller)
+        .arg(work)
+        .output()
+        .expect("python3 runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<(f64, f64)> = serde_json::from_slice(&out.stdout).unwrap();
+    rows
+}
+
+// Issue 26, item 3: the suite script's nonlinear check (`near-limit-suite.py --envelope`) is
+// the judgement of `aeroctl reproduce --case envelope` (`reproduce::envelope::nonlinear_decay`).
+// Reference: the library's nonlinear simulation (`structural::simulate`) at each λ of
+// `NONLINEAR_LAMBDAS`, its tail ratio computed here by that rule; the script's ratio (from
+// `aeroctl simulate`'s CSV, written at full precision) must equal it to 1e-12 and give the same
+// verdict against `DECAY_FRACTION`. Both sides of the verdict occur: the golden envelope
+// controller decays at all three λ (README), the same controller with C = D = 0 (the open
+// loop) does not above λ_cr = 140.74, where the beam settles on its limit cycle.
+#[test]
+fn suite_script_judges_the_nonlinear_decay_as_the_reproduce_does() {
+    use sweep_cli::reproduce::envelope::{DECAY_FRACTION, NONLINEAR_LAMBDAS};
+    let golden = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/envelope-controller-order8.json"
+    );
+    let work = std::env::temp_dir().join(format!("suite-decay-{}", std::process::id()));
+    std::fs::create_dir_all(&work).unwrap();
+    let mut json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(golden).unwrap()).unwrap();
+    let zero = |m: &mut serde_json::Value| {
+        for row in m.as_array_mut().unwrap() {
+            for x in row.as_array_mut().unwrap() {
+                *x = serde_json::json!(0.0);
+            }
+        }
+    };
+    zero(&mut json["C"]);
+    zero(&mut json["D"]);
+    let open = work.join("open-loop.json");
+    std::fs::write(&open, json.to_string()).unwrap();
+    for (path, decays_above_cr) in [(std::path::Path::new(golden), true), (&open, false)] {
+        let (k, _) = sweep_cli::controller::read(path).unwrap();
+        let script = suite_script_decay(path, &work);
+        let lambdas: Vec<f64> = script.iter().map(|r| r.0).collect();
+        assert_eq!(lambdas, NONLINEAR_LAMBDAS);
+        for (lambda, ratio) in script {
+            let s = load("flutter-near-limit", &[&format!("aero.lambda={lambda}")]);
+            let y = sweep_cli::structural::simulate(&s, Some(&k))
+                .unwrap()
+                .series
+                .y;
+            let peak = |y: &[f64]| y.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let expected = peak(&y[y.len() - y.len() / 10..]) / peak(&y);
+            assert!(
+                (ratio - expected).abs() <= 1e-12 * expected,
+                "λ = {lambda}: script {ratio}, library {expected}"
+            );
+            let decays = ratio < DECAY_FRACTION;
+            assert_eq!(decays, expected < DECAY_FRACTION);
+            if lambda > 140.74 {
+                assert_eq!(decays, decays_above_cr, "{path:?} at λ = {lambda}: {ratio}");
+            }
+        }
+    }
+    std::fs::remove_dir_all(&work).ok();
+}
