@@ -192,7 +192,7 @@ def each_case(a, header, evaluate, render):
     """Evaluate every case of the suite, print its row (`render`, or the error), return the rows."""
     rows = []
     print(header, flush=True)
-    for mu, mach, xc, xs in cases(a.cases, a.seed):
+    for mu, mach, xc, xs in cases(a.cases, a.seed)[a.skip:]:
         with tempfile.TemporaryDirectory() as t:
             r = evaluate(a.aeroctl, mu, mach, xc, xs, Path(t))
             if a.keep:
@@ -266,6 +266,8 @@ def main():
                     "own default; 3000 until session 16)")
     ap.add_argument("--set", action="append", default=[], help="--envelope: one more override")
     ap.add_argument("--keep", help="a folder to keep each case's design in")
+    ap.add_argument("--skip", type=int, default=0,
+                    help="leave out the first SKIP cases (to extend a suite already run)")
     a = ap.parse_args()
     if a.envelope:
         return envelope_suite(a)
