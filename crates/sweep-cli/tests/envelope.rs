@@ -208,14 +208,18 @@ fn golden_envelope_controller_is_stable_from_0_to_400() {
 // last one's plus the point it added, a grid point not yet in it, chosen by the rule of the
 // module docs as recomputed here from an independent check of the kept controller; the kept
 // controller's re-check reproduces its round's record, and no round scores better.
-/// The overrides of the refinement tests (the case is `flutter-near-limit`).
-const REFINEMENT_SET: [&str; 6] = [
+/// The overrides of the refinement tests (the case is `flutter-near-limit`): the models of the
+/// general default tolerance 1e-3 and no continuation, instead of a refined envelope's
+/// defaults (`sweep_cli::config::envelope_defaults`), to keep them fast.
+const REFINEMENT_SET: [&str; 8] = [
     "synthesis.method=fixed-order",
     "synthesis.controller_order=4",
     "synthesis.robust_over={\"aero.lambda\"=[100.0, 300.0]}",
     "synthesis.envelope_step=25",
     "synthesis.fixed_order.max_iterations=300",
     "synthesis.fixed_order.random_starts=1",
+    "identification.hsv_tolerance=1e-3",
+    "synthesis.envelope_continuation=0",
 ];
 
 // Reference: the `aeroctl design --json` binary on the same case and keys. The library in this
@@ -427,4 +431,151 @@ fn envelope_continuation_starts_round_one_from_the_coarse_design() {
         "round 1 gamma {} above its start's {from_k0}: {r}",
         round1.gamma
     );
+}
+
+// Issue 26, item 3: a refined envelope chooses its own reduced models
+// (`sweep_cli::config::envelope_defaults`). Reference: the scenario with the two keys the suite
+// used to need set by hand (`identification.hsv_tolerance = 1e-4`,
+// `synthesis.envelope_continuation = 1e-3`, README "One controller over an envelope", and the
+// search budget that repaired the suite's miss, `synthesis.fixed_order.max_iterations = 20000`) — the
+// defaulted scenario must be that one, key for key (its TOML), so it designs the same
+// controller. A key the user sets is kept (the continuation follows a set tolerance at 10×
+// it; 0 turns it off), and nothing changes without the refinement.
+#[test]
+fn refined_envelope_defaults_are_the_suites_hand_set_models() {
+    let envelope = [
+        "synthesis.method=fixed-order",
+        "synthesis.robust_over={\"aero.lambda\"=[0.0, 200.0, 400.0]}",
+        "synthesis.envelope_refinement=2",
+    ];
+    let with = |extra: &[&str]| {
+        let mut set = envelope.to_vec();
+        set.extend(extra);
+        load("flutter-near-limit", &set)
+    };
+    let defaulted = with(&[]);
+    let by_hand = with(&[
+        "identification.hsv_tolerance=1e-4",
+        "synthesis.envelope_continuation=1e-3",
+        "synthesis.fixed_order.max_iterations=20000",
+    ]);
+    assert_eq!(defaulted.to_toml(), by_hand.to_toml());
+    assert_eq!(defaulted.identification.hsv_tolerance, 1e-4);
+    assert_eq!(defaulted.synthesis.continuation_tolerance(), Some(1e-3));
+    assert_eq!(defaulted.synthesis.fixed_order.max_iterations, 20000);
+    // the search's other options keep their defaults, a set budget is kept
+    let general = hinf::HinfstructOptions::default();
+    assert_eq!(
+        defaulted.synthesis.fixed_order.random_starts,
+        general.random_starts
+    );
+    let budget = with(&["synthesis.fixed_order.max_iterations=3000"]);
+    assert_eq!(budget.synthesis.fixed_order.max_iterations, 3000);
+
+    let coarser = with(&["identification.hsv_tolerance=1e-3"]);
+    assert_eq!(coarser.identification.hsv_tolerance, 1e-3);
+    assert_eq!(coarser.synthesis.continuation_tolerance(), Some(1e-2));
+    let own = with(&["synthesis.envelope_continuation=5e-4"]);
+    assert_eq!(own.synthesis.continuation_tolerance(), Some(5e-4));
+    let off = with(&["synthesis.envelope_continuation=0"]);
+    assert_eq!(off.identification.hsv_tolerance, 1e-4);
+    assert_eq!(off.synthesis.continuation_tolerance(), None);
+    // the defaults are written out: the scenario reloads to itself
+    let path = std::env::temp_dir().join(format!("envelope-defaults-{}.toml", std::process::id()));
+    std::fs::write(&path, off.to_toml()).unwrap();
+    let reloaded = Scenario::load(path.to_str().unwrap(), &[]).unwrap();
+    std::fs::remove_file(&path).ok();
+    assert_eq!(reloaded.to_toml(), off.to_toml());
+
+    let unrefined = load("flutter-near-limit", &envelope[..2]);
+    assert_eq!(unrefined.identification.hsv_tolerance, 1e-3);
+    assert_eq!(unrefined.synthesis.envelope_continuation, None);
+    assert_eq!(
+        unrefined.synthesis.fixed_order.max_iterations,
+        general.max_iterations
+    );
+}
+
+/// `scripts/near-limit-suite.py`'s `nonlinear_decay` for `controller` on the default case, run
+/// by python3 with this test's `aeroctl`: λ → max |y| over the record's last tenth over max |y|.
+fn suite_script_decay(controller: &std::path::Path, work: &std::path::Path) -> Vec<(f64, f64)> {
+    let script = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scripts/near-limit-suite.py"
+    );
+    let code = "import importlib.util, json, sys, pathlib\n\
+        spec = importlib.util.spec_from_file_location('suite', sys.argv[1])\n\
+        m = importlib.util.module_from_spec(spec); spec.loader.exec_module(m)\n\
+        r = m.nonlinear_decay(sys.argv[2], [], sys.argv[3], pathlib.Path(sys.argv[4]))\n\
+        print(json.dumps([[k, v] for k, v in r.items()]))";
+    let out = std::process::Command::new("python3")
+        .args(["-c", code, script, env!("CARGO_BIN_EXE_aeroctl")])
+        .arg(controller)
+        .arg(work)
+        .output()
+        .expect("python3 runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<(f64, f64)> = serde_json::from_slice(&out.stdout).unwrap();
+    rows
+}
+
+// Issue 26, item 3: the suite script's nonlinear check (`near-limit-suite.py --envelope`) is
+// the judgement of `aeroctl reproduce --case envelope` (`reproduce::envelope::nonlinear_decay`).
+// Reference: the library's nonlinear simulation (`structural::simulate`) at each λ of
+// `NONLINEAR_LAMBDAS`, its tail ratio computed here by that rule; the script's ratio (from
+// `aeroctl simulate`'s CSV, written at full precision) must equal it to 1e-12 and give the same
+// verdict against `DECAY_FRACTION`. Both sides of the verdict occur: the golden envelope
+// controller decays at all three λ (README), the same controller with C = D = 0 (the open
+// loop) does not above λ_cr = 140.74, where the beam settles on its limit cycle.
+#[test]
+fn suite_script_judges_the_nonlinear_decay_as_the_reproduce_does() {
+    use sweep_cli::reproduce::envelope::{DECAY_FRACTION, NONLINEAR_LAMBDAS};
+    let golden = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/envelope-controller-order8.json"
+    );
+    let work = std::env::temp_dir().join(format!("suite-decay-{}", std::process::id()));
+    std::fs::create_dir_all(&work).unwrap();
+    let mut json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(golden).unwrap()).unwrap();
+    let zero = |m: &mut serde_json::Value| {
+        for row in m.as_array_mut().unwrap() {
+            for x in row.as_array_mut().unwrap() {
+                *x = serde_json::json!(0.0);
+            }
+        }
+    };
+    zero(&mut json["C"]);
+    zero(&mut json["D"]);
+    let open = work.join("open-loop.json");
+    std::fs::write(&open, json.to_string()).unwrap();
+    for (path, decays_above_cr) in [(std::path::Path::new(golden), true), (&open, false)] {
+        let (k, _) = sweep_cli::controller::read(path).unwrap();
+        let script = suite_script_decay(path, &work);
+        let lambdas: Vec<f64> = script.iter().map(|r| r.0).collect();
+        assert_eq!(lambdas, NONLINEAR_LAMBDAS);
+        for (lambda, ratio) in script {
+            let s = load("flutter-near-limit", &[&format!("aero.lambda={lambda}")]);
+            let y = sweep_cli::structural::simulate(&s, Some(&k))
+                .unwrap()
+                .series
+                .y;
+            let peak = |y: &[f64]| y.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let expected = peak(&y[y.len() - y.len() / 10..]) / peak(&y);
+            assert!(
+                (ratio - expected).abs() <= 1e-12 * expected,
+                "λ = {lambda}: script {ratio}, library {expected}"
+            );
+            let decays = ratio < DECAY_FRACTION;
+            assert_eq!(decays, expected < DECAY_FRACTION);
+            if lambda > 140.74 {
+                assert_eq!(decays, decays_above_cr, "{path:?} at λ = {lambda}: {ratio}");
+            }
+        }
+    }
+    std::fs::remove_dir_all(&work).ok();
 }
