@@ -108,9 +108,11 @@ fn random_continuous_singular_suite_guarantees() {
 /// give a verified controller.
 #[test]
 fn random_continuous_plants_that_failed() {
+    /// (seed, plant index) of each plant that once failed; more join as they are found.
+    const FAILED_ONCE: [(u64, usize); 1] = [(15, 30)];
     lti::sequential_dense_kernels();
     let mut failures = Vec::new();
-    for (seed, index) in [(15, 30)] {
+    for (seed, index) in FAILED_ONCE {
         let rp = common::random_continuous::plant(index, seed);
         let o = judge(&(&rp).into());
         println!("seed {seed} {}", row(&o));
