@@ -86,18 +86,22 @@ fn compleib_guarantees_and_optimality() {
 #[test]
 fn random_continuous_singular_suite_guarantees() {
     lti::sequential_dense_kernels();
-    let mut failures = Vec::new();
     println!("{}", header());
-    for rp in common::random_continuous::suite() {
-        let o = judge(&(&rp).into());
-        println!("{}", row(&o));
-        failures.extend(
-            o.problems()
-                .into_iter()
-                .map(|p| format!("{}: {p}", rp.label())),
-        );
-    }
+    let failures: Vec<String> = common::random_continuous::suite()
+        .iter()
+        .flat_map(|rp| judged_problems(rp, rp.label()))
+        .collect();
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// `rp` judged (its table row printed), and each problem found prefixed with `label`.
+fn judged_problems(rp: &common::random_continuous::RandomPlant, label: String) -> Vec<String> {
+    let o = judge(&rp.into());
+    println!("{label}: {}", row(&o));
+    o.problems()
+        .into_iter()
+        .map(|p| format!("{label}: {p}"))
+        .collect()
 }
 
 /// Plants of other seeds' suites (`examples/compleib --random --seed S`) that once failed,
@@ -111,17 +115,13 @@ fn random_continuous_plants_that_failed() {
     /// (seed, plant index) of each plant that once failed; more join as they are found.
     const FAILED_ONCE: [(u64, usize); 1] = [(15, 30)];
     lti::sequential_dense_kernels();
-    let mut failures = Vec::new();
-    for (seed, index) in FAILED_ONCE {
-        let rp = common::random_continuous::plant(index, seed);
-        let o = judge(&(&rp).into());
-        println!("seed {seed} {}", row(&o));
-        failures.extend(
-            o.problems()
-                .into_iter()
-                .map(|p| format!("seed {seed} {}: {p}", rp.label())),
-        );
-    }
+    let failures: Vec<String> = FAILED_ONCE
+        .iter()
+        .flat_map(|&(seed, index)| {
+            let rp = common::random_continuous::plant(index, seed);
+            judged_problems(&rp, format!("seed {seed} {}", rp.label()))
+        })
+        .collect();
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 

@@ -153,13 +153,13 @@ impl<T> Llt<T> {
     }
 }
 
-/// Generic $PA = LU$ (faer's `PartialPivLu::new` with [`PAR`]); the crate's generic callers
-/// use it directly, the others through [`lu`] and [`lu_c64`].
-pub(crate) fn lu_generic<T: ComplexField>(a: MatRef<'_, T>) -> Lu<T> {
+/// faer's in-place $PA = LU$ of a copy of `a` (with [`PAR`]): the packed factor (unit `L`
+/// strictly below the diagonal, `U` on and above) and the forward and backward row
+/// permutations. [`lu_generic`] splits it; [`lu_solve_checked`] solves from it directly.
+fn packed_lu<T: ComplexField>(a: MatRef<'_, T>) -> (Mat<T>, Vec<usize>, Vec<usize>) {
     let mut lu = a.to_owned();
     let (m, n) = lu.shape();
-    let mut fwd = vec![0usize; m];
-    let mut bwd = vec![0usize; m];
+    let (mut fwd, mut bwd) = (vec![0usize; m], vec![0usize; m]);
     let req = flu::partial_pivoting::factor::lu_in_place_scratch::<usize, T>(
         m,
         n,
@@ -174,6 +174,14 @@ pub(crate) fn lu_generic<T: ComplexField>(a: MatRef<'_, T>) -> Lu<T> {
         MemStack::new(&mut MemBuffer::new(req)),
         Default::default(),
     );
+    (lu, fwd, bwd)
+}
+
+/// Generic $PA = LU$ (faer's `PartialPivLu::new` with [`PAR`]); the crate's generic callers
+/// use it directly, the others through [`lu`] and [`lu_c64`].
+pub(crate) fn lu_generic<T: ComplexField>(a: MatRef<'_, T>) -> Lu<T> {
+    let (lu, fwd, bwd) = packed_lu(a);
+    let (m, n) = lu.shape();
     // faer's split: L is m × min(m, n) unit lower, U min(m, n) × n upper
     let size = m.min(n);
     let l = Mat::from_fn(m, size, |i, j| match i.cmp(&j) {
@@ -254,22 +262,7 @@ pub fn lu_solve_checked(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Option<Mat<f6
     // call this once per step on small systems, where the copies cost as much as the solve)
     let n = a.nrows();
     assert!(a.ncols() == n && b.nrows() == n, "LU solve: shapes");
-    let mut lu = a.to_owned();
-    let (mut fwd, mut bwd) = (vec![0usize; n], vec![0usize; n]);
-    let req = flu::partial_pivoting::factor::lu_in_place_scratch::<usize, f64>(
-        n,
-        n,
-        PAR,
-        Default::default(),
-    );
-    flu::partial_pivoting::factor::lu_in_place(
-        lu.as_mut(),
-        &mut fwd,
-        &mut bwd,
-        PAR,
-        MemStack::new(&mut MemBuffer::new(req)),
-        Default::default(),
-    );
+    let (lu, fwd, bwd) = packed_lu(a);
     let (mut umax, mut umin) = (0.0f64, f64::INFINITY);
     for i in 0..n {
         let v = lu[(i, i)].abs();
