@@ -439,6 +439,18 @@ fn option_values_are_reported_as_given() {
         &["arx", "--data", data.to_str().unwrap(), "--dt", "-1"],
         &["--dt = -1"],
     );
+    // Found by the CLI fuzzer (seed 4233608142334918615): min-validation without a held-out
+    // record failed with a message naming no option.
+    refused(
+        &[
+            "arx",
+            "--data",
+            data.to_str().unwrap(),
+            "--select",
+            "min-validation",
+        ],
+        &["--select = min-validation", "--validation-fraction"],
+    );
     // Issue 29: orders 1..1000 on 4000 rows ran 239 s unchecked; their poles alone (1000
     // companion eigenproblems) are estimated at minutes, past the budget.
     let long = dir.path().join("long.csv");

@@ -32,6 +32,12 @@ pub fn run(args: ArxArgs) -> Result<()> {
                 "--select = {select} is not allowed: expected paper, min-one-step, min-validation or aic"
             )
         })?;
+    if rule == sysid::OrderSelection::MinValidation && validation_fraction == 0.0 {
+        anyhow::bail!(
+            "--select = min-validation needs a validation record: set --validation-fraction \
+             to a number in (0, 1) (the held-out share at the end of the record)"
+        );
+    }
     let all = sysid::IoData::read_csv_file(&data, dt)
         .with_context(|| format!("--data {}", data.display()))?;
     let (est, val) = if validation_fraction > 0.0 {
@@ -67,7 +73,8 @@ pub fn run(args: ArxArgs) -> Result<()> {
     let result = sysid::sweep(&est, val.as_ref(), &options).with_context(|| {
         format!("--orders {orders}, --validation-fraction = {validation_fraction}")
     })?;
-    let selection = sysid::select_order(&result, rule)?;
+    let selection =
+        sysid::select_order(&result, rule).with_context(|| format!("--select = {select}"))?;
     let report = OrderSweep {
         selection: &selection,
         sweep: &result,
