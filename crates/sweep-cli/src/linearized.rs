@@ -36,6 +36,14 @@ pub enum LinearizedError {
     /// A placement grid (`aeroctl limits --actuators/--sensors`) that cannot be evaluated.
     #[error("--{key}: {reason}")]
     Grid { key: String, reason: String },
+    /// The ZOH model's transfer function vanishes to working precision (every Markov
+    /// parameter below its rounding), so it has no zeros, limits or design.
+    #[error(
+        "the exact ZOH model from actuator.location = {actuator} m to sensor.location = {sensor} m \
+         at sampling.dt = {dt} s is identically zero to working precision: expected a sampling.dt \
+         of the order of the beam's periods"
+    )]
+    ZeroTransfer { actuator: f64, sensor: f64, dt: f64 },
 }
 
 /// The reduced linearized model and what the reduction kept.
@@ -64,7 +72,23 @@ pub struct LinearizedModel {
 /// The exact ZOH model from the actuator force (N) to the measured displacement (m).
 pub fn zoh_plant(scenario: &Scenario) -> Result<StateSpace, LinearizedError> {
     let zoh = Model::new(&scenario.model())?.discretize_zoh()?;
-    Ok(zoh.select(&[0], &[0])?)
+    let g = zoh.select(&[0], &[0])?;
+    nonzero(&g, scenario.actuator.location, scenario.sensor.location)?;
+    Ok(g)
+}
+
+/// `g` (the ZOH model from the actuator at `actuator` to the sensor at `sensor`) unless its
+/// transfer function is zero to working precision ([`LinearizedError::ZeroTransfer`]; found by
+/// the CLI fuzzer at `sampling.dt = 8e16`, where it ended in an error naming no key).
+pub fn nonzero(g: &StateSpace, actuator: f64, sensor: f64) -> Result<(), LinearizedError> {
+    if g.relative_degree()? > g.nstates() {
+        return Err(LinearizedError::ZeroTransfer {
+            actuator,
+            sensor,
+            dt: g.sample_time.dt(),
+        });
+    }
+    Ok(())
 }
 
 /// Balanced truncation of the stable part of `full` (the unstable part kept); an order that

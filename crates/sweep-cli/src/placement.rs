@@ -205,6 +205,7 @@ pub fn placement_map(
                 g.d.clone(),
                 g.sample_time,
             )?;
+            crate::linearized::nonzero(&pair, xa, xs)?;
             placements.push(Placement {
                 actuator: xa,
                 sensor: xs,

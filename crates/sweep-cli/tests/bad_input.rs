@@ -700,6 +700,35 @@ fn zoh_overflow_names_the_step() {
     }
 }
 
+/// Issue 29 (fuzzing, seed 7000417): a step so long that the ZOH model's transfer function
+/// vanishes to working precision (the harmonic case at `sampling.dt = 8e16` s) names
+/// `sampling.dt` and the placement in one line, instead of "zeros of a system whose transfer
+/// function is identically zero".
+#[test]
+fn zoh_vanishing_names_the_step() {
+    let (o, _) = aeroctl(&[
+        "limits",
+        "--set",
+        "beam.elements=6",
+        "--set",
+        "sampling.dt=80000000000000000",
+        "--actuators",
+        "0.5,1.0",
+        "--sensors",
+        "0.5,1.0",
+    ]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert_eq!(e.lines().count(), 1, "{e}");
+    for part in [
+        "sampling.dt = 80000000000000000 s",
+        "actuator.location",
+        "sensor.location",
+    ] {
+        assert!(e.contains(part), "{part}: {e}");
+    }
+}
+
 /// Issue 26: a ramp outside the model's validity (λ ramped to 1e9: the loads drive the local
 /// normal Mach number of piston theory out of range) names the flow's key, its largest value,
 /// and the start, in one line.
