@@ -15,7 +15,7 @@ proptest! {
         rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha,
         // A fixed seed: the same 48 invocations on every run, so CI judges the change and not
         // the draw (the random 10⁴ of `scripts/fuzz-cli.sh` are where new invocations come from).
-        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed_c11),
+        rng_seed: proptest::test_runner::RngSeed::Fixed(20_261_225),
         ..ProptestConfig::default()
     })]
 
