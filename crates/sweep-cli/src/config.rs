@@ -265,6 +265,12 @@ pub struct SynthesisConfig {
     /// on the full linearized FEM between its design values (numeric keys; default 1/100 of
     /// their span, at least one point in each gap: `crate::envelope_grid`).
     pub envelope_step: Option<f64>,
+    /// The interval `[lo, hi]` of the `robust_over` key that the envelope check covers
+    /// (default: the design values' span). Points beyond the design values are check points
+    /// only; with `envelope_refinement` they join the design models when the check finds them
+    /// violated, each round started from the last controller: an envelope grown from where a
+    /// design holds (`crate::envelope_design`).
+    pub envelope_range: Option<[f64; 2]>,
     /// Rounds of the envelope's refinement (default 0: design on the `robust_over` values
     /// only): after each design, the check-grid point where the full linearized FEM is worst
     /// (unstable, or ‖S‖∞ above the design values') joins the design models and the search
@@ -305,6 +311,7 @@ impl Default for SynthesisConfig {
             controller_order: 4,
             robust_over: BTreeMap::new(),
             envelope_step: None,
+            envelope_range: None,
             envelope_refinement: 0,
             envelope_continuation: None,
             fixed_order: HinfstructOptions::default(),

@@ -9,8 +9,8 @@
 //! 1. designs one controller $K_r$ on the reduced ZOH models at the current design set
 //!    $V_r$, the search started from $K_{r-1}$ besides its own starts (`hinfstruct_from`);
 //! 2. checks $K_r$ on the full linearized FEM at every point of the envelope's check grid
-//!    ([`crate::envelope::check_envelope`], the grid of the *given* design values, fixed over
-//!    the rounds);
+//!    ([`crate::envelope::check_envelope`], the grid of the *given* design values and
+//!    `synthesis.envelope_range`, fixed over the rounds);
 //! 3. judges it: the grid point outside $V_r$ with the largest closed-loop spectral radius,
 //!    when one is unstable; else the one with the largest ‖S‖∞, when that exceeds
 //!    $(1 + \sigma) \max_{v \in V_r} \|S_v\|_\infty$ ([`SENSITIVITY_SLACK`] $= \sigma$), the
@@ -28,6 +28,12 @@
 //! round 1's γ on the fine models is at most $\max_v \|T_{zw}(K_0, v)\|_\infty$ there. It
 //! is aimed at the poor local optima the fine models' search finds from its own starts
 //! (measured at tip/tip: γ = 9.36 on the 1e-4 models, where the 1e-3 models reached 3.44).
+//!
+//! With `synthesis.envelope_range = [a, b]` the check grid covers $[a, b]$ beyond the design
+//! values, so the rounds grow the envelope from where the given values' design holds: a
+//! continuation in the envelope's extent, each added point's search started from the last
+//! controller. A round whose search stabilizes no controller on its design set ends the loop
+//! ([`Refinement::unstabilized`]), the rounds before it standing.
 //!
 //! After `synthesis.envelope_refinement` rounds at most, the controller kept is the best
 //! verified one of all rounds: the fewest unstable grid points, then the smallest largest
@@ -107,6 +113,17 @@ pub struct Refinement {
     pub kept: usize,
     /// Whether the last round found no violation (the loop converged).
     pub converged: bool,
+    /// The design that ended the loop without a controller, when one did: the point added
+    /// last could not be stabilized together with the others from any start.
+    pub unstabilized: Option<Unstabilized>,
+}
+
+/// A round whose fixed-order search found no controller stabilizing every design model.
+#[derive(Debug, Clone, Serialize)]
+pub struct Unstabilized {
+    pub design_values: Vec<String>,
+    /// The smallest largest closed-loop spectral radius over the design models it reached.
+    pub best_radius: f64,
 }
 
 /// The first design of the continuation in the model fidelity (module docs).
@@ -151,6 +168,7 @@ fn at_values(
     scenario.edited(|e| {
         e.synthesis.robust_over = [(key.to_string(), values.to_vec())].into();
         e.synthesis.envelope_step = None;
+        e.synthesis.envelope_range = None;
         e.synthesis.envelope_refinement = 0;
         e.synthesis.envelope_continuation = None;
         if let Some(t) = tolerance {
@@ -237,13 +255,29 @@ pub fn design_linearized(
     let mut best: Option<(LinearizedModel, DesignReport)> = None;
     let mut converged = false;
     let mut kept = 0;
+    let mut unstabilized = None;
     for r in 0..=rounds {
         let at = at_values(scenario, &key, &values, None)?;
-        let (m, d) = crate::synthesis::design_linearized_from(
+        let designed = crate::synthesis::design_linearized_from(
             &at,
             &crate::identification::model_at_order,
             &given,
-        )?;
+        );
+        let (m, d) = match designed {
+            // a point added after round 1 that no start stabilizes with the others: the
+            // rounds so far are the answer (the best of them is kept and judged as usual)
+            Err(DesignError::Hinf(hinf::HinfError::NoStabilizingController {
+                best_spectral_radius,
+                ..
+            })) if r > 0 => {
+                unstabilized = Some(Unstabilized {
+                    design_values: values.iter().map(|v| v.to_string()).collect(),
+                    best_radius: best_spectral_radius,
+                });
+                break;
+            }
+            other => other?,
+        };
         // `scenario` has the envelope `grid` came from, so the check has its points
         let check = check_envelope(scenario, &d.controller)?.expect("an envelope");
         let design: Vec<bool> = grid.iter().map(|p| values.contains(&p.value)).collect();
@@ -292,6 +326,7 @@ pub fn design_linearized(
         rounds: record,
         kept,
         converged,
+        unstabilized,
     };
     Ok((m, d, Some(refinement)))
 }
@@ -305,6 +340,9 @@ impl fmt::Display for Refinement {
             self.rounds.len(),
             match (self.converged, self.rounds.last()) {
                 (true, _) => "no violation left on the check grid",
+                _ if self.unstabilized.is_some() => {
+                    "stopped: the last point added could not be stabilized with the others"
+                }
                 (false, Some(r)) if r.added.is_none() && r.violation.is_none() => {
                     "stopped: unstable at design values only (nothing to add)"
                 }
@@ -345,6 +383,15 @@ impl fmt::Display for Refinement {
                 Some(v) => writeln!(f, "; adds {} = {v}", self.key)?,
                 None => writeln!(f)?,
             }
+        }
+        if let Some(u) = &self.unstabilized {
+            writeln!(
+                f,
+                "  round {}: {} design values, no stabilizing controller (best largest radius {:.6})",
+                self.rounds.len() + 1,
+                u.design_values.len(),
+                u.best_radius
+            )?;
         }
         Ok(())
     }

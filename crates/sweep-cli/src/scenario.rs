@@ -288,9 +288,22 @@ impl Scenario {
                     ),
                 });
             }
+            if let Some([lo, hi]) = syn.envelope_range {
+                return Err(ScenarioError::Key {
+                    path: "synthesis.envelope_range".into(),
+                    message: format!(
+                        "[{lo}, {hi}] is only used with synthesis.robust_over (the envelope it checks)"
+                    ),
+                });
+            }
             return Ok(None);
         };
-        let grid = crate::envelope_grid::envelope_grid(key, values, syn.envelope_step)?;
+        let grid = crate::envelope_grid::envelope_grid(
+            key,
+            values,
+            syn.envelope_step,
+            syn.envelope_range,
+        )?;
         Ok(Some((key.clone(), grid)))
     }
 
@@ -351,6 +364,7 @@ impl Scenario {
         // a design model is one model (and has no envelope to check)
         scenario.synthesis.robust_over.clear();
         scenario.synthesis.envelope_step = None;
+        scenario.synthesis.envelope_range = None;
         scenario.synthesis.envelope_refinement = 0;
         scenario.synthesis.envelope_continuation = None;
         scenario.validate()?;

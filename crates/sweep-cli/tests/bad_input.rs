@@ -239,7 +239,8 @@ fn whole_scenario_is_validated_at_load() {
 }
 
 // Issue 26, item 3: an envelope grid too coarse to check between the design values, a step
-// without an envelope, and a step on values that are not numbers name synthesis.envelope_step.
+// without an envelope, and a step on values that are not numbers name synthesis.envelope_step;
+// a range that leaves out a design value or has no envelope names synthesis.envelope_range.
 #[test]
 fn envelope_grids_that_cannot_be_checked_are_refused() {
     let over = "synthesis.robust_over={\"aero.lambda\"=[0.0, 100.0, 400.0]}";
@@ -284,6 +285,34 @@ fn envelope_grids_that_cannot_be_checked_are_refused() {
             "synthesis.envelope_step=1",
         ],
         &["synthesis.envelope_step", "not numbers"],
+    );
+    // a range that does not hold the design values, or without an envelope
+    for (range, needle) in [("[100.0, 600.0]", "lo <= 0"), ("[0.0, 300.0]", "hi >= 400")] {
+        let set = format!("synthesis.envelope_range={range}");
+        refused(
+            &[
+                "design",
+                "--case",
+                "flutter-near-limit",
+                "--set",
+                fixed,
+                "--set",
+                over,
+                "--set",
+                &set,
+            ],
+            &["synthesis.envelope_range", needle],
+        );
+    }
+    refused(
+        &[
+            "design",
+            "--case",
+            "flutter",
+            "--set",
+            "synthesis.envelope_range=[0.0, 600.0]",
+        ],
+        &["synthesis.envelope_range", "robust_over"],
     );
 }
 

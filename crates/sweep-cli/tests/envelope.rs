@@ -371,6 +371,68 @@ fn envelope_refinement_adds_the_worst_grid_point_and_keeps_the_best_round() {
     }
 }
 
+// Issue 26, item 3: `synthesis.envelope_range` grows an envelope from the design values. The
+// check covers the range (reference: the grid's definition, 100 to 400 in steps of 25, with only
+// 100 and 300 designed at), a point the refinement adds may lie beyond the design values, and
+// a round whose added point no start stabilizes ends the loop with the rounds before it kept
+// (its design set is the last round's plus that point). Each later round's set is the last
+// one's plus its added point, as without a range.
+#[test]
+fn envelope_range_grows_the_design_set_beyond_the_values() {
+    use sweep_cli::envelope_design::design_linearized;
+    let mut set = REFINEMENT_SET.to_vec();
+    set.push("synthesis.envelope_range=[100.0, 400.0]");
+    set.push("synthesis.envelope_refinement=2");
+    let s = load("flutter-near-limit", &set);
+    let (_, d, r) = design_linearized(&s).unwrap();
+    let r = r.expect("a refinement record");
+    println!("{r}");
+    let check = check_envelope(&s, &d.controller).unwrap().unwrap();
+    let grid: Vec<String> = check.points.iter().map(|p| p.value.to_string()).collect();
+    let expected: Vec<String> = (4..=16)
+        .map(|i| format!("{:.1}", 25.0 * i as f64))
+        .collect();
+    assert_eq!(grid, expected);
+    let designed: Vec<String> = check
+        .points
+        .iter()
+        .filter(|p| p.design)
+        .map(|p| p.value.to_string())
+        .collect();
+    assert_eq!(designed, ["100.0", "300.0"]);
+    assert_eq!(r.rounds[0].design_values, ["100.0", "300.0"]);
+    for w in r.rounds.windows(2) {
+        let mut next = w[0].design_values.clone();
+        next.push(
+            w[0].added
+                .clone()
+                .expect("a later round follows an added point"),
+        );
+        assert_eq!(w[1].design_values, next);
+    }
+    if let Some(u) = &r.unstabilized {
+        let last = r.rounds.last().unwrap();
+        let mut next = last.design_values.clone();
+        next.push(
+            last.added
+                .clone()
+                .expect("the unstabilized round followed an added point"),
+        );
+        assert_eq!(u.design_values, next);
+        assert!(u.best_radius >= 1.0, "{r}");
+        assert!(!r.converged);
+    }
+    // round 1 (order 4, 300 iterations; measured: unstable at 10 of the 13 points, worst at
+    // λ = 400) leaves a violation beyond the design values, so a point there is added
+    let added: Vec<f64> = r
+        .rounds
+        .iter()
+        .filter_map(|x| x.added.as_ref())
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(added.iter().any(|&x| x > 300.0), "{r}");
+}
+
 // Issue 26, item 3: the continuation in the model fidelity (`synthesis.envelope_continuation`).
 // Reference (independent computation): the continuation's controller K₀ — the design over the
 // same values on the coarser models, recomputed here through the public function — closed by
