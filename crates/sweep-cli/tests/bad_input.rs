@@ -245,8 +245,9 @@ fn whole_scenario_is_validated_at_load() {
 fn envelope_grids_that_cannot_be_checked_are_refused() {
     let over = "synthesis.robust_over={\"aero.lambda\"=[0.0, 100.0, 400.0]}";
     let fixed = "synthesis.method=fixed-order";
-    for (step, needle) in [("100", "too coarse"), ("0", "> 0"), ("1e-9", "more than")] {
-        let set = format!("synthesis.envelope_step={step}");
+    // `key = value` on the fixed-order envelope over `over`, refused naming the key and `needle`
+    let on_envelope = |key: &str, value: &str, needle: &str| {
+        let set = format!("{key}={value}");
         refused(
             &[
                 "design",
@@ -259,19 +260,27 @@ fn envelope_grids_that_cannot_be_checked_are_refused() {
                 "--set",
                 &set,
             ],
-            &["synthesis.envelope_step", needle],
+            &[key, needle],
+        );
+    };
+    for (step, needle) in [("100", "too coarse"), ("0", "> 0"), ("1e-9", "more than")] {
+        on_envelope("synthesis.envelope_step", step, needle);
+    }
+    // a range that does not hold the design values
+    for (range, needle) in [("[100.0, 600.0]", "lo <= 0"), ("[0.0, 300.0]", "hi >= 400")] {
+        on_envelope("synthesis.envelope_range", range, needle);
+    }
+    // either without an envelope
+    for set in [
+        "synthesis.envelope_step=5",
+        "synthesis.envelope_range=[0.0, 600.0]",
+    ] {
+        let key = set.split('=').next().unwrap();
+        refused(
+            &["design", "--case", "flutter", "--set", set],
+            &[key, "robust_over"],
         );
     }
-    refused(
-        &[
-            "design",
-            "--case",
-            "flutter",
-            "--set",
-            "synthesis.envelope_step=5",
-        ],
-        &["synthesis.envelope_step", "robust_over"],
-    );
     refused(
         &[
             "design",
@@ -285,34 +294,6 @@ fn envelope_grids_that_cannot_be_checked_are_refused() {
             "synthesis.envelope_step=1",
         ],
         &["synthesis.envelope_step", "not numbers"],
-    );
-    // a range that does not hold the design values, or without an envelope
-    for (range, needle) in [("[100.0, 600.0]", "lo <= 0"), ("[0.0, 300.0]", "hi >= 400")] {
-        let set = format!("synthesis.envelope_range={range}");
-        refused(
-            &[
-                "design",
-                "--case",
-                "flutter-near-limit",
-                "--set",
-                fixed,
-                "--set",
-                over,
-                "--set",
-                &set,
-            ],
-            &["synthesis.envelope_range", needle],
-        );
-    }
-    refused(
-        &[
-            "design",
-            "--case",
-            "flutter",
-            "--set",
-            "synthesis.envelope_range=[0.0, 600.0]",
-        ],
-        &["synthesis.envelope_range", "robust_over"],
     );
 }
 
