@@ -206,6 +206,12 @@ pub struct DesignArgs {
     /// that envelope's check grid (both refused by default).
     #[arg(long)]
     pub allow_unstable_full_model: bool,
+    /// Start the fixed-order search from this controller too (a `controller.json` of an earlier
+    /// design with synthesis.controller_order states, e.g. over a smaller envelope; round 1's
+    /// search when refined). identification.method = linearized and synthesis.method =
+    /// fixed-order only.
+    #[arg(long, value_name = "FILE")]
+    pub start: Option<PathBuf>,
 }
 
 // The partition of a generalized plant (hinfsyn, h2syn, hinfstruct): the last `nmeas` outputs

@@ -230,10 +230,25 @@ fn score(r: &Round) -> (usize, f64) {
 pub fn design_linearized(
     scenario: &Scenario,
 ) -> Result<(LinearizedModel, DesignReport, Option<Refinement>), EnvelopeDesignError> {
+    design_linearized_from(scenario, &[])
+}
+
+/// [`design_linearized`] with `start` among the starts of the fixed-order search (of round 1
+/// when refined): controllers of `synthesis.controller_order` states at the scenario's sample
+/// time, e.g. an earlier design over a smaller envelope (`aeroctl design --start`), so that
+/// an envelope can be grown across runs as the refinement grows it within one.
+pub fn design_linearized_from(
+    scenario: &Scenario,
+    start: &[StateSpace],
+) -> Result<(LinearizedModel, DesignReport, Option<Refinement>), EnvelopeDesignError> {
     let rounds = scenario.synthesis.envelope_refinement;
     let grid = scenario.envelope_grid()?;
     let (Some((key, grid)), true) = (grid, rounds > 0) else {
-        let (m, d) = crate::design::design_linearized(scenario)?;
+        let (m, d) = crate::synthesis::design_linearized_from(
+            scenario,
+            &crate::identification::model_at_order,
+            start,
+        )?;
         return Ok((m, d, None));
     };
     let mut values = scenario.synthesis.robust_over[&key].clone();
@@ -251,6 +266,7 @@ pub fn design_linearized(
             .collect(),
     });
     let mut given: Vec<StateSpace> = first.into_iter().map(|d| d.controller).collect();
+    given.extend(start.iter().cloned());
     let mut record = Vec::new();
     let mut best: Option<(LinearizedModel, DesignReport)> = None;
     let mut converged = false;

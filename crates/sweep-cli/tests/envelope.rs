@@ -433,6 +433,90 @@ fn envelope_range_grows_the_design_set_beyond_the_values() {
     assert!(added.iter().any(|&x| x > 300.0), "{r}");
 }
 
+// Issue 26, item 3: `aeroctl design --start` grows an envelope across runs. Reference: the
+// search descends from every start it keeps and never drops its best, so a design started from
+// an earlier design's controller on the same design models reaches a γ no larger than that
+// controller's own (to the search's norm tolerance, 1e-9, well inside the 1e-6 used here), and
+// its record names the given start. Bad starts (another order, another sample time, ARX design
+// models) are refused naming --start.
+#[test]
+fn design_started_from_a_saved_controller_is_no_worse_than_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let exe = env!("CARGO_BIN_EXE_aeroctl");
+    let run = |extra: &[&str]| {
+        // (this quick design is unstable between its design values: kept, it is a start)
+        let mut args = vec![
+            "design",
+            "--case",
+            "flutter-near-limit",
+            "--json",
+            "--allow-unstable-full-model",
+        ];
+        for kv in REFINEMENT_SET {
+            args.extend(["--set", kv]);
+        }
+        args.extend(extra);
+        std::process::Command::new(exe)
+            .args(&args)
+            .output()
+            .expect("aeroctl runs")
+    };
+    let first = run(&["--out", dir.path().join("a").to_str().unwrap()]);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let a: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("a/design.json")).unwrap())
+            .unwrap();
+    let gamma_a = a["design"]["closed_loop_norm"].as_f64().unwrap();
+    let start = dir.path().join("a/controller.json");
+    // with other random starts, so that the bound does not hold by repeating the same search
+    let second = run(&[
+        "--start",
+        start.to_str().unwrap(),
+        "--set",
+        "synthesis.fixed_order.seed=7",
+    ]);
+    assert!(
+        second.status.success(),
+        "{}",
+        String::from_utf8_lossy(&second.stderr)
+    );
+    let b: serde_json::Value = serde_json::from_slice(&second.stdout).unwrap();
+    let gamma_b = b["design"]["closed_loop_norm"].as_f64().unwrap();
+    assert!(gamma_b <= gamma_a * (1.0 + 1e-6), "{gamma_b} > {gamma_a}");
+    let starts = b["design"]["fixed_order"]["starts"].as_array().unwrap();
+    let given: Vec<f64> = starts
+        .iter()
+        .filter(|s| s["kind"].to_string().contains("given"))
+        .map(|s| s["gamma"].as_f64().unwrap())
+        .collect();
+    assert_eq!(given.len(), 1, "{starts:?}");
+    assert!(
+        given[0] <= gamma_a * (1.0 + 1e-6),
+        "{} > {gamma_a}",
+        given[0]
+    );
+    for (extra, needle) in [
+        (
+            &["--set", "synthesis.controller_order=3"][..],
+            "controller_order = 3",
+        ),
+        (&["--set", "sampling.dt=0.002"][..], "sampling.dt = 0.002"),
+        (&["--set", "identification.method=arx"][..], "linearized"),
+    ] {
+        let mut args = vec!["--start", start.to_str().unwrap()];
+        args.extend(extra);
+        let o = run(&args);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{e}");
+        assert_eq!(e.lines().count(), 1, "{e}");
+        assert!(e.contains("--start") && e.contains(needle), "{needle}: {e}");
+    }
+}
+
 // Issue 26, item 3: the continuation in the model fidelity (`synthesis.envelope_continuation`).
 // Reference (independent computation): the continuation's controller K₀ — the design over the
 // same values on the coarser models, recomputed here through the public function — closed by

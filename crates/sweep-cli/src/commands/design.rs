@@ -12,11 +12,48 @@ use sweep_cli::linearized::LinearizedModel;
 use sweep_cli::synthesis::DesignReport;
 use sweep_cli::{design, envelope_design, identification, resources};
 
+/// The controller of `--start`, checked against what the scenario's fixed-order search
+/// designs (its order and sample time) before any work.
+fn start_controller(
+    path: &std::path::Path,
+    scenario: &sweep_cli::Scenario,
+) -> Result<lti::StateSpace> {
+    let shown = path.display();
+    if scenario.identification.method != sweep_cli::config::DesignModelMethod::Linearized
+        || scenario.synthesis.method != sweep_cli::config::SynthesisMethod::FixedOrder
+    {
+        anyhow::bail!(
+            "--start {shown}: a start of the fixed-order search on the linearized FEM: set \
+             identification.method = \"linearized\" and synthesis.method = \"fixed-order\""
+        );
+    }
+    let (k, _) = sweep_cli::controller::read(path).with_context(|| format!("--start {shown}"))?;
+    let order = scenario.synthesis.controller_order;
+    let dt = scenario.sampling.dt;
+    if k.nstates() != order || k.ninputs() != 1 || k.noutputs() != 1 {
+        anyhow::bail!(
+            "--start {shown}: a controller of {} states, {} inputs and {} outputs is not \
+             allowed: expected synthesis.controller_order = {order} states, 1 input, 1 output",
+            k.nstates(),
+            k.ninputs(),
+            k.noutputs()
+        );
+    }
+    if k.sample_time != lti::SampleTime::Discrete(dt) {
+        anyhow::bail!(
+            "--start {shown}: sample time {} s is not allowed: expected sampling.dt = {dt} s",
+            k.sample_time.dt()
+        );
+    }
+    Ok(k)
+}
+
 pub fn run(args: DesignArgs) -> Result<()> {
     let DesignArgs {
         common,
         identification: saved,
         allow_unstable_full_model,
+        start,
     } = args;
     let scenario = common.scenario()?;
     common.afford(&resources::design_command(&scenario, saved.is_some()))?;
@@ -29,6 +66,10 @@ pub fn run(args: DesignArgs) -> Result<()> {
         );
     }
     let syn = &scenario.synthesis;
+    let start = match &start {
+        Some(path) => vec![start_controller(path, &scenario)?],
+        None => Vec::new(),
+    };
     let context = || {
         format!(
             "synthesis (synthesis.method = {}, synthesis.interconnection = {})",
@@ -40,7 +81,8 @@ pub fn run(args: DesignArgs) -> Result<()> {
     let (source, reduction, report) = if linearized {
         // with synthesis.envelope_refinement, the design set grows by the check grid's worst
         // points (sweep_cli::envelope_design)
-        let (m, d, r) = envelope_design::design_linearized(&scenario).with_context(context)?;
+        let (m, d, r) =
+            envelope_design::design_linearized_from(&scenario, &start).with_context(context)?;
         refinement = r;
         (
             "linearized FEM, balanced truncation".to_string(),
