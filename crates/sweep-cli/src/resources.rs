@@ -538,6 +538,36 @@ pub fn design_command(s: &Scenario, from_saved: bool) -> Estimate {
         identify(s)
     };
     e.add(&design(s), 1.0);
+    e.add(&envelope_models(s), 1.0);
+    e
+}
+
+/// The exact ZOH models of `synthesis.robust_over` and its envelope check: one dense `2n × 2n`
+/// model per check point (the design models are among them), each about one flutter
+/// eigenproblem's work, sized at the largest model over the grid's ends and design values (a
+/// key such as `beam.elements` grows it: `robust_over = {"beam.elements" = [10, 20]}` with
+/// `envelope_range = [10, 100000]` asked for 280 GB before this estimate).
+fn envelope_models(s: &Scenario) -> Estimate {
+    let mut e = Estimate::default();
+    let Ok(Some((key, grid))) = s.envelope_grid() else {
+        return e;
+    };
+    let ends = [grid.first(), grid.last()];
+    let elements = ends
+        .into_iter()
+        .flatten()
+        .chain(grid.iter().filter(|p| p.design))
+        .filter_map(|p| s.with_value(&key, p.value.clone()).ok())
+        .map(|v| v.beam.elements)
+        .max()
+        .unwrap_or(s.beam.elements);
+    let n2 = 4.0 * (f(elements) + 1.0);
+    e.push(
+        "synthesis.robust_over check points × beam.elements",
+        format!("{} × {elements}", grid.len()),
+        4.0 * n2 * n2 * 8.0,
+        f(grid.len()) * SECONDS_PER_FLUTTER_CUBE * n2 * n2 * n2,
+    );
     e
 }
 

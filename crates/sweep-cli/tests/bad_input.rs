@@ -710,6 +710,32 @@ fn zoh_overflow_names_the_step() {
     }
 }
 
+/// Issue 26: an envelope whose check grid reaches huge models (robust_over over beam.elements,
+/// or a range beyond it) is refused by the work estimate before any model is built; it used to
+/// allocate until faer's 280 GB request panicked.
+#[test]
+fn envelope_of_huge_models_is_refused_by_the_estimate() {
+    for extra in [
+        &[
+            "synthesis.robust_over={\"beam.elements\"=[10, 20]}",
+            "synthesis.envelope_range=[10, 100000]",
+        ][..],
+        &["synthesis.robust_over={\"beam.elements\"=[10, 100000]}"][..],
+    ] {
+        let mut args = vec![
+            "design",
+            "--case",
+            "flutter-near-limit",
+            "--set",
+            "synthesis.method=fixed-order",
+        ];
+        for kv in extra {
+            args.extend(["--set", kv]);
+        }
+        refused(&args, &["synthesis.robust_over", "beam.elements", "memory"]);
+    }
+}
+
 /// Issue 29 (fuzzing, seed 7000417): a step so long that the ZOH model's transfer function
 /// vanishes to working precision (the harmonic case at `sampling.dt = 8e16` s) names
 /// `sampling.dt` and the placement in one line, instead of "zeros of a system whose transfer
